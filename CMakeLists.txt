@@ -1,0 +1,103 @@
+cmake_minimum_required(VERSION 3.22)
+project(gtbuild VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GTBUILD_BUILD_TESTS "Build the test suite" ON)
+option(GTBUILD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(GTBUILD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(cmake/Warnings.cmake)
+include(cmake/Version.cmake)
+
+# Reproducible builds: no absolute source paths in the binary.
+add_compile_options("-ffile-prefix-map=${CMAKE_SOURCE_DIR}=." "-ffile-prefix-map=${CMAKE_BINARY_DIR}=build")
+if(GTBUILD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+include(cmake/OpenCVComponents.cmake)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+include(cmake/PCLComponents.cmake)
+
+# ---------------------------------------------------------------- core
+# The labelling core: images, Algorithm 1, clustering, metrics. No file formats,
+# no command line, no environment.
+add_library(gtbuild_core STATIC
+  src/core/image.cpp
+  src/core/filter.cpp
+  src/core/changes.cpp
+  src/core/labeler.cpp
+  src/core/components.cpp
+  src/core/clustering/clustering.cpp
+  src/core/clustering/pixel.cpp
+  src/core/clustering/vccs.cpp
+  src/core/camera.cpp
+)
+target_include_directories(gtbuild_core PUBLIC include)
+target_link_libraries(gtbuild_core PUBLIC TBB::tbb Eigen3::Eigen PRIVATE opencv_core opencv_imgproc)
+# PCL is linked privately: only the VCCS adapter includes its (heavy) headers.
+target_link_libraries(gtbuild_core PRIVATE pcl_segmentation)
+gtbuild_set_warnings(gtbuild_core)
+
+# ---------------------------------------------------------------- config
+add_library(gtbuild_config STATIC src/config/config_io.cpp)
+target_link_libraries(gtbuild_config PUBLIC gtbuild_core PRIVATE nlohmann_json::nlohmann_json)
+gtbuild_set_warnings(gtbuild_config)
+
+# ---------------------------------------------------------------- io
+add_library(gtbuild_io STATIC
+  src/io/files.cpp
+  src/io/image_io.cpp
+  src/io/pcd_io.cpp
+  src/io/dataset.cpp
+  src/io/frame_loader.cpp
+)
+target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
+target_link_libraries(gtbuild_io PRIVATE pcl_io)
+gtbuild_set_warnings(gtbuild_io)
+
+# ---------------------------------------------------------------- pipeline
+add_library(gtbuild_pipeline STATIC
+  src/pipeline/build.cpp
+  src/pipeline/overlay.cpp
+  src/pipeline/stats_json.cpp
+  src/pipeline/progress.cpp
+)
+target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
+  PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_definitions(gtbuild_pipeline PRIVATE
+  GTBUILD_VERSION="${GTBUILD_VERSION_STRING}" GTBUILD_GIT_COMMIT="${GTBUILD_GIT_COMMIT}"
+  GTBUILD_PCL_VERSION="${PCL_VERSION}" GTBUILD_OPENCV_VERSION="${OpenCV_VERSION}"
+  GTBUILD_TBB_VERSION="${TBB_VERSION}")
+gtbuild_set_warnings(gtbuild_pipeline)
+
+# ---------------------------------------------------------------- app
+add_executable(gtbuild
+  src/app/main.cpp
+  src/app/cli_common.cpp
+  src/app/cmd_build.cpp
+  src/app/cmd_config.cpp
+)
+target_link_libraries(gtbuild PRIVATE gtbuild_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core TBB::tbb)
+gtbuild_set_warnings(gtbuild)
+install(TARGETS gtbuild RUNTIME DESTINATION bin)
+install(DIRECTORY configs/ DESTINATION share/gtbuild/configs)
+
+if(GTBUILD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GTBUILD_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,24 @@
+# Version string from git (no __DATE__/__TIME__: reproducible builds).
+set(GTBUILD_GIT_COMMIT "unknown")
+set(GTBUILD_VERSION_STRING "${PROJECT_VERSION}")
+find_package(Git QUIET)
+if(GIT_FOUND AND EXISTS "${CMAKE_SOURCE_DIR}/.git")
+  execute_process(COMMAND "${GIT_EXECUTABLE}" rev-parse HEAD
+    WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}" OUTPUT_VARIABLE _commit
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _rc)
+  if(_rc EQUAL 0 AND _commit)
+    set(GTBUILD_GIT_COMMIT "${_commit}")
+  endif()
+  execute_process(COMMAND "${GIT_EXECUTABLE}" describe --tags --always --dirty
+    WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}" OUTPUT_VARIABLE _describe
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _rc)
+  if(_rc EQUAL 0 AND _describe)
+    set(GTBUILD_VERSION_STRING "${PROJECT_VERSION}+${_describe}")
+  endif()
+endif()
+if(DEFINED ENV{GTBUILD_GIT_COMMIT})
+  set(GTBUILD_GIT_COMMIT "$ENV{GTBUILD_GIT_COMMIT}")
+endif()
+if(DEFINED ENV{GTBUILD_VERSION})
+  set(GTBUILD_VERSION_STRING "$ENV{GTBUILD_VERSION}")
+endif()

@@ -1,0 +1,91 @@
+// The build pipeline: discover -> per sequence (in parallel) load, cluster,
+// label, write -> aggregate statistics. Composes the core and io; no CLI here.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gtbuild/camera.hpp"
+#include "gtbuild/config.hpp"
+#include "gtbuild/dataset.hpp"
+#include "gtbuild/labeler.hpp"
+
+namespace gtbuild {
+
+/// Wall-clock seconds spent per stage, summed over frames (threads overlap).
+struct StageTimes {
+  double discover = 0.0;
+  double load = 0.0;     ///< read + decode + burst filter
+  double cluster = 0.0;
+  double label = 0.0;    ///< Algorithm 1 step (+ edits)
+  double write = 0.0;    ///< encode + write
+  StageTimes& operator+=(const StageTimes& o);
+};
+
+/// One labelled frame.
+struct FrameRecord {
+  std::string stem;
+  std::uint16_t index = 0;                  ///< k (1 = empty scene)
+  std::string depth_source;                 ///< filtered | raw | depth | pcd
+  FrameCounters counters;                   ///< zero for k = 1 except changes.defined / valid
+  std::vector<std::int64_t> label_pixels;   ///< pixels per label value 0..k in S_k
+  std::int64_t total_pixels = 0;
+  std::int64_t filter_outliers = 0;         ///< raw/ bursts: samples rejected
+};
+
+struct SequenceResult {
+  std::string id;
+  bool ok = false;
+  std::string error;                 ///< names the file and the reason when !ok
+  std::vector<std::string> warnings;
+  std::vector<FrameRecord> frames;   ///< in frame order; complete only when ok
+  CameraIntrinsics camera;
+  std::string camera_source;         ///< camera.json path, "fitted to <file>" or "default (Kinect v1)"
+  int width = 0, height = 0;
+  StageTimes times;
+};
+
+struct BuildOptions {
+  std::filesystem::path dataset;
+  std::filesystem::path out;
+  Config config;
+  std::optional<std::filesystem::path> edits_root;
+  bool progress = true;  ///< progress line on stderr
+};
+
+struct BuildResult {
+  std::vector<SequenceResult> sequences;   ///< built or failed while building, sorted by id
+  std::vector<SequenceFailure> failures;   ///< every failed sequence (discovery and build), sorted by id
+  std::size_t sequences_found = 0;         ///< sequences discovered (built + failed)
+  std::vector<std::string> warnings;
+  StageTimes times;
+  double wall_seconds = 0.0;
+  std::string started_utc, finished_utc;
+  int threads = 0;
+
+  /// 0 when every sequence was built, 1 when some failed (or none was found).
+  int exit_code() const;
+};
+
+/// Run a whole build. Throws ConfigError for a bad configuration or output
+/// path and InputError when the dataset root cannot be read: before any work.
+BuildResult run_build(const BuildOptions& options);
+
+/// Build one sequence into `out_dir` (replaced as a whole on success; left
+/// untouched on failure). Never throws for bad input: the result says why.
+SequenceResult build_sequence(const SequenceSource& sequence, const Config& config,
+                              const std::filesystem::path& out_dir,
+                              const std::function<void()>& on_frame = {});
+
+/// Provenance strings compiled into the binary.
+struct Provenance {
+  std::string version, git_commit, pcl, opencv, tbb;
+};
+Provenance provenance();
+
+}  // namespace gtbuild

@@ -1,0 +1,57 @@
+// Over-segmentation of a frame into clusters for the cluster vote (SPEC §3 step 3).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gtbuild/camera.hpp"
+#include "gtbuild/config.hpp"
+#include "gtbuild/image.hpp"
+
+namespace gtbuild {
+
+/// What a clustering method sees of one frame. Views only: no copies.
+struct FrameView {
+  const DepthImage& depth;         ///< D_k [m], 0 = undefined
+  const RgbImage& rgb;             ///< colour, or an empty image when the sequence has none
+  const CameraIntrinsics& camera;  ///< intrinsics of the sequence
+  const Mask& valid;               ///< pixels to cluster: defined and within d_max
+};
+
+/// Cluster id per pixel: 0..count-1 on every valid pixel, kNoCluster elsewhere.
+struct ClusterMap {
+  static constexpr std::int32_t kNoCluster = -1;
+  Image<std::int32_t> ids;
+  std::int32_t count = 0;
+
+  std::int32_t at(int u, int v) const { return ids(u, v); }
+  /// Pixel count per cluster.
+  std::vector<std::int64_t> sizes() const;
+};
+
+/// One clustering method. Implementations are immutable after construction and
+/// cluster() may be called from several threads at once.
+class Clusterer {
+ public:
+  virtual ~Clusterer() = default;
+  virtual std::string name() const = 0;
+  virtual ClusterMap cluster(const FrameView& frame) const = 0;
+};
+
+/// The method named by config.method; throws std::invalid_argument for an unknown one.
+std::unique_ptr<Clusterer> make_clusterer(const ClusterConfig& config);
+
+/// Names accepted by make_clusterer, in documentation order.
+std::vector<std::string> clustering_methods();
+
+/// Throws std::logic_error unless `map` covers exactly the valid pixels with
+/// ids in [0, count) and every id in use. Cheap; the pipeline checks every map.
+void check_cluster_map(const ClusterMap& map, const Mask& valid, const std::string& method);
+
+/// Renumber ids in first-appearance (row-major) order and drop unused ones,
+/// so that any method's output is canonical. Pixels outside `valid` get kNoCluster.
+void canonicalize(ClusterMap& map, const Mask& valid);
+
+}  // namespace gtbuild

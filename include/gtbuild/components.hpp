@@ -1,0 +1,28 @@
+// Connected components of a mask (SPEC §3 step 4, and the C key of the editor).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "gtbuild/image.hpp"
+
+namespace gtbuild {
+
+struct Components {
+  Image<std::int32_t> ids;            ///< component id per pixel, -1 outside the mask; ids in row-major first-pixel order
+  std::vector<std::int64_t> sizes;    ///< pixel count per component
+};
+
+/// Components of the non-zero pixels of `mask` (connectivity 4 or 8).
+Components connected_components(const Mask& mask, int connectivity);
+
+struct ComponentFilterResult {
+  std::int32_t kept_components = 0;
+  std::int32_t removed_components = 0;
+  std::int64_t removed_pixels = 0;
+};
+
+/// Clear the components of `mask` smaller than `min_size` pixels.
+ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, int connectivity);
+
+}  // namespace gtbuild

@@ -1,0 +1,65 @@
+// Configuration of every stage: plain structs with defaults and units.
+// configs/*.json mirror them 1:1 (item names in config_io.cpp); the core never
+// parses anything.
+#pragma once
+
+#include <string>
+
+namespace gtbuild {
+
+/// Algorithm 1 (SPEC §3): GT.* items of the technical report's Table 1 and ours.
+struct LabelConfig {
+  double difference_threshold = 0.010;  ///< GT.DifferenceThreshold, τ_GT [m]: a depth decrease larger than this is a change
+  double perc_threshold = 0.80;         ///< GT.PercThreshold, α_GT [fraction]: share of a cluster's comparable pixels that must change
+  double max_dist = 2.0;                ///< GT.MaxDist, d_max [m]: only points with depth <= d_max are considered
+  int min_component_size = 1000;        ///< GT.minConnectedComponentSize, n_cc [px]: smaller components of a new object are dropped
+  double depth_quadratic = 0.0;         ///< GT.DepthQuadraticThreshold, c [1/m]: τ(z) = τ_GT + c·z² (0 = off)
+  bool newly_defined_changed = false;   ///< GT.NewlyDefinedAsChanged: pixels undefined in k-1 and valid in k count as changed
+  int connectivity = 8;                 ///< GT.Connectivity: 4 or 8, neighbourhood of the connected components
+};
+
+/// Burst averaging: raw/<stem>/<n>.png -> filtered depth (SPEC §1).
+struct FilterConfig {
+  double outlier_distance = 0.03;  ///< Filter.OutlierDistance [m]: samples farther than this from the per-pixel median are rejected
+  double min_valid_fraction = 0.5; ///< Filter.MinValidFraction [fraction]: fewer defined, non-outlier samples -> undefined pixel
+};
+
+/// VCCS supervoxels (Papon et al. 2013, pcl::SupervoxelClustering).
+struct VccsConfig {
+  double voxel_resolution = 0.008;  ///< VCCS.VoxelResolution [m]: octree leaf size
+  double seed_resolution = 0.05;    ///< VCCS.SeedResolution [m]: spacing of the supervoxel seeds
+  double color_importance = 0.2;    ///< VCCS.ColorImportance [-]
+  double spatial_importance = 0.4;  ///< VCCS.SpatialImportance [-]
+  double normal_importance = 1.0;   ///< VCCS.NormalImportance [-]
+  bool single_camera_transform = false;  ///< VCCS.UseSingleCameraTransform: PCL's depth-dependent voxel transform
+};
+
+/// Which over-segmentation the cluster vote uses.
+struct ClusterConfig {
+  std::string method = "pixel";  ///< Cluster.Method: pixel | vccs
+  VccsConfig vccs;
+};
+
+/// Camera or scene motion between acquisitions (SPEC §3, camera motion).
+struct MotionConfig {
+  double max_disturbed_share = 0.03;    ///< Motion.MaxDisturbedShare [fraction of comparable px]
+  double max_unexplained_share = 0.03;  ///< Motion.MaxUnexplainedShare [fraction of comparable px]: changed pixels outside the new object
+  std::string action = "fail";          ///< Motion.Action: fail | warn | ignore
+};
+
+/// What a build writes besides labels/ and stats.
+struct OutputConfig {
+  bool overlay = true;       ///< Output.Overlay: write overlay/<stem>.png
+  int png_compression = 1;   ///< Output.PngCompression: zlib level 0..9 of the written PNGs
+};
+
+/// The whole configuration of a build.
+struct Config {
+  LabelConfig label;
+  FilterConfig filter;
+  ClusterConfig cluster;
+  MotionConfig motion;
+  OutputConfig output;
+};
+
+}  // namespace gtbuild

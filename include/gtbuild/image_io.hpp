@@ -1,0 +1,46 @@
+// PNG / JPEG decoding and encoding of the images of a sequence (OpenCV
+// imgcodecs underneath). Every error names the file and the reason.
+#pragma once
+
+#include <string>
+
+#include "gtbuild/files.hpp"
+#include "gtbuild/image.hpp"
+
+namespace gtbuild {
+
+/// Largest accepted image side and pixel count: a corrupt or hostile header
+/// must not cause a huge allocation.
+constexpr int kMaxImageSide = 16384;
+constexpr long long kMaxImagePixels = 64LL * 1024 * 1024;
+
+struct ImageHeader {
+  std::string format;   ///< "png" | "jpeg"
+  int width = 0;
+  int height = 0;
+  int bit_depth = 0;    ///< bits per channel
+  int channels = 0;
+};
+
+/// Header of a PNG or JPEG in memory, without decoding. Throws InputError(file).
+ImageHeader read_image_header(const Bytes& bytes, const std::string& file);
+
+/// A 16-bit single-channel depth PNG -> metres (value × depth_scale; 0 stays undefined).
+DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::string& file);
+
+/// An 8-bit colour PNG or JPEG (grey, RGB or RGBA) -> RGB.
+RgbImage decode_rgb(const Bytes& bytes, const std::string& file);
+
+/// A 16-bit (or 8-bit) single-channel label PNG.
+LabelImage decode_label_png(const Bytes& bytes, const std::string& file);
+
+/// 16-bit grey PNG of a label image.
+Bytes encode_label_png(const LabelImage& labels, int compression);
+/// 16-bit grey PNG of raw depth units (depth / depth_scale, rounded).
+Bytes encode_depth_png(const DepthImage& depth, double depth_scale, int compression);
+/// 8-bit RGB PNG.
+Bytes encode_rgb_png(const RgbImage& rgb, int compression);
+/// 8-bit RGB JPEG.
+Bytes encode_rgb_jpeg(const RgbImage& rgb, int quality);
+
+}  // namespace gtbuild

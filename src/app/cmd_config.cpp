@@ -1,0 +1,31 @@
+// gtbuild config [--config FILE] [--set ...] [--list]
+#include <cstdio>
+
+#include "cli_common.hpp"
+#include "gtbuild/config_io.hpp"
+
+namespace gtbuild::cli {
+
+Command add_config_command(CLI::App& app, GlobalArgs&) {
+  struct Args {
+    ConfigArgs config;
+    bool list = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("config", "print the effective configuration, or list the items");
+  args->config.add_to(cmd);
+  cmd->add_flag("--list", args->list, "list every item with type, unit, range and meaning");
+  return {cmd, [args]() -> int {
+            if (args->list) {
+              std::printf("%-32s %-8s %-9s %-24s %s\n", "item", "type", "unit", "range", "meaning");
+              for (const auto& it : config_items())
+                std::printf("%-32s %-8s %-9s %-24s %s\n", it.name.c_str(), it.type.c_str(), it.unit.c_str(),
+                            it.range.c_str(), it.description.c_str());
+              return kExitOk;
+            }
+            std::printf("%s\n", config_to_json(args->config.load()).c_str());
+            return kExitOk;
+          }};
+}
+
+}  // namespace gtbuild::cli

@@ -1,0 +1,287 @@
+#include "gtbuild/config_io.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include "gtbuild/clustering.hpp"
+
+namespace gtbuild {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+struct Item {
+  ConfigItemInfo info;
+  std::function<void(Config&, const json&)> set;  // validates; throws ConfigError
+  std::function<json(const Config&)> get;
+};
+
+[[noreturn]] void fail(const std::string& item, const std::string& why) {
+  throw ConfigError("config item '" + item + "': " + why);
+}
+
+std::string show(const json& v) { return v.dump(); }
+
+std::string range_text(double lo, double hi, bool lo_open) {
+  std::ostringstream s;
+  s << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
+  return s.str();
+}
+
+template <class Ref>
+Item number(const std::string& name, const std::string& unit, double lo, double hi, bool lo_open,
+            const std::string& description, Ref ref) {
+  Item it;
+  it.info = {name, "number", unit, range_text(lo, hi, lo_open), description};
+  it.set = [=](Config& c, const json& v) {
+    if (!v.is_number()) fail(name, "expected a number, got " + show(v));
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || x < lo || x > hi || (lo_open && x <= lo))
+      fail(name, show(v) + " is out of range " + range_text(lo, hi, lo_open));
+    ref(c) = x;
+  };
+  it.get = [=](const Config& c) { return json(ref(const_cast<Config&>(c))); };
+  return it;
+}
+
+template <class Ref>
+Item integer(const std::string& name, const std::string& unit, long long lo, long long hi,
+             const std::string& description, Ref ref, std::vector<long long> choices = {}) {
+  Item it;
+  std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (!choices.empty()) {
+    range.clear();
+    for (long long ch : choices) range += (range.empty() ? "" : " | ") + std::to_string(ch);
+  }
+  it.info = {name, "integer", unit, range, description};
+  it.set = [=](Config& c, const json& v) {
+    if (!v.is_number()) fail(name, "expected an integer, got " + show(v));
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || std::floor(x) != x) fail(name, "expected an integer, got " + show(v));
+    if (x < static_cast<double>(lo) || x > static_cast<double>(hi)) fail(name, show(v) + " is out of range " + range);
+    const long long n = static_cast<long long>(x);
+    if (!choices.empty() && std::find(choices.begin(), choices.end(), n) == choices.end())
+      fail(name, show(v) + " is not one of " + range);
+    ref(c) = static_cast<int>(n);
+  };
+  it.get = [=](const Config& c) { return json(ref(const_cast<Config&>(c))); };
+  return it;
+}
+
+template <class Ref>
+Item boolean(const std::string& name, const std::string& description, Ref ref) {
+  Item it;
+  it.info = {name, "boolean", "", "true | false", description};
+  it.set = [=](Config& c, const json& v) {
+    if (!v.is_boolean()) fail(name, "expected true or false, got " + show(v));
+    ref(c) = v.get<bool>();
+  };
+  it.get = [=](const Config& c) { return json(ref(const_cast<Config&>(c))); };
+  return it;
+}
+
+template <class Ref>
+Item choice(const std::string& name, std::vector<std::string> choices, const std::string& description, Ref ref) {
+  Item it;
+  std::string range;
+  for (const auto& ch : choices) range += (range.empty() ? "" : " | ") + ch;
+  it.info = {name, "string", "", range, description};
+  it.set = [=](Config& c, const json& v) {
+    if (!v.is_string()) fail(name, "expected one of " + range + ", got " + show(v));
+    const std::string s = v.get<std::string>();
+    if (std::find(choices.begin(), choices.end(), s) == choices.end())
+      fail(name, "'" + s + "' is not one of " + range);
+    ref(c) = s;
+  };
+  it.get = [=](const Config& c) { return json(ref(const_cast<Config&>(c))); };
+  return it;
+}
+
+// The table. Order = documentation order = order in written configurations.
+// Built on each call (a few microseconds): no static state in the library.
+std::vector<Item> items() {
+  {
+    std::vector<Item> t;
+    t.push_back(number("GT.DifferenceThreshold", "m", 0.0, 1.0, false,
+                       "τ_GT: a depth decrease larger than this is a change",
+                       [](Config& c) -> double& { return c.label.difference_threshold; }));
+    t.push_back(number("GT.PercThreshold", "fraction", 0.0, 1.0, false,
+                       "α_GT: a cluster goes to the new object when at least this share of its comparable pixels changed",
+                       [](Config& c) -> double& { return c.label.perc_threshold; }));
+    t.push_back(number("GT.MaxDist", "m", 0.0, 100.0, true, "d_max: only points with depth <= d_max are considered",
+                       [](Config& c) -> double& { return c.label.max_dist; }));
+    t.push_back(integer("GT.minConnectedComponentSize", "px", 0, 100000000,
+                        "n_cc: connected components of the new object smaller than this are dropped",
+                        [](Config& c) -> int& { return c.label.min_component_size; }));
+    t.push_back(number("GT.DepthQuadraticThreshold", "1/m", 0.0, 1.0, false,
+                       "c of the depth-dependent threshold τ(z) = τ_GT + c·z²; 0 = constant τ_GT",
+                       [](Config& c) -> double& { return c.label.depth_quadratic; }));
+    t.push_back(boolean("GT.NewlyDefinedAsChanged",
+                        "pixels undefined in frame k-1 and valid in k count as changed (vote and per-pixel)",
+                        [](Config& c) -> bool& { return c.label.newly_defined_changed; }));
+    t.push_back(integer("GT.Connectivity", "", 4, 8, "neighbourhood of connected components",
+                        [](Config& c) -> int& { return c.label.connectivity; }, {4, 8}));
+    t.push_back(number("Filter.OutlierDistance", "m", 0.0, 10.0, true,
+                       "burst filter: samples farther than this from the pixel's median are rejected",
+                       [](Config& c) -> double& { return c.filter.outlier_distance; }));
+    t.push_back(number("Filter.MinValidFraction", "fraction", 0.0, 1.0, true,
+                       "burst filter: a pixel needs at least this share of the burst defined (after outliers)",
+                       [](Config& c) -> double& { return c.filter.min_valid_fraction; }));
+    t.push_back(choice("Cluster.Method", clustering_methods(), "over-segmentation used by the cluster vote",
+                       [](Config& c) -> std::string& { return c.cluster.method; }));
+    t.push_back(number("VCCS.VoxelResolution", "m", 0.0, 1.0, true, "VCCS: octree voxel size",
+                       [](Config& c) -> double& { return c.cluster.vccs.voxel_resolution; }));
+    t.push_back(number("VCCS.SeedResolution", "m", 0.0, 10.0, true, "VCCS: spacing of supervoxel seeds",
+                       [](Config& c) -> double& { return c.cluster.vccs.seed_resolution; }));
+    t.push_back(number("VCCS.ColorImportance", "", 0.0, 1e6, false, "VCCS: weight of colour distance",
+                       [](Config& c) -> double& { return c.cluster.vccs.color_importance; }));
+    t.push_back(number("VCCS.SpatialImportance", "", 0.0, 1e6, false, "VCCS: weight of spatial distance",
+                       [](Config& c) -> double& { return c.cluster.vccs.spatial_importance; }));
+    t.push_back(number("VCCS.NormalImportance", "", 0.0, 1e6, false, "VCCS: weight of normal difference",
+                       [](Config& c) -> double& { return c.cluster.vccs.normal_importance; }));
+    t.push_back(boolean("VCCS.UseSingleCameraTransform",
+                        "VCCS: PCL's depth-dependent voxel transform for camera clouds",
+                        [](Config& c) -> bool& { return c.cluster.vccs.single_camera_transform; }));
+    t.push_back(number("Motion.MaxDisturbedShare", "fraction", 0.0, 1.0, false,
+                       "camera motion: limit of disturbed pixels per frame, share of comparable pixels",
+                       [](Config& c) -> double& { return c.motion.max_disturbed_share; }));
+    t.push_back(number("Motion.MaxUnexplainedShare", "fraction", 0.0, 1.0, false,
+                       "camera motion: limit of changed pixels left outside the new object, share of comparable pixels",
+                       [](Config& c) -> double& { return c.motion.max_unexplained_share; }));
+    t.push_back(choice("Motion.Action", {"fail", "warn", "ignore"},
+                       "what a detected camera motion does to the sequence",
+                       [](Config& c) -> std::string& { return c.motion.action; }));
+    t.push_back(boolean("Output.Overlay", "write overlay/<stem>.png",
+                        [](Config& c) -> bool& { return c.output.overlay; }));
+    t.push_back(integer("Output.PngCompression", "", 0, 9, "zlib level of written PNGs (0 fastest, 9 smallest)",
+                        [](Config& c) -> int& { return c.output.png_compression; }));
+    return t;
+  }
+}
+
+Item find_item(const std::string& name) {
+  const std::vector<Item> all = items();
+  for (const Item& it : all)
+    if (it.info.name == name) return it;
+  // Suggest a close name: same item ignoring case.
+  std::string lower = name;
+  std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+  for (const Item& it : all) {
+    std::string l = it.info.name;
+    std::transform(l.begin(), l.end(), l.begin(), ::tolower);
+    if (l == lower) fail(name, "unknown item (did you mean '" + it.info.name + "'?)");
+  }
+  fail(name, "unknown item (gtbuild config --list shows all items)");
+}
+
+void flatten(const json& j, const std::string& prefix, std::vector<std::pair<std::string, json>>& out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it->is_object())
+      flatten(*it, key, out);
+    else
+      out.emplace_back(key, *it);
+  }
+}
+
+}  // namespace
+
+std::string text_location(const std::string& text, std::size_t byte_offset) {
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i < text.size() && i < byte_offset; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+std::vector<ConfigItemInfo> config_items() {
+  std::vector<ConfigItemInfo> out;
+  for (const Item& it : items()) out.push_back(it.info);
+  return out;
+}
+
+void apply_config_json(Config& config, const std::string& text, const std::string& source) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // e.byte is 1-based position of the offending character.
+    throw ConfigError(source + ": invalid JSON at " + text_location(text, e.byte > 0 ? e.byte - 1 : 0) + ": " +
+                      e.what());
+  }
+  if (!doc.is_object()) throw ConfigError(source + ": a configuration must be a JSON object");
+  std::vector<std::pair<std::string, json>> flat;
+  flatten(doc, "", flat);
+  Config next = config;  // all or nothing
+  for (const auto& [name, value] : flat) {
+    if (!name.empty() && name[0] == '_') continue;  // "_comment" keys
+    try {
+      find_item(name).set(next, value);
+    } catch (const ConfigError& e) {
+      throw ConfigError(source + ": " + e.what());
+    }
+  }
+  config = next;
+}
+
+void apply_config_file(Config& config, const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot read configuration file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  apply_config_json(config, s.str(), path);
+}
+
+void set_config_item(Config& config, const std::string& item, const std::string& value) {
+  const Item it = find_item(item);
+  json v;
+  if (it.info.type == "string") {
+    v = value;  // bare words: --set Cluster.Method=vccs
+  } else {
+    try {
+      v = json::parse(value);
+    } catch (const json::parse_error&) {
+      fail(item, "cannot read '" + value + "' as " + it.info.type);
+    }
+  }
+  it.set(config, v);
+}
+
+void apply_config_assignment(Config& config, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError("--set '" + assignment + "': expected ITEM=VALUE");
+  set_config_item(config, assignment.substr(0, eq), assignment.substr(eq + 1));
+}
+
+std::string get_config_item(const Config& config, const std::string& item) {
+  return find_item(item).get(config).dump();
+}
+
+void validate_config(const Config& config) {
+  if (config.cluster.vccs.seed_resolution < config.cluster.vccs.voxel_resolution)
+    fail("VCCS.SeedResolution", "must be >= VCCS.VoxelResolution (" +
+                                    std::to_string(config.cluster.vccs.voxel_resolution) + ")");
+  // Re-check every item through its setter: a struct filled by code (not by
+  // JSON) gets the same validation.
+  Config scratch = config;
+  for (const Item& it : items()) it.set(scratch, it.get(config));
+}
+
+std::string config_to_json(const Config& config, int indent) {
+  json out = json::object();
+  for (const Item& it : items()) out[it.info.name] = it.get(config);
+  return out.dump(indent);
+}
+
+}  // namespace gtbuild

@@ -1,0 +1,60 @@
+#include <stdexcept>
+#include <string>
+
+#include "gtbuild/clustering.hpp"
+#include "methods.hpp"
+
+namespace gtbuild {
+
+std::vector<std::int64_t> ClusterMap::sizes() const {
+  std::vector<std::int64_t> n(static_cast<std::size_t>(count), 0);
+  const std::int32_t* id = ids.data();
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    if (id[i] >= 0) ++n[static_cast<std::size_t>(id[i])];
+  return n;
+}
+
+std::vector<std::string> clustering_methods() { return {"pixel", "vccs"}; }
+
+std::unique_ptr<Clusterer> make_clusterer(const ClusterConfig& config) {
+  if (config.method == "pixel") return make_pixel_clusterer();
+  if (config.method == "vccs") return make_vccs_clusterer(config.vccs);
+  throw std::invalid_argument("Cluster.Method: unknown method '" + config.method + "'");
+}
+
+void check_cluster_map(const ClusterMap& map, const Mask& valid, const std::string& method) {
+  if (!map.ids.same_size(valid))
+    throw std::logic_error("clustering '" + method + "' returned a map of the wrong size");
+  std::vector<char> used(static_cast<std::size_t>(map.count), 0);
+  for (std::size_t i = 0; i < valid.size(); ++i) {
+    const std::int32_t id = map.ids[i];
+    if (valid[i]) {
+      if (id < 0 || id >= map.count)
+        throw std::logic_error("clustering '" + method + "' left valid pixel " + std::to_string(i) +
+                               " without a cluster");
+      used[static_cast<std::size_t>(id)] = 1;
+    } else if (id != ClusterMap::kNoCluster) {
+      throw std::logic_error("clustering '" + method + "' clustered invalid pixel " + std::to_string(i));
+    }
+  }
+  for (std::size_t c = 0; c < used.size(); ++c)
+    if (!used[c]) throw std::logic_error("clustering '" + method + "' has empty cluster " + std::to_string(c));
+}
+
+void canonicalize(ClusterMap& map, const Mask& valid) {
+  std::vector<std::int32_t> remap(static_cast<std::size_t>(map.count), -1);
+  std::int32_t next = 0;
+  for (std::size_t i = 0; i < map.ids.size(); ++i) {
+    std::int32_t& id = map.ids[i];
+    if (!valid[i] || id < 0 || id >= map.count) {
+      id = ClusterMap::kNoCluster;
+      continue;
+    }
+    std::int32_t& r = remap[static_cast<std::size_t>(id)];
+    if (r < 0) r = next++;
+    id = r;
+  }
+  map.count = next;
+}
+
+}  // namespace gtbuild

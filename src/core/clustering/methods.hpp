@@ -1,0 +1,13 @@
+// Factories of the clustering methods (private to the core).
+#pragma once
+
+#include <memory>
+
+#include "gtbuild/clustering.hpp"
+
+namespace gtbuild {
+
+std::unique_ptr<Clusterer> make_pixel_clusterer();
+std::unique_ptr<Clusterer> make_vccs_clusterer(const VccsConfig& config);
+
+}  // namespace gtbuild

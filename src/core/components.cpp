@@ -1,0 +1,55 @@
+#include "gtbuild/components.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <stdexcept>
+#include <string>
+
+namespace gtbuild {
+
+Components connected_components(const Mask& mask, int connectivity) {
+  if (connectivity != 4 && connectivity != 8)
+    throw std::invalid_argument("connectivity must be 4 or 8, got " + std::to_string(connectivity));
+  Components out;
+  out.ids = Image<std::int32_t>(mask.width(), mask.height(), -1);
+  if (mask.empty()) return out;
+  // Views on our buffers: no copies. OpenCV labels background 0, components 1..n
+  // in raster order of their first pixel (sequential algorithm: CCL_WU).
+  const cv::Mat src(mask.height(), mask.width(), CV_8U, const_cast<std::uint8_t*>(mask.data()));
+  cv::Mat labels(mask.height(), mask.width(), CV_32S, out.ids.data());
+  cv::Mat stats, centroids;
+  const int n = cv::connectedComponentsWithStats(src, labels, stats, centroids, connectivity, CV_32S, cv::CCL_WU);
+  out.sizes.resize(static_cast<std::size_t>(n > 0 ? n - 1 : 0));
+  for (int i = 1; i < n; ++i) out.sizes[static_cast<std::size_t>(i - 1)] = stats.at<int>(i, cv::CC_STAT_AREA);
+  std::int32_t* id = out.ids.data();
+  for (std::size_t i = 0; i < out.ids.size(); ++i) id[i] -= 1;  // 0 -> -1, k -> k-1
+  return out;
+}
+
+ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, int connectivity) {
+  ComponentFilterResult r;
+  if (min_size <= 1) {
+    // Every component has at least one pixel: nothing to remove, but count them.
+    r.kept_components = static_cast<std::int32_t>(connected_components(mask, connectivity).sizes.size());
+    return r;
+  }
+  const Components cc = connected_components(mask, connectivity);
+  std::vector<char> drop(cc.sizes.size(), 0);
+  for (std::size_t c = 0; c < cc.sizes.size(); ++c) {
+    if (cc.sizes[c] < min_size) {
+      drop[c] = 1;
+      ++r.removed_components;
+      r.removed_pixels += cc.sizes[c];
+    } else {
+      ++r.kept_components;
+    }
+  }
+  if (r.removed_components == 0) return r;
+  std::uint8_t* m = mask.data();
+  const std::int32_t* id = cc.ids.data();
+  for (std::size_t i = 0; i < mask.size(); ++i)
+    if (id[i] >= 0 && drop[static_cast<std::size_t>(id[i])]) m[i] = 0;
+  return r;
+}
+
+}  // namespace gtbuild

@@ -1,0 +1,147 @@
+#include "gtbuild/labeler.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace gtbuild {
+
+VoteResult vote(const ClusterMap& clusters, const Changes& changes, const LabelConfig& config) {
+  require_same_size(clusters.ids, changes.map, "vote");
+  if (!(config.perc_threshold >= 0.0 && config.perc_threshold <= 1.0))
+    throw std::invalid_argument("GT.PercThreshold must be in [0, 1]");
+  const std::size_t n = static_cast<std::size_t>(clusters.count);
+  std::vector<std::int64_t> comparable(n, 0), changed(n, 0);
+  const std::int32_t* id = clusters.ids.data();
+  const std::uint8_t* cls = changes.map.data();
+  const std::size_t npx = changes.map.size();
+  const bool newly = config.newly_defined_changed;
+  for (std::size_t i = 0; i < npx; ++i) {
+    const std::int32_t c = id[i];
+    if (c < 0) continue;
+    const std::uint8_t f = cls[i];
+    if (f & kComparable) {
+      ++comparable[static_cast<std::size_t>(c)];
+      if (f & kChanged) ++changed[static_cast<std::size_t>(c)];
+    } else if (newly && (f & kNewlyDefined)) {
+      ++comparable[static_cast<std::size_t>(c)];
+      ++changed[static_cast<std::size_t>(c)];
+    }
+  }
+  VoteResult r;
+  r.clusters = clusters.count;
+  std::vector<std::uint8_t> votes(n, 0);
+  const double alpha = config.perc_threshold;
+  for (std::size_t c = 0; c < n; ++c) {
+    if (changed[c] > 0) ++r.candidate_clusters;
+    // changed >= α·comparable, with a margin against rounding of α (0.8·5 = 4).
+    const double need = alpha * static_cast<double>(comparable[c]) - 1e-9;
+    if (comparable[c] > 0 && changed[c] > 0 && static_cast<double>(changed[c]) >= need) {
+      votes[c] = 1;
+      ++r.voting_clusters;
+    }
+  }
+  r.object = Mask(changes.map.width(), changes.map.height(), 0);
+  std::uint8_t* obj = r.object.data();
+  for (std::size_t i = 0; i < npx; ++i) {
+    const std::int32_t c = id[i];
+    if (c < 0) continue;
+    const bool was_changed = (cls[i] & kChanged) || (newly && (cls[i] & kNewlyDefined));
+    if (votes[static_cast<std::size_t>(c)]) {
+      obj[i] = 1;
+      ++r.voted_pixels;
+      if (!was_changed) ++r.voted_unchanged;
+    } else if (was_changed) {
+      ++r.rejected_changed;
+    }
+  }
+  return r;
+}
+
+void update_labels(LabelImage& labels, const Mask& object, const Changes& changes, std::uint16_t k) {
+  require_same_size(labels, changes.map, "update_labels");
+  require_same_size(object, changes.map, "update_labels");
+  std::uint16_t* s = labels.data();
+  const std::uint8_t* obj = object.data();
+  const std::uint8_t* cls = changes.map.data();
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (obj[i]) s[i] = k;
+    if (cls[i] & kDisturbed) s[i] = kLabelNone;
+    if (!(cls[i] & kValid)) s[i] = kLabelNone;
+  }
+}
+
+LabelImage first_labels(const Changes& first) {
+  LabelImage s(first.map.width(), first.map.height(), kLabelNone);
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (first.map[i] & kValid) s[i] = kLabelBackground;
+  return s;
+}
+
+MotionCheck check_motion(const Changes& changes, const Mask& object, const MotionConfig& config) {
+  MotionCheck m;
+  const std::int64_t comparable = changes.counts.comparable;
+  if (comparable <= 0) return m;
+  std::int64_t unexplained = 0;
+  const std::uint8_t* cls = changes.map.data();
+  const std::uint8_t* obj = object.data();
+  for (std::size_t i = 0; i < changes.map.size(); ++i)
+    if ((cls[i] & kChanged) && !obj[i]) ++unexplained;
+  m.disturbed_share = static_cast<double>(changes.counts.disturbed) / static_cast<double>(comparable);
+  m.unexplained_share = static_cast<double>(unexplained) / static_cast<double>(comparable);
+  if (config.action == "ignore") return m;
+  std::ostringstream why;
+  why.precision(3);
+  if (m.disturbed_share > config.max_disturbed_share) {
+    why << std::fixed << 100.0 * m.disturbed_share << "% of the comparable pixels moved away from the camera (limit "
+        << 100.0 * config.max_disturbed_share << "%, Motion.MaxDisturbedShare)";
+  }
+  if (m.unexplained_share > config.max_unexplained_share) {
+    if (why.tellp() > 0) why << "; ";
+    why << std::fixed << 100.0 * m.unexplained_share
+        << "% of the comparable pixels got nearer outside the new object (limit "
+        << 100.0 * config.max_unexplained_share << "%, Motion.MaxUnexplainedShare)";
+  }
+  m.reason = why.str();
+  m.moved = !m.reason.empty();
+  if (m.moved) m.reason = "camera or scene moved: " + m.reason;
+  return m;
+}
+
+LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth,
+                     const DepthImage& depth, const ClusterMap& clusters, const LabelConfig& label_config,
+                     const MotionConfig& motion_config, std::uint16_t k) {
+  if (k < 2) throw std::invalid_argument("label_step: frame index must be >= 2");
+  require_same_size(previous_labels, depth, "label_step");
+  LabelStep step;
+  step.changes = detect_changes(previous_depth, depth, label_config);                            // steps 1, 2
+  VoteResult votes = vote(clusters, step.changes, label_config);                                 // step 3
+  step.counters.cc = remove_small_components(votes.object, label_config.min_component_size,     // step 4
+                                             label_config.connectivity);
+  step.labels = previous_labels;                                                                 // step 5
+  update_labels(step.labels, votes.object, step.changes, k);
+  step.counters.motion = check_motion(step.changes, votes.object, motion_config);
+
+  FrameCounters& c = step.counters;
+  c.changes = step.changes.counts;
+  c.clusters = votes.clusters;
+  c.candidate_clusters = votes.candidate_clusters;
+  c.voting_clusters = votes.voting_clusters;
+  c.voted_pixels = votes.voted_pixels;
+  c.voted_unchanged = votes.voted_unchanged;
+  c.rejected_changed = votes.rejected_changed;
+  for (std::size_t i = 0; i < step.labels.size(); ++i)
+    if (step.labels[i] == k) ++c.object_pixels;
+  return step;
+}
+
+std::vector<std::int64_t> label_histogram(const LabelImage& labels, std::uint16_t max_label) {
+  std::vector<std::int64_t> h(static_cast<std::size_t>(max_label) + 1, 0);
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const std::uint16_t l = labels[i];
+    if (l <= max_label) ++h[l];
+  }
+  return h;
+}
+
+}  // namespace gtbuild

@@ -1,0 +1,214 @@
+#include "gtbuild/image_io.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <cstring>
+
+#include "gtbuild/errors.hpp"
+
+namespace gtbuild {
+namespace {
+
+std::uint32_t be32(const std::uint8_t* p) {
+  return (std::uint32_t(p[0]) << 24) | (std::uint32_t(p[1]) << 16) | (std::uint32_t(p[2]) << 8) | p[3];
+}
+std::uint16_t be16(const std::uint8_t* p) { return static_cast<std::uint16_t>((p[0] << 8) | p[1]); }
+
+ImageHeader png_header(const Bytes& b, const std::string& file) {
+  // 8-byte signature, then the IHDR chunk: length, "IHDR", width, height, depth, colour type.
+  if (b.size() < 33) throw InputError(file, "truncated PNG (" + std::to_string(b.size()) + " bytes)");
+  if (std::memcmp(b.data() + 12, "IHDR", 4) != 0) throw InputError(file, "corrupt PNG: no IHDR chunk");
+  ImageHeader h;
+  h.format = "png";
+  const std::uint32_t w = be32(b.data() + 16), ht = be32(b.data() + 20);
+  if (w > 0x7fffffffu || ht > 0x7fffffffu) throw InputError(file, "corrupt PNG: image size out of range");
+  h.width = static_cast<int>(w);
+  h.height = static_cast<int>(ht);
+  h.bit_depth = b[24];
+  switch (b[25]) {
+    case 0: h.channels = 1; break;
+    case 2: h.channels = 3; break;
+    case 3: h.channels = 3; h.bit_depth = 8; break;  // palette -> RGB
+    case 4: h.channels = 2; break;
+    case 6: h.channels = 4; break;
+    default: throw InputError(file, "corrupt PNG: colour type " + std::to_string(b[25]));
+  }
+  return h;
+}
+
+ImageHeader jpeg_header(const Bytes& b, const std::string& file) {
+  std::size_t i = 2;
+  while (i + 4 <= b.size()) {
+    if (b[i] != 0xFF) throw InputError(file, "corrupt JPEG: bad marker");
+    const std::uint8_t m = b[i + 1];
+    if (m == 0xFF) { ++i; continue; }  // fill byte
+    if (m == 0xD8 || (m >= 0xD0 && m <= 0xD7) || m == 0x01) { i += 2; continue; }
+    if (m == 0xD9 || m == 0xDA) break;  // end of image / start of scan before any frame header
+    const std::size_t len = be16(b.data() + i + 2);
+    if (len < 2) throw InputError(file, "corrupt JPEG: bad segment length");
+    const bool sof = m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
+    if (sof) {
+      if (i + 10 > b.size()) break;
+      ImageHeader h;
+      h.format = "jpeg";
+      h.bit_depth = b[i + 4];
+      h.height = be16(b.data() + i + 5);
+      h.width = be16(b.data() + i + 7);
+      h.channels = b[i + 9];
+      return h;
+    }
+    i += 2 + len;
+  }
+  throw InputError(file, "truncated or corrupt JPEG: no frame header");
+}
+
+void check_dimensions(const ImageHeader& h, const std::string& file) {
+  if (h.width <= 0 || h.height <= 0)
+    throw InputError(file, "image has no pixels (" + std::to_string(h.width) + "x" + std::to_string(h.height) + ")");
+  if (h.width > kMaxImageSide || h.height > kMaxImageSide ||
+      static_cast<long long>(h.width) * h.height > kMaxImagePixels)
+    throw InputError(file, "image of " + std::to_string(h.width) + "x" + std::to_string(h.height) +
+                               " pixels exceeds the limit of " + std::to_string(kMaxImageSide) + " per side");
+}
+
+cv::Mat decode(const Bytes& bytes, const std::string& file, const ImageHeader& h) {
+  check_dimensions(h, file);
+  cv::Mat out;
+  try {
+    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<std::uint8_t*>(bytes.data()));
+    out = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw InputError(file, "cannot decode " + h.format + ": " + e.msg);
+  }
+  if (out.empty()) throw InputError(file, "corrupt or truncated " + h.format + ": decoding failed");
+  if (out.cols != h.width || out.rows != h.height)
+    throw InputError(file, "decoded size differs from the header");
+  return out;
+}
+
+}  // namespace
+
+ImageHeader read_image_header(const Bytes& b, const std::string& file) {
+  static constexpr std::uint8_t kPng[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
+  if (b.empty()) throw InputError(file, "empty file");
+  if (b.size() >= 8 && std::memcmp(b.data(), kPng, 8) == 0) return png_header(b, file);
+  if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return jpeg_header(b, file);
+  throw InputError(file, "not a PNG or JPEG file");
+}
+
+DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::string& file) {
+  const ImageHeader h = read_image_header(bytes, file);
+  if (h.format != "png") throw InputError(file, "depth must be a PNG, got " + h.format);
+  if (h.channels != 1)
+    throw InputError(file, "depth must have one channel, got " + std::to_string(h.channels) + " channels");
+  if (h.bit_depth != 16)
+    throw InputError(file, "depth must be 16-bit, got " + std::to_string(h.bit_depth) + "-bit");
+  const cv::Mat m = decode(bytes, file, h);
+  if (m.type() != CV_16UC1) throw InputError(file, "depth did not decode to 16-bit single channel");
+  DepthImage d(m.cols, m.rows, 0.0f);
+  for (int v = 0; v < m.rows; ++v) {
+    const std::uint16_t* src = m.ptr<std::uint16_t>(v);
+    float* dst = d.row(v);
+    for (int u = 0; u < m.cols; ++u) dst[u] = static_cast<float>(src[u] * depth_scale);
+  }
+  return d;
+}
+
+RgbImage decode_rgb(const Bytes& bytes, const std::string& file) {
+  const ImageHeader h = read_image_header(bytes, file);
+  if (h.bit_depth != 8) throw InputError(file, "colour image must be 8-bit, got " + std::to_string(h.bit_depth) + "-bit");
+  const cv::Mat m = decode(bytes, file, h);
+  if (m.depth() != CV_8U) throw InputError(file, "colour image must be 8-bit");
+  RgbImage out(m.cols, m.rows);
+  const int ch = m.channels();
+  if (ch != 1 && ch != 3 && ch != 4 && ch != 2)
+    throw InputError(file, "colour image with " + std::to_string(ch) + " channels");
+  for (int v = 0; v < m.rows; ++v) {
+    const std::uint8_t* src = m.ptr<std::uint8_t>(v);
+    Rgb* dst = out.row(v);
+    for (int u = 0; u < m.cols; ++u) {
+      const std::uint8_t* p = src + static_cast<std::ptrdiff_t>(u) * ch;
+      if (ch <= 2)
+        dst[u] = {p[0], p[0], p[0]};
+      else
+        dst[u] = {p[2], p[1], p[0]};  // OpenCV decodes to BGR(A)
+    }
+  }
+  return out;
+}
+
+LabelImage decode_label_png(const Bytes& bytes, const std::string& file) {
+  const ImageHeader h = read_image_header(bytes, file);
+  if (h.format != "png") throw InputError(file, "labels must be a PNG");
+  if (h.channels != 1) throw InputError(file, "labels must have one channel, got " + std::to_string(h.channels));
+  if (h.bit_depth != 16 && h.bit_depth != 8)
+    throw InputError(file, "labels must be 8- or 16-bit, got " + std::to_string(h.bit_depth) + "-bit");
+  const cv::Mat m = decode(bytes, file, h);
+  LabelImage out(m.cols, m.rows, 0);
+  for (int v = 0; v < m.rows; ++v) {
+    std::uint16_t* dst = out.row(v);
+    if (m.type() == CV_16UC1) {
+      std::memcpy(dst, m.ptr<std::uint16_t>(v), sizeof(std::uint16_t) * static_cast<std::size_t>(m.cols));
+    } else {
+      const std::uint8_t* src = m.ptr<std::uint8_t>(v);
+      for (int u = 0; u < m.cols; ++u) dst[u] = src[u];
+    }
+  }
+  return out;
+}
+
+namespace {
+Bytes encode_png(const cv::Mat& m, int compression) {
+  std::vector<uchar> buf;
+  const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, compression};
+  if (!cv::imencode(".png", m, buf, params)) throw std::runtime_error("PNG encoding failed");
+  return Bytes(buf.begin(), buf.end());
+}
+}  // namespace
+
+Bytes encode_label_png(const LabelImage& labels, int compression) {
+  const cv::Mat m(labels.height(), labels.width(), CV_16UC1, const_cast<std::uint16_t*>(labels.data()));
+  return encode_png(m, compression);
+}
+
+Bytes encode_depth_png(const DepthImage& depth, double depth_scale, int compression) {
+  cv::Mat m(depth.height(), depth.width(), CV_16UC1);
+  for (int v = 0; v < depth.height(); ++v) {
+    const float* src = depth.row(v);
+    std::uint16_t* dst = m.ptr<std::uint16_t>(v);
+    for (int u = 0; u < depth.width(); ++u) {
+      const double units = std::round(static_cast<double>(src[u]) / depth_scale);
+      dst[u] = units <= 0.0 ? 0 : units >= 65535.0 ? 65535 : static_cast<std::uint16_t>(units);
+    }
+  }
+  return encode_png(m, compression);
+}
+
+namespace {
+cv::Mat to_bgr(const RgbImage& rgb) {
+  cv::Mat m(rgb.height(), rgb.width(), CV_8UC3);
+  for (int v = 0; v < rgb.height(); ++v) {
+    const Rgb* src = rgb.row(v);
+    std::uint8_t* dst = m.ptr<std::uint8_t>(v);
+    for (int u = 0; u < rgb.width(); ++u) {
+      dst[3 * u + 0] = src[u].b;
+      dst[3 * u + 1] = src[u].g;
+      dst[3 * u + 2] = src[u].r;
+    }
+  }
+  return m;
+}
+}  // namespace
+
+Bytes encode_rgb_png(const RgbImage& rgb, int compression) { return encode_png(to_bgr(rgb), compression); }
+
+Bytes encode_rgb_jpeg(const RgbImage& rgb, int quality) {
+  std::vector<uchar> buf;
+  const std::vector<int> params = {cv::IMWRITE_JPEG_QUALITY, quality};
+  if (!cv::imencode(".jpg", to_bgr(rgb), buf, params)) throw std::runtime_error("JPEG encoding failed");
+  return Bytes(buf.begin(), buf.end());
+}
+
+}  // namespace gtbuild

@@ -1,0 +1,117 @@
+// PCL's PCD reader; the only io unit that sees PCL headers.
+#include "gtbuild/pcd_io.hpp"
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/conversions.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "gtbuild/errors.hpp"
+#include "gtbuild/image_io.hpp"
+
+namespace gtbuild {
+namespace {
+
+bool has_field(const pcl::PCLPointCloud2& c, const std::string& name) {
+  for (const auto& f : c.fields)
+    if (f.name == name) return true;
+  return false;
+}
+
+/// Fit x/z = (u - cx)/fx and y/z = (v - cy)/fy by least squares over the
+/// defined points. Returns nothing when too few points or the fit is poor.
+std::optional<CameraIntrinsics> fit_intrinsics(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
+  Eigen::Matrix2d au = Eigen::Matrix2d::Zero(), av = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d bu = Eigen::Vector2d::Zero(), bv = Eigen::Vector2d::Zero();
+  std::size_t n = 0;
+  for (std::uint32_t v = 0; v < cloud.height; ++v) {
+    for (std::uint32_t u = 0; u < cloud.width; ++u) {
+      const auto& p = cloud.at(u, v);
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || p.z <= 0.0f) continue;
+      const double x = p.x / p.z, y = p.y / p.z;
+      const Eigen::Vector2d ru(u, 1.0), rv(v, 1.0);
+      au += ru * ru.transpose();
+      bu += ru * x;
+      av += rv * rv.transpose();
+      bv += rv * y;
+      ++n;
+    }
+  }
+  if (n < 100) return std::nullopt;
+  const Eigen::Vector2d su = au.ldlt().solve(bu), sv = av.ldlt().solve(bv);  // x/z = a·u + b
+  if (!(su[0] > 0.0) || !(sv[0] > 0.0)) return std::nullopt;
+  CameraIntrinsics c;
+  c.fx = 1.0 / su[0];
+  c.cx = -su[1] * c.fx;
+  c.fy = 1.0 / sv[0];
+  c.cy = -sv[1] * c.fy;
+  c.depth_scale = 0.001;
+  if (!std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) || !std::isfinite(c.cy))
+    return std::nullopt;
+  return c;
+}
+
+}  // namespace
+
+PcdFrame read_organized_pcd(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  pcl::PCLPointCloud2 blob;
+  pcl::PCDReader reader;
+  // Check the header first: size limits before PCL allocates the points.
+  {
+    pcl::PCLPointCloud2 header;
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    int version = 0, type = 0;
+    unsigned int offset = 0;
+    if (reader.readHeader(name, header, origin, orientation, version, type, offset) != 0)
+      throw InputError(name, "not a readable PCD file (bad header)");
+    if (header.height <= 1)
+      throw InputError(name, "PCD cloud is not organized (height " + std::to_string(header.height) + ")");
+    if (header.width > static_cast<std::uint32_t>(kMaxImageSide) ||
+        header.height > static_cast<std::uint32_t>(kMaxImageSide) ||
+        static_cast<long long>(header.width) * header.height > kMaxImagePixels)
+      throw InputError(name, "PCD cloud of " + std::to_string(header.width) + "x" + std::to_string(header.height) +
+                                 " points exceeds the size limit");
+    if (!has_field(header, "x") || !has_field(header, "y") || !has_field(header, "z"))
+      throw InputError(name, "PCD cloud has no x y z fields");
+  }
+  try {
+    if (reader.read(name, blob) != 0) throw InputError(name, "cannot read PCD data (corrupt or truncated)");
+  } catch (const pcl::PCLException& e) {
+    throw InputError(name, std::string("cannot read PCD data: ") + e.what());
+  }
+  if (blob.width * static_cast<std::size_t>(blob.height) * blob.point_step > blob.data.size())
+    throw InputError(name, "PCD data shorter than its header says");
+
+  PcdFrame out;
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  pcl::fromPCLPointCloud2(blob, xyz);
+  const int w = static_cast<int>(xyz.width), h = static_cast<int>(xyz.height);
+  out.depth = DepthImage(w, h, 0.0f);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const float z = xyz.at(u, v).z;
+      out.depth(u, v) = (std::isfinite(z) && z > 0.0f) ? z : 0.0f;
+    }
+  if (has_field(blob, "rgb") || has_field(blob, "rgba")) {
+    pcl::PointCloud<pcl::PointXYZRGBA> colour;
+    pcl::fromPCLPointCloud2(blob, colour);
+    out.rgb = RgbImage(w, h);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        const auto& p = colour.at(u, v);
+        out.rgb(u, v) = {p.r, p.g, p.b};
+      }
+  }
+  out.fitted = fit_intrinsics(xyz);
+  return out;
+}
+
+void quiet_pcl_console() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
+
+}  // namespace gtbuild

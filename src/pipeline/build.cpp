@@ -1,0 +1,314 @@
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <ctime>
+#include <memory>
+#include <mutex>
+#include <unistd.h>
+
+#include "gtbuild/build.hpp"
+#include "gtbuild/changes.hpp"
+#include "gtbuild/clustering.hpp"
+#include "gtbuild/config_io.hpp"
+#include "gtbuild/errors.hpp"
+#include "gtbuild/frame_loader.hpp"
+#include "gtbuild/image_io.hpp"
+#include "pipeline_internal.hpp"
+
+namespace gtbuild {
+namespace fs = std::filesystem;
+
+StageTimes& StageTimes::operator+=(const StageTimes& o) {
+  discover += o.discover;
+  load += o.load;
+  cluster += o.cluster;
+  label += o.label;
+  write += o.write;
+  return *this;
+}
+
+int BuildResult::exit_code() const { return (failures.empty() && !sequences.empty()) ? 0 : 1; }
+
+Provenance provenance() {
+  return {GTBUILD_VERSION, GTBUILD_GIT_COMMIT, GTBUILD_PCL_VERSION, GTBUILD_OPENCV_VERSION, GTBUILD_TBB_VERSION};
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+/// Everything one frame carries through the pipeline stages.
+struct FrameWork {
+  std::size_t index = 0;
+  Frame frame;
+  Mask valid;
+  ClusterMap clusters;
+  LabelImage labels;
+  FrameRecord record;
+  double t_load = 0, t_cluster = 0, t_label = 0, t_write = 0;
+};
+using WorkPtr = std::shared_ptr<FrameWork>;
+
+/// Thread-safe accumulation of per-stage times of one sequence.
+struct TimeSink {
+  std::mutex m;
+  StageTimes t;
+  void add(const FrameWork& w) {
+    std::lock_guard<std::mutex> lock(m);
+    t.load += w.t_load;
+    t.cluster += w.t_cluster;
+    t.label += w.t_label;
+    t.write += w.t_write;
+  }
+};
+
+/// The staging directory of a sequence's output: built there, renamed into
+/// place when complete, so a failed or interrupted build leaves the previous
+/// output as it was.
+struct Staging {
+  fs::path final_dir, dir;
+  explicit Staging(const fs::path& out_dir) : final_dir(out_dir) {
+    dir = out_dir.parent_path() / ("." + out_dir.filename().string() + ".staging." + std::to_string(::getpid()));
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    fs::create_directories(dir / "labels");
+  }
+  void commit() {
+    std::error_code ec;
+    const fs::path old = final_dir.parent_path() / ("." + final_dir.filename().string() + ".old." +
+                                                    std::to_string(::getpid()));
+    fs::remove_all(old, ec);
+    if (fs::exists(final_dir, ec)) fs::rename(final_dir, old);
+    fs::rename(dir, final_dir);
+    fs::remove_all(old, ec);
+    dir.clear();
+  }
+  ~Staging() {
+    if (!dir.empty()) {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  }
+};
+
+void write_frame_outputs(const FrameWork& w, const Staging& staging, const SequenceResult& seq, const Config& config) {
+  const std::string name = w.frame.stem + ".png";
+  write_file_atomic(staging.dir / "labels" / name, encode_label_png(w.labels, config.output.png_compression));
+  if (config.output.overlay) {
+    const RgbImage overlay = make_overlay(w.labels, w.frame.rgb, w.frame.depth);
+    write_file_atomic(staging.dir / "overlay" / name, encode_rgb_png(overlay, config.output.png_compression));
+  }
+  (void)seq;
+}
+
+std::string frame_file(const SequenceSource& s, std::size_t index) {
+  const FrameFiles& f = s.frames[index];
+  if (f.filtered) return f.filtered->string();
+  if (!f.raw.empty()) return (f.raw.front().parent_path()).string();
+  return f.depth.string();
+}
+
+}  // namespace
+
+SequenceResult build_sequence(const SequenceSource& sequence, const Config& config, const fs::path& out_dir,
+                              const std::function<void()>& on_frame) {
+  SequenceResult result;
+  result.id = sequence.id;
+  result.camera = sequence.camera;
+  result.camera_source = sequence.camera_file.empty() ? "default (Kinect v1)" : sequence.camera_file;
+  TimeSink times;
+  try {
+    const std::unique_ptr<Clusterer> clusterer = make_clusterer(config.cluster);
+    Staging staging(out_dir);
+    const std::size_t n = sequence.frames.size();
+    std::size_t next = 0;
+    WorkPtr previous;  // frame k-1 after labelling (owned by the serial label stage)
+    std::vector<FrameRecord> records;
+    records.reserve(n);
+
+    const std::size_t tokens = 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()) + 1;
+    tbb::parallel_pipeline(
+        tokens,
+        tbb::make_filter<void, WorkPtr>(tbb::filter_mode::serial_in_order,
+                                        [&](tbb::flow_control& fc) -> WorkPtr {
+                                          if (next >= n) {
+                                            fc.stop();
+                                            return nullptr;
+                                          }
+                                          auto w = std::make_shared<FrameWork>();
+                                          w->index = next++;
+                                          return w;
+                                        }) &
+            // Load and cluster: independent per frame.
+            tbb::make_filter<WorkPtr, WorkPtr>(
+                tbb::filter_mode::parallel,
+                [&](WorkPtr w) {
+                  auto t0 = Clock::now();
+                  w->frame = load_frame(sequence, w->index, config.filter);
+                  w->t_load = seconds_since(t0);
+                  if (w->index > 0) {
+                    t0 = Clock::now();
+                    w->valid = valid_mask(w->frame.depth, config.label.max_dist);
+                    const CameraIntrinsics camera =
+                        (sequence.camera_file.empty() && w->frame.fitted_camera) ? *w->frame.fitted_camera
+                                                                                 : sequence.camera;
+                    const FrameView view{w->frame.depth, w->frame.rgb, camera, w->valid};
+                    w->clusters = clusterer->cluster(view);
+                    check_cluster_map(w->clusters, w->valid, clusterer->name());
+                    w->t_cluster = seconds_since(t0);
+                  }
+                  return w;
+                }) &
+            // Algorithm 1: strictly in frame order.
+            tbb::make_filter<WorkPtr, WorkPtr>(
+                tbb::filter_mode::serial_in_order,
+                [&](WorkPtr w) {
+                  const auto t0 = Clock::now();
+                  const std::uint16_t k = static_cast<std::uint16_t>(w->index + 1);
+                  FrameRecord& rec = w->record;
+                  rec.stem = w->frame.stem;
+                  rec.index = k;
+                  rec.depth_source = w->frame.depth_source;
+                  rec.filter_outliers = w->frame.filter.outliers_rejected;
+                  if (k == 1) {
+                    result.width = w->frame.depth.width();
+                    result.height = w->frame.depth.height();
+                    if (sequence.camera_file.empty() && w->frame.fitted_camera) {
+                      result.camera = *w->frame.fitted_camera;
+                      result.camera_source = "fitted to the points of " + sequence.frames[0].depth.filename().string();
+                    }
+                    const Changes first = classify_first(w->frame.depth, config.label);
+                    w->labels = first_labels(first);
+                    rec.counters.changes = first.counts;
+                  } else {
+                    if (!w->frame.depth.same_size(previous->frame.depth))
+                      throw InputError(frame_file(sequence, w->index),
+                                       "size " + std::to_string(w->frame.depth.width()) + "x" +
+                                           std::to_string(w->frame.depth.height()) + " differs from frame " +
+                                           previous->frame.stem + "'s " + std::to_string(result.width) + "x" +
+                                           std::to_string(result.height));
+                    LabelStep step = label_step(previous->labels, previous->frame.depth, w->frame.depth, w->clusters,
+                                                config.label, config.motion, k);
+                    w->labels = std::move(step.labels);
+                    rec.counters = step.counters;
+                    if (rec.counters.motion.moved) {
+                      const std::string msg = "frame " + w->frame.stem + ": " + rec.counters.motion.reason;
+                      if (config.motion.action == "fail")
+                        throw InputError(frame_file(sequence, w->index), rec.counters.motion.reason);
+                      result.warnings.push_back(msg);
+                    }
+                  }
+                  rec.label_pixels = label_histogram(w->labels, k);
+                  rec.total_pixels = static_cast<std::int64_t>(w->labels.size());
+                  records.push_back(rec);
+                  // Frame k-1 is no longer needed once k is labelled.
+                  previous = w;
+                  w->t_label = seconds_since(t0);
+                  return w;
+                }) &
+            // Encode and write: independent per frame.
+            tbb::make_filter<WorkPtr, void>(tbb::filter_mode::parallel, [&](WorkPtr w) {
+              const auto t0 = Clock::now();
+              write_frame_outputs(*w, staging, result, config);
+              w->t_write = seconds_since(t0);
+              times.add(*w);
+              // Free the big buffers now; `previous` may still hold depth/labels.
+              w->clusters = ClusterMap{};
+              w->valid = Mask{};
+              w->frame.rgb = RgbImage{};
+              if (on_frame) on_frame();
+            }));
+    previous.reset();
+    result.frames = std::move(records);
+    result.ok = true;
+    write_file_atomic(staging.dir / "stats.json", sequence_stats_json(result, config));
+    staging.commit();
+  } catch (const InputError& e) {
+    result.ok = false;
+    result.error = e.what();
+  } catch (const std::exception& e) {
+    result.ok = false;
+    result.error = sequence.id + ": " + e.what();
+  }
+  result.times = times.t;
+  if (!result.ok) result.frames.clear();
+  return result;
+}
+
+BuildResult run_build(const BuildOptions& options) {
+  validate_config(options.config);
+  BuildResult out;
+  out.started_utc = utc_now();
+  out.threads = tbb::this_task_arena::max_concurrency();
+  const auto t_start = Clock::now();
+
+  std::error_code ec;
+  if (options.out.empty()) throw ConfigError("--out: an output directory is required");
+  const fs::path data_abs = fs::weakly_canonical(options.dataset, ec);
+  const fs::path out_abs = fs::weakly_canonical(options.out, ec);
+  {
+    const std::string d = data_abs.string() + "/", o = out_abs.string() + "/";
+    if (o.compare(0, d.size(), d) == 0)
+      throw ConfigError("--out " + options.out.string() + ": the output directory is inside the dataset " +
+                        options.dataset.string() + " (write it elsewhere: the recordings stay read-only)");
+  }
+
+  auto t0 = Clock::now();
+  DiscoveryOptions dopt;
+  dopt.exclude.push_back(options.out);
+  dopt.edits_root = options.edits_root;
+  Discovery found = discover_dataset(options.dataset, dopt);
+  out.times.discover = seconds_since(t0);
+  out.warnings = found.warnings;
+  out.failures = found.failures;
+  out.sequences_found = found.sequences.size() + found.failures.size();
+
+  fs::create_directories(options.out, ec);
+  if (ec) throw ConfigError("--out " + options.out.string() + ": cannot create: " + ec.message());
+
+  std::int64_t total_frames = 0;
+  for (const auto& s : found.sequences) total_frames += static_cast<std::int64_t>(s.frames.size());
+  Progress progress(total_frames, options.progress);
+
+  out.sequences.resize(found.sequences.size());
+  tbb::parallel_for(std::size_t{0}, found.sequences.size(), [&](std::size_t i) {
+    const SequenceSource& s = found.sequences[i];
+    out.sequences[i] = build_sequence(s, options.config, options.out / s.id, [&] { progress.frame_done(); });
+  });
+  progress.finish();
+
+  for (const auto& s : out.sequences) {
+    out.times += s.times;
+    if (!s.ok) out.failures.push_back({s.id, s.error});
+    for (const auto& w : s.warnings) out.warnings.push_back(s.id + ": " + w);
+  }
+  std::sort(out.failures.begin(), out.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  if (found.sequences.empty() && found.failures.empty())
+    out.failures.push_back({".", options.dataset.string() + ": no sequences found (a sequence is a directory with "
+                                                           "depth/ or organized .pcd files)"});
+
+  out.wall_seconds = seconds_since(t_start);
+  out.finished_utc = utc_now();
+  write_file_atomic(options.out / "frames.csv", frames_csv(out));
+  write_file_atomic(options.out / "dataset_stats.json", dataset_stats_json(out, options));
+  return out;
+}
+
+}  // namespace gtbuild

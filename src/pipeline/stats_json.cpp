@@ -1,0 +1,244 @@
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "gtbuild/config_io.hpp"
+#include "pipeline_internal.hpp"
+
+namespace gtbuild {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+std::int64_t objects_visible(const FrameRecord& f) {
+  std::int64_t n = 0;
+  for (std::size_t l = 2; l < f.label_pixels.size(); ++l)
+    if (f.label_pixels[l] > 0) ++n;
+  return n;
+}
+
+std::int64_t labelled_pixels(const FrameRecord& f) {
+  std::int64_t n = 0;
+  for (std::size_t l = 1; l < f.label_pixels.size(); ++l) n += f.label_pixels[l];
+  return n;
+}
+
+std::int64_t placed_pixels(const FrameRecord& f) {
+  return f.index < f.label_pixels.size() && f.index >= 2 ? f.label_pixels[f.index] : 0;
+}
+
+json frame_json(const FrameRecord& f) {
+  const FrameCounters& c = f.counters;
+  json j;
+  j["stem"] = f.stem;
+  j["index"] = f.index;
+  j["depth_source"] = f.depth_source;
+  j["defined"] = c.changes.defined;
+  j["valid"] = c.changes.valid;
+  j["comparable"] = c.changes.comparable;
+  j["changed"] = c.changes.changed;
+  j["disturbed"] = c.changes.disturbed;
+  j["newly_defined"] = c.changes.newly_defined;
+  j["clusters"] = c.clusters;
+  j["candidate_clusters"] = c.candidate_clusters;
+  j["voting_clusters"] = c.voting_clusters;
+  j["voted_pixels"] = c.voted_pixels;
+  j["voted_unchanged_pixels"] = c.voted_unchanged;
+  j["rejected_changed_pixels"] = c.rejected_changed;
+  j["cc_kept_components"] = c.cc.kept_components;
+  j["cc_removed_components"] = c.cc.removed_components;
+  j["cc_removed_pixels"] = c.cc.removed_pixels;
+  j["object_pixels"] = placed_pixels(f);
+  j["disturbed_share"] = c.motion.disturbed_share;
+  j["unexplained_share"] = c.motion.unexplained_share;
+  if (f.depth_source == "raw") j["filter_outliers"] = f.filter_outliers;
+  j["labelled_pixels"] = labelled_pixels(f);
+  j["objects_visible"] = objects_visible(f);
+  json per = json::object();
+  for (std::size_t l = 0; l < f.label_pixels.size(); ++l)
+    if (f.label_pixels[l] > 0 || l >= 2) per[std::to_string(l)] = f.label_pixels[l];
+  j["pixels_per_label"] = per;
+  return j;
+}
+
+json camera_json(const CameraIntrinsics& c, const std::string& source) {
+  return json{{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"depth_scale", c.depth_scale},
+              {"source", source}};
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char ch : s) {
+    if (ch == '"') out += '"';
+    out += ch;
+  }
+  return out + "\"";
+}
+
+double quantile(std::vector<std::int64_t> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return static_cast<double>(v[lo]) + (pos - static_cast<double>(lo)) * static_cast<double>(v[hi] - v[lo]);
+}
+
+}  // namespace
+
+std::string sequence_stats_json(const SequenceResult& r, const Config& config) {
+  (void)config;
+  json j;
+  j["sequence"] = r.id;
+  j["frames"] = r.frames.size();
+  j["width"] = r.width;
+  j["height"] = r.height;
+  j["camera"] = camera_json(r.camera, r.camera_source);
+  json objects = json::array();
+  const FrameRecord* last = r.frames.empty() ? nullptr : &r.frames.back();
+  std::int64_t changed = 0, disturbed = 0, cc_removed = 0, newly = 0;
+  for (const FrameRecord& f : r.frames) {
+    changed += f.counters.changes.changed;
+    disturbed += f.counters.changes.disturbed;
+    newly += f.counters.changes.newly_defined;
+    cc_removed += f.counters.cc.removed_pixels;
+    if (f.index < 2) continue;
+    json o;
+    o["label"] = f.index;
+    o["placed_in"] = f.stem;
+    o["pixels_placed"] = placed_pixels(f);
+    o["pixels_last_frame"] = last && f.index < last->label_pixels.size() ? last->label_pixels[f.index] : 0;
+    objects.push_back(o);
+  }
+  j["objects"] = objects;
+  j["totals"] = json{{"changed", changed},
+                     {"disturbed", disturbed},
+                     {"newly_defined", newly},
+                     {"cc_removed_pixels", cc_removed}};
+  j["warnings"] = r.warnings;
+  json frames = json::array();
+  for (const FrameRecord& f : r.frames) frames.push_back(frame_json(f));
+  j["frame_stats"] = frames;
+  return j.dump(1) + "\n";
+}
+
+std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options) {
+  json j;
+  const Provenance p = provenance();
+  j["gtbuild"] = json{{"version", p.version},
+                      {"git_commit", p.git_commit},
+                      {"pcl", p.pcl},
+                      {"opencv", p.opencv},
+                      {"tbb", p.tbb}};
+  json run;
+  run["dataset"] = options.dataset.string();
+  run["out"] = options.out.string();
+  run["started"] = r.started_utc;
+  run["finished"] = r.finished_utc;
+  run["wall_seconds"] = r.wall_seconds;
+  run["threads"] = r.threads;
+  run["time_per_stage_seconds"] = json{{"discover", r.times.discover},
+                                       {"load", r.times.load},
+                                       {"cluster", r.times.cluster},
+                                       {"label", r.times.label},
+                                       {"write", r.times.write}};
+  j["run"] = run;
+  j["config"] = json::parse(config_to_json(options.config));
+
+  std::int64_t built = 0, frames = 0, images = 0, objects_placed = 0, objects_found = 0;
+  std::int64_t total_px = 0, labelled_px = 0, object_px = 0, disturbed = 0, cc_removed = 0, changed = 0;
+  std::map<std::int64_t, std::int64_t> per_image;
+  std::vector<std::int64_t> sizes;
+  json per_sequence = json::array();
+  for (const SequenceResult& s : r.sequences) {
+    json ps{{"sequence", s.id}, {"status", s.ok ? "built" : "failed"}, {"frames", s.frames.size()}};
+    if (!s.ok) {
+      per_sequence.push_back(ps);
+      continue;
+    }
+    ++built;
+    std::int64_t seq_objects = 0;
+    for (const FrameRecord& f : s.frames) {
+      ++frames;
+      disturbed += f.counters.changes.disturbed;
+      cc_removed += f.counters.cc.removed_pixels;
+      changed += f.counters.changes.changed;
+      if (f.index < 2) continue;
+      ++images;
+      ++objects_placed;
+      const std::int64_t placed = placed_pixels(f);
+      if (placed > 0) {
+        ++objects_found;
+        ++seq_objects;
+        sizes.push_back(placed);
+      }
+      ++per_image[objects_visible(f)];
+      total_px += f.total_pixels;
+      const std::int64_t lab = labelled_pixels(f);
+      labelled_px += lab;
+      object_px += lab - (f.label_pixels.size() > 1 ? f.label_pixels[1] : 0);
+    }
+    ps["objects"] = seq_objects;
+    per_sequence.push_back(ps);
+  }
+  j["sequences"] = json{{"found", r.sequences_found},
+                        {"built", built},
+                        {"failed", r.failures.size()}};
+  j["frames"] = frames;
+  j["images_with_objects"] = images;
+  j["objects_placed"] = objects_placed;
+  j["objects_found"] = objects_found;
+  json hist = json::object();
+  for (const auto& [n, c] : per_image) hist[std::to_string(n)] = c;
+  j["objects_per_image"] = hist;
+  std::int64_t b[5] = {0, 0, 0, 0, 0};
+  for (std::int64_t s : sizes) b[s < 500 ? 0 : s < 1000 ? 1 : s < 5000 ? 2 : s < 20000 ? 3 : 4]++;
+  j["object_size_px"] = json{{"min", sizes.empty() ? 0 : *std::min_element(sizes.begin(), sizes.end())},
+                             {"p10", quantile(sizes, 0.1)},
+                             {"median", quantile(sizes, 0.5)},
+                             {"p90", quantile(sizes, 0.9)},
+                             {"max", sizes.empty() ? 0 : *std::max_element(sizes.begin(), sizes.end())},
+                             {"histogram", json{{"<500", b[0]},
+                                                {"500-1000", b[1]},
+                                                {"1000-5000", b[2]},
+                                                {"5000-20000", b[3]},
+                                                {">=20000", b[4]}}}};
+  const double tp = total_px > 0 ? static_cast<double>(total_px) : 1.0;
+  j["labelled_share"] = static_cast<double>(labelled_px) / tp;
+  j["object_share"] = static_cast<double>(object_px) / tp;
+  j["changed_pixels"] = changed;
+  j["disturbed_pixels"] = disturbed;
+  j["cc_removed_pixels"] = cc_removed;
+  json failures = json::array();
+  for (const auto& f : r.failures) failures.push_back(json{{"sequence", f.id}, {"reason", f.message}});
+  j["failures"] = failures;
+  j["warnings"] = r.warnings;
+  j["per_sequence"] = per_sequence;
+  return j.dump(1) + "\n";
+}
+
+std::string frames_csv(const BuildResult& r) {
+  std::ostringstream s;
+  s << "sequence,stem,index,depth_source,valid,changed,disturbed,newly_defined,clusters,voting_clusters,"
+       "cc_removed_pixels,object_pixels,objects_visible,labelled_share\n";
+  for (const SequenceResult& q : r.sequences) {
+    if (!q.ok) continue;
+    for (const FrameRecord& f : q.frames) {
+      const FrameCounters& c = f.counters;
+      char share[32];
+      std::snprintf(share, sizeof share, "%.6f",
+                    f.total_pixels > 0 ? static_cast<double>(labelled_pixels(f)) / static_cast<double>(f.total_pixels)
+                                       : 0.0);
+      s << csv_field(q.id) << ',' << csv_field(f.stem) << ',' << f.index << ',' << f.depth_source << ','
+        << c.changes.valid << ',' << c.changes.changed << ',' << c.changes.disturbed << ','
+        << c.changes.newly_defined << ',' << c.clusters << ',' << c.voting_clusters << ',' << c.cc.removed_pixels
+        << ',' << placed_pixels(f) << ',' << objects_visible(f) << ',' << share << '\n';
+    }
+  }
+  return s.str();
+}
+
+}  // namespace gtbuild
