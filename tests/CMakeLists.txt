@@ -1,8 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
-add_executable(gtbuild_tests
-  unit/test_main.cpp
-)
+# Every tests/unit/test_*.cpp is part of the one test binary.
+file(GLOB GTBUILD_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+add_executable(gtbuild_tests ${GTBUILD_TEST_SOURCES})
+target_include_directories(gtbuild_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(gtbuild_tests PRIVATE gtbuild_pipeline GTest::gtest_main GTest::gmock)
+target_compile_definitions(gtbuild_tests PRIVATE
+  GTBUILD_SOURCE_DIR="${CMAKE_SOURCE_DIR}" GTBUILD_BINARY="$<TARGET_FILE:gtbuild>")
+add_dependencies(gtbuild_tests gtbuild)
 gtbuild_set_warnings(gtbuild_tests)
-gtest_discover_tests(gtbuild_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(gtbuild_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)

@@ -50,6 +50,7 @@ struct MotionConfig {
 /// What a build writes besides labels/ and stats.
 struct OutputConfig {
   bool overlay = true;       ///< Output.Overlay: write overlay/<stem>.png
+  bool clusters = false;     ///< Output.Clusters: write clusters/<stem>.png (cluster id + 1 in 24-bit RGB; 0 = none)
   int png_compression = 1;   ///< Output.PngCompression: zlib level 0..9 of the written PNGs
 };
 

@@ -38,6 +38,10 @@ LabelImage decode_label_png(const Bytes& bytes, const std::string& file);
 Bytes encode_label_png(const LabelImage& labels, int compression);
 /// 16-bit grey PNG of raw depth units (depth / depth_scale, rounded).
 Bytes encode_depth_png(const DepthImage& depth, double depth_scale, int compression);
+/// A cluster map as an 8-bit RGB PNG: (id + 1) = r·65536 + g·256 + b; 0 = no cluster.
+Bytes encode_cluster_png(const Image<std::int32_t>& ids, int compression);
+/// Inverse of encode_cluster_png: ids (-1 = no cluster).
+Image<std::int32_t> decode_cluster_png(const Bytes& bytes, const std::string& file);
 /// 8-bit RGB PNG.
 Bytes encode_rgb_png(const RgbImage& rgb, int compression);
 /// 8-bit RGB JPEG.

@@ -158,6 +158,8 @@ std::vector<Item> items() {
                        [](Config& c) -> std::string& { return c.motion.action; }));
     t.push_back(boolean("Output.Overlay", "write overlay/<stem>.png",
                         [](Config& c) -> bool& { return c.output.overlay; }));
+    t.push_back(boolean("Output.Clusters", "write clusters/<stem>.png: the frame's clustering (id + 1 as 24-bit RGB)",
+                        [](Config& c) -> bool& { return c.output.clusters; }));
     t.push_back(integer("Output.PngCompression", "", 0, 9, "zlib level of written PNGs (0 fastest, 9 smallest)",
                         [](Config& c) -> int& { return c.output.png_compression; }));
     return t;

@@ -204,6 +204,31 @@ cv::Mat to_bgr(const RgbImage& rgb) {
 
 Bytes encode_rgb_png(const RgbImage& rgb, int compression) { return encode_png(to_bgr(rgb), compression); }
 
+Bytes encode_cluster_png(const Image<std::int32_t>& ids, int compression) {
+  RgbImage rgb(ids.width(), ids.height());
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const std::uint32_t code = ids[i] < 0 ? 0u : static_cast<std::uint32_t>(ids[i]) + 1u;
+    if (code > 0xFFFFFFu) throw std::runtime_error("cluster id too large for the 24-bit cluster PNG");
+    rgb[i] = {static_cast<std::uint8_t>(code >> 16), static_cast<std::uint8_t>((code >> 8) & 0xFF),
+              static_cast<std::uint8_t>(code & 0xFF)};
+  }
+  return encode_rgb_png(rgb, compression);
+}
+
+Image<std::int32_t> decode_cluster_png(const Bytes& bytes, const std::string& file) {
+  const ImageHeader h = read_image_header(bytes, file);
+  if (h.format != "png" || h.bit_depth != 8 || h.channels != 3)
+    throw InputError(file, "cluster map must be an 8-bit RGB PNG");
+  const RgbImage rgb = decode_rgb(bytes, file);
+  Image<std::int32_t> ids(rgb.width(), rgb.height(), -1);
+  for (std::size_t i = 0; i < rgb.size(); ++i) {
+    const Rgb c = rgb[i];
+    const std::int32_t code = (c.r << 16) | (c.g << 8) | c.b;
+    ids[i] = code - 1;
+  }
+  return ids;
+}
+
 Bytes encode_rgb_jpeg(const RgbImage& rgb, int quality) {
   std::vector<uchar> buf;
   const std::vector<int> params = {cv::IMWRITE_JPEG_QUALITY, quality};

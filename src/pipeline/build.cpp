@@ -115,6 +115,8 @@ void write_frame_outputs(const FrameWork& w, const Staging& staging, const Seque
     const RgbImage overlay = make_overlay(w.labels, w.frame.rgb, w.frame.depth);
     write_file_atomic(staging.dir / "overlay" / name, encode_rgb_png(overlay, config.output.png_compression));
   }
+  if (config.output.clusters && !w.clusters.ids.empty())
+    write_file_atomic(staging.dir / "clusters" / name, encode_cluster_png(w.clusters.ids, config.output.png_compression));
   (void)seq;
 }
 

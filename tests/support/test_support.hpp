@@ -1,0 +1,104 @@
+// Helpers of the test suite: temporary directories, hand-made depth images and
+// sequences on disk, running the real gtbuild binary.
+#pragma once
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "gtbuild/files.hpp"
+#include "gtbuild/image.hpp"
+#include "gtbuild/image_io.hpp"
+
+namespace gtbuild::test {
+namespace fs = std::filesystem;
+
+/// A fresh directory, removed with its contents at the end of the test.
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "gtbuild-test-XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::permissions(path_, fs::perms::owner_all, fs::perm_options::add, ec);
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const fs::path& path() const { return path_; }
+  fs::path operator/(const std::string& p) const { return path_ / p; }
+
+ private:
+  fs::path path_;
+};
+
+inline DepthImage flat(int w, int h, float z) { return DepthImage(w, h, z); }
+
+/// Set the depth of the rectangle [u0, u1) x [v0, v1).
+inline void paint(DepthImage& d, int u0, int v0, int u1, int v1, float z) {
+  for (int v = v0; v < v1; ++v)
+    for (int u = u0; u < u1; ++u) d(u, v) = z;
+}
+
+inline void write_depth(const fs::path& file, const DepthImage& d, double scale = 0.001) {
+  write_file_atomic(file, encode_depth_png(d, scale, 1));
+}
+
+inline void write_rgb(const fs::path& file, const RgbImage& rgb) { write_file_atomic(file, encode_rgb_png(rgb, 1)); }
+
+/// Write a PNG sequence: seq/depth/0000.png, 0001.png, ...
+inline void write_sequence(const fs::path& seq, const std::vector<DepthImage>& frames) {
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    char stem[16];
+    std::snprintf(stem, sizeof stem, "%04zu", i);
+    write_depth(seq / "depth" / (std::string(stem) + ".png"), frames[i]);
+  }
+}
+
+inline LabelImage read_labels(const fs::path& file) { return decode_label_png(read_file(file), file.string()); }
+
+inline std::string slurp(const fs::path& file) { return read_text_file(file); }
+
+inline void write_text(const fs::path& file, const std::string& text) {
+  fs::create_directories(file.parent_path());
+  std::ofstream(file, std::ios::binary) << text;
+}
+
+struct RunResult {
+  int status = -1;
+  std::string output;  ///< stdout and stderr together
+};
+
+/// Run the gtbuild binary of this build with `args` (a shell word list).
+inline RunResult run_gtbuild(const std::string& args) {
+  const std::string cmd = std::string("'") + GTBUILD_BINARY + "' " + args + " 2>&1";
+  RunResult r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+/// Count pixels of `labels` equal to `value`.
+inline std::int64_t count(const LabelImage& labels, std::uint16_t value) {
+  std::int64_t n = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) n += labels[i] == value;
+  return n;
+}
+
+}  // namespace gtbuild::test
