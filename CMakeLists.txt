@@ -11,6 +11,7 @@ endif()
 
 option(GTBUILD_BUILD_TESTS "Build the test suite" ON)
 option(GTBUILD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(GTBUILD_WERROR "Treat warnings in our code as errors" OFF)
 option(GTBUILD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 include(cmake/Warnings.cmake)
@@ -73,6 +74,7 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/overlay.cpp
   src/pipeline/stats_json.cpp
   src/pipeline/progress.cpp
+  src/pipeline/process.cpp
 )
 target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
   PRIVATE nlohmann_json::nlohmann_json TBB::tbb)

@@ -1,0 +1,11 @@
+find_package(benchmark REQUIRED)
+# One benchmark program per file bench/bench_*.cpp.
+file(GLOB GTBUILD_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${GTBUILD_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/tests/support)
+  target_link_libraries(${name} PRIVATE gtbuild_pipeline benchmark::benchmark opencv_core)
+  target_compile_definitions(${name} PRIVATE GTBUILD_BINARY="$<TARGET_FILE:gtbuild>")
+  gtbuild_set_warnings(${name})
+endforeach()

@@ -42,6 +42,8 @@ Bytes encode_depth_png(const DepthImage& depth, double depth_scale, int compress
 Bytes encode_cluster_png(const Image<std::int32_t>& ids, int compression);
 /// Inverse of encode_cluster_png: ids (-1 = no cluster).
 Image<std::int32_t> decode_cluster_png(const Bytes& bytes, const std::string& file);
+/// 8-bit grey PNG.
+Bytes encode_grey8_png(const Image<std::uint8_t>& grey, int compression);
 /// 8-bit RGB PNG.
 Bytes encode_rgb_png(const RgbImage& rgb, int compression);
 /// 8-bit RGB JPEG.

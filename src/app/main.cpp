@@ -10,6 +10,7 @@
 #include "gtbuild/build.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/pcd_io.hpp"
+#include "gtbuild/process.hpp"
 
 using namespace gtbuild;
 using namespace gtbuild::cli;
@@ -23,6 +24,7 @@ void print_version() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tune_allocator_for_images();
   CLI::App app{"gtbuild: ground-truth labels for RGB-D segmentation from recorded acquisition sequences"};
   app.require_subcommand(0, 1);
   GlobalArgs global;

@@ -173,6 +173,11 @@ Bytes encode_label_png(const LabelImage& labels, int compression) {
   return encode_png(m, compression);
 }
 
+Bytes encode_grey8_png(const Image<std::uint8_t>& grey, int compression) {
+  const cv::Mat m(grey.height(), grey.width(), CV_8UC1, const_cast<std::uint8_t*>(grey.data()));
+  return encode_png(m, compression);
+}
+
 Bytes encode_depth_png(const DepthImage& depth, double depth_scale, int compression) {
   cv::Mat m(depth.height(), depth.width(), CV_16UC1);
   for (int v = 0; v < depth.height(); ++v) {

@@ -1,0 +1,87 @@
+// Connected components and the CC filter against a plain flood-fill reference.
+#include <gtest/gtest.h>
+
+#include <queue>
+#include <random>
+
+#include "gtbuild/components.hpp"
+
+namespace gtbuild {
+namespace {
+
+/// Reference: BFS flood fill, component sizes in raster order of first pixel.
+std::vector<std::int64_t> reference_sizes(const Mask& m, int connectivity, Image<std::int32_t>* ids_out) {
+  Image<std::int32_t> ids(m.width(), m.height(), -1);
+  std::vector<std::int64_t> sizes;
+  for (int v = 0; v < m.height(); ++v)
+    for (int u = 0; u < m.width(); ++u) {
+      if (!m(u, v) || ids(u, v) >= 0) continue;
+      const auto id = static_cast<std::int32_t>(sizes.size());
+      sizes.push_back(0);
+      std::queue<std::pair<int, int>> q;
+      q.push({u, v});
+      ids(u, v) = id;
+      while (!q.empty()) {
+        auto [x, y] = q.front();
+        q.pop();
+        ++sizes.back();
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            if ((dx == 0 && dy == 0) || (connectivity == 4 && dx != 0 && dy != 0)) continue;
+            const int nx = x + dx, ny = y + dy;
+            if (m.contains(nx, ny) && m(nx, ny) && ids(nx, ny) < 0) {
+              ids(nx, ny) = id;
+              q.push({nx, ny});
+            }
+          }
+      }
+    }
+  if (ids_out) *ids_out = ids;
+  return sizes;
+}
+
+class ComponentsVsReference : public ::testing::TestWithParam<int> {};
+
+TEST_P(ComponentsVsReference, RandomMasks) {
+  const int connectivity = GetParam();
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    Mask m(53, 37, 0);
+    const double p = 0.2 + 0.03 * trial;
+    std::bernoulli_distribution on(p);
+    for (std::size_t i = 0; i < m.size(); ++i) m[i] = on(rng) ? 1 : 0;
+    Image<std::int32_t> ref_ids;
+    const auto ref = reference_sizes(m, connectivity, &ref_ids);
+    const Components cc = connected_components(m, connectivity);
+    ASSERT_EQ(cc.sizes, ref) << "trial " << trial;
+    ASSERT_EQ(cc.ids, ref_ids) << "trial " << trial;
+
+    const std::int64_t min_size = 1 + trial % 6;
+    Mask filtered = m;
+    const ComponentFilterResult r = remove_small_components(filtered, min_size, connectivity);
+    std::int64_t removed = 0;
+    std::int32_t removed_n = 0;
+    for (auto s : ref)
+      if (s < min_size) {
+        removed += s;
+        ++removed_n;
+      }
+    EXPECT_EQ(r.removed_pixels, removed);
+    EXPECT_EQ(r.removed_components, removed_n);
+    EXPECT_EQ(r.kept_components, static_cast<std::int32_t>(ref.size()) - removed_n);
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const bool keep = m[i] && ref[static_cast<std::size_t>(ref_ids[i])] >= min_size;
+      ASSERT_EQ(filtered[i] != 0, keep);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(FourAndEight, ComponentsVsReference, ::testing::Values(4, 8));
+
+TEST(Components, RejectsBadConnectivity) {
+  Mask m(4, 4, 1);
+  EXPECT_THROW(connected_components(m, 6), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace gtbuild

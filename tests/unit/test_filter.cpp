@@ -1,0 +1,93 @@
+// Burst filtering against a direct per-pixel reference.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "gtbuild/filter.hpp"
+
+namespace gtbuild {
+namespace {
+
+float reference_pixel(std::vector<float> s, const FilterConfig& c, std::size_t burst) {
+  s.erase(std::remove_if(s.begin(), s.end(), [](float z) { return z <= 0.0f; }), s.end());
+  const auto need = static_cast<std::size_t>(std::ceil(c.min_valid_fraction * static_cast<double>(burst) - 1e-9));
+  if (s.size() < std::max<std::size_t>(need, 1)) return 0.0f;
+  std::vector<float> sorted = s;
+  std::sort(sorted.begin(), sorted.end());
+  const float med = sorted[(sorted.size() - 1) / 2];
+  double sum = 0;
+  std::size_t n = 0;
+  for (float z : s)
+    if (std::fabs(z - med) <= static_cast<float>(c.outlier_distance)) {
+      sum += z;
+      ++n;
+    }
+  if (n < std::max<std::size_t>(need, 1)) return 0.0f;
+  return static_cast<float>(sum / static_cast<double>(n));
+}
+
+TEST(Filter, MatchesReferenceOnNoisyBurst) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0.0f, 0.004f);
+  std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+  const int w = 40, h = 30;
+  std::vector<DepthImage> burst(15, DepthImage(w, h));
+  for (auto& f : burst)
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const float r = u01(rng);
+      f[i] = r < 0.25f * static_cast<float>(i % 4) / 3.0f ? 0.0f            // dropouts, up to 25%
+             : r > 0.97f                                  ? 3.5f            // flying outliers
+                                                          : 1.2f + noise(rng);
+    }
+  FilterConfig cfg;
+  FilterCounters counters;
+  const DepthImage out = filter_burst(burst, cfg, &counters);
+  std::int64_t undefined = 0;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    std::vector<float> s;
+    for (const auto& f : burst) s.push_back(f[i]);
+    ASSERT_FLOAT_EQ(out[i], reference_pixel(s, cfg, burst.size())) << i;
+    undefined += out[i] == 0.0f;
+  }
+  EXPECT_GT(counters.outliers_rejected, 0);
+  // Averaging 15 frames reduces the noise: the filtered image is far closer to 1.2 m.
+  double err = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (out[i] > 0) {
+      err += std::pow(out[i] - 1.2, 2);
+      ++n;
+    }
+  EXPECT_LT(std::sqrt(err / static_cast<double>(n)), 0.002);
+  EXPECT_LT(undefined, static_cast<std::int64_t>(out.size()));
+}
+
+TEST(Filter, TooFewDefinedSamplesGiveUndefined) {
+  std::vector<DepthImage> burst(10, DepthImage(1, 1, 0.0f));
+  for (int i = 0; i < 4; ++i) burst[static_cast<std::size_t>(i)][0] = 1.0f;
+  FilterConfig cfg;  // needs 5 of 10
+  EXPECT_EQ(filter_burst(burst, cfg)[0], 0.0f);
+  burst[4][0] = 1.0f;
+  EXPECT_FLOAT_EQ(filter_burst(burst, cfg)[0], 1.0f);
+}
+
+TEST(Filter, OutliersDoNotShiftTheMean) {
+  std::vector<DepthImage> burst(15, DepthImage(1, 1, 1.0f));
+  burst[0][0] = 2.0f;
+  burst[1][0] = 0.5f;
+  EXPECT_FLOAT_EQ(filter_burst(burst, FilterConfig{})[0], 1.0f);
+}
+
+TEST(Filter, RejectsBadInput) {
+  EXPECT_THROW(filter_burst({}, FilterConfig{}), std::invalid_argument);
+  std::vector<DepthImage> mixed{DepthImage(2, 2), DepthImage(3, 2)};
+  EXPECT_THROW(filter_burst(mixed, FilterConfig{}), std::invalid_argument);
+  FilterConfig bad;
+  bad.min_valid_fraction = 0.0;
+  EXPECT_THROW(filter_burst({DepthImage(1, 1)}, bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace gtbuild
