@@ -22,6 +22,10 @@ add_compile_options("-ffile-prefix-map=${CMAKE_SOURCE_DIR}=." "-ffile-prefix-map
 if(GTBUILD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen switches to its own aligned allocator when it sees __SANITIZE_ADDRESS__;
+  # Debian's (unsanitized) PCL frees Eigen-allocated point vectors with free():
+  # keep the allocator of the PCL build so that ownership can cross the library.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)

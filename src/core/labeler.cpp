@@ -11,7 +11,8 @@ VoteResult vote(const ClusterMap& clusters, const Changes& changes, const LabelC
   if (!(config.perc_threshold >= 0.0 && config.perc_threshold <= 1.0))
     throw std::invalid_argument("GT.PercThreshold must be in [0, 1]");
   const std::size_t n = static_cast<std::size_t>(clusters.count);
-  std::vector<std::int64_t> comparable(n, 0), changed(n, 0);
+  // Per cluster: [comparable, changed], interleaved: one allocation, one cache line per update.
+  std::vector<std::uint32_t> counts(2 * n, 0);
   const std::int32_t* id = clusters.ids.data();
   const std::uint8_t* cls = changes.map.data();
   const std::size_t npx = changes.map.size();
@@ -20,12 +21,13 @@ VoteResult vote(const ClusterMap& clusters, const Changes& changes, const LabelC
     const std::int32_t c = id[i];
     if (c < 0) continue;
     const std::uint8_t f = cls[i];
+    std::uint32_t* cc = &counts[2 * static_cast<std::size_t>(c)];
     if (f & kComparable) {
-      ++comparable[static_cast<std::size_t>(c)];
-      if (f & kChanged) ++changed[static_cast<std::size_t>(c)];
+      ++cc[0];
+      if (f & kChanged) ++cc[1];
     } else if (newly && (f & kNewlyDefined)) {
-      ++comparable[static_cast<std::size_t>(c)];
-      ++changed[static_cast<std::size_t>(c)];
+      ++cc[0];
+      ++cc[1];
     }
   }
   VoteResult r;
@@ -33,10 +35,11 @@ VoteResult vote(const ClusterMap& clusters, const Changes& changes, const LabelC
   std::vector<std::uint8_t> votes(n, 0);
   const double alpha = config.perc_threshold;
   for (std::size_t c = 0; c < n; ++c) {
-    if (changed[c] > 0) ++r.candidate_clusters;
+    const std::uint32_t comparable = counts[2 * c], changed = counts[2 * c + 1];
+    if (changed > 0) ++r.candidate_clusters;
     // changed >= α·comparable, with a margin against rounding of α (0.8·5 = 4).
-    const double need = alpha * static_cast<double>(comparable[c]) - 1e-9;
-    if (comparable[c] > 0 && changed[c] > 0 && static_cast<double>(changed[c]) >= need) {
+    const double need = alpha * static_cast<double>(comparable) - 1e-9;
+    if (comparable > 0 && changed > 0 && static_cast<double>(changed) >= need) {
       votes[c] = 1;
       ++r.voting_clusters;
     }
