@@ -1,0 +1,102 @@
+// `gtbuild eval`: measure a labels tree (the output of a build) against a
+// reference tree (SPEC §6). Walks both trees, reads the images, computes the
+// metrics of metrics.hpp per frame in parallel and aggregates them in a fixed
+// order (deterministic whatever the thread count). No CLI here.
+//
+// Reference tree: REFDIR/<sequence>/<stem>.png (16-bit labels, SPEC §3
+// encoding, not cut at d_max), optionally REFDIR/<sequence>/depth/<stem>.png
+// (true depth, 16-bit mm) and REFDIR/<sequence>/objects.json
+// ({"objects": [{"label": 2, "kind": "box"}, ...]}).
+// Labels tree: OUTDIR/<sequence>/labels/<stem>.png, OUTDIR/dataset_stats.json,
+// optionally OUTDIR/<sequence>/clusters/<stem>.png.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gtbuild/dataset.hpp"
+#include "gtbuild/metrics.hpp"
+
+namespace gtbuild {
+
+struct EvalOptions {
+  std::filesystem::path reference;  ///< REFDIR
+  std::filesystem::path labels;     ///< OUTDIR
+  std::optional<double> max_dist;   ///< d_max [m] for the reference depth; default: GT.MaxDist of OUTDIR/dataset_stats.json
+};
+
+/// Instance metrics split by object size and by object kind.
+struct QualityBreakdown {
+  QualityTotals all;
+  std::array<QualityTotals, kSizeBuckets> by_size;  ///< see size_bucket()
+  std::map<std::string, QualityTotals> by_kind;     ///< kind -> totals; "unknown" without objects.json entry
+
+  /// A frame; `kinds` maps its object labels to kinds.
+  void add(const FrameMetrics& frame, const std::map<std::uint16_t, std::string>& kinds);
+  void add(const QualityBreakdown& other);
+};
+
+/// Kind of object `label` ("unknown" when objects.json does not name it).
+const std::string& kind_of(const std::map<std::uint16_t, std::string>& kinds, std::uint16_t label);
+
+struct FrameEval {
+  std::string stem;
+  std::size_t index = 0;  ///< k: position in the reference sequence, 1-based
+  FrameMetrics metrics;
+  std::optional<ClusteringMetrics> clustering;  ///< when OUTDIR/<seq>/clusters/<stem>.png exists
+};
+
+struct SequenceEval {
+  std::string id;                ///< sequence path relative to REFDIR
+  bool ok = false;
+  std::string error;             ///< names the file and the reason when !ok
+  bool depth_masked = false;     ///< the reference has depth/: d_max was applied
+  bool has_objects_json = false;
+  std::map<std::uint16_t, std::string> kinds;  ///< from objects.json
+  std::vector<FrameEval> frames;               ///< in frame order; empty when !ok
+  std::vector<std::string> warnings;
+  QualityBreakdown quality;
+  ClusteringTotals clustering;
+};
+
+struct EvalResult {
+  std::string reference, labels;   ///< the roots as given
+  std::optional<double> max_dist;  ///< d_max applied to reference depth (none: no reference depth and no build stats)
+  std::string max_dist_source;     ///< "--max-dist", the dataset_stats.json file, or "none"
+  bool kinds_known = false;        ///< some sequence has objects.json
+  std::vector<SequenceEval> sequences;    ///< every reference sequence (evaluated or failed), sorted by id
+  std::vector<SequenceFailure> failures;  ///< the failed ones, sorted by id
+  std::vector<std::string> warnings;
+  QualityBreakdown quality;        ///< corpus
+  ClusteringTotals clustering;     ///< corpus
+
+  std::size_t evaluated() const;   ///< sequences evaluated
+  /// 0 when every reference sequence was evaluated, 1 otherwise.
+  int exit_code() const;
+};
+
+/// Evaluate. Throws InputError (a root is missing or not a directory, the
+/// reference holds no sequence) and ConfigError (bad --max-dist, an unreadable
+/// dataset_stats.json, or reference depth without any d_max) before any work.
+/// Problems of one sequence fail that sequence only (EvalResult::failures).
+EvalResult run_eval(const EvalOptions& options);
+
+/// Frames of the evaluated sequences, worst first: by FrameMetrics::score()
+/// ascending, then sequence id, then stem. At most `n`.
+struct FrameRef {
+  const SequenceEval* sequence = nullptr;
+  const FrameEval* frame = nullptr;
+};
+std::vector<FrameRef> worst_frames(const EvalResult& result, std::size_t n);
+
+/// Everything as JSON (deterministic key order), with the `worst` worst frames.
+std::string eval_json(const EvalResult& result, std::size_t worst);
+/// The readable table: corpus summary, breakdowns, sequences, clustering, worst frames.
+std::string eval_table(const EvalResult& result, std::size_t worst);
+
+}  // namespace gtbuild
