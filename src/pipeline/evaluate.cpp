@@ -491,8 +491,12 @@ EvalResult run_eval(const EvalOptions& options) {
         s.error = e.what();
       }
     }
-    if (s.error.empty() && !is_dir(paths[i].labels))
+    if (s.error.empty() && !is_dir(paths[i].labels)) {
       s.error = paths[i].labels.string() + ": missing: no labels for the reference sequence " + ref.dir.string();
+      const std::string name = ref.dir.filename().string();
+      if (name == "depth" || name == "filtered" || name == "labels")
+        s.error += " (is --reference a recorded dataset or a build output rather than a reference tree?)";
+    }
     if (!s.error.empty()) continue;
     // Label images without a reference frame are not evaluated: say so.
     try {
