@@ -27,7 +27,8 @@ namespace gtbuild {
 struct EvalOptions {
   std::filesystem::path reference;  ///< REFDIR
   std::filesystem::path labels;     ///< OUTDIR
-  std::optional<double> max_dist;   ///< d_max [m] for the reference depth; default: GT.MaxDist of OUTDIR/dataset_stats.json
+  std::optional<double>
+      max_dist;  ///< d_max [m] for the reference depth; default: GT.MaxDist of OUTDIR/dataset_stats.json
 };
 
 /// Instance metrics split by object size and by object kind.
@@ -52,10 +53,10 @@ struct FrameEval {
 };
 
 struct SequenceEval {
-  std::string id;                ///< sequence path relative to REFDIR
+  std::string id;  ///< sequence path relative to REFDIR
   bool ok = false;
-  std::string error;             ///< names the file and the reason when !ok
-  bool depth_masked = false;     ///< the reference has depth/: d_max was applied
+  std::string error;          ///< names the file and the reason when !ok
+  bool depth_masked = false;  ///< the reference has depth/: d_max was applied
   bool has_objects_json = false;
   std::map<std::uint16_t, std::string> kinds;  ///< from objects.json
   std::vector<FrameEval> frames;               ///< in frame order; empty when !ok
@@ -72,10 +73,10 @@ struct EvalResult {
   std::vector<SequenceEval> sequences;    ///< every reference sequence (evaluated or failed), sorted by id
   std::vector<SequenceFailure> failures;  ///< the failed ones, sorted by id
   std::vector<std::string> warnings;
-  QualityBreakdown quality;        ///< corpus
-  ClusteringTotals clustering;     ///< corpus
+  QualityBreakdown quality;     ///< corpus
+  ClusteringTotals clustering;  ///< corpus
 
-  std::size_t evaluated() const;   ///< sequences evaluated
+  std::size_t evaluated() const;  ///< sequences evaluated
   /// 0 when every reference sequence was evaluated, 1 otherwise.
   int exit_code() const;
 };

@@ -92,7 +92,7 @@ struct QualityTotals {
   /// Another total (sequence into corpus): call in a fixed order.
   void add(const QualityTotals& other);
 
-  std::optional<double> mean_iou() const;        ///< none without instances
+  std::optional<double> mean_iou() const;  ///< none without instances
   std::optional<double> mean_precision() const;
   std::optional<double> mean_recall() const;
   std::optional<double> missed_share() const;
@@ -134,11 +134,11 @@ ClusteringMetrics compare_clustering(const LabelImage& reference, const Image<st
 /// Sums of per-frame clustering measures (means over frames, as in the literature).
 struct ClusteringTotals {
   std::int64_t frames = 0;
-  double use_sum = 0.0;            ///< Σ per-frame USE
-  std::int64_t br_frames = 0;      ///< frames with a reference boundary
-  double br_sum = 0.0;             ///< Σ per-frame boundary recall
-  std::int64_t clusters_sum = 0;   ///< Σ per-frame cluster count
-  std::int64_t boundary_pixels = 0, boundary_hits = 0;    ///< pooled over frames
+  double use_sum = 0.0;                                              ///< Σ per-frame USE
+  std::int64_t br_frames = 0;                                        ///< frames with a reference boundary
+  double br_sum = 0.0;                                               ///< Σ per-frame boundary recall
+  std::int64_t clusters_sum = 0;                                     ///< Σ per-frame cluster count
+  std::int64_t boundary_pixels = 0, boundary_hits = 0;               ///< pooled over frames
   std::int64_t use_numerator = 0, pixels = 0, reference_pixels = 0;  ///< pooled over frames
 
   void add(const ClusteringMetrics& frame);

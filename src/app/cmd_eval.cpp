@@ -20,7 +20,8 @@ struct EvalArgs {
 Command add_eval_command(CLI::App& app, GlobalArgs& global) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* cmd = app.add_subcommand("eval", "measure a labels tree (the output of build) against reference labels");
-  cmd->add_option("--reference", args->reference, "reference tree: <sequence>/<stem>.png, optional depth/, objects.json")
+  cmd->add_option("--reference", args->reference,
+                  "reference tree: <sequence>/<stem>.png, optional depth/, objects.json")
       ->required();
   cmd->add_option("--labels", args->labels, "output directory of gtbuild build (<sequence>/labels/<stem>.png)")
       ->required();

@@ -137,9 +137,7 @@ std::vector<std::int32_t> dense_cluster_ids(const Image<std::int32_t>& clusters,
 
 // ---------------------------------------------------------------- instances
 
-double InstanceMetrics::iou() const {
-  return ratio(true_positive, ref_pixels + pred_pixels - true_positive);
-}
+double InstanceMetrics::iou() const { return ratio(true_positive, ref_pixels + pred_pixels - true_positive); }
 double InstanceMetrics::precision() const { return ratio(true_positive, pred_pixels); }
 double InstanceMetrics::recall() const { return ratio(true_positive, ref_pixels); }
 
@@ -277,8 +275,7 @@ std::optional<double> ClusteringMetrics::boundary_recall() const {
 }
 double ClusteringMetrics::coverage() const { return ratio(pixels, reference_pixels); }
 
-ClusteringMetrics compare_clustering(const LabelImage& reference, const Image<std::int32_t>& clusters,
-                                     int tolerance) {
+ClusteringMetrics compare_clustering(const LabelImage& reference, const Image<std::int32_t>& clusters, int tolerance) {
   require_same_size(reference, clusters, "compare_clustering");
   if (tolerance < 0) throw std::invalid_argument("compare_clustering: negative boundary tolerance");
   ClusteringMetrics m;

@@ -1,9 +1,9 @@
 #include "gtbuild/evaluate.hpp"
 
-#include <nlohmann/json.hpp>
 #include <sys/stat.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -178,7 +178,8 @@ std::map<std::uint16_t, std::string> parse_objects_json(const fs::path& file) {
     if (!o.is_object() || !o.contains("label") || !o["label"].is_number_integer())
       throw InputError(f, where + ": \"label\" must be an integer");
     const auto label = o["label"].get<std::int64_t>();
-    if (label < 2 || label > 65535) throw InputError(f, where + ": label " + std::to_string(label) + " is not an object label (2..65535)");
+    if (label < 2 || label > 65535)
+      throw InputError(f, where + ": label " + std::to_string(label) + " is not an object label (2..65535)");
     if (!o.contains("kind") || !o["kind"].is_string() || o["kind"].get<std::string>().empty())
       throw InputError(f, where + ": \"kind\" must be a non-empty string");
     if (!kinds.emplace(static_cast<std::uint16_t>(label), o["kind"].get<std::string>()).second)
@@ -305,19 +306,20 @@ json breakdown_json(const QualityBreakdown& b, bool kinds) {
 
 json clustering_totals_json(const ClusteringTotals& c) {
   if (c.frames == 0) return nullptr;
-  return json{{"frames", c.frames},
-              {"boundary_tolerance_px", kBoundaryTolerance},
-              {"mean_undersegmentation_error", optional_json(c.mean_undersegmentation_error())},
-              {"mean_boundary_recall", optional_json(c.mean_boundary_recall())},
-              {"mean_clusters", optional_json(c.mean_clusters())},
-              {"pooled_undersegmentation_error",
-               c.pixels > 0 ? json(static_cast<double>(c.use_numerator) / static_cast<double>(c.pixels)) : json(nullptr)},
-              {"pooled_boundary_recall", c.boundary_pixels > 0 ? json(static_cast<double>(c.boundary_hits) /
-                                                                      static_cast<double>(c.boundary_pixels))
-                                                                : json(nullptr)},
-              {"coverage", c.reference_pixels > 0
-                               ? json(static_cast<double>(c.pixels) / static_cast<double>(c.reference_pixels))
-                               : json(nullptr)}};
+  return json{
+      {"frames", c.frames},
+      {"boundary_tolerance_px", kBoundaryTolerance},
+      {"mean_undersegmentation_error", optional_json(c.mean_undersegmentation_error())},
+      {"mean_boundary_recall", optional_json(c.mean_boundary_recall())},
+      {"mean_clusters", optional_json(c.mean_clusters())},
+      {"pooled_undersegmentation_error",
+       c.pixels > 0 ? json(static_cast<double>(c.use_numerator) / static_cast<double>(c.pixels)) : json(nullptr)},
+      {"pooled_boundary_recall",
+       c.boundary_pixels > 0 ? json(static_cast<double>(c.boundary_hits) / static_cast<double>(c.boundary_pixels))
+                             : json(nullptr)},
+      {"coverage", c.reference_pixels > 0
+                       ? json(static_cast<double>(c.pixels) / static_cast<double>(c.reference_pixels))
+                       : json(nullptr)}};
 }
 
 json instance_json(const InstanceMetrics& i, const std::string& kind, bool kinds) {
@@ -343,7 +345,8 @@ json frame_json(const SequenceEval& s, const FrameEval& f, bool kinds) {
   json j{{"stem", f.stem}, {"index", f.index}, {"score", f.metrics.score()}};
   j["summary"] = totals_json(t);
   json inst = json::array();
-  for (const InstanceMetrics& i : f.metrics.instances) inst.push_back(instance_json(i, kind_of(s.kinds, i.label), kinds));
+  for (const InstanceMetrics& i : f.metrics.instances)
+    inst.push_back(instance_json(i, kind_of(s.kinds, i.label), kinds));
   j["instances"] = inst;
   json spur = json::array();
   for (const SpuriousObject& o : f.metrics.spurious) spur.push_back(json{{"label", o.label}, {"pixels", o.pixels}});
@@ -448,7 +451,8 @@ EvalResult run_eval(const EvalOptions& options) {
     walk_reference(options.reference, options.reference, visited, refs);
   }
   if (refs.empty())
-    throw InputError(options.reference.string(), "no reference sequence found (expected <sequence>/<stem>.png label images)");
+    throw InputError(options.reference.string(),
+                     "no reference sequence found (expected <sequence>/<stem>.png label images)");
   std::sort(refs.begin(), refs.end(), [](const RefSequence& a, const RefSequence& b) { return a.id < b.id; });
 
   // d_max: --max-dist, else the build's GT.MaxDist; required when the reference has depth.
@@ -462,7 +466,8 @@ EvalResult run_eval(const EvalOptions& options) {
     r.max_dist = stats_max_dist(stats);
     r.max_dist_source = stats.string();
   } else if (need_dmax) {
-    throw ConfigError(stats.string() + ": missing, and the reference has true depth to apply d_max to: give --max-dist");
+    throw ConfigError(stats.string() +
+                      ": missing, and the reference has true depth to apply d_max to: give --max-dist");
   } else {
     r.max_dist_source = "none";
   }
@@ -515,18 +520,19 @@ EvalResult run_eval(const EvalOptions& options) {
 
   std::vector<FrameEval> frames(tasks.size());
   std::vector<std::string> errors(tasks.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tasks.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t t = range.begin(); t != range.end(); ++t) {
-      const RefSequence& ref = refs[tasks[t].sequence];
-      try {
-        frames[t] = evaluate_frame(ref, tasks[t].frame, paths[tasks[t].sequence], r.max_dist);
-      } catch (const InputError& e) {
-        errors[t] = e.what();
-      } catch (const std::exception& e) {
-        errors[t] = (ref.dir / (ref.stems[tasks[t].frame] + ".png")).string() + ": " + e.what();
-      }
-    }
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tasks.size(), 1),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      for (std::size_t t = range.begin(); t != range.end(); ++t) {
+                        const RefSequence& ref = refs[tasks[t].sequence];
+                        try {
+                          frames[t] = evaluate_frame(ref, tasks[t].frame, paths[tasks[t].sequence], r.max_dist);
+                        } catch (const InputError& e) {
+                          errors[t] = e.what();
+                        } catch (const std::exception& e) {
+                          errors[t] = (ref.dir / (ref.stems[tasks[t].frame] + ".png")).string() + ": " + e.what();
+                        }
+                      }
+                    });
 
   // Aggregate in a fixed order: sequences by id, frames in order.
   std::vector<std::size_t> failed_frames(refs.size(), 0);
@@ -569,8 +575,8 @@ EvalResult run_eval(const EvalOptions& options) {
     for (const auto& s : r.sequences) known.insert(s.id);
     for (const auto& id : built)
       if (!known.count(id))
-        r.warnings.push_back((options.labels / id / "labels").string() +
-                             ": the reference has no sequence " + id + ": not evaluated");
+        r.warnings.push_back((options.labels / id / "labels").string() + ": the reference has no sequence " + id +
+                             ": not evaluated");
   }
   return r;
 }
@@ -667,9 +673,8 @@ std::string eval_table(const EvalResult& r, std::size_t worst) {
   if (r.clustering.frames > 0) {
     const ClusteringTotals& c = r.clustering;
     o << "\nclustering (" << c.frames << " frames with clusters/): under-segmentation error "
-      << fixed(c.mean_undersegmentation_error(), 4) << ", boundary recall "
-      << fixed(c.mean_boundary_recall(), 3) << " (" << kBoundaryTolerance << " px), "
-      << fixed(c.mean_clusters(), 1) << " clusters per frame\n";
+      << fixed(c.mean_undersegmentation_error(), 4) << ", boundary recall " << fixed(c.mean_boundary_recall(), 3)
+      << " (" << kBoundaryTolerance << " px), " << fixed(c.mean_clusters(), 1) << " clusters per frame\n";
   }
   const std::vector<FrameRef> w = worst_frames(r, worst);
   if (!w.empty()) {

@@ -2,8 +2,8 @@
 // figures computed by hand, d_max from the reference depth, breakdowns,
 // worst-frame ordering, clustering measures, error cases, determinism.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <tbb/task_arena.h>
+#include <nlohmann/json.hpp>
 
 #include "gtbuild/errors.hpp"
 #include "gtbuild/evaluate.hpp"
@@ -25,8 +25,8 @@ LabelImage labels_from(int w, int h, std::initializer_list<int> values) {
 void write_labels(const fs::path& file, const LabelImage& l) { write_file_atomic(file, encode_label_png(l, 1)); }
 
 void write_stats(const fs::path& out, double max_dist) {
-  test::write_text(out / "dataset_stats.json",
-                   "{\"config\": {\"GT.DifferenceThreshold\": 0.01, \"GT.MaxDist\": " + std::to_string(max_dist) + "}}");
+  test::write_text(out / "dataset_stats.json", "{\"config\": {\"GT.DifferenceThreshold\": 0.01, \"GT.MaxDist\": " +
+                                                   std::to_string(max_dist) + "}}");
 }
 
 // Same pairs as test_metrics.cpp, figures counted by hand there:
@@ -423,8 +423,7 @@ TEST(Eval, JsonHasEverythingAndIsDeterministic) {
   EXPECT_EQ(inst[1]["kind"], "unknown");
   EXPECT_EQ(j["sequences"][1]["frame_results"][1]["spurious"][0]["label"], 4);
   // 20 of the 40 outdoor frames are pair B (one instance each, IoU 0), 20 perfect; s1 as before.
-  EXPECT_DOUBLE_EQ(j["corpus"]["summary"]["mean_iou"].get<double>(),
-                   (3.0 / 7.0 + 0.75 + 20 * 0.0 + 19 * 1.0) / 41.0);
+  EXPECT_DOUBLE_EQ(j["corpus"]["summary"]["mean_iou"].get<double>(), (3.0 / 7.0 + 0.75 + 20 * 0.0 + 19 * 1.0) / 41.0);
 }
 
 }  // namespace

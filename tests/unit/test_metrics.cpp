@@ -433,8 +433,8 @@ TEST(Metrics, FastAgreesWithBruteForceOnRandomLabels) {
 TEST(Clustering, TotalsAreMeansOverFrames) {
   const LabelImage ref = labels_from(4, 2, {1, 1, 2, 2, 1, 1, 2, 2});
   ClusteringTotals t;
-  t.add(compare_clustering(ref, ids_from(4, 2, {0, 0, 0, 1, 0, 0, 1, 1}), 0));  // USE 0.25, BR 0.75, 2 clusters
-  t.add(compare_clustering(ref, ids_from(4, 2, {0, 0, 1, 1, 2, 2, 3, 3}), 0));  // USE 0, BR 1, 4 clusters
+  t.add(compare_clustering(ref, ids_from(4, 2, {0, 0, 0, 1, 0, 0, 1, 1}), 0));      // USE 0.25, BR 0.75, 2 clusters
+  t.add(compare_clustering(ref, ids_from(4, 2, {0, 0, 1, 1, 2, 2, 3, 3}), 0));      // USE 0, BR 1, 4 clusters
   t.add(compare_clustering(LabelImage(4, 2, 1), Image<std::int32_t>(4, 2, 0), 0));  // USE 0, no boundary, 1 cluster
   EXPECT_EQ(t.frames, 3);
   EXPECT_DOUBLE_EQ(*t.mean_undersegmentation_error(), 0.25 / 3.0);
