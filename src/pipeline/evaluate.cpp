@@ -393,7 +393,9 @@ void table_row(std::ostringstream& o, const std::string& name, const QualityTota
                 percent(t.object_share(t.object_as_other), 1).c_str(),
                 frame_level ? percent(t.background_share(t.background_as_object), 3).c_str() : "",
                 frame_level ? std::to_string(t.spurious_objects).c_str() : "");
-  o << buf;
+  std::string line(buf);
+  line.erase(line.find_last_not_of(" \n") + 1);  // no trailing blanks in rows without frame-level columns
+  o << line << "\n";
 }
 
 void table_header(std::ostringstream& o, const char* first) {
