@@ -50,6 +50,13 @@ std::vector<std::string> clustering_methods();
 /// ids in [0, count) and every id in use. Cheap; the pipeline checks every map.
 void check_cluster_map(const ClusterMap& map, const Mask& valid, const std::string& method);
 
+/// The clustering of a frame as the vote uses it: cluster the defined pixels
+/// within max(Cluster.MaxDepth, d_max), then keep each cluster's part within
+/// d_max (canonical ids). Independent of τ; with Cluster.MaxDepth set, also of
+/// d_max up to that depth, which lets a sweep share one clustering.
+ClusterMap cluster_frame(const Clusterer& clusterer, const DepthImage& depth, const RgbImage& rgb,
+                         const CameraIntrinsics& camera, const ClusterConfig& cluster_config, double max_dist);
+
 /// Renumber ids in first-appearance (row-major) order and drop unused ones,
 /// so that any method's output is canonical. Pixels outside `valid` get kNoCluster.
 void canonicalize(ClusterMap& map, const Mask& valid);

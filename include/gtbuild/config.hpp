@@ -37,6 +37,7 @@ struct VccsConfig {
 /// Which over-segmentation the cluster vote uses.
 struct ClusterConfig {
   std::string method = "pixel";  ///< Cluster.Method: pixel | vccs
+  double max_depth = 0.0;        ///< Cluster.MaxDepth [m]: cluster pixels up to this depth, then keep the parts within d_max (0 = d_max). A sweep over d_max sets it to the largest d_max so one clustering serves every point.
   VccsConfig vccs;
 };
 

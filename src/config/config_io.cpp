@@ -134,6 +134,9 @@ std::vector<Item> items() {
                        [](Config& c) -> double& { return c.filter.min_valid_fraction; }));
     t.push_back(choice("Cluster.Method", clustering_methods(), "over-segmentation used by the cluster vote",
                        [](Config& c) -> std::string& { return c.cluster.method; }));
+    t.push_back(number("Cluster.MaxDepth", "m", 0.0, 100.0, false,
+                       "cluster defined pixels up to this depth, then keep the parts within d_max; 0 = d_max",
+                       [](Config& c) -> double& { return c.cluster.max_depth; }));
     t.push_back(number("VCCS.VoxelResolution", "m", 0.0, 1.0, true, "VCCS: octree voxel size",
                        [](Config& c) -> double& { return c.cluster.vccs.voxel_resolution; }));
     t.push_back(number("VCCS.SeedResolution", "m", 0.0, 10.0, true, "VCCS: spacing of supervoxel seeds",

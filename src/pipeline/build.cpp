@@ -58,7 +58,6 @@ std::string utc_now() {
 struct FrameWork {
   std::size_t index = 0;
   Frame frame;
-  Mask valid;
   ClusterMap clusters;
   LabelImage labels;
   FrameRecord record;
@@ -167,13 +166,11 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                   w->t_load = seconds_since(t0);
                   if (w->index > 0) {
                     t0 = Clock::now();
-                    w->valid = valid_mask(w->frame.depth, config.label.max_dist);
                     const CameraIntrinsics camera =
                         (sequence.camera_file.empty() && w->frame.fitted_camera) ? *w->frame.fitted_camera
                                                                                  : sequence.camera;
-                    const FrameView view{w->frame.depth, w->frame.rgb, camera, w->valid};
-                    w->clusters = clusterer->cluster(view);
-                    check_cluster_map(w->clusters, w->valid, clusterer->name());
+                    w->clusters = cluster_frame(*clusterer, w->frame.depth, w->frame.rgb, camera, config.cluster,
+                                                config.label.max_dist);
                     w->t_cluster = seconds_since(t0);
                   }
                   return w;
@@ -233,7 +230,6 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
               times.add(*w);
               // Free the big buffers now; `previous` may still hold depth/labels.
               w->clusters = ClusterMap{};
-              w->valid = Mask{};
               w->frame.rgb = RgbImage{};
               if (on_frame) on_frame();
             }));

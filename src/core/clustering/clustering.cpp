@@ -1,6 +1,8 @@
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
+#include "gtbuild/changes.hpp"
 #include "gtbuild/clustering.hpp"
 #include "methods.hpp"
 
@@ -39,6 +41,16 @@ void check_cluster_map(const ClusterMap& map, const Mask& valid, const std::stri
   }
   for (std::size_t c = 0; c < used.size(); ++c)
     if (!used[c]) throw std::logic_error("clustering '" + method + "' has empty cluster " + std::to_string(c));
+}
+
+ClusterMap cluster_frame(const Clusterer& clusterer, const DepthImage& depth, const RgbImage& rgb,
+                         const CameraIntrinsics& camera, const ClusterConfig& cluster_config, double max_dist) {
+  const double domain_depth = std::max(cluster_config.max_depth, max_dist);
+  const Mask domain = valid_mask(depth, domain_depth);
+  ClusterMap map = clusterer.cluster(FrameView{depth, rgb, camera, domain});
+  check_cluster_map(map, domain, clusterer.name());
+  if (domain_depth > max_dist) canonicalize(map, valid_mask(depth, max_dist));
+  return map;
 }
 
 void canonicalize(ClusterMap& map, const Mask& valid) {
