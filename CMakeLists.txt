@@ -43,6 +43,7 @@ add_library(gtbuild_core STATIC
   src/core/clustering/pixel.cpp
   src/core/clustering/vccs.cpp
   src/core/camera.cpp
+  src/core/edits.cpp
 )
 target_include_directories(gtbuild_core PUBLIC include)
 target_link_libraries(gtbuild_core PUBLIC TBB::tbb Eigen3::Eigen PRIVATE opencv_core opencv_imgproc)
@@ -62,6 +63,7 @@ add_library(gtbuild_io STATIC
   src/io/pcd_io.cpp
   src/io/dataset.cpp
   src/io/frame_loader.cpp
+  src/io/edits_io.cpp
 )
 target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 target_link_libraries(gtbuild_io PRIVATE pcl_io)
@@ -73,6 +75,7 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/overlay.cpp
   src/pipeline/stats_json.cpp
   src/pipeline/progress.cpp
+  src/pipeline/edit_stage.cpp
 )
 target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
   PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
@@ -88,6 +91,7 @@ add_executable(gtbuild
   src/app/cli_common.cpp
   src/app/cmd_build.cpp
   src/app/cmd_config.cpp
+  src/app/cmd_edits.cpp
 )
 target_link_libraries(gtbuild PRIVATE gtbuild_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core TBB::tbb)
 gtbuild_set_warnings(gtbuild)

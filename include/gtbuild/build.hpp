@@ -13,6 +13,7 @@
 #include "gtbuild/camera.hpp"
 #include "gtbuild/config.hpp"
 #include "gtbuild/dataset.hpp"
+#include "gtbuild/edits.hpp"
 #include "gtbuild/labeler.hpp"
 
 namespace gtbuild {
@@ -36,6 +37,17 @@ struct FrameRecord {
   std::vector<std::int64_t> label_pixels;   ///< pixels per label value 0..k in S_k
   std::int64_t total_pixels = 0;
   std::int64_t filter_outliers = 0;         ///< raw/ bursts: samples rejected
+  std::int32_t edits_applied = 0;           ///< edits of this frame that changed pixels (step 6)
+  std::int32_t edits_stale = 0;             ///< edits of this frame that changed nothing
+  std::int64_t edit_pixels_changed = 0;     ///< pixels changed by this frame's edits
+};
+
+/// The edits of one sequence as applied by its build (SPEC §4).
+struct SequenceEdits {
+  std::string file;                                   ///< the edit file; empty when the sequence has none
+  std::vector<EditOutcome> outcomes;                  ///< one per edit, by index
+  std::map<std::uint16_t, std::string> classes;       ///< object label -> class name (set_class)
+  std::map<std::uint16_t, std::uint16_t> merged_into; ///< object label -> the label it was merged into
 };
 
 struct SequenceResult {
@@ -48,6 +60,7 @@ struct SequenceResult {
   std::string camera_source;         ///< camera.json path, "fitted to <file>" or "default (Kinect v1)"
   int width = 0, height = 0;
   StageTimes times;
+  SequenceEdits edits;
 };
 
 struct BuildOptions {

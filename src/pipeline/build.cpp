@@ -138,6 +138,7 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
   TimeSink times;
   try {
     const std::unique_ptr<Clusterer> clusterer = make_clusterer(config.cluster);
+    EditStage edits(sequence);  // step 6: the edit file, validated before anything is written
     Staging staging(out_dir);
     const std::size_t n = sequence.frames.size();
     std::size_t next = 0;
@@ -165,9 +166,12 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                   auto t0 = Clock::now();
                   w->frame = load_frame(sequence, w->index, config.filter);
                   w->t_load = seconds_since(t0);
-                  if (w->index > 0) {
+                  // Frame 1 needs no clustering, unless its edits address clusters.
+                  if (w->index > 0 || edits.frame_has_edits(0)) {
                     t0 = Clock::now();
                     w->valid = valid_mask(w->frame.depth, config.label.max_dist);
+                  }
+                  if (w->index > 0 || edits.frame_needs_clusters(0)) {
                     const CameraIntrinsics camera =
                         (sequence.camera_file.empty() && w->frame.fitted_camera) ? *w->frame.fitted_camera
                                                                                  : sequence.camera;
@@ -192,6 +196,7 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                   if (k == 1) {
                     result.width = w->frame.depth.width();
                     result.height = w->frame.depth.height();
+                    edits.check_image_size(result.width, result.height);
                     if (sequence.camera_file.empty() && w->frame.fitted_camera) {
                       result.camera = *w->frame.fitted_camera;
                       result.camera_source = "fitted to the points of " + sequence.frames[0].depth.filename().string();
@@ -217,6 +222,14 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                       result.warnings.push_back(msg);
                     }
                   }
+                  // Step 6: the frame's edits; S_{k+1} starts from the edited S_k.
+                  const EditFrame edit_frame{k,
+                                             w->frame.stem,
+                                             &w->valid,
+                                             w->clusters.ids.empty() ? nullptr : &w->clusters,
+                                             previous ? &previous->labels : nullptr,
+                                             config.label.connectivity};
+                  edits.apply(w->index, w->labels, edit_frame, rec);
                   rec.label_pixels = label_histogram(w->labels, k);
                   rec.total_pixels = static_cast<std::int64_t>(w->labels.size());
                   records.push_back(rec);
@@ -238,6 +251,7 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
               if (on_frame) on_frame();
             }));
     previous.reset();
+    result.edits = edits.finish(records);
     result.frames = std::move(records);
     result.ok = true;
     write_file_atomic(staging.dir / "stats.json", sequence_stats_json(result, config));
@@ -279,6 +293,10 @@ BuildResult run_build(const BuildOptions& options) {
   Discovery found = discover_dataset(options.dataset, dopt);
   out.times.discover = seconds_since(t0);
   out.warnings = found.warnings;
+  if (options.edits_root)
+    for (const fs::path& f : orphan_edit_files(*options.edits_root, found.sequences))
+      out.warnings.push_back(f.string() + ": edit file of no sequence in " + options.dataset.string() +
+                             " (renamed or removed?): not applied");
   out.failures = found.failures;
   out.sequences_found = found.sequences.size() + found.failures.size();
 

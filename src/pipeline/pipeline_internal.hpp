@@ -4,6 +4,8 @@
 #include <string>
 
 #include "gtbuild/build.hpp"
+#include "gtbuild/edits.hpp"
+#include "gtbuild/edits_io.hpp"
 #include "gtbuild/files.hpp"
 #include "gtbuild/image.hpp"
 
@@ -19,6 +21,28 @@ Rgb label_colour(std::uint16_t label);
 std::string sequence_stats_json(const SequenceResult& result, const Config& config);
 std::string dataset_stats_json(const BuildResult& result, const BuildOptions& options);
 std::string frames_csv(const BuildResult& result);
+
+/// Step 6 of one sequence's build (edit_stage.cpp): its edit file, validated
+/// before any output, replayed frame by frame in the serial labelling stage.
+/// Every problem is an InputError naming the edit file, the edit and the field.
+class EditStage {
+ public:
+  /// Read and validate the sequence's edit file against its frames (none: inactive).
+  explicit EditStage(const SequenceSource& sequence);
+  bool frame_has_edits(std::size_t frame) const;
+  bool frame_needs_clusters(std::size_t frame) const;
+  /// Pixel bounds, once the first frame's size is known.
+  void check_image_size(int width, int height) const;
+  /// Apply frame `frame`'s edits to `labels` (S_k after the automatic steps) and count them in `record`.
+  void apply(std::size_t frame, LabelImage& labels, const EditFrame& context, FrameRecord& record);
+  /// The sequence-wide edits (set_class) and the result of all edits, once every frame is labelled.
+  SequenceEdits finish(const std::vector<FrameRecord>& records);
+
+ private:
+  EditFile file_;
+  EditPlan plan_;
+  SequenceEdits done_;
+};
 
 /// Progress line on stderr: frames done / total and rate, at most twice a second.
 class Progress {

@@ -54,6 +54,9 @@ json frame_json(const FrameRecord& f) {
   j["disturbed_share"] = c.motion.disturbed_share;
   j["unexplained_share"] = c.motion.unexplained_share;
   if (f.depth_source == "raw") j["filter_outliers"] = f.filter_outliers;
+  j["edits_applied"] = f.edits_applied;
+  j["edits_stale"] = f.edits_stale;
+  j["edit_pixels_changed"] = f.edit_pixels_changed;
   j["labelled_pixels"] = labelled_pixels(f);
   j["objects_visible"] = objects_visible(f);
   json per = json::object();
@@ -76,6 +79,30 @@ std::string csv_field(const std::string& s) {
     out += ch;
   }
   return out + "\"";
+}
+
+/// The "edits" block of stats.json: totals and one entry per edit.
+json edits_json(const SequenceEdits& e) {
+  std::int64_t applied = 0, stale = 0, pixels = 0;
+  json per = json::array();
+  for (const EditOutcome& o : e.outcomes) {
+    (o.stale ? stale : applied) += 1;
+    pixels += o.pixels_changed;
+    json x{{"index", o.index}, {"op", o.op}};
+    x["frame"] = o.frame.empty() ? json() : json(o.frame);
+    x["pixels_changed"] = o.pixels_changed;
+    x["stale"] = o.stale;
+    if (o.stale) x["stale_reason"] = o.stale_reason;
+    per.push_back(x);
+  }
+  json j;
+  j["file"] = e.file.empty() ? json() : json(e.file);
+  j["edits"] = e.outcomes.size();
+  j["applied"] = applied;
+  j["stale"] = stale;
+  j["pixels_changed"] = pixels;
+  j["per_edit"] = per;
+  return j;
 }
 
 double quantile(std::vector<std::int64_t> v, double q) {
@@ -111,6 +138,10 @@ std::string sequence_stats_json(const SequenceResult& r, const Config& config) {
     o["placed_in"] = f.stem;
     o["pixels_placed"] = placed_pixels(f);
     o["pixels_last_frame"] = last && f.index < last->label_pixels.size() ? last->label_pixels[f.index] : 0;
+    const auto cls = r.edits.classes.find(f.index);
+    o["class"] = cls == r.edits.classes.end() ? json() : json(cls->second);
+    const auto merged = r.edits.merged_into.find(f.index);
+    o["merged_into"] = merged == r.edits.merged_into.end() ? json() : json(merged->second);
     objects.push_back(o);
   }
   j["objects"] = objects;
@@ -118,6 +149,7 @@ std::string sequence_stats_json(const SequenceResult& r, const Config& config) {
                      {"disturbed", disturbed},
                      {"newly_defined", newly},
                      {"cc_removed_pixels", cc_removed}};
+  j["edits"] = edits_json(r.edits);
   j["warnings"] = r.warnings;
   json frames = json::array();
   for (const FrameRecord& f : r.frames) frames.push_back(frame_json(f));
@@ -150,6 +182,8 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
 
   std::int64_t built = 0, frames = 0, images = 0, objects_placed = 0, objects_found = 0;
   std::int64_t total_px = 0, labelled_px = 0, object_px = 0, disturbed = 0, cc_removed = 0, changed = 0;
+  std::int64_t edit_files = 0, edits = 0, edits_applied = 0, edits_stale = 0, edit_pixels = 0;
+  json stale_edits = json::array();
   std::map<std::int64_t, std::int64_t> per_image;
   std::vector<std::int64_t> sizes;
   json per_sequence = json::array();
@@ -160,6 +194,24 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
       continue;
     }
     ++built;
+    std::int64_t seq_stale = 0;
+    if (!s.edits.file.empty()) ++edit_files;
+    for (const EditOutcome& o : s.edits.outcomes) {
+      ++edits;
+      edit_pixels += o.pixels_changed;
+      if (!o.stale) {
+        ++edits_applied;
+        continue;
+      }
+      ++edits_stale;
+      ++seq_stale;
+      json x{{"sequence", s.id}, {"file", s.edits.file}, {"index", o.index}, {"op", o.op}};
+      x["frame"] = o.frame.empty() ? json() : json(o.frame);
+      x["reason"] = o.stale_reason;
+      stale_edits.push_back(x);
+    }
+    ps["edits"] = s.edits.outcomes.size();
+    ps["stale_edits"] = seq_stale;
     std::int64_t seq_objects = 0;
     for (const FrameRecord& f : s.frames) {
       ++frames;
@@ -212,6 +264,12 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   j["changed_pixels"] = changed;
   j["disturbed_pixels"] = disturbed;
   j["cc_removed_pixels"] = cc_removed;
+  j["edits"] = json{{"files", edit_files},
+                    {"edits", edits},
+                    {"applied", edits_applied},
+                    {"stale", edits_stale},
+                    {"pixels_changed", edit_pixels},
+                    {"stale_edits", stale_edits}};
   json failures = json::array();
   for (const auto& f : r.failures) failures.push_back(json{{"sequence", f.id}, {"reason", f.message}});
   j["failures"] = failures;
