@@ -124,21 +124,21 @@ class EditError : public std::runtime_error {
 /// What one edit did.
 struct EditOutcome {
   std::size_t index = 0;
-  std::string frame;               ///< stem (empty for set_class)
-  std::string op;                  ///< op_name
-  std::int64_t pixels_changed = 0; ///< label-image pixels whose value this edit changed
-  bool stale = false;              ///< it changed nothing (set_class: its object has no pixel in any frame)
-  std::string stale_reason;        ///< why, when stale
+  std::string frame;                ///< stem (empty for set_class)
+  std::string op;                   ///< op_name
+  std::int64_t pixels_changed = 0;  ///< label-image pixels whose value this edit changed
+  bool stale = false;               ///< it changed nothing (set_class: its object has no pixel in any frame)
+  std::string stale_reason;         ///< why, when stale
 };
 
 /// Everything apply_edits reads of frame k besides its label image.
 struct EditFrame {
-  std::uint16_t k = 1;                  ///< frame index (1 = the empty scene)
-  std::string stem;                     ///< for messages
-  const Mask* valid = nullptr;          ///< valid pixels of frame k (required)
-  const ClusterMap* clusters = nullptr; ///< frame k's clustering (required when an edit needs_clusters)
-  const LabelImage* previous = nullptr; ///< S_{k-1} as edited (required by filter_components; null for k = 1)
-  int connectivity = 8;                 ///< GT.Connectivity, for filter_components
+  std::uint16_t k = 1;                   ///< frame index (1 = the empty scene)
+  std::string stem;                      ///< for messages
+  const Mask* valid = nullptr;           ///< valid pixels of frame k (required)
+  const ClusterMap* clusters = nullptr;  ///< frame k's clustering (required when an edit needs_clusters)
+  const LabelImage* previous = nullptr;  ///< S_{k-1} as edited (required by filter_components; null for k = 1)
+  int connectivity = 8;                  ///< GT.Connectivity, for filter_components
 };
 
 struct FrameEditResult {

@@ -56,10 +56,6 @@ void validate_edit_pixels(const EditFile& edits, int width, int height, std::vec
 /// The problems' describe() joined into one line ("; "), for an InputError of their file.
 std::string problems_text(const std::vector<EditProblem>& problems);
 
-/// The edit file of `sequence` read, parsed and checked against its frames
-/// (validate_edit_frames). Throws InputError(file, every problem).
-EditFile load_sequence_edits(const SequenceSource& sequence);
-
 /// Width and height of the first frame of `sequence`, cheaply: the PNG header
 /// of the depth image used (filtered/, raw/ or depth/), or the cloud of the PCD
 /// form. Throws InputError naming the file.
@@ -69,6 +65,11 @@ std::pair<int, int> first_frame_size(const SequenceSource& sequence);
 /// `gtbuild edits check` runs): parse, frames, pixel bounds from the first
 /// frame's size. The edits parsed are returned in `edits` when given.
 std::vector<EditProblem> check_sequence_edits(const SequenceSource& sequence, EditFile* edits = nullptr);
+
+/// The edit file of `sequence` with every check_sequence_edits() check passed
+/// (an empty EditFile when the sequence has none). Throws InputError(file,
+/// every problem): what a build does before it writes anything.
+EditFile load_sequence_edits(const SequenceSource& sequence);
 
 /// *.json files under `edits_root` (--edits DIR) that are the edit file of no
 /// sequence in `sequences`: corrections that would silently not be applied

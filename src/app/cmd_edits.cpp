@@ -43,10 +43,11 @@ int run_check(const EditsArgs& args, const GlobalArgs& global) {
       ++bad_files;
     }
   if (!global.quiet || problems > 0) {
-    std::printf("checked %zu edit files (%zu well-formed edits) of %zu sequences: %zu problems in %zu files\n", files,
-                edits, found.sequences.size() + found.failures.size(), problems, bad_files);
-    std::printf("not checked: whether each label exists in its frame (it depends on the labelling: a build reports "
-                "it and fails the sequence)\n");
+    std::printf("checked %zu edit file(s) (%zu well-formed edits) of %zu sequences: %zu problems in %zu file(s)\n",
+                files, edits, found.sequences.size() + found.failures.size(), problems, bad_files);
+    std::printf(
+        "not checked: whether each label exists in its frame (it depends on the labelling: a build reports "
+        "it and fails the sequence)\n");
   }
   return problems == 0 ? kExitOk : kExitFailures;
 }

@@ -33,18 +33,18 @@ class FrameEditor {
     out.index = e.index;
     out.frame = e.frame;
     out.op = op_name(e.op);
-    std::visit(Overloaded{[&](const Reassign& op) { reassign(e, op, out); },
-                          [&](const FilterComponents& op) { filter_components(op, out); },
-                          [&](const FillPolygon& op) { fill_polygon(e, op, out); },
-                          [&](const Erase& op) { erase(op, out); },
-                          [&](const Merge& op) {
-                            merge(e, op, out);
-                            if (out.pixels_changed > 0) merges.push_back(op);
-                          },
-                          [&](const SetClass&) {
-                            throw std::invalid_argument("apply_edits: set_class is sequence-wide (apply_object_edits)");
-                          }},
-               e.op);
+    std::visit(
+        Overloaded{[&](const Reassign& op) { reassign(e, op, out); },
+                   [&](const FilterComponents& op) { filter_components(op, out); },
+                   [&](const FillPolygon& op) { fill_polygon(e, op, out); }, [&](const Erase& op) { erase(op, out); },
+                   [&](const Merge& op) {
+                     merge(e, op, out);
+                     if (out.pixels_changed > 0) merges.push_back(op);
+                   },
+                   [&](const SetClass&) {
+                     throw std::invalid_argument("apply_edits: set_class is sequence-wide (apply_object_edits)");
+                   }},
+        e.op);
     if (out.pixels_changed == 0 && out.stale_reason.empty())
       out.stale_reason = "changes no pixel";  // every op sets its own reason; this is a safety net
     out.stale = out.pixels_changed == 0;
@@ -58,12 +58,13 @@ class FrameEditor {
   void require_exists(std::uint16_t label, std::size_t index, const char* field) const {
     if (label == kLabelNone || label == kLabelBackground || label == f_.k) return;
     if (label > f_.k)
-      throw EditError(index, field, "label " + std::to_string(label) + " does not exist in " + in_frame() +
-                                        " (k = " + std::to_string(f_.k) + ": labels 0.." + std::to_string(f_.k) + ")");
+      throw EditError(index, field,
+                      "label " + std::to_string(label) + " does not exist in " + in_frame() +
+                          " (k = " + std::to_string(f_.k) + ": labels 0.." + std::to_string(f_.k) + ")");
     const std::uint16_t* s = labels_.data();
     if (std::find(s, s + labels_.size(), label) == s + labels_.size())
-      throw EditError(index, field, "label " + std::to_string(label) + " does not exist in " + in_frame() +
-                                        " (no pixel has it)");
+      throw EditError(index, field,
+                      "label " + std::to_string(label) + " does not exist in " + in_frame() + " (no pixel has it)");
   }
 
   void require_inside(const PixelPos& p) const {
@@ -143,8 +144,8 @@ class FrameEditor {
       ++out.pixels_changed;
     }
     if (out.pixels_changed == 0)
-      out.stale_reason = "no component of object " + std::to_string(f_.k) + " is smaller than " +
-                         std::to_string(op.min_size) + " px";
+      out.stale_reason =
+          "no component of object " + std::to_string(f_.k) + " is smaller than " + std::to_string(op.min_size) + " px";
   }
 
   /// Valid pixels inside the polygon take `label`.
@@ -214,9 +215,8 @@ class FrameEditor {
 const char* op_name(const EditOp& op) {
   return std::visit(Overloaded{[](const Reassign&) { return "reassign"; },
                                [](const FilterComponents&) { return "filter_components"; },
-                               [](const FillPolygon&) { return "fill_polygon"; },
-                               [](const Erase&) { return "erase"; }, [](const Merge&) { return "merge"; },
-                               [](const SetClass&) { return "set_class"; }},
+                               [](const FillPolygon&) { return "fill_polygon"; }, [](const Erase&) { return "erase"; },
+                               [](const Merge&) { return "merge"; }, [](const SetClass&) { return "set_class"; }},
                     op);
 }
 
@@ -228,7 +228,8 @@ bool needs_clusters(const Edit& edit) {
 
 bool EditPlan::frame_needs_clusters(std::size_t frame) const {
   if (frame >= per_frame.size()) return false;
-  return std::any_of(per_frame[frame].begin(), per_frame[frame].end(), [](const Edit* e) { return needs_clusters(*e); });
+  return std::any_of(per_frame[frame].begin(), per_frame[frame].end(),
+                     [](const Edit* e) { return needs_clusters(*e); });
 }
 
 EditPlan plan_edits(const std::vector<Edit>& edits, const std::vector<std::string>& stems) {

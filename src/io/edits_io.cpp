@@ -273,8 +273,13 @@ EditFile parse_edit_file(const std::string& text, const std::string& file, std::
   try {
     doc = json::parse(text);
   } catch (const json::parse_error& e) {
-    problems.push_back({file, std::nullopt, "",
-                        "invalid JSON at " + text_location(text, e.byte > 0 ? e.byte - 1 : 0) + ": " + e.what()});
+    // nlohmann's text repeats the position: keep only its reason.
+    std::string why = e.what();
+    const std::size_t at = why.find("column ");
+    const std::size_t colon = at == std::string::npos ? at : why.find(": ", at);
+    if (colon != std::string::npos) why = why.substr(colon + 2);
+    problems.push_back(
+        {file, std::nullopt, "", "invalid JSON at " + text_location(text, e.byte > 0 ? e.byte - 1 : 0) + ": " + why});
     return out;
   }
   if (!doc.is_object()) {
@@ -317,8 +322,7 @@ void validate_edit_frames(const EditFile& f, const std::vector<std::string>& ste
                           std::vector<EditProblem>& problems) {
   std::map<std::string, std::size_t> k_of;
   for (std::size_t i = 0; i < stems.size(); ++i) k_of.emplace(stems[i], i + 1);
-  const std::string range =
-      stems.empty() ? std::string("none") : stems.front() + " .. " + stems.back();
+  const std::string range = stems.empty() ? std::string("none") : stems.front() + " .. " + stems.back();
   std::map<std::uint16_t, std::size_t> class_of;  // object label -> edit index of its set_class
   for (const Edit& e : f.edits) {
     if (const auto* c = std::get_if<SetClass>(&e.op)) {
@@ -342,8 +346,9 @@ void validate_edit_frames(const EditFile& f, const std::vector<std::string>& ste
     }
     const std::size_t k = it->second;
     if (k == 1 && std::holds_alternative<FilterComponents>(e.op))
-      problems.push_back({f.file, e.index, "frame",
-                          "frame " + e.frame + " is the first frame (the empty scene): it has no new object to filter"});
+      problems.push_back(
+          {f.file, e.index, "frame",
+           "frame " + e.frame + " is the first frame (the empty scene): it has no new object to filter"});
     for (const auto& [field, label] : frame_labels(e))
       if (label > k)
         problems.push_back({f.file, e.index, field,
@@ -369,13 +374,8 @@ std::string problems_text(const std::vector<EditProblem>& problems) {
 }
 
 EditFile load_sequence_edits(const SequenceSource& sequence) {
-  if (!sequence.edits) return {};
-  std::vector<EditProblem> problems;
-  EditFile f = read_edit_file(*sequence.edits, problems);
-  std::vector<std::string> stems;
-  stems.reserve(sequence.frames.size());
-  for (const FrameFiles& frame : sequence.frames) stems.push_back(frame.stem);
-  validate_edit_frames(f, stems, problems);
+  EditFile f;
+  const std::vector<EditProblem> problems = check_sequence_edits(sequence, &f);
   if (!problems.empty()) throw InputError(f.file, problems_text(problems));
   return f;
 }
@@ -394,7 +394,10 @@ std::pair<int, int> first_frame_size(const SequenceSource& sequence) {
 
 std::vector<EditProblem> check_sequence_edits(const SequenceSource& sequence, EditFile* edits) {
   std::vector<EditProblem> problems;
-  if (!sequence.edits) return problems;
+  if (!sequence.edits) {
+    if (edits) *edits = EditFile{};
+    return problems;
+  }
   EditFile f = read_edit_file(*sequence.edits, problems);
   std::vector<std::string> stems;
   for (const FrameFiles& frame : sequence.frames) stems.push_back(frame.stem);

@@ -196,7 +196,6 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                   if (k == 1) {
                     result.width = w->frame.depth.width();
                     result.height = w->frame.depth.height();
-                    edits.check_image_size(result.width, result.height);
                     if (sequence.camera_file.empty() && w->frame.fitted_camera) {
                       result.camera = *w->frame.fitted_camera;
                       result.camera_source = "fitted to the points of " + sequence.frames[0].depth.filename().string();

@@ -20,12 +20,6 @@ bool EditStage::frame_has_edits(std::size_t frame) const {
 
 bool EditStage::frame_needs_clusters(std::size_t frame) const { return plan_.frame_needs_clusters(frame); }
 
-void EditStage::check_image_size(int width, int height) const {
-  std::vector<EditProblem> problems;
-  validate_edit_pixels(file_, width, height, problems);
-  if (!problems.empty()) throw InputError(file_.file, problems_text(problems));
-}
-
 void EditStage::apply(std::size_t frame, LabelImage& labels, const EditFrame& context, FrameRecord& record) {
   if (!frame_has_edits(frame)) return;
   FrameEditResult r;

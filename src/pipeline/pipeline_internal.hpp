@@ -27,12 +27,11 @@ std::string frames_csv(const BuildResult& result);
 /// Every problem is an InputError naming the edit file, the edit and the field.
 class EditStage {
  public:
-  /// Read and validate the sequence's edit file against its frames (none: inactive).
+  /// Read and validate the sequence's edit file against its frames and image
+  /// size (load_sequence_edits); no edit file: nothing to do.
   explicit EditStage(const SequenceSource& sequence);
   bool frame_has_edits(std::size_t frame) const;
   bool frame_needs_clusters(std::size_t frame) const;
-  /// Pixel bounds, once the first frame's size is known.
-  void check_image_size(int width, int height) const;
   /// Apply frame `frame`'s edits to `labels` (S_k after the automatic steps) and count them in `record`.
   void apply(std::size_t frame, LabelImage& labels, const EditFrame& context, FrameRecord& record);
   /// The sequence-wide edits (set_class) and the result of all edits, once every frame is labelled.

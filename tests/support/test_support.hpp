@@ -60,7 +60,7 @@ inline void write_rgb(const fs::path& file, const RgbImage& rgb) { write_file_at
 /// Write a PNG sequence: seq/depth/0000.png, 0001.png, ...
 inline void write_sequence(const fs::path& seq, const std::vector<DepthImage>& frames) {
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    char stem[16];
+    char stem[32];
     std::snprintf(stem, sizeof stem, "%04zu", i);
     write_depth(seq / "depth" / (std::string(stem) + ".png"), frames[i]);
   }

@@ -49,7 +49,9 @@ Mask valid_of(const ClusterMap& m) {
   return valid;
 }
 
-Edit edit(std::size_t index, EditOp op, std::string frame = "f") { return Edit{index, std::move(frame), std::move(op)}; }
+Edit edit(std::size_t index, EditOp op, std::string frame = "f") {
+  return Edit{index, std::move(frame), std::move(op)};
+}
 
 /// One frame k with its clustering, valid mask and S_{k-1}.
 struct Scene {
@@ -101,11 +103,11 @@ TEST(EditsReassign, ClusterTakesTheGivenLabel) {
   Scene s = scene();
   const FrameEditResult r = s.run({edit(0, Reassign{{8, 2}, std::uint16_t{1}, std::nullopt})});
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"1111111111",  //
-                                                          "1133311111",  //
-                                                          "1133311111",  //
-                                                          "1133311001",  //
-                                                          "1122211111",  //
-                                                          "1122211111"}));
+                                                         "1133311111",  //
+                                                         "1133311111",  //
+                                                         "1133311001",  //
+                                                         "1122211111",  //
+                                                         "1122211111"}));
   ASSERT_EQ(r.outcomes.size(), 1u);
   EXPECT_EQ(r.outcomes[0].pixels_changed, 4);
   EXPECT_FALSE(r.outcomes[0].stale);
@@ -117,13 +119,13 @@ TEST(EditsReassign, ClusterTakesTheGivenLabel) {
 TEST(EditsReassign, ClusterTakesTheLabelOfLabelAt) {
   // The report's editor: right-click on an object (label_at), left-click on the cluster.
   Scene s = scene();
-  s.run({edit(0, Reassign{{0, 0}, std::nullopt, PixelPos{3, 4}})});  // floor cluster a -> object 2
+  s.run({edit(0, Reassign{{0, 0}, std::nullopt, PixelPos{3, 4}})});     // floor cluster a -> object 2
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"2222211111",  //
-                                                          "2233311331",  //
-                                                          "2233311331",  //
-                                                          "2233311001",  //
-                                                          "2222211111",  //
-                                                          "2222211111"}));
+                                                         "2233311331",  //
+                                                         "2233311331",  //
+                                                         "2233311001",  //
+                                                         "2222211111",  //
+                                                         "2222211111"}));
 }
 
 TEST(EditsReassign, AddressesPixelsNotClusterIds) {
@@ -139,11 +141,11 @@ TEST(EditsReassign, AddressesPixelsNotClusterIds) {
   s.valid = valid_of(s.clusters);
   s.run({edit(0, Reassign{{8, 2}, std::uint16_t{1}, std::nullopt})});
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"1111111111",  //
-                                                          "1133311111",  //
-                                                          "1133311111",  //
-                                                          "1133311001",  //
-                                                          "1122211111",  //
-                                                          "1122211111"}));
+                                                         "1133311111",  //
+                                                         "1133311111",  //
+                                                         "1133311001",  //
+                                                         "1122211111",  //
+                                                         "1122211111"}));
 }
 
 TEST(EditsReassign, StaleWhenThePixelIsNotValid) {
@@ -202,11 +204,11 @@ TEST(EditsReassign, TheFramesOwnObjectExistsEvenWhenTheVoteMissedIt) {
     if (s.labels[i] == 3) s.labels[i] = 1;  // object 3 missed entirely
   s.run({edit(0, Reassign{{3, 2}, std::uint16_t{3}, std::nullopt})});
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"1111111111",  //
-                                                          "1133311111",  //
-                                                          "1133311111",  //
-                                                          "1133311001",  //
-                                                          "1122211111",  //
-                                                          "1122211111"}));
+                                                         "1133311111",  //
+                                                         "1133311111",  //
+                                                         "1133311001",  //
+                                                         "1122211111",  //
+                                                         "1122211111"}));
 }
 
 // ---------------------------------------------------------------- filter_components
@@ -234,10 +236,10 @@ TEST(EditsFilterComponents, SmallComponentsOfTheNewObjectGoBackToTheirPreviousLa
   // {(6,1),(6,2),(7,2)} = 3 px, {(5..9,4)} = 5 px.
   const FrameEditResult r = s.run({edit(0, FilterComponents{4})});
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"3311111111",  //
-                                                          "3322111111",  //
-                                                          "1222110111",  //
-                                                          "1111111111",  //
-                                                          "1111133333"}));
+                                                         "3322111111",  //
+                                                         "1222110111",  //
+                                                         "1111111111",  //
+                                                         "1111133333"}));
   EXPECT_EQ(r.outcomes[0].pixels_changed, 3);
 }
 
@@ -278,11 +280,11 @@ TEST(EditsFillPolygon, ValidPixelsInsideTakeTheLabelOutlineIncluded) {
   // (8,3) are not valid and stay 0.
   const FrameEditResult r = s.run({edit(0, FillPolygon{{{6, 1}, {9, 1}, {9, 3}, {6, 3}}, 3})});
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"1111111111",  //
-                                                          "1133313333",  //
-                                                          "1133313333",  //
-                                                          "1133313003",  //
-                                                          "1122211111",  //
-                                                          "1122211111"}));
+                                                         "1133313333",  //
+                                                         "1133313333",  //
+                                                         "1133313003",  //
+                                                         "1122211111",  //
+                                                         "1122211111"}));
   // Fixed: (6,1),(6,2),(6,3),(9,1),(9,2),(9,3); (7..8, 1..2) were 3 already.
   EXPECT_EQ(r.outcomes[0].pixels_changed, 6);
 }
@@ -294,12 +296,12 @@ TEST(EditsFillPolygon, RightTriangleIsTheClosedLatticeTriangle) {
   s.labels = labels_of(std::vector<std::string>(7, std::string(7, '1')));
   s.run({edit(0, FillPolygon{{{1, 1}, {5, 1}, {1, 5}}, 3})});
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"1111111",  //
-                                                          "1333331",  //
-                                                          "1333311",  //
-                                                          "1333111",  //
-                                                          "1331111",  //
-                                                          "1311111",  //
-                                                          "1111111"}));
+                                                         "1333331",  //
+                                                         "1333311",  //
+                                                         "1333111",  //
+                                                         "1331111",  //
+                                                         "1311111",  //
+                                                         "1111111"}));
 }
 
 /// Even-odd test of point (x, y) against the polygon (crossings of a ray to +x).
@@ -361,8 +363,8 @@ TEST(EditsFillPolygon, VerticesOutsideTheImageAreClipped) {
 
 TEST(EditsFillPolygon, StaleWhenNothingChanges) {
   Scene s = scene();
-  const FrameEditResult r = s.run({edit(0, FillPolygon{{{2, 1}, {4, 1}, {4, 3}}, 3}),
-                                   edit(1, FillPolygon{{{7, 3}, {8, 3}, {8, 3}}, 2})});
+  const FrameEditResult r =
+      s.run({edit(0, FillPolygon{{{2, 1}, {4, 1}, {4, 3}}, 3}), edit(1, FillPolygon{{{7, 3}, {8, 3}, {8, 3}}, 2})});
   EXPECT_TRUE(r.outcomes[0].stale);
   EXPECT_NE(r.outcomes[0].stale_reason.find("already has label 3"), std::string::npos);
   EXPECT_TRUE(r.outcomes[1].stale);
@@ -388,31 +390,32 @@ TEST(EditsErase, ClusterBackToNoneOrBackground) {
   Scene s = scene();
   s.run({edit(0, Erase{PixelPos{8, 1}, {}, EraseTo::kNone})});
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"1111111111",  //
-                                                          "1133311001",  //
-                                                          "1133311001",  //
-                                                          "1133311001",  //
-                                                          "1122211111",  //
-                                                          "1122211111"}));
+                                                         "1133311001",  //
+                                                         "1133311001",  //
+                                                         "1133311001",  //
+                                                         "1122211111",  //
+                                                         "1122211111"}));
   s = scene();
   s.run({edit(0, Erase{PixelPos{8, 1}, {}, EraseTo::kBackground})});
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"1111111111",  //
-                                                          "1133311111",  //
-                                                          "1133311111",  //
-                                                          "1133311001",  //
-                                                          "1122211111",  //
-                                                          "1122211111"}));
+                                                         "1133311111",  //
+                                                         "1133311111",  //
+                                                         "1133311001",  //
+                                                         "1122211111",  //
+                                                         "1122211111"}));
 }
 
 TEST(EditsErase, PolygonTouchesOnlyValidPixels) {
   Scene s = scene();
   s.labels(7, 3) = 0;
-  const FrameEditResult r = s.run({edit(0, Erase{std::nullopt, {{5, 1}, {9, 1}, {9, 3}, {5, 3}}, EraseTo::kBackground})});
+  const FrameEditResult r =
+      s.run({edit(0, Erase{std::nullopt, {{5, 1}, {9, 1}, {9, 3}, {5, 3}}, EraseTo::kBackground})});
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"1111111111",  //
-                                                          "1133311111",  //
-                                                          "1133311111",  //
-                                                          "1133311001",  //
-                                                          "1122211111",  //
-                                                          "1122211111"}));
+                                                         "1133311111",  //
+                                                         "1133311111",  //
+                                                         "1133311001",  //
+                                                         "1122211111",  //
+                                                         "1122211111"}));
   EXPECT_EQ(r.outcomes[0].pixels_changed, 4);
   s = scene();
   s.run({edit(0, Erase{std::nullopt, {{0, 4}, {9, 4}, {9, 5}, {0, 5}}, EraseTo::kNone})});
@@ -431,11 +434,11 @@ TEST(EditsMerge, FromTakesInto) {
   Scene s = scene();
   const FrameEditResult r = s.run({edit(0, Merge{3, 2})});
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"1111111111",  //
-                                                          "1122211221",  //
-                                                          "1122211221",  //
-                                                          "1122211001",  //
-                                                          "1122211111",  //
-                                                          "1122211111"}));
+                                                         "1122211221",  //
+                                                         "1122211221",  //
+                                                         "1122211001",  //
+                                                         "1122211111",  //
+                                                         "1122211111"}));
   EXPECT_EQ(r.outcomes[0].pixels_changed, 13);
   ASSERT_EQ(r.merges.size(), 1u);
   EXPECT_EQ(r.merges[0].from, 3);
@@ -496,7 +499,8 @@ TEST(Edits, SetClassIsSequenceWide) {
 
 TEST(Edits, PlanGroupsByFrameInFileOrder) {
   const std::vector<Edit> edits = {edit(0, FilterComponents{5}, "0002"), edit(1, SetClass{2, "mug"}, ""),
-                                   edit(2, Merge{3, 2}, "0001"), edit(3, Erase{PixelPos{1, 1}, {}, EraseTo::kNone}, "0002")};
+                                   edit(2, Merge{3, 2}, "0001"),
+                                   edit(3, Erase{PixelPos{1, 1}, {}, EraseTo::kNone}, "0002")};
   const EditPlan plan = plan_edits(edits, {"0000", "0001", "0002"});
   ASSERT_EQ(plan.per_frame.size(), 3u);
   EXPECT_TRUE(plan.per_frame[0].empty());
