@@ -1,10 +1,12 @@
 // gtbuild edits check DATASET [--edits DIR]: validate every edit file against
 // the recordings without building (for a pre-commit hook of the data repository).
 #include <cstdio>
+#include <filesystem>
 
 #include "cli_common.hpp"
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/edits_io.hpp"
+#include "gtbuild/errors.hpp"
 
 namespace gtbuild::cli {
 
@@ -16,7 +18,12 @@ struct EditsArgs {
 
 int run_check(const EditsArgs& args, const GlobalArgs& global) {
   DiscoveryOptions options;
-  if (!args.edits.empty()) options.edits_root = args.edits;
+  if (!args.edits.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(args.edits, ec))
+      throw ConfigError("--edits " + args.edits + ": not a directory");
+    options.edits_root = args.edits;
+  }
   const Discovery found = discover_dataset(args.dataset, options);
   std::size_t files = 0, edits = 0, problems = 0, bad_files = 0;
   auto report = [&](const std::string& message) {

@@ -285,6 +285,9 @@ BuildResult run_build(const BuildOptions& options) {
                         options.dataset.string() + " (write it elsewhere: the recordings stay read-only)");
   }
 
+  if (options.edits_root && !fs::is_directory(*options.edits_root, ec))
+    throw ConfigError("--edits " + options.edits_root->string() + ": not a directory (no edit would be applied)");
+
   auto t0 = Clock::now();
   DiscoveryOptions dopt;
   dopt.exclude.push_back(options.out);

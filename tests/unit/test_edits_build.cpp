@@ -8,6 +8,7 @@
 
 #include "gtbuild/build.hpp"
 #include "gtbuild/edits_io.hpp"
+#include "gtbuild/errors.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {
@@ -318,6 +319,23 @@ TEST(EditsBuildFailure, PixelOutsideTheImage) {
   expect_failed_alone(f, f.edits_file() + ": edits[0].cluster_at: pixel [40, 3] is outside the 40x30 image");
 }
 
+TEST(EditsBuildFailure, NothingOfTheSequenceIsWrittenOnAFreshBuild) {
+  test::TempDir t;
+  write_scene(t / "data" / "bad");
+  write_scene(t / "data" / "good");
+  test::write_text(t / "data" / "bad" / "edits.json",
+                   R"({"edits": [{"frame": "0003", "op": "merge", "from": 3, "into": 2},
+                                 {"frame": "0003", "op": "fill_polygon", "points": [[0,0],[4,0],[4,4]], "label": 3}]})");
+  const BuildResult r = build(t / "data", t / "out", scene_config(0.010));
+  EXPECT_EQ(r.exit_code(), 1);
+  ASSERT_EQ(r.failures.size(), 1u);
+  EXPECT_THAT(r.failures[0].message, HasSubstr("edits[1].label: label 3 does not exist in frame 0003"));
+  EXPECT_FALSE(fs::exists(t / "out" / "bad"));
+  EXPECT_TRUE(fs::exists(t / "out" / "good" / "stats.json"));
+  for (const auto& e : fs::directory_iterator(t / "out"))
+    EXPECT_THAT(e.path().filename().string(), ::testing::Not(HasSubstr("staging")));
+}
+
 TEST(EditsBuildFailure, SyntaxError) {
   FailedRebuild f("{\"edits\": [\n  {\"frame\": \"0001\",, \"op\": \"merge\"}\n]}");
   expect_failed_alone(f, f.edits_file() + ": invalid JSON at line 2, column 20");
@@ -417,6 +435,20 @@ TEST(EditsCheck, UsageErrors) {
   EXPECT_EQ(test::run_gtbuild("edits").status, 2);
   EXPECT_EQ(test::run_gtbuild("edits check").status, 2);
   EXPECT_EQ(test::run_gtbuild("edits check /nonexistent/dataset").status, 2);
+  test::TempDir t;
+  write_scene(t / "data" / "a");
+  const test::RunResult r =
+      test::run_gtbuild("edits check '" + (t / "data").string() + "' --edits '" + (t / "typo").string() + "'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("--edits " + (t / "typo").string() + ": not a directory"));
+}
+
+TEST(EditsBuild, MissingEditsDirIsAnError) {
+  // A typo in --edits must not build the corpus without its corrections.
+  test::TempDir t;
+  write_scene(t / "data" / "seq");
+  EXPECT_THROW(build(t / "data", t / "out", scene_config(0.010), t / "typo"), ConfigError);
+  EXPECT_FALSE(fs::exists(t / "out" / "seq"));
 }
 
 }  // namespace
