@@ -22,6 +22,10 @@ add_compile_options("-ffile-prefix-map=${CMAKE_SOURCE_DIR}=." "-ffile-prefix-map
 if(GTBUILD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen switches to its own aligned allocator when it sees __SANITIZE_ADDRESS__;
+  # Debian's (unsanitized) PCL frees Eigen-allocated point vectors with free():
+  # keep the allocator of the PCL build so that ownership can cross the library.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -44,6 +48,7 @@ add_library(gtbuild_core STATIC
   src/core/clustering/pixel.cpp
   src/core/clustering/vccs.cpp
   src/core/camera.cpp
+  src/core/metrics.cpp
   src/core/edits.cpp
 )
 target_include_directories(gtbuild_core PUBLIC include)
@@ -77,6 +82,7 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/stats_json.cpp
   src/pipeline/progress.cpp
   src/pipeline/process.cpp
+  src/pipeline/evaluate.cpp
   src/pipeline/edit_stage.cpp
 )
 target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
@@ -93,6 +99,7 @@ add_executable(gtbuild
   src/app/cli_common.cpp
   src/app/cmd_build.cpp
   src/app/cmd_config.cpp
+  src/app/cmd_eval.cpp
   src/app/cmd_edits.cpp
 )
 target_link_libraries(gtbuild PRIVATE gtbuild_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core TBB::tbb)
