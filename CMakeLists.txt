@@ -69,6 +69,7 @@ add_library(gtbuild_io STATIC
   src/io/pcd_io.cpp
   src/io/dataset.cpp
   src/io/frame_loader.cpp
+  src/io/lock.cpp
   src/io/edits_io.cpp
 )
 target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
@@ -82,11 +83,17 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/stats_json.cpp
   src/pipeline/progress.cpp
   src/pipeline/process.cpp
+  src/pipeline/manifest.cpp
+  src/pipeline/runlog.cpp
+  src/pipeline/merge.cpp
   src/pipeline/evaluate.cpp
   src/pipeline/edit_stage.cpp
 )
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
-  PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+  PRIVATE nlohmann_json::nlohmann_json TBB::tbb ${XXHASH_LIBRARY})
+target_include_directories(gtbuild_pipeline PRIVATE ${XXHASH_INCLUDE_DIR})
 target_compile_definitions(gtbuild_pipeline PRIVATE
   GTBUILD_VERSION="${GTBUILD_VERSION_STRING}" GTBUILD_GIT_COMMIT="${GTBUILD_GIT_COMMIT}"
   GTBUILD_PCL_VERSION="${PCL_VERSION}" GTBUILD_OPENCV_VERSION="${OpenCV_VERSION}"

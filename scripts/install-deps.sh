@@ -18,12 +18,13 @@ build_pkgs=(
   libcli11-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  libxxhash-dev         # content hashes of the manifest (incremental builds)
 )
 
 runtime_pkgs=(
   libpcl-io1.13 libpcl-segmentation1.13 libpcl-features1.13 libpcl-octree1.13 libpcl-common1.13
   libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406
-  libtbb12
+  libtbb12 libxxhash0
 )
 
 case "$mode" in

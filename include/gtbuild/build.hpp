@@ -61,6 +61,13 @@ struct SequenceResult {
   int width = 0, height = 0;
   StageTimes times;
   SequenceEdits edits;
+  bool skipped = false;              ///< its output was already up to date (incremental build)
+};
+
+/// Shard I of N (0 <= I < N) of a scale-out build.
+struct Shard {
+  int index = 0;
+  int count = 1;
 };
 
 struct BuildOptions {
@@ -69,6 +76,9 @@ struct BuildOptions {
   Config config;
   std::optional<std::filesystem::path> edits_root;
   bool progress = true;  ///< progress line on stderr
+  bool force = false;    ///< rebuild every sequence, whatever the manifest says
+  bool rehash = false;   ///< hash every input again instead of trusting unchanged size and mtime
+  std::optional<Shard> shard;  ///< build only this shard's share (outputs in OUT, state in OUT/shards/I-of-N)
 };
 
 struct BuildResult {
@@ -76,6 +86,9 @@ struct BuildResult {
   std::vector<SequenceFailure> failures;   ///< every failed sequence (discovery and build), sorted by id
   std::size_t sequences_found = 0;         ///< sequences discovered (built + failed)
   std::vector<std::string> warnings;
+  std::vector<std::string> discovery_warnings;  ///< the part of `warnings` found while walking the dataset
+  std::vector<std::string> run_notes;           ///< about this run only (e.g. resumed after a kill)
+  std::size_t built = 0, skipped = 0, removed = 0, failed = 0;  ///< this run's work
   StageTimes times;
   double wall_seconds = 0.0;
   std::string started_utc, finished_utc;
@@ -88,6 +101,15 @@ struct BuildResult {
 /// Run a whole build. Throws ConfigError for a bad configuration or output
 /// path and InputError when the dataset root cannot be read: before any work.
 BuildResult run_build(const BuildOptions& options);
+
+/// Merge the shards of OUT (OUT/shards/I-of-N, all N of them, same program and
+/// configuration) into OUT's corpus statistics and manifest, as one build of
+/// the whole dataset would have written them; removes outputs of sequences no
+/// shard has. Throws InputError / ConfigError when shards are missing or differ.
+BuildResult run_merge(const std::filesystem::path& out, bool progress);
+
+/// Write frames.csv and dataset_stats.json of `result` into `dir` (atomic).
+void write_corpus_outputs(BuildResult& result, const BuildOptions& options, const std::filesystem::path& dir);
 
 /// Build one sequence into `out_dir` (replaced as a whole on success; left
 /// untouched on failure). Never throws for bad input: the result says why.

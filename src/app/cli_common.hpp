@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "gtbuild/build.hpp"
 #include "gtbuild/config.hpp"
 
 namespace gtbuild::cli {
@@ -16,6 +17,7 @@ constexpr int kExitOk = 0;        ///< everything done
 constexpr int kExitFailures = 1;  ///< some sequences (or items) failed; the rest was done
 constexpr int kExitUsage = 2;     ///< bad command line, configuration or input path: nothing done
 constexpr int kExitInternal = 3;  ///< a bug: please report
+constexpr int kExitLocked = 4;    ///< another gtbuild is building into the same output directory
 
 /// A registered subcommand: its CLI11 app and what runs when it was chosen.
 struct Command {
@@ -39,6 +41,9 @@ struct GlobalArgs {
 };
 
 Command add_build_command(CLI::App& app, GlobalArgs& global);
+Command add_merge_command(CLI::App& app, GlobalArgs& global);
+/// --shard I/N or auto (environment of a Kubernetes Indexed Job or a Slurm array).
+std::optional<Shard> parse_shard(const std::string& text);
 Command add_config_command(CLI::App& app, GlobalArgs& global);
 Command add_eval_command(CLI::App& app, GlobalArgs& global);
 Command add_edits_command(CLI::App& app, GlobalArgs& global);

@@ -9,6 +9,7 @@
 #include "cli_common.hpp"
 #include "gtbuild/build.hpp"
 #include "gtbuild/errors.hpp"
+#include "gtbuild/lock.hpp"
 #include "gtbuild/pcd_io.hpp"
 #include "gtbuild/process.hpp"
 
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
 
   std::vector<Command> commands;
   commands.push_back(add_build_command(app, global));
+  commands.push_back(add_merge_command(app, global));
   commands.push_back(add_config_command(app, global));
   commands.push_back(add_eval_command(app, global));
   commands.push_back(add_edits_command(app, global));
@@ -68,6 +70,9 @@ int main(int argc, char** argv) {
       if (c.app->parsed()) return c.run();
     std::fprintf(stderr, "%s", app.help().c_str());
     return kExitUsage;
+  } catch (const LockedError& e) {
+    std::fprintf(stderr, "gtbuild: error: %s\n", e.what());
+    return kExitLocked;
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "gtbuild: error: %s\n", e.what());
     return kExitUsage;

@@ -8,6 +8,7 @@
 #include <ctime>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <unistd.h>
 
 #include "gtbuild/build.hpp"
@@ -17,6 +18,9 @@
 #include "gtbuild/errors.hpp"
 #include "gtbuild/frame_loader.hpp"
 #include "gtbuild/image_io.hpp"
+#include "gtbuild/lock.hpp"
+#include "gtbuild/manifest.hpp"
+#include "gtbuild/files.hpp"
 #include "pipeline_internal.hpp"
 
 namespace gtbuild {
@@ -266,26 +270,114 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
   return result;
 }
 
+namespace {
+
+/// A sequence's output directory after a run that was killed: restore the
+/// previous complete output if only it survived, drop half-built staging dirs.
+void recover_output_dir(const fs::path& out_dir) {
+  std::error_code ec;
+  const fs::path parent = out_dir.parent_path();
+  if (!fs::is_directory(parent, ec)) return;
+  const std::string staging = "." + out_dir.filename().string() + ".staging.";
+  const std::string old = "." + out_dir.filename().string() + ".old.";
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind(staging, 0) == 0) {
+      fs::remove_all(e.path(), ec);
+    } else if (n.rfind(old, 0) == 0) {
+      if (!fs::exists(out_dir, ec))
+        fs::rename(e.path(), out_dir, ec);  // killed between the two renames of Staging::commit
+      else
+        fs::remove_all(e.path(), ec);
+    }
+  }
+}
+
+/// Deterministic share of the sequences for shard I of N, balanced by frame
+/// count: longest first, each to the least loaded shard (ties: lowest index).
+std::vector<bool> shard_share(const std::vector<SequenceSource>& seqs, const Shard& shard) {
+  std::vector<std::size_t> order(seqs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return seqs[a].frames.size() > seqs[b].frames.size(); });
+  std::vector<std::size_t> load(static_cast<std::size_t>(shard.count), 0);
+  std::vector<bool> mine(seqs.size(), false);
+  for (std::size_t i : order) {
+    const auto best = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+    load[best] += seqs[i].frames.size();
+    mine[i] = static_cast<int>(best) == shard.index;
+  }
+  return mine;
+}
+
+/// Discovery failures have no frame count: spread them by a hash of the id.
+bool failure_is_mine(const std::string& id, const Shard& shard) {
+  const std::string h = content_hash(id);
+  return static_cast<int>(std::stoull(h.substr(0, 8), nullptr, 16) % static_cast<unsigned>(shard.count)) ==
+         shard.index;
+}
+
+std::string shard_dir_name(const Shard& s) {
+  return std::to_string(s.index) + "-of-" + std::to_string(s.count);
+}
+
+std::string key_prefix(const Config& config) {
+  const Provenance p = provenance();
+  return "gtbuild output format 1\nprogram " + p.version + " " + p.git_commit + "\nconfig " +
+         config_to_json(config, -1);
+}
+
+void check_paths(const BuildOptions& options) {
+  std::error_code ec;
+  if (options.out.empty()) throw ConfigError("--out: an output directory is required");
+  const fs::path data_abs = fs::weakly_canonical(options.dataset, ec);
+  const fs::path out_abs = fs::weakly_canonical(options.out, ec);
+  const std::string d = data_abs.string() + "/", o = out_abs.string() + "/";
+  if (o.compare(0, d.size(), d) == 0)
+    throw ConfigError("--out " + options.out.string() + ": the output directory is inside the dataset " +
+                      options.dataset.string() + " (write it elsewhere: the recordings stay read-only)");
+  if (options.edits_root && !fs::is_directory(*options.edits_root, ec))
+    throw ConfigError("--edits " + options.edits_root->string() + ": not a directory (no edit would be applied)");
+  if (options.shard && (options.shard->count < 1 || options.shard->index < 0 ||
+                        options.shard->index >= options.shard->count))
+    throw ConfigError("--shard " + std::to_string(options.shard->index) + "/" +
+                      std::to_string(options.shard->count) + ": need 0 <= I < N");
+}
+
+/// Read back the stats.json of a complete sequence output.
+SequenceResult read_sequence_result(const fs::path& dir) {
+  const fs::path f = dir / "stats.json";
+  return parse_sequence_stats(read_text_file(f), f.string());
+}
+
+}  // namespace
+
+void write_corpus_outputs(BuildResult& result, const BuildOptions& options, const fs::path& dir) {
+  std::sort(result.failures.begin(), result.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  result.finished_utc = utc_now();
+  write_file_atomic(dir / "frames.csv", frames_csv(result));
+  write_file_atomic(dir / "dataset_stats.json", dataset_stats_json(result, options));
+}
+
 BuildResult run_build(const BuildOptions& options) {
   validate_config(options.config);
+  check_paths(options);
   BuildResult out;
   out.started_utc = utc_now();
   out.threads = tbb::this_task_arena::max_concurrency();
   const auto t_start = Clock::now();
 
   std::error_code ec;
-  if (options.out.empty()) throw ConfigError("--out: an output directory is required");
-  const fs::path data_abs = fs::weakly_canonical(options.dataset, ec);
-  const fs::path out_abs = fs::weakly_canonical(options.out, ec);
-  {
-    const std::string d = data_abs.string() + "/", o = out_abs.string() + "/";
-    if (o.compare(0, d.size(), d) == 0)
-      throw ConfigError("--out " + options.out.string() + ": the output directory is inside the dataset " +
-                        options.dataset.string() + " (write it elsewhere: the recordings stay read-only)");
-  }
-
-  if (options.edits_root && !fs::is_directory(*options.edits_root, ec))
-    throw ConfigError("--edits " + options.edits_root->string() + ": not a directory (no edit would be applied)");
+  fs::create_directories(options.out, ec);
+  if (ec) throw ConfigError("--out " + options.out.string() + ": cannot create: " + ec.message());
+  const fs::path state_dir = options.shard ? options.out / "shards" / shard_dir_name(*options.shard) : options.out;
+  fs::create_directories(state_dir, ec);
+  OutputLock lock(options.out, options.shard ? ".gtbuild.shard-" + shard_dir_name(*options.shard) + ".lock"
+                                             : ".gtbuild.lock");
+  RunLog log(options.out / "logs", options.shard ? "shard-" + shard_dir_name(*options.shard) : "build");
+  log.start(options, lock.interrupted() ? lock.previous_holder() : "");
+  if (lock.interrupted())
+    out.run_notes.push_back("the previous run (" + lock.previous_holder() + ") did not finish: its work is resumed");
 
   auto t0 = Clock::now();
   DiscoveryOptions dopt;
@@ -298,37 +390,117 @@ BuildResult run_build(const BuildOptions& options) {
     for (const fs::path& f : orphan_edit_files(*options.edits_root, found.sequences))
       out.warnings.push_back(f.string() + ": edit file of no sequence in " + options.dataset.string() +
                              " (renamed or removed?): not applied");
-  out.failures = found.failures;
+  out.discovery_warnings = out.warnings;
   out.sequences_found = found.sequences.size() + found.failures.size();
 
-  fs::create_directories(options.out, ec);
-  if (ec) throw ConfigError("--out " + options.out.string() + ": cannot create: " + ec.message());
+  // This run's share of the sequences.
+  std::vector<const SequenceSource*> share;
+  {
+    const std::vector<bool> mine =
+        options.shard ? shard_share(found.sequences, *options.shard) : std::vector<bool>(found.sequences.size(), true);
+    for (std::size_t i = 0; i < found.sequences.size(); ++i)
+      if (mine[i]) share.push_back(&found.sequences[i]);
+    for (const auto& f : found.failures)
+      if (!options.shard || failure_is_mine(f.id, *options.shard)) out.failures.push_back(f);
+  }
+  const std::size_t discovery_failures = out.failures.size();
+  if (options.shard) out.sequences_found = share.size() + discovery_failures;
+  for (const auto& f : out.failures) log.sequence(f.id, "failed", 0.0, f.message);
+
+  const Manifest previous = load_manifest(state_dir / "manifest.json");
+  const std::string prefix = key_prefix(options.config);
+  Manifest next;
+  const Provenance p = provenance();
+  next.program = p.version + " " + p.git_commit;
+  next.config_hash = content_hash(config_to_json(options.config, -1));
+  next.shard = options.shard ? std::to_string(options.shard->index) + "/" + std::to_string(options.shard->count) : "";
+  next.warnings = out.discovery_warnings;
 
   std::int64_t total_frames = 0;
-  for (const auto& s : found.sequences) total_frames += static_cast<std::int64_t>(s.frames.size());
+  for (const auto* s : share) total_frames += static_cast<std::int64_t>(s->frames.size());
   Progress progress(total_frames, options.progress);
 
-  out.sequences.resize(found.sequences.size());
-  tbb::parallel_for(std::size_t{0}, found.sequences.size(), [&](std::size_t i) {
-    const SequenceSource& s = found.sequences[i];
-    out.sequences[i] = build_sequence(s, options.config, options.out / s.id, [&] { progress.frame_done(); });
+  out.sequences.resize(share.size());
+  std::vector<std::optional<SequenceEntry>> entries(share.size());
+  tbb::parallel_for(std::size_t{0}, share.size(), [&](std::size_t i) {
+    const SequenceSource& s = *share[i];
+    const fs::path dir = options.out / s.id;
+    const auto t_seq = Clock::now();
+    SequenceResult& r = out.sequences[i];
+    try {
+      recover_output_dir(dir);
+      const auto old = previous.sequences.find(s.id);
+      const SequenceEntry* old_entry = old == previous.sequences.end() ? nullptr : &old->second;
+      SequenceEntry entry = describe_sequence(s, options.dataset, prefix, old_entry, options.rehash);
+      bool skip = !options.force && old_entry && old_entry->key == entry.key;
+      if (skip)
+        for (const std::string& f : old_entry->outputs)
+          if (!fs::exists(dir / f, ec)) skip = false;
+      if (skip) {
+        r = read_sequence_result(dir);
+        r.skipped = true;
+        entry.outputs = old_entry->outputs;
+        for (std::size_t k = 0; k < s.frames.size(); ++k) progress.frame_done();
+      } else {
+        const SequenceResult built = build_sequence(s, options.config, dir, [&] { progress.frame_done(); });
+        if (built.ok) {
+          r = read_sequence_result(dir);  // aggregate what was written: same path as a skipped one
+          r.times = built.times;
+          entry.outputs = list_outputs(dir);
+        } else {
+          r = built;
+        }
+      }
+      if (r.ok) entries[i] = std::move(entry);
+    } catch (const std::exception& e) {
+      r = SequenceResult{};
+      r.id = s.id;
+      r.ok = false;
+      r.error = e.what();
+    }
+    log.sequence(s.id, !r.ok ? "failed" : r.skipped ? "skipped" : "built", seconds_since(t_seq), r.error);
   });
   progress.finish();
 
-  for (const auto& s : out.sequences) {
+  for (std::size_t i = 0; i < share.size(); ++i) {
+    const SequenceResult& s = out.sequences[i];
     out.times += s.times;
-    if (!s.ok) out.failures.push_back({s.id, s.error});
+    if (!s.ok) {
+      out.failures.push_back({s.id, s.error});
+      ++out.failed;
+      // Its previous output (if any) is still in place: keep describing it.
+      const auto old = previous.sequences.find(s.id);
+      if (old != previous.sequences.end()) next.sequences.emplace(old->first, old->second);
+    } else {
+      ++(s.skipped ? out.skipped : out.built);
+      next.sequences.emplace(s.id, std::move(*entries[i]));
+    }
     for (const auto& w : s.warnings) out.warnings.push_back(s.id + ": " + w);
   }
-  std::sort(out.failures.begin(), out.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  // Outputs of sequences that no longer exist (a shard leaves that to merge).
+  if (!options.shard) {
+    std::set<std::string> present;
+    for (const auto& s : found.sequences) present.insert(s.id);
+    for (const auto& f : found.failures) present.insert(f.id);
+    for (const auto& [id, entry] : previous.sequences) {
+      if (present.count(id)) continue;
+      fs::remove_all(options.out / id, ec);
+      ++out.removed;
+      log.sequence(id, "removed", 0.0, "no longer in the dataset");
+    }
+  }
   if (found.sequences.empty() && found.failures.empty())
     out.failures.push_back({".", options.dataset.string() + ": no sequences found (a sequence is a directory with "
                                                            "depth/ or organized .pcd files)"});
+  next.found = share.size() + discovery_failures;
+  next.failures = out.failures;
+  std::sort(next.failures.begin(), next.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
 
   out.wall_seconds = seconds_since(t_start);
-  out.finished_utc = utc_now();
-  write_file_atomic(options.out / "frames.csv", frames_csv(out));
-  write_file_atomic(options.out / "dataset_stats.json", dataset_stats_json(out, options));
+  write_corpus_outputs(out, options, state_dir);
+  write_file_atomic(state_dir / "manifest.json", manifest_json(next));
+  log.end(out);
+  lock.release_cleanly();
   return out;
 }
 

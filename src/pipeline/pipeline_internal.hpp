@@ -1,6 +1,7 @@
 // Pieces of the pipeline shared by its translation units (not installed).
 #pragma once
 
+#include <filesystem>
 #include <string>
 
 #include "gtbuild/build.hpp"
@@ -19,6 +20,10 @@ RgbImage make_overlay(const LabelImage& labels, const RgbImage& rgb, const Depth
 Rgb label_colour(std::uint16_t label);
 
 std::string sequence_stats_json(const SequenceResult& result, const Config& config);
+/// Inverse of sequence_stats_json for everything the corpus statistics use
+/// (a skipped or merged sequence is aggregated from its stats.json). Throws
+/// InputError(file).
+SequenceResult parse_sequence_stats(const std::string& text, const std::string& file);
 std::string dataset_stats_json(const BuildResult& result, const BuildOptions& options);
 std::string frames_csv(const BuildResult& result);
 
@@ -41,6 +46,27 @@ class EditStage {
   EditFile file_;
   EditPlan plan_;
   SequenceEdits done_;
+};
+
+/// The run log OUT/logs/<time>-<pid>-<what>.jsonl: one JSON object per line
+/// (start, one event per sequence: built / skipped / failed / removed, end),
+/// flushed line by line so that a killed run's log says how far it got.
+class RunLog {
+ public:
+  RunLog(const std::filesystem::path& dir, const std::string& what);
+  ~RunLog();
+  RunLog(const RunLog&) = delete;
+  RunLog& operator=(const RunLog&) = delete;
+  void start(const BuildOptions& options, const std::string& interrupted_holder);
+  void sequence(const std::string& id, const std::string& status, double seconds, const std::string& reason);
+  void end(const BuildResult& result);
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void line(const std::string& json_object);
+  std::filesystem::path path_;
+  struct Impl;
+  Impl* impl_;
 };
 
 /// Progress line on stderr: frames done / total and rate, at most twice a second.

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "gtbuild/config_io.hpp"
+#include "gtbuild/errors.hpp"
 #include "pipeline_internal.hpp"
 
 namespace gtbuild {
@@ -157,6 +158,83 @@ std::string sequence_stats_json(const SequenceResult& r, const Config& config) {
   return j.dump(1) + "\n";
 }
 
+SequenceResult parse_sequence_stats(const std::string& text, const std::string& file) {
+  SequenceResult r;
+  try {
+    const json j = json::parse(text);
+    r.ok = true;
+    r.id = j.at("sequence").get<std::string>();
+    r.width = j.at("width").get<int>();
+    r.height = j.at("height").get<int>();
+    const json& cam = j.at("camera");
+    r.camera.fx = cam.at("fx").get<double>();
+    r.camera.fy = cam.at("fy").get<double>();
+    r.camera.cx = cam.at("cx").get<double>();
+    r.camera.cy = cam.at("cy").get<double>();
+    r.camera.depth_scale = cam.at("depth_scale").get<double>();
+    r.camera_source = cam.at("source").get<std::string>();
+    for (const json& o : j.at("objects")) {
+      const auto label = o.at("label").get<std::uint16_t>();
+      if (!o.at("class").is_null()) r.edits.classes[label] = o.at("class").get<std::string>();
+      if (!o.at("merged_into").is_null()) r.edits.merged_into[label] = o.at("merged_into").get<std::uint16_t>();
+    }
+    const json& e = j.at("edits");
+    r.edits.file = e.at("file").is_null() ? std::string() : e.at("file").get<std::string>();
+    for (const json& x : e.at("per_edit")) {
+      EditOutcome o;
+      o.index = x.at("index").get<std::size_t>();
+      o.op = x.at("op").get<std::string>();
+      o.frame = x.at("frame").is_null() ? std::string() : x.at("frame").get<std::string>();
+      o.pixels_changed = x.at("pixels_changed").get<std::int64_t>();
+      o.stale = x.at("stale").get<bool>();
+      if (o.stale) o.stale_reason = x.at("stale_reason").get<std::string>();
+      r.edits.outcomes.push_back(std::move(o));
+    }
+    r.warnings = j.at("warnings").get<std::vector<std::string>>();
+    for (const json& f : j.at("frame_stats")) {
+      FrameRecord rec;
+      rec.stem = f.at("stem").get<std::string>();
+      rec.index = f.at("index").get<std::uint16_t>();
+      rec.depth_source = f.at("depth_source").get<std::string>();
+      FrameCounters& c = rec.counters;
+      c.changes.defined = f.at("defined").get<std::int64_t>();
+      c.changes.valid = f.at("valid").get<std::int64_t>();
+      c.changes.comparable = f.at("comparable").get<std::int64_t>();
+      c.changes.changed = f.at("changed").get<std::int64_t>();
+      c.changes.disturbed = f.at("disturbed").get<std::int64_t>();
+      c.changes.newly_defined = f.at("newly_defined").get<std::int64_t>();
+      c.clusters = f.at("clusters").get<std::int32_t>();
+      c.candidate_clusters = f.at("candidate_clusters").get<std::int32_t>();
+      c.voting_clusters = f.at("voting_clusters").get<std::int32_t>();
+      c.voted_pixels = f.at("voted_pixels").get<std::int64_t>();
+      c.voted_unchanged = f.at("voted_unchanged_pixels").get<std::int64_t>();
+      c.rejected_changed = f.at("rejected_changed_pixels").get<std::int64_t>();
+      c.cc.kept_components = f.at("cc_kept_components").get<std::int32_t>();
+      c.cc.removed_components = f.at("cc_removed_components").get<std::int32_t>();
+      c.cc.removed_pixels = f.at("cc_removed_pixels").get<std::int64_t>();
+      c.motion.disturbed_share = f.at("disturbed_share").get<double>();
+      c.motion.unexplained_share = f.at("unexplained_share").get<double>();
+      if (f.contains("filter_outliers")) rec.filter_outliers = f.at("filter_outliers").get<std::int64_t>();
+      rec.edits_applied = f.at("edits_applied").get<std::int32_t>();
+      rec.edits_stale = f.at("edits_stale").get<std::int32_t>();
+      rec.edit_pixels_changed = f.at("edit_pixels_changed").get<std::int64_t>();
+      rec.label_pixels.assign(static_cast<std::size_t>(rec.index) + 1, 0);
+      for (const auto& [label, n] : f.at("pixels_per_label").items()) {
+        const std::size_t l = std::stoul(label);
+        if (l >= rec.label_pixels.size()) throw InputError(file, "label " + label + " above the frame index");
+        rec.label_pixels[l] = n.get<std::int64_t>();
+      }
+      rec.total_pixels = static_cast<std::int64_t>(r.width) * r.height;
+      r.frames.push_back(std::move(rec));
+    }
+  } catch (const json::exception& e) {
+    throw InputError(file, std::string("unreadable statistics: ") + e.what());
+  } catch (const std::logic_error& e) {
+    throw InputError(file, std::string("unreadable statistics: ") + e.what());
+  }
+  return r;
+}
+
 std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options) {
   json j;
   const Provenance p = provenance();
@@ -172,6 +250,9 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   run["finished"] = r.finished_utc;
   run["wall_seconds"] = r.wall_seconds;
   run["threads"] = r.threads;
+  if (options.shard) run["shard"] = std::to_string(options.shard->index) + "/" + std::to_string(options.shard->count);
+  run["sequences"] = json{{"built", r.built}, {"skipped", r.skipped}, {"removed", r.removed}, {"failed", r.failures.size()}};
+  run["notes"] = r.run_notes;
   run["time_per_stage_seconds"] = json{{"discover", r.times.discover},
                                        {"load", r.times.load},
                                        {"cluster", r.times.cluster},
@@ -186,13 +267,14 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   json stale_edits = json::array();
   std::map<std::int64_t, std::int64_t> per_image;
   std::vector<std::int64_t> sizes;
-  json per_sequence = json::array();
+  // One row per sequence found: complete ones with their figures, failed ones
+  // (while discovering or building) with their reason; sorted by id.
+  std::map<std::string, json> per_sequence_rows;
+  for (const auto& f : r.failures)
+    per_sequence_rows[f.id] = json{{"sequence", f.id}, {"status", "failed"}, {"reason", f.message}};
   for (const SequenceResult& s : r.sequences) {
-    json ps{{"sequence", s.id}, {"status", s.ok ? "built" : "failed"}, {"frames", s.frames.size()}};
-    if (!s.ok) {
-      per_sequence.push_back(ps);
-      continue;
-    }
+    if (!s.ok) continue;
+    json ps{{"sequence", s.id}, {"status", "complete"}, {"frames", s.frames.size()}};
     ++built;
     std::int64_t seq_stale = 0;
     if (!s.edits.file.empty()) ++edit_files;
@@ -234,10 +316,12 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
       object_px += lab - (f.label_pixels.size() > 1 ? f.label_pixels[1] : 0);
     }
     ps["objects"] = seq_objects;
-    per_sequence.push_back(ps);
+    per_sequence_rows[s.id] = ps;
   }
+  json per_sequence = json::array();
+  for (auto& [id, row] : per_sequence_rows) per_sequence.push_back(std::move(row));
   j["sequences"] = json{{"found", r.sequences_found},
-                        {"built", built},
+                        {"complete", built},
                         {"failed", r.failures.size()}};
   j["frames"] = frames;
   j["images_with_objects"] = images;

@@ -80,9 +80,9 @@ struct RunResult {
   std::string output;  ///< stdout and stderr together
 };
 
-/// Run the gtbuild binary of this build with `args` (a shell word list).
-inline RunResult run_gtbuild(const std::string& args) {
-  const std::string cmd = std::string("'") + GTBUILD_BINARY + "' " + args + " 2>&1";
+/// Run the gtbuild binary with extra environment assignments ("A=1 B=2").
+inline RunResult run_gtbuild_env(const std::string& env, const std::string& args) {
+  const std::string cmd = "env " + env + " '" + std::string(GTBUILD_BINARY) + "' " + args + " 2>&1";
   RunResult r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -93,6 +93,9 @@ inline RunResult run_gtbuild(const std::string& args) {
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
 }
+
+/// Run the gtbuild binary of this build with `args` (a shell word list).
+inline RunResult run_gtbuild(const std::string& args) { return run_gtbuild_env("", args); }
 
 /// Count pixels of `labels` equal to `value`.
 inline std::int64_t count(const LabelImage& labels, std::uint16_t value) {

@@ -92,14 +92,16 @@ TEST(Build, BrokenSequencesFailAloneWithTheFileNamed) {
   EXPECT_FALSE(fs::exists(t / "out/indoor/corrupt")) << "a failed sequence leaves nothing behind";
   EXPECT_FALSE(fs::exists(t / "out/outdoor/mismatch"));
   const json ds = json::parse(test::slurp(t / "out/dataset_stats.json"));
-  EXPECT_EQ(ds["sequences"]["built"], 1);
+  EXPECT_EQ(ds["sequences"]["complete"], 1);
   EXPECT_EQ(ds["sequences"]["failed"], 2);
   ASSERT_EQ(ds["failures"].size(), 2u);
   EXPECT_EQ(ds["failures"][0]["sequence"], "indoor/corrupt");
   EXPECT_NE(ds["failures"][0]["reason"].get<std::string>().find("0002.png"), std::string::npos);
-  // No temporary or staging files anywhere.
+  // No temporary or staging files anywhere (the lock file of OUT aside).
   for (const auto& e : fs::recursive_directory_iterator(t / "out"))
-    EXPECT_EQ(e.path().filename().string().rfind(".", 0), std::string::npos) << e.path();
+    if (e.path() != t / "out/.gtbuild.lock") {
+      EXPECT_EQ(e.path().filename().string().rfind(".", 0), std::string::npos) << e.path();
+    }
 }
 
 TEST(Build, FailedRebuildKeepsThePreviousOutput) {
@@ -113,21 +115,28 @@ TEST(Build, FailedRebuildKeepsThePreviousOutput) {
   EXPECT_TRUE(fs::exists(t / "out/seq/stats.json"));
 }
 
-/// Every output file except dataset_stats.json's "run" section (timings).
-std::map<std::string, std::string> outputs(const fs::path& out) {
+}  // namespace
+
+/// Every output file except the run logs, the lock and dataset_stats.json's
+/// "run" section (times of this run).
+std::map<std::string, std::string> output_files(const fs::path& out) {
   std::map<std::string, std::string> m;
   for (const auto& e : fs::recursive_directory_iterator(out)) {
     if (!e.is_regular_file()) continue;
+    const std::string rel = fs::relative(e.path(), out).string();
+    if (rel.rfind("logs/", 0) == 0 || e.path().filename().string().rfind(".gtbuild", 0) == 0) continue;
     std::string content = test::slurp(e.path());
     if (e.path().filename() == "dataset_stats.json") {
       json j = json::parse(content);
       j.erase("run");
       content = j.dump();
     }
-    m[fs::relative(e.path(), out).string()] = content;
+    m[rel] = content;
   }
   return m;
 }
+
+namespace {
 
 TEST(Build, IdenticalBytesForOneAndTwoThreads) {
   TempDir t;
@@ -135,7 +144,7 @@ TEST(Build, IdenticalBytesForOneAndTwoThreads) {
   const std::string common = "build " + q(t / "data") + " --set GT.minConnectedComponentSize=50 -q --out ";
   ASSERT_EQ(run_gtbuild("--threads 1 " + common + q(t / "o1")).status, 0);
   ASSERT_EQ(run_gtbuild("--threads 2 " + common + q(t / "o2")).status, 0);
-  const auto a = outputs(t / "o1"), b = outputs(t / "o2");
+  const auto a = output_files(t / "o1"), b = output_files(t / "o2");
   ASSERT_EQ(a.size(), b.size());
   EXPECT_GE(a.size(), 4u * 7u);
   for (const auto& [name, content] : a) EXPECT_TRUE(b.count(name) && b.at(name) == content) << name;

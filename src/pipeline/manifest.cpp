@@ -1,0 +1,136 @@
+#include "gtbuild/manifest.hpp"
+
+#include <sys/stat.h>
+#include <xxhash.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "gtbuild/errors.hpp"
+#include "gtbuild/files.hpp"
+
+namespace gtbuild {
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+std::string content_hash(const void* data, std::size_t size) {
+  const XXH128_hash_t h = XXH3_128bits(data, size);
+  char buf[33];
+  std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(h.high64),
+                static_cast<unsigned long long>(h.low64));
+  return buf;
+}
+
+namespace {
+
+InputFile stamp(const fs::path& file, const fs::path& root, const std::map<std::string, const InputFile*>& old,
+                bool rehash) {
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) throw InputError(file.string(), "cannot stat");
+  InputFile f;
+  f.path = relative_id(file, root);
+  f.size = static_cast<std::uint64_t>(st.st_size);
+  f.mtime_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+  const auto it = old.find(f.path);
+  if (!rehash && it != old.end() && it->second->size == f.size && it->second->mtime_ns == f.mtime_ns &&
+      !it->second->hash.empty()) {
+    f.hash = it->second->hash;
+  } else {
+    const Bytes b = read_file(file);
+    f.hash = content_hash(b.data(), b.size());
+  }
+  return f;
+}
+
+}  // namespace
+
+SequenceEntry describe_sequence(const SequenceSource& s, const fs::path& root, const std::string& key_prefix,
+                                const SequenceEntry* previous, bool rehash) {
+  std::map<std::string, const InputFile*> old;
+  if (previous)
+    for (const InputFile& f : previous->inputs) old[f.path] = &f;
+  std::vector<fs::path> files;
+  for (const FrameFiles& f : s.frames) {
+    files.push_back(f.depth);
+    if (f.filtered) files.push_back(*f.filtered);
+    for (const auto& r : f.raw) files.push_back(r);
+    if (f.rgb) files.push_back(*f.rgb);
+  }
+  if (!s.camera_file.empty()) files.push_back(s.camera_file);
+  if (s.edits) files.push_back(*s.edits);
+  SequenceEntry e;
+  e.frames = s.frames.size();
+  for (const auto& p : files) e.inputs.push_back(stamp(p, root, old, rehash));
+  std::sort(e.inputs.begin(), e.inputs.end(), [](const auto& a, const auto& b) { return a.path < b.path; });
+  // The key also says which file plays which part (a frame's depth vs its rgb):
+  // the paths are part of it.
+  std::string k = key_prefix + "\nsequence " + s.id + "\n";
+  for (const InputFile& f : e.inputs) k += f.path + " " + f.hash + "\n";
+  e.key = content_hash(k);
+  return e;
+}
+
+std::vector<std::string> list_outputs(const fs::path& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_regular_file(ec)) out.push_back(relative_id(it->path(), dir));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string manifest_json(const Manifest& m) {
+  json j;
+  j["format"] = 1;
+  j["program"] = m.program;
+  j["config_hash"] = m.config_hash;
+  j["shard"] = m.shard;
+  j["found"] = m.found;
+  json seqs = json::object();
+  for (const auto& [id, e] : m.sequences) {
+    json inputs = json::array();
+    for (const InputFile& f : e.inputs)
+      inputs.push_back(json{{"path", f.path}, {"size", f.size}, {"mtime_ns", f.mtime_ns}, {"hash", f.hash}});
+    seqs[id] = json{{"key", e.key}, {"frames", e.frames}, {"inputs", inputs}, {"outputs", e.outputs}};
+  }
+  j["sequences"] = seqs;
+  json failures = json::array();
+  for (const auto& f : m.failures) failures.push_back(json{{"sequence", f.id}, {"reason", f.message}});
+  j["failures"] = failures;
+  j["warnings"] = m.warnings;
+  return j.dump(1) + "\n";
+}
+
+Manifest load_manifest(const fs::path& file) {
+  Manifest m;
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return m;
+  const std::string text = read_text_file(file);
+  try {
+    const json j = json::parse(text);
+    if (j.at("format").get<int>() != 1) throw InputError(file.string(), "unknown manifest format");
+    m.program = j.at("program").get<std::string>();
+    m.config_hash = j.at("config_hash").get<std::string>();
+    m.shard = j.at("shard").get<std::string>();
+    m.found = j.at("found").get<std::size_t>();
+    for (const auto& [id, e] : j.at("sequences").items()) {
+      SequenceEntry s;
+      s.key = e.at("key").get<std::string>();
+      s.frames = e.at("frames").get<std::size_t>();
+      for (const auto& f : e.at("inputs"))
+        s.inputs.push_back({f.at("path").get<std::string>(), f.at("size").get<std::uint64_t>(),
+                            f.at("mtime_ns").get<std::int64_t>(), f.at("hash").get<std::string>()});
+      s.outputs = e.at("outputs").get<std::vector<std::string>>();
+      m.sequences.emplace(id, std::move(s));
+    }
+    for (const auto& f : j.at("failures"))
+      m.failures.push_back({f.at("sequence").get<std::string>(), f.at("reason").get<std::string>()});
+    m.warnings = j.at("warnings").get<std::vector<std::string>>();
+  } catch (const json::exception& e) {
+    throw InputError(file.string(), std::string("corrupt manifest: ") + e.what());
+  }
+  return m;
+}
+
+}  // namespace gtbuild

@@ -1,0 +1,128 @@
+// gtbuild merge OUT: the corpus statistics of a sharded build.
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <ctime>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+
+#include "gtbuild/build.hpp"
+#include "gtbuild/config_io.hpp"
+#include "gtbuild/errors.hpp"
+#include "gtbuild/files.hpp"
+#include "gtbuild/lock.hpp"
+#include "gtbuild/manifest.hpp"
+#include "pipeline_internal.hpp"
+
+namespace gtbuild {
+namespace fs = std::filesystem;
+
+BuildResult run_merge(const fs::path& out, bool progress) {
+  (void)progress;
+  const auto t_start = std::chrono::steady_clock::now();
+  std::error_code ec;
+  if (!fs::is_directory(out / "shards", ec))
+    throw ConfigError(out.string() + ": no shards to merge (expected " + (out / "shards").string() + "/I-of-N)");
+  OutputLock lock(out, ".gtbuild.lock");
+  RunLog log(out / "logs", "merge");
+
+  // The shards: I-of-N directories, all N present, built alike.
+  const std::regex name("([0-9]+)-of-([0-9]+)");
+  std::map<int, Manifest> shards;
+  int count = -1;
+  for (const auto& e : fs::directory_iterator(out / "shards", ec)) {
+    std::smatch m;
+    const std::string n = e.path().filename().string();
+    if (!e.is_directory() || !std::regex_match(n, m, name)) continue;
+    const int i = std::stoi(m[1]), c = std::stoi(m[2]);
+    if (count >= 0 && c != count)
+      throw InputError(e.path().string(), "shards of different counts (" + std::to_string(c) + " and " +
+                                              std::to_string(count) + "): remove the stale ones");
+    count = c;
+    const fs::path mf = e.path() / "manifest.json";
+    if (!fs::exists(mf, ec)) throw InputError(mf.string(), "shard has not finished (no manifest)");
+    shards.emplace(i, load_manifest(mf));
+  }
+  if (count < 1) throw ConfigError(out.string() + ": no shards to merge");
+  for (int i = 0; i < count; ++i)
+    if (!shards.count(i))
+      throw InputError((out / "shards" / (std::to_string(i) + "-of-" + std::to_string(count))).string(),
+                       "shard " + std::to_string(i) + " of " + std::to_string(count) + " is missing");
+  const Manifest& first = shards.begin()->second;
+  for (const auto& [i, m] : shards)
+    if (m.program != first.program || m.config_hash != first.config_hash)
+      throw InputError((out / "shards" / (std::to_string(i) + "-of-" + std::to_string(count))).string(),
+                       "shard built by another program or configuration than shard 0");
+
+  // The options of the shards' build (configuration, dataset) from shard 0's statistics.
+  BuildOptions options;
+  options.out = out;
+  {
+    const fs::path stats = out / "shards" / ("0-of-" + std::to_string(count)) / "dataset_stats.json";
+    const auto j = nlohmann::json::parse(read_text_file(stats));
+    apply_config_json(options.config, j.at("config").dump(), stats.string());
+    options.dataset = j.at("run").at("dataset").get<std::string>();
+  }
+
+  BuildResult r;
+  {
+    const std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    r.started_utc = buf;
+  }
+  Manifest merged;
+  merged.program = first.program;
+  merged.config_hash = first.config_hash;
+  merged.warnings = first.warnings;
+  for (const auto& [i, m] : shards) {
+    merged.found += m.found;
+    for (const auto& [id, e] : m.sequences) merged.sequences.emplace(id, e);
+    for (const auto& f : m.failures) merged.failures.push_back(f);
+  }
+  std::sort(merged.failures.begin(), merged.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+
+  // Aggregate exactly what one build would: complete sequences in id order,
+  // failures, discovery warnings then each sequence's warnings.
+  std::set<std::string> failed;
+  for (const auto& f : merged.failures) failed.insert(f.id);
+  std::vector<std::string> ids;
+  for (const auto& [id, e] : merged.sequences)
+    if (!failed.count(id)) ids.push_back(id);
+  r.sequences.resize(ids.size());
+  tbb::parallel_for(std::size_t{0}, ids.size(), [&](std::size_t i) {
+    const fs::path f = out / ids[i] / "stats.json";
+    r.sequences[i] = parse_sequence_stats(read_text_file(f), f.string());
+  });
+  r.sequences_found = merged.found;
+  r.failures = merged.failures;
+  r.warnings = merged.warnings;
+  r.discovery_warnings = merged.warnings;
+  for (const auto& s : r.sequences)
+    for (const auto& w : s.warnings) r.warnings.push_back(s.id + ": " + w);
+  for (const auto& s : r.sequences) log.sequence(s.id, "merged", 0.0, "");
+  for (const auto& f : r.failures) log.sequence(f.id, "failed", 0.0, f.message);
+  r.failed = r.failures.size();
+
+  // Outputs of sequences that no shard has any more.
+  const Manifest previous = load_manifest(out / "manifest.json");
+  for (const auto& [id, e] : previous.sequences) {
+    if (merged.sequences.count(id) || failed.count(id)) continue;
+    fs::remove_all(out / id, ec);
+    ++r.removed;
+    log.sequence(id, "removed", 0.0, "no shard has it");
+  }
+  r.run_notes.push_back("merged " + std::to_string(count) + " shards");
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  write_corpus_outputs(r, options, out);
+  write_file_atomic(out / "manifest.json", manifest_json(merged));
+  log.end(r);
+  lock.release_cleanly();
+  return r;
+}
+
+}  // namespace gtbuild
