@@ -82,14 +82,28 @@ target_compile_definitions(gtbuild_pipeline PRIVATE
   GTBUILD_TBB_VERSION="${TBB_VERSION}")
 gtbuild_set_warnings(gtbuild_pipeline)
 
+# ---------------------------------------------------------------- synth
+# Synthetic acquisition sequences with exact reference labels (docs/synthetic.md).
+add_library(gtbuild_synth STATIC
+  src/synth/geometry.cpp
+  src/synth/texture.cpp
+  src/synth/render.cpp
+  src/synth/sensor.cpp
+  src/synth/scene.cpp
+  src/synth/corpus.cpp
+)
+target_link_libraries(gtbuild_synth PUBLIC gtbuild_core gtbuild_io PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+gtbuild_set_warnings(gtbuild_synth)
+
 # ---------------------------------------------------------------- app
 add_executable(gtbuild
   src/app/main.cpp
   src/app/cli_common.cpp
   src/app/cmd_build.cpp
   src/app/cmd_config.cpp
+  src/app/cmd_synth.cpp
 )
-target_link_libraries(gtbuild PRIVATE gtbuild_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core TBB::tbb)
+target_link_libraries(gtbuild PRIVATE gtbuild_pipeline gtbuild_synth CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core TBB::tbb)
 gtbuild_set_warnings(gtbuild)
 install(TARGETS gtbuild RUNTIME DESTINATION bin)
 install(DIRECTORY configs/ DESTINATION share/gtbuild/configs)

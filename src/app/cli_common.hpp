@@ -40,5 +40,6 @@ struct GlobalArgs {
 
 Command add_build_command(CLI::App& app, GlobalArgs& global);
 Command add_config_command(CLI::App& app, GlobalArgs& global);
+Command add_synth_command(CLI::App& app, GlobalArgs& global);
 
 }  // namespace gtbuild::cli

@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   std::vector<Command> commands;
   commands.push_back(add_build_command(app, global));
   commands.push_back(add_config_command(app, global));
+  commands.push_back(add_synth_command(app, global));
 
   try {
     app.parse(argc, argv);
