@@ -231,7 +231,7 @@ Candidate make_object(Rng& rng, const std::string& kind, double max_length) {
     o.orientation = "resting";
   } else if (kind == "stone" || (kind == "small" && rng.chance(0.25))) {
     const bool small = kind == "small";
-    const double a = small ? rng.uniform(0.02, 0.03) : rng.uniform(0.035, 0.12);
+    const double a = small ? rng.uniform(0.02, 0.03) : rng.uniform(0.04, 0.14);
     const Vector3d s(a, a * rng.uniform(0.6, 1.0), a * rng.uniform(0.4, 0.75));
     const double g = rng.uniform(70, 170);
     const Rgb base = Rgb{byte(g * rng.uniform(0.95, 1.15)), byte(g), byte(g * rng.uniform(0.8, 1.0))};
@@ -707,13 +707,13 @@ Kinds kinds_for(SceneType t) {
   Kinds k;
   switch (t) {
     case SceneType::kTable:
-      k.weights = {0.20, 0.14, 0.06, 0.06, 0.14, 0.08, 0.06, 0.03, 0.04, 0.19};
+      k.weights = {0.24, 0.17, 0.07, 0.07, 0.07, 0.04, 0.08, 0.04, 0.05, 0.07};
       break;
     case SceneType::kFloor:
-      k.weights = {0.20, 0.10, 0.10, 0.08, 0.06, 0.04, 0.12, 0.08, 0.08, 0.14};
+      k.weights = {0.23, 0.12, 0.11, 0.09, 0.04, 0.03, 0.13, 0.08, 0.08, 0.06};
       break;
     case SceneType::kOutdoor:
-      k.weights = {0.08, 0.05, 0.05, 0.22, 0.10, 0.12, 0.10, 0.08, 0.08, 0.12};
+      k.weights = {0.10, 0.06, 0.06, 0.24, 0.06, 0.07, 0.12, 0.08, 0.09, 0.06};
       break;
   }
   return k;
