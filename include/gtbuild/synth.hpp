@@ -213,8 +213,9 @@ double axial_sigma(const SensorModel& model, double z, double theta);
 /// The depth [m] a sensor with focal length fx [px] reports for z after disparity quantization.
 double quantize_disparity(const SensorModel& model, double fx, double z);
 
-/// The noisy sensor looking at one rendered frame. Holds the per-pixel quantities that
-/// stay fixed within a burst; frame(b) is burst frame b (b = 0 is also the single frame).
+/// The noisy sensor looking at one rendered frame (which must outlive it). Holds the
+/// per-pixel quantities that stay fixed within a burst; frame(b) is burst frame b (b = 0
+/// is also the single frame). Thread-safe: every method is const and self-contained.
 class Sensor {
  public:
   Sensor(const RenderedFrame& frame, const SceneSpec& scene, const SensorModel& model, NoiseKey key);

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "geometry.hpp"
+#include "gtbuild/errors.hpp"
 #include "random.hpp"
 
 namespace gtbuild::synth {
@@ -463,8 +464,8 @@ class Planner {
         placed = try_place(c, round < 3 ? 40 : 120);
       }
       if (!placed)
-        throw std::runtime_error("synth: could not place object " + std::to_string(i + 1) + " of " +
-                                 std::to_string(count));
+        throw ConfigError("synth: could not place object " + std::to_string(i + 1) + " of " + std::to_string(count) +
+                          " in a " + scene_group(scene_.type) + " scene: the support is full (use fewer --objects)");
       if (i >= 1 && rng_.chance(config_.bump_probability)) try_bump(i);
     }
   }
