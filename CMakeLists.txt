@@ -11,6 +11,7 @@ endif()
 
 option(GTBUILD_BUILD_TESTS "Build the test suite" ON)
 option(GTBUILD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(GTBUILD_WERROR "Treat warnings in our code as errors" OFF)
 option(GTBUILD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 include(cmake/Warnings.cmake)
@@ -21,6 +22,10 @@ add_compile_options("-ffile-prefix-map=${CMAKE_SOURCE_DIR}=." "-ffile-prefix-map
 if(GTBUILD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen switches to its own aligned allocator when it sees __SANITIZE_ADDRESS__;
+  # Debian's (unsanitized) PCL frees Eigen-allocated point vectors with free():
+  # keep the allocator of the PCL build so that ownership can cross the library.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -43,6 +48,8 @@ add_library(gtbuild_core STATIC
   src/core/clustering/pixel.cpp
   src/core/clustering/vccs.cpp
   src/core/camera.cpp
+  src/core/metrics.cpp
+  src/core/edits.cpp
 )
 target_include_directories(gtbuild_core PUBLIC include)
 target_link_libraries(gtbuild_core PUBLIC TBB::tbb Eigen3::Eigen PRIVATE opencv_core opencv_imgproc)
@@ -62,6 +69,7 @@ add_library(gtbuild_io STATIC
   src/io/pcd_io.cpp
   src/io/dataset.cpp
   src/io/frame_loader.cpp
+  src/io/edits_io.cpp
 )
 target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 target_link_libraries(gtbuild_io PRIVATE pcl_io)
@@ -73,6 +81,9 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/overlay.cpp
   src/pipeline/stats_json.cpp
   src/pipeline/progress.cpp
+  src/pipeline/process.cpp
+  src/pipeline/evaluate.cpp
+  src/pipeline/edit_stage.cpp
 )
 target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
   PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
@@ -101,6 +112,8 @@ add_executable(gtbuild
   src/app/cli_common.cpp
   src/app/cmd_build.cpp
   src/app/cmd_config.cpp
+  src/app/cmd_eval.cpp
+  src/app/cmd_edits.cpp
   src/app/cmd_synth.cpp
 )
 target_link_libraries(gtbuild PRIVATE gtbuild_pipeline gtbuild_synth CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core TBB::tbb)
