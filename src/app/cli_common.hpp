@@ -47,5 +47,6 @@ std::optional<Shard> parse_shard(const std::string& text);
 Command add_config_command(CLI::App& app, GlobalArgs& global);
 Command add_eval_command(CLI::App& app, GlobalArgs& global);
 Command add_edits_command(CLI::App& app, GlobalArgs& global);
+Command add_synth_command(CLI::App& app, GlobalArgs& global);
 
 }  // namespace gtbuild::cli
