@@ -17,6 +17,7 @@ enum PixelClass : std::uint8_t {
   kChanged = 1 << 4,        ///< comparable, valid, D_{k-1} - D_k > τ
   kDisturbed = 1 << 5,      ///< comparable, D_k - D_{k-1} > τ
   kNewlyDefined = 1 << 6,   ///< undefined in k-1, valid in k
+  kValidPrev = 1 << 7,      ///< defined and D_{k-1} <= d_max
 };
 
 using ChangeMap = Image<std::uint8_t>;

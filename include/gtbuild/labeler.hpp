@@ -34,8 +34,9 @@ LabelImage first_labels(const Changes& first);
 
 /// Camera / scene motion check of one frame.
 struct MotionCheck {
+  // Shares of the comparable pixels within d_max in frame k-1 or k.
   double disturbed_share = 0.0;    ///< disturbed / comparable
-  double unexplained_share = 0.0;  ///< changed outside the new object / comparable
+  double unexplained_share = 0.0;  ///< changed outside the new object (after CC filtering) / comparable
   bool moved = false;
   std::string reason;              ///< empty unless moved
 };

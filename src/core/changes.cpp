@@ -91,6 +91,7 @@ Changes detect_changes(const DepthImage& previous, const DepthImage& current, co
       const bool def = dk[u] > 0.0f;
       std::uint8_t f = 0;
       if (def_prev) f |= kDefinedPrev;
+      if (def_prev && dp[u] <= dmax) f |= kValidPrev;
       if (def) {
         f |= kDefined;
         ++c.defined;

@@ -83,14 +83,20 @@ LabelImage first_labels(const Changes& first) {
 
 MotionCheck check_motion(const Changes& changes, const Mask& object, const MotionConfig& config) {
   MotionCheck m;
-  const std::int64_t comparable = changes.counts.comparable;
-  if (comparable <= 0) return m;
-  std::int64_t unexplained = 0;
+  // Over the considered scene only: comparable pixels within d_max in either
+  // frame. A noisy far field beyond d_max is not evidence of motion.
+  std::int64_t comparable = 0, disturbed = 0, unexplained = 0;
   const std::uint8_t* cls = changes.map.data();
   const std::uint8_t* obj = object.data();
-  for (std::size_t i = 0; i < changes.map.size(); ++i)
-    if ((cls[i] & kChanged) && !obj[i]) ++unexplained;
-  m.disturbed_share = static_cast<double>(changes.counts.disturbed) / static_cast<double>(comparable);
+  for (std::size_t i = 0; i < changes.map.size(); ++i) {
+    const std::uint8_t f = cls[i];
+    if (!(f & kComparable) || !(f & (kValid | kValidPrev))) continue;
+    ++comparable;
+    if (f & kDisturbed) ++disturbed;
+    if ((f & kChanged) && !obj[i]) ++unexplained;
+  }
+  if (comparable <= 0) return m;
+  m.disturbed_share = static_cast<double>(disturbed) / static_cast<double>(comparable);
   m.unexplained_share = static_cast<double>(unexplained) / static_cast<double>(comparable);
   if (config.action == "ignore") return m;
   std::ostringstream why;
