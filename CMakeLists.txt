@@ -42,6 +42,12 @@ add_library(gtbuild_core STATIC
   src/core/clustering/clustering.cpp
   src/core/clustering/pixel.cpp
   src/core/clustering/vccs.cpp
+  src/core/clustering/growing.cpp
+  src/core/clustering/planar.cpp
+  src/core/clustering/multimodal.cpp
+  src/core/clustering/roi.cpp
+  src/core/normals.cpp
+  src/core/descriptor.cpp
   src/core/camera.cpp
 )
 target_include_directories(gtbuild_core PUBLIC include)

@@ -18,6 +18,10 @@ struct FrameView {
   const RgbImage& rgb;             ///< colour, or an empty image when the sequence has none
   const CameraIntrinsics& camera;  ///< intrinsics of the sequence
   const Mask& valid;               ///< pixels to cluster: defined and within d_max
+  /// Optional region of interest (roi.hpp): when set, a method may cluster only
+  /// the valid pixels inside it and put all other valid pixels into one extra
+  /// cluster; a method may also ignore it. `planar` and `multimodal` use it.
+  const Mask* roi = nullptr;
 };
 
 /// Cluster id per pixel: 0..count-1 on every valid pixel, kNoCluster elsewhere.

@@ -147,6 +147,47 @@ std::vector<Item> items() {
     t.push_back(boolean("VCCS.UseSingleCameraTransform",
                         "VCCS: PCL's depth-dependent voxel transform for camera clouds",
                         [](Config& c) -> bool& { return c.cluster.vccs.single_camera_transform; }));
+    t.push_back(integer("Planar.NormalRadius", "px", 1, 15, "planar: half-size of the plane-fit window of the normals",
+                        [](Config& c) -> int& { return c.cluster.planar.normal_radius; }));
+    t.push_back(number("Planar.DepthJumpSigmas", "sigma_z", 0.0, 100.0, true,
+                       "planar: neighbours whose depths differ by more than this many σ_z(z) are not connected",
+                       [](Config& c) -> double& { return c.cluster.planar.depth_jump_sigmas; }));
+    t.push_back(number("Planar.MaxAngle", "deg", 0.0, 90.0, true,
+                       "planar: max angle between a pixel's normal and the normal of its segment's plane",
+                       [](Config& c) -> double& { return c.cluster.planar.max_angle_deg; }));
+    t.push_back(number("Planar.PlaneDistanceSigmas", "sigma_z", 0.0, 100.0, true,
+                       "planar: max distance of a pixel from its segment's plane, in σ_z(z)",
+                       [](Config& c) -> double& { return c.cluster.planar.plane_distance_sigmas; }));
+    t.push_back(integer("Planar.MinSegmentSize", "px", 1, 1000000,
+                        "planar: smaller segments are leftovers, attached to a neighbouring plane or kept as they are",
+                        [](Config& c) -> int& { return c.cluster.planar.min_segment_size; }));
+    t.push_back(integer("Multimodal.NormalRadius", "px", 1, 15,
+                        "multimodal: half-size of the normal window, also the baseline of the curvature radius",
+                        [](Config& c) -> int& { return c.cluster.multimodal.normal_radius; }));
+    t.push_back(number("Multimodal.DepthJumpSigmas", "sigma_z", 0.0, 100.0, true,
+                       "multimodal: neighbours whose depths differ by more than this many σ_z(z) are not connected",
+                       [](Config& c) -> double& { return c.cluster.multimodal.depth_jump_sigmas; }));
+    t.push_back(number("Multimodal.ColorThreshold", "", 0.0, 2.0, true,
+                       "multimodal T_R: distance of normalized rgb (R, G, B)/(R+G+B); ignored without rgb",
+                       [](Config& c) -> double& { return c.cluster.multimodal.color_threshold; }));
+    t.push_back(number("Multimodal.DistanceThreshold", "m", 0.0, 1.0, true,
+                       "multimodal T_D: 3D distance to the neighbour the pixel is grown from",
+                       [](Config& c) -> double& { return c.cluster.multimodal.distance_threshold; }));
+    t.push_back(number("Multimodal.AngleThreshold", "deg", 0.0, 180.0, true,
+                       "multimodal T_N: angle between the normals",
+                       [](Config& c) -> double& { return c.cluster.multimodal.angle_threshold_deg; }));
+    t.push_back(number("Multimodal.CurvatureThreshold", "m", 0.0, 10.0, true,
+                       "multimodal T_C: difference of the curvature radii",
+                       [](Config& c) -> double& { return c.cluster.multimodal.curvature_threshold; }));
+    t.push_back(number("Multimodal.MaxCurvatureRadius", "m", 0.0, 10.0, true,
+                       "multimodal: curvature radii are clamped to this (flat surfaces get it)",
+                       [](Config& c) -> double& { return c.cluster.multimodal.max_curvature_radius; }));
+    t.push_back(choice("Multimodal.Combine", {"max", "sum"}, "multimodal FUN: how the four normalized distances combine",
+                       [](Config& c) -> std::string& { return c.cluster.multimodal.combine; }));
+    t.push_back(choice("Multimodal.Compare", {"mean", "border"},
+                       "multimodal: compare colour, normal and curvature with the segment's mean or with the pixel "
+                       "grown from (follows slowly changing surfaces)",
+                       [](Config& c) -> std::string& { return c.cluster.multimodal.compare; }));
     t.push_back(number("Motion.MaxDisturbedShare", "fraction", 0.0, 1.0, false,
                        "camera motion: limit of disturbed pixels per frame, share of comparable pixels",
                        [](Config& c) -> double& { return c.motion.max_disturbed_share; }));

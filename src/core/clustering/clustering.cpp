@@ -14,11 +14,13 @@ std::vector<std::int64_t> ClusterMap::sizes() const {
   return n;
 }
 
-std::vector<std::string> clustering_methods() { return {"pixel", "vccs"}; }
+std::vector<std::string> clustering_methods() { return {"pixel", "vccs", "planar", "multimodal"}; }
 
 std::unique_ptr<Clusterer> make_clusterer(const ClusterConfig& config) {
   if (config.method == "pixel") return make_pixel_clusterer();
   if (config.method == "vccs") return make_vccs_clusterer(config.vccs);
+  if (config.method == "planar") return make_planar_clusterer(config.planar);
+  if (config.method == "multimodal") return make_multimodal_clusterer(config.multimodal);
   throw std::invalid_argument("Cluster.Method: unknown method '" + config.method + "'");
 }
 
