@@ -52,8 +52,8 @@ struct MultimodalConfig {
   double color_threshold = 0.05;       ///< Multimodal.ColorThreshold, T_R [-]: distance of normalized rgb (R, G, B)/(R+G+B)
   double distance_threshold = 0.01;    ///< Multimodal.DistanceThreshold, T_D [m]: 3D distance to the neighbour grown from
   double angle_threshold_deg = 10.0;   ///< Multimodal.AngleThreshold, T_N [deg]: angle between normals
-  double curvature_threshold = 0.03;   ///< Multimodal.CurvatureThreshold, T_C [m]: difference of curvature radii
-  double max_curvature_radius = 0.1;   ///< Multimodal.MaxCurvatureRadius [m]: radii are clamped to this (flat surfaces)
+  double curvature_threshold = 0.025;  ///< Multimodal.CurvatureThreshold, T_C [m]: difference of curvature radii
+  double max_curvature_radius = 0.05;  ///< Multimodal.MaxCurvatureRadius [m]: radii are clamped to this (flat surfaces)
   std::string combine = "max";         ///< Multimodal.Combine: sum | max (FUN)
   std::string compare = "mean";        ///< Multimodal.Compare: mean (segment's mean) | border (pixel grown from)
 };

@@ -2,15 +2,20 @@
 // curvature radius per pixel, shared by the `planar` and `multimodal` clustering
 // methods and by the segment descriptor.
 //
-// Normals are local plane fits over a square window whose covariance comes from
-// integral images (O(1) per pixel). The window never crosses a depth
-// discontinuity: its half-size shrinks with the distance to the nearest pixel
-// that is invalid or has a depth jump to a 4-neighbour; pixels on such an edge
-// get a direct fit over the pixels of their 5x5 window that they reach through
-// 4-neighbour steps without a jump (their side of it).
+// Normals come from integral images of the points (O(1) per pixel): the cross
+// product of the average 3D gradients over a square window (lower half minus
+// upper half, right half minus left half), i.e. the plane through the window
+// in the least-squares sense of PCL's AVERAGE_3D_GRADIENT. The window never
+// crosses a depth discontinuity: its half-size shrinks with the distance to
+// the nearest pixel that is invalid or has a depth jump to a 4-neighbour;
+// pixels on such an edge get a least-squares plane fit (smallest eigenvector
+// of the covariance) over the pixels of their 5x5 window that they reach
+// through 4-neighbour steps without a jump (their side of it).
 #pragma once
 
 #include <Eigen/Core>
+
+#include <cstdint>
 
 #include "gtbuild/camera.hpp"
 #include "gtbuild/image.hpp"
@@ -28,6 +33,17 @@ inline bool depth_jump(float a, float b, double sigmas, int steps = 1) {
   return d > sigmas * depth_noise_sigma(lo) * steps;
 }
 
+/// Bits of SurfaceMaps::links: the pixel and its right / lower neighbour are
+/// both valid and not separated by a depth jump.
+constexpr std::uint8_t kLinkRight = 1;
+constexpr std::uint8_t kLinkDown = 2;
+
+/// Links of every pixel to its right and lower 4-neighbours (bits kLinkRight, kLinkDown).
+Mask depth_links(const DepthImage& depth, const Mask& valid, double jump_sigmas);
+
+/// SurfaceMaps::variation where it is unknown (above any real value, which is at most 2).
+constexpr float kUnknownVariation = 4.0f;
+
 struct NormalParams {
   int radius = 3;                     ///< half-size of the plane-fit window [px] (window (2r+1)²)
   double jump_sigmas = 4.0;           ///< depth discontinuity threshold, in σ_z(z) (see depth_jump)
@@ -43,12 +59,20 @@ using Vec3Image = Image<Eigen::Vector3f>;
 struct SurfaceMaps {
   Vec3Image points;        ///< camera coordinates [m]; zero where not valid
   Vec3Image normals;       ///< unit normal facing the camera (n·p < 0); zero = no normal
-  Image<float> variation;  ///< surface variation λ0/(λ0+λ1+λ2) of the fit window [-], 0..1/3; 1 where no normal
+  Image<float> variation;  ///< normal variation: mean |n_p − n_q| over the neighbours q at ± radius px along the
+                           ///< row and column (reached without a depth jump) [-], 0 on a plane, ≈ the angle [rad]
+                           ///< the normal turns over `radius` px; kUnknownVariation where unknown
   Image<float> curvature_radius;  ///< radius of the sphere through p and its neighbours at ± radius px along
                                   ///< the row and column (reached without a depth jump), from their points and
                                   ///< normals: Σ|p − q| / Σ|n_p − n_q| [m], clamped to max_curvature_radius;
-                                  ///< < 0 where unknown (no normal, no usable neighbour, or not computed)
-  Mask edge;               ///< valid pixels with a depth jump to a valid 4-neighbour or an invalid 4-neighbour
+                                  ///< < 0 where unknown (no normal, no usable neighbour); empty unless
+                                  ///< NormalParams::curvature
+  Mask edge;               ///< valid pixels with a 4-neighbour they are not linked to (jump, invalid)
+  Mask links;              ///< depth_links(depth, valid, jump_sigmas): connectivity of the surface
+
+  /// Pixel indices i and j = i + 1 (same row) or i + width are linked.
+  bool linked_right(std::size_t i) const { return links[i] & kLinkRight; }
+  bool linked_down(std::size_t i) const { return links[i] & kLinkDown; }
 
   bool has_normal(std::size_t i) const { return normals[i].squaredNorm() > 0.0f; }
 };
@@ -57,8 +81,8 @@ struct SurfaceMaps {
 /// and curvature are only guaranteed at valid pixels inside it (normals are also
 /// computed within `radius` px around it when curvature is on); the value at a
 /// pixel depends on the valid pixels around it only, never on `where`, so a
-/// sub-region gives bit-identical values to the whole frame. Points and `edge`
-/// cover the whole frame. Throws std::invalid_argument on size mismatches.
+/// sub-region gives bit-identical values to the whole frame. Points, `edge` and
+/// `links` cover the whole frame. Throws std::invalid_argument on size mismatches.
 SurfaceMaps estimate_surface(const DepthImage& depth, const CameraIntrinsics& camera, const Mask& valid,
                              const NormalParams& params, const Mask* where = nullptr);
 

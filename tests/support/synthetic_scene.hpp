@@ -81,6 +81,9 @@ struct Rendered {
   DepthImage depth;
   RgbImage rgb;
   LabelImage object;  ///< ground-truth object id per pixel: 0 = background (table, wall), 0xFFFF = nothing hit
+  LabelImage surface; ///< smooth surface per pixel: 1 table, 2 wall, 10 + 6·box + face (faces: −x +x −y +y −z +z
+                      ///< of the box's own axes), 200 + sphere, 300 + bowl inside, 350 + bowl outside;
+                      ///< 0xFFFF = nothing hit
 };
 
 namespace detail {
@@ -89,20 +92,23 @@ struct Hit {
   double t = std::numeric_limits<double>::infinity();
   Rgb colour;
   std::uint16_t id = 0xFFFF;
+  std::uint16_t surface = 0xFFFF;
 };
 
 inline void plane_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& n, double offset,
-                      const Rgb& colour, std::uint16_t id, Hit& hit) {
+                      const Rgb& colour, std::uint16_t id, std::uint16_t surface, Hit& hit) {
   const double den = n.dot(d);
   if (std::abs(den) < 1e-12) return;
   const double t = (offset - n.dot(o)) / den;
-  if (t > 1e-6 && t < hit.t) hit = {t, colour, id};
+  if (t > 1e-6 && t < hit.t) hit = {t, colour, id, surface};
 }
 
-inline void box_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const SceneBox& b, Hit& hit) {
+inline void box_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const SceneBox& b, std::uint16_t surface0,
+                    Hit& hit) {
   const Eigen::Matrix3d r = Eigen::AngleAxisd(b.yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const Eigen::Vector3d lo = r.transpose() * (o - b.centre), ld = r.transpose() * d;
   double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+  int face = 0;
   for (int a = 0; a < 3; ++a) {
     const double half = b.size(a) / 2.0;
     if (std::abs(ld(a)) < 1e-12) {
@@ -110,11 +116,15 @@ inline void box_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Sc
       continue;
     }
     double ta = (-half - lo(a)) / ld(a), tb = (half - lo(a)) / ld(a);
+    const int entry_face = 2 * a + (ta > tb ? 1 : 0);  // entering through −a (ta first) or +a
     if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
+    if (ta > t0) {
+      t0 = ta;
+      face = entry_face;
+    }
     t1 = std::min(t1, tb);
   }
-  if (t0 <= t1 && t0 > 1e-6 && t0 < hit.t) hit = {t0, b.colour, b.id};
+  if (t0 <= t1 && t0 > 1e-6 && t0 < hit.t) hit = {t0, b.colour, b.id, static_cast<std::uint16_t>(surface0 + face)};
 }
 
 // Roots of |o + t d − c|² = r², near and far.
@@ -155,7 +165,7 @@ inline Rendered render(const Scene& scene, const RenderOptions& opt = {}) {
   const Eigen::Vector3d yc(0.0, -std::cos(pitch), -std::sin(pitch));  // image down
   const Eigen::Vector3d xc = yc.cross(zc);                            // image right
   Rendered out{DepthImage(scene.width, scene.height, 0.0f), RgbImage(scene.width, scene.height),
-               LabelImage(scene.width, scene.height, 0xFFFF)};
+               LabelImage(scene.width, scene.height, 0xFFFF), LabelImage(scene.width, scene.height, 0xFFFF)};
   std::mt19937 rng(opt.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_int_distribution<int> cnoise(-opt.colour_noise, opt.colour_noise);
@@ -164,22 +174,28 @@ inline Rendered render(const Scene& scene, const RenderOptions& opt = {}) {
     for (int u = 0; u < scene.width; ++u) {
       const Eigen::Vector3d d = xc * ((u - cam.cx) / cam.fx) + yc * ((v - cam.cy) / cam.fy) + zc;  // camera z = 1
       detail::Hit hit;
-      if (scene.table) detail::plane_hit(eye, d, Eigen::Vector3d::UnitY(), 0.0, scene.table_colour, 0, hit);
-      if (scene.wall) detail::plane_hit(eye, d, Eigen::Vector3d::UnitZ(), scene.wall_z, scene.wall_colour, 0, hit);
-      for (const SceneBox& b : scene.boxes) detail::box_hit(eye, d, b, hit);
-      for (const SceneSphere& s : scene.spheres) {
+      if (scene.table) detail::plane_hit(eye, d, Eigen::Vector3d::UnitY(), 0.0, scene.table_colour, 0, 1, hit);
+      if (scene.wall) detail::plane_hit(eye, d, Eigen::Vector3d::UnitZ(), scene.wall_z, scene.wall_colour, 0, 2, hit);
+      for (std::size_t k = 0; k < scene.boxes.size(); ++k)
+        detail::box_hit(eye, d, scene.boxes[k], static_cast<std::uint16_t>(10 + 6 * k), hit);
+      for (std::size_t k = 0; k < scene.spheres.size(); ++k) {
+        const SceneSphere& s = scene.spheres[k];
         double t0, t1;
         if (detail::sphere_roots(eye, d, s.centre, s.radius, t0, t1) && t0 > 1e-6 && t0 < hit.t)
-          hit = {t0, s.colour, s.id};
+          hit = {t0, s.colour, s.id, static_cast<std::uint16_t>(200 + k)};
       }
-      for (const SceneBowl& b : scene.bowls) {
+      for (std::size_t k = 0; k < scene.bowls.size(); ++k) {
+        const SceneBowl& b = scene.bowls[k];
+        const std::uint16_t surface = static_cast<std::uint16_t>(300 + k);
         double t0, t1;
         if (!detail::sphere_roots(eye, d, b.centre, b.radius, t0, t1)) continue;
         // The near root is on the removed upper half when above the rim: the ray
         // enters the bowl and hits its inside (far root) if that is below the rim.
         const double y0 = (eye + t0 * d).y(), y1 = (eye + t1 * d).y();
-        if (y0 >= b.centre.y() && y1 < b.centre.y() && t1 > 1e-6 && t1 < hit.t) hit = {t1, b.colour, b.id};
-        else if (y0 < b.centre.y() && t0 > 1e-6 && t0 < hit.t) hit = {t0, b.colour, b.id};  // outside wall
+        if (y0 >= b.centre.y() && y1 < b.centre.y() && t1 > 1e-6 && t1 < hit.t)
+          hit = {t1, b.colour, b.id, surface};
+        else if (y0 < b.centre.y() && t0 > 1e-6 && t0 < hit.t)
+          hit = {t0, b.colour, b.id, static_cast<std::uint16_t>(surface + 50)};  // outside wall
       }
       if (!std::isfinite(hit.t)) {
         gauss(rng);  // keep the random stream aligned with the pixel grid
@@ -191,6 +207,7 @@ inline Rendered render(const Scene& scene, const RenderOptions& opt = {}) {
       if (z <= 0.0) continue;
       out.depth(u, v) = static_cast<float>(z);
       out.object(u, v) = hit.id;
+      out.surface(u, v) = hit.surface;
       auto ch = [&](std::uint8_t c) {
         return static_cast<std::uint8_t>(std::clamp(static_cast<int>(c) + (opt.colour_noise ? cnoise(rng) : 0), 0, 255));
       };

@@ -37,12 +37,12 @@ Scene objects_scene(int w, int h) {
   return s;
 }
 
-// ---- brute-force reference: the documented window rule, direct sums, Eigen's solver
+// ---- brute-force reference: the documented window rule by direct sums
+// (interior: average gradients; edge: least-squares plane by Eigen's solver)
 
 struct RefFit {
   bool ok = false;
   Eigen::Vector3f normal = Eigen::Vector3f::Zero();
-  double variation = 1.0;
 };
 
 RefFit reference_fit(const DepthImage& depth, const CameraIntrinsics& cam, const Mask& valid, const NormalParams& p,
@@ -70,9 +70,29 @@ RefFit reference_fit(const DepthImage& depth, const CameraIntrinsics& cam, const
       break;
     }
   }
+  RefFit f;
+  if (d >= 2) {
+    // Interior: cross product of the window's average gradients, by direct sums.
+    const int r = std::min(p.radius, d - 1);
+    Eigen::Vector3d left = Eigen::Vector3d::Zero(), right = left, top = left, bottom = left;
+    for (int dv = -r; dv <= r; ++dv)
+      for (int du = -r; du <= r; ++du) {
+        const Eigen::Vector3d q = cam.unproject(u + du, v + dv, depth(u + du, v + dv)).cast<double>();
+        if (du < 0) left += q;
+        if (du > 0) right += q;
+        if (dv < 0) top += q;
+        if (dv > 0) bottom += q;
+      }
+    Eigen::Vector3d n = (bottom - top).cross(right - left).normalized();
+    if (n.dot(cam.unproject(u, v, depth(u, v)).cast<double>()) > 0) n = -n;
+    f.ok = true;
+    f.normal = n.cast<float>();
+    return f;
+  }
+  // Edge: least-squares plane (Eigen's solver) over the 5x5 window's pixels
+  // reached from the centre without a step across a jump (flood fill).
   std::vector<Eigen::Vector3d> pts;
-  if (d < 2) {
-    // Flood fill of the 5x5 window from the centre, no step across a jump.
+  {
     const int r = std::min(p.radius, 2);
     std::vector<std::pair<int, int>> stack{{u, v}};
     std::vector<std::pair<int, int>> seen{{u, v}};
@@ -90,12 +110,7 @@ RefFit reference_fit(const DepthImage& depth, const CameraIntrinsics& cam, const
         stack.emplace_back(c, e);
       }
     }
-  } else {
-    const int r = std::min(p.radius, d - 1);
-    for (int dv = -r; dv <= r; ++dv)
-      for (int du = -r; du <= r; ++du) pts.push_back(cam.unproject(u + du, v + dv, depth(u + du, v + dv)).cast<double>());
   }
-  RefFit f;
   if (pts.size() < 4) return f;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& q : pts) mean += q;
@@ -110,7 +125,6 @@ RefFit reference_fit(const DepthImage& depth, const CameraIntrinsics& cam, const
   if (n.dot(cam.unproject(u, v, depth(u, v))) > 0) n = -n;
   f.ok = true;
   f.normal = n;
-  f.variation = ev(0) / ev.sum();
   return f;
 }
 
@@ -137,7 +151,7 @@ TEST(Normals, PlaneWithoutNoiseHasTheAnalyticNormal) {
     if (!valid[i]) continue;
     ASSERT_TRUE(m.has_normal(i)) << "pixel " << i;
     EXPECT_LT(angle_deg(m.normals[i], expected), 0.01) << "pixel " << i;
-    EXPECT_LT(m.variation[i], 1e-6f);
+    EXPECT_LT(m.variation[i], 1e-4f) << "the normal does not turn on a plane";
     EXPECT_LT(m.normals[i].dot(m.points[i]), 0.0f) << "normals face the camera";
     ++checked;
   }
@@ -164,7 +178,6 @@ TEST(Normals, MatchBruteForcePlaneFitPerPixel) {
       // A surface seen edge-on (normal ⟂ ray) has no "camera side": either sign is right.
       if (std::abs(m.normals[i].dot(m.points[i].normalized())) < 1e-3) a = std::min(a, 180.0 - a);
       worst = std::max(worst, a);
-      EXPECT_NEAR(ref.variation, m.variation[i], 1e-4 + 1e-3 * ref.variation) << "at (" << u << ", " << v << ")";
       ++compared;
       if (m.edge[i]) ++edge_fits;
     }

@@ -24,8 +24,8 @@ std::vector<std::int32_t> seeds_by_flatness(const SurfaceMaps& maps, const Mask&
   for (std::size_t i = 0; i < n; ++i) {
     if (!work[i] || !maps.has_normal(i)) continue;
     // sqrt spreads the small variations of flat surfaces over many buckets.
-    const double t = std::sqrt(std::clamp(3.0 * static_cast<double>(maps.variation[i]), 0.0, 1.0));
-    const int b = std::min(kBuckets - 1, static_cast<int>(t * kBuckets));
+    const float t = std::sqrt(std::clamp(0.5f * maps.variation[i], 0.0f, 1.0f));
+    const int b = std::min(kBuckets - 1, static_cast<int>(t * static_cast<float>(kBuckets)));
     bucket[i] = static_cast<std::uint8_t>(b);
     ++start[static_cast<std::size_t>(b) + 1];
   }

@@ -13,7 +13,7 @@ namespace gtbuild::growing {
 /// Pixels to cluster: valid, and inside frame.roi when one is given.
 Mask work_mask(const FrameView& frame);
 
-/// Pixels of `work` that have a normal, flattest first (surface variation,
+/// Pixels of `work` that have a normal, flattest first (normal variation,
 /// 256 buckets; pixel order within a bucket): seeds start inside surfaces.
 std::vector<std::int32_t> seeds_by_flatness(const SurfaceMaps& maps, const Mask& work);
 
@@ -22,14 +22,18 @@ std::vector<std::int32_t> seeds_by_flatness(const SurfaceMaps& maps, const Mask&
 /// cluster (it holds no changed pixel, so it never votes), then canonical ids.
 ClusterMap finish(Image<std::int32_t>&& ids, std::int32_t count, const FrameView& frame, const Mask& work);
 
-/// 4-neighbours of pixel index i in a w x h image, written to out; returns their number.
-inline int neighbours4(std::int32_t i, int w, int h, std::int32_t out[4]) {
-  const int u = i % w, v = i / w;
+/// The 4-neighbours of pixel index i (row width w) that it is linked to
+/// (SurfaceMaps::links: both valid, no depth jump), written to out; returns
+/// their number. The last pixel of a row has no right link, so i − 1 across a
+/// row start is never linked.
+inline int linked4(std::int32_t i, int w, const Mask& links, std::int32_t out[4]) {
+  const std::size_t k = static_cast<std::size_t>(i);
+  const std::uint8_t l = links[k];
   int n = 0;
-  if (u > 0) out[n++] = i - 1;
-  if (u + 1 < w) out[n++] = i + 1;
-  if (v > 0) out[n++] = i - w;
-  if (v + 1 < h) out[n++] = i + w;
+  if (i > 0 && (links[k - 1] & kLinkRight)) out[n++] = i - 1;
+  if (l & kLinkRight) out[n++] = i + 1;
+  if (i >= w && (links[k - static_cast<std::size_t>(w)] & kLinkDown)) out[n++] = i - w;
+  if (l & kLinkDown) out[n++] = i + w;
   return n;
 }
 

@@ -94,9 +94,8 @@ class MultimodalClusterer final : public Clusterer {
     const MultimodalConfig& config;
     const bool use_rgb, border, sum;
     const float inv_tr, inv_td, inv_tn, inv_tc, cos_tn;
-    const int w, h;
+    const int w;
     Image<std::int32_t> ids;
-    std::vector<Eigen::Vector3f> colour;  // chromaticity per pixel (empty without rgb)
     std::int32_t count = 0;
     std::vector<std::int32_t> queue;
 
@@ -113,26 +112,20 @@ class MultimodalClusterer final : public Clusterer {
           inv_tc(static_cast<float>(1.0 / c.curvature_threshold)),
           cos_tn(static_cast<float>(std::cos(c.angle_threshold_deg / kRadToDeg))),
           w(f.depth.width()),
-          h(f.depth.height()),
           ids(f.depth.width(), f.depth.height(), ClusterMap::kNoCluster) {
       for (std::size_t i = 0; i < ids.size(); ++i)
         if (work[i]) ids[i] = kUnassigned;
-      if (use_rgb) {
-        colour.resize(ids.size());
-        for (std::size_t i = 0; i < ids.size(); ++i)
-          if (work[i]) colour[i] = chromaticity(frame.rgb[i]);
-      }
       queue.reserve(ids.size());
     }
 
     Reference pixel_reference(std::size_t i) const {
-      return {use_rgb ? colour[i] : Eigen::Vector3f::Zero(), maps.normals[i], maps.curvature_radius[i]};
+      return {use_rgb ? chromaticity(frame.rgb[i]) : Eigen::Vector3f::Zero(), maps.normals[i], maps.curvature_radius[i]};
     }
 
     // S(q, ref) <= 1, with d_D measured from the pixel p grown from.
     bool similar(std::size_t q, std::size_t p, const Reference& ref) const {
       const float dd = (maps.points[q] - maps.points[p]).norm() * inv_td;
-      const float dr = use_rgb ? (colour[q] - ref.colour).norm() * inv_tr : 0.0f;
+      const float dr = use_rgb ? (chromaticity(frame.rgb[q]) - ref.colour).norm() * inv_tr : 0.0f;
       const float rq = maps.curvature_radius[q];
       const float dc = (rq >= 0.0f && ref.radius >= 0.0f) ? std::abs(rq - ref.radius) * inv_tc : 0.0f;
       const float dot = maps.normals[q].dot(ref.normal);
@@ -155,7 +148,7 @@ class MultimodalClusterer final : public Clusterer {
       Reference mean{Eigen::Vector3f::Zero(), Eigen::Vector3f::UnitZ(), -1.0f};
       auto add = [&](std::size_t i) {
         ++n;
-        if (use_rgb) colour_sum += colour[i];
+        if (use_rgb) colour_sum += chromaticity(frame.rgb[i]);
         normal_sum += maps.normals[i];
         if (maps.curvature_radius[i] >= 0.0f) {
           radius_sum += maps.curvature_radius[i];
@@ -175,11 +168,10 @@ class MultimodalClusterer final : public Clusterer {
         const std::int32_t p = queue[head];
         const std::size_t pi = static_cast<std::size_t>(p);
         std::int32_t nb[4];
-        const int k = growing::neighbours4(p, w, h, nb);
+        const int k = growing::linked4(p, w, maps.links, nb);
         for (int j = 0; j < k; ++j) {
           const std::size_t qi = static_cast<std::size_t>(nb[j]);
           if (ids[qi] != kUnassigned || !maps.has_normal(qi)) continue;
-          if (depth_jump(frame.depth[pi], frame.depth[qi], config.depth_jump_sigmas)) continue;
           if (!similar(qi, pi, border ? pixel_reference(pi) : mean)) continue;
           ids[qi] = id;
           queue.push_back(nb[j]);

@@ -1,7 +1,8 @@
 // `planar`: planar surface segments, in the spirit of Cupec & Vidović (2016).
 //
 // 1. Normals from the depth image (normals.hpp).
-// 2. Region growing from the flattest unassigned pixel: a 4-neighbour joins
+// 2. Region growing from the flattest unassigned pixel (whose normal turns by
+//    less than MaxAngle over NormalRadius px: no seeds on creases): a 4-neighbour joins
 //    while it is connected (no depth jump), within PlaneDistanceSigmas·σ_z(z)
 //    of the segment's plane and within MaxAngle of its normal; the plane is
 //    refitted to the members each time the segment doubles in size.
@@ -84,6 +85,7 @@ class PlanarClusterer final : public Clusterer {
     normals_.radius = config.normal_radius;
     normals_.jump_sigmas = config.depth_jump_sigmas;
     cos_max_angle_ = std::cos(config.max_angle_deg * kDegToRad);
+    max_seed_variation_ = static_cast<float>(2.0 * std::sin(0.5 * config.max_angle_deg * kDegToRad));
   }
 
   std::string name() const override { return "planar"; }
@@ -92,8 +94,10 @@ class PlanarClusterer final : public Clusterer {
     const Mask work = growing::work_mask(frame);
     const SurfaceMaps maps = estimate_surface(frame.depth, frame.camera, frame.valid, normals_, &work);
     Segmentation seg(frame, work, maps, config_, cos_max_angle_);
-    for (const std::int32_t seed : growing::seeds_by_flatness(maps, work))
+    for (const std::int32_t seed : growing::seeds_by_flatness(maps, work)) {
+      if (maps.variation[static_cast<std::size_t>(seed)] > max_seed_variation_) break;  // flattest first
       if (seg.ids[static_cast<std::size_t>(seed)] == kUnassigned) seg.grow(seed);
+    }
     seg.attach_leftovers();
     seg.keep_remaining_leftovers();
     return growing::finish(std::move(seg.ids), seg.count(), frame, work);
@@ -107,7 +111,7 @@ class PlanarClusterer final : public Clusterer {
     const SurfaceMaps& maps;
     const PlanarConfig& config;
     const double cos_max_angle;
-    const int w, h;
+    const int w;
     Image<std::int32_t> ids;
     std::vector<Plane> planes;  // per segment id; leftover components get none
     std::int32_t extra = 0;     // leftover components kept as clusters
@@ -120,7 +124,6 @@ class PlanarClusterer final : public Clusterer {
           config(c),
           cos_max_angle(cos_angle),
           w(f.depth.width()),
-          h(f.depth.height()),
           ids(f.depth.width(), f.depth.height(), ClusterMap::kNoCluster) {
       for (std::size_t i = 0; i < ids.size(); ++i)
         if (work[i]) ids[i] = kUnassigned;
@@ -131,10 +134,6 @@ class PlanarClusterer final : public Clusterer {
 
     double max_distance(std::int32_t i) const {
       return config.plane_distance_sigmas * depth_noise_sigma(frame.depth[static_cast<std::size_t>(i)]);
-    }
-    bool connected(std::int32_t a, std::int32_t b) const {
-      return !depth_jump(frame.depth[static_cast<std::size_t>(a)], frame.depth[static_cast<std::size_t>(b)],
-                         config.depth_jump_sigmas);
     }
 
     void grow(std::int32_t seed) {
@@ -153,11 +152,11 @@ class PlanarClusterer final : public Clusterer {
       for (std::size_t head = 0; head < queue.size(); ++head) {
         const std::int32_t p = queue[head];
         std::int32_t nb[4];
-        const int k = growing::neighbours4(p, w, h, nb);
+        const int k = growing::linked4(p, w, maps.links, nb);
         for (int j = 0; j < k; ++j) {
           const std::int32_t q = nb[j];
           const std::size_t qi = static_cast<std::size_t>(q);
-          if (ids[qi] != kUnassigned || !maps.has_normal(qi) || !connected(p, q)) continue;
+          if (ids[qi] != kUnassigned || !maps.has_normal(qi)) continue;
           if (plane.distance(maps.points[qi]) > max_distance(q)) continue;
           if (plane.n.dot(maps.normals[qi].cast<double>()) < cos_max_angle) continue;
           ids[qi] = id;
@@ -192,10 +191,10 @@ class PlanarClusterer final : public Clusterer {
       for (std::int32_t q = 0; q < n; ++q) {
         if (!is_leftover(q)) continue;
         std::int32_t nb[4];
-        const int k = growing::neighbours4(q, w, h, nb);
+        const int k = growing::linked4(q, w, maps.links, nb);
         for (int j = 0; j < k; ++j) {
           const std::int32_t seg = ids[static_cast<std::size_t>(nb[j])];
-          if (seg >= 0 && connected(q, nb[j])) offer(q, seg);
+          if (seg >= 0) offer(q, seg);
         }
       }
       while (!pq.empty()) {
@@ -204,9 +203,9 @@ class PlanarClusterer final : public Clusterer {
         if (!is_leftover(q)) continue;
         ids[static_cast<std::size_t>(q)] = seg;
         std::int32_t nb[4];
-        const int k = growing::neighbours4(q, w, h, nb);
+        const int k = growing::linked4(q, w, maps.links, nb);
         for (int j = 0; j < k; ++j)
-          if (is_leftover(nb[j]) && connected(q, nb[j])) offer(nb[j], seg);
+          if (is_leftover(nb[j])) offer(nb[j], seg);
       }
     }
 
@@ -222,9 +221,9 @@ class PlanarClusterer final : public Clusterer {
         ids[static_cast<std::size_t>(s)] = id;
         for (std::size_t head = 0; head < queue.size(); ++head) {
           std::int32_t nb[4];
-          const int k = growing::neighbours4(queue[head], w, h, nb);
+          const int k = growing::linked4(queue[head], w, maps.links, nb);
           for (int j = 0; j < k; ++j) {
-            if (!is_leftover(nb[j]) || !connected(queue[head], nb[j])) continue;
+            if (!is_leftover(nb[j])) continue;
             ids[static_cast<std::size_t>(nb[j])] = id;
             queue.push_back(nb[j]);
           }
@@ -241,6 +240,7 @@ class PlanarClusterer final : public Clusterer {
   PlanarConfig config_;
   NormalParams normals_;
   double cos_max_angle_ = 0.0;
+  float max_seed_variation_ = 0.0f;  // a seed's normal turns by at most MaxAngle over NormalRadius px (chord)
 };
 
 }  // namespace
