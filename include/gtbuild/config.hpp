@@ -38,7 +38,7 @@ struct VccsConfig {
 /// on the plane of the segment. σ_z(z) = 0.0012 + 0.0019 (z − 0.4)² m is the sensor's depth noise.
 struct PlanarConfig {
   int normal_radius = 3;                ///< Planar.NormalRadius [px]: half-size of the normal's plane-fit window
-  double depth_jump_sigmas = 4.0;       ///< Planar.DepthJumpSigmas [σ_z]: neighbours differing more in depth are not connected
+  double depth_jump_sigmas = 5.0;       ///< Planar.DepthJumpSigmas [σ_z]: neighbours differing more in depth are not connected
   double max_angle_deg = 15.0;          ///< Planar.MaxAngle [deg]: max angle between a pixel's normal and its segment's plane normal
   double plane_distance_sigmas = 3.0;   ///< Planar.PlaneDistanceSigmas [σ_z]: max distance of a pixel from its segment's plane
   int min_segment_size = 30;            ///< Planar.MinSegmentSize [px]: smaller segments are leftovers (attached to a neighbour or kept)
@@ -48,7 +48,7 @@ struct PlanarConfig {
 /// S = FUN(d_R/T_R, d_D/T_D, d_N/T_N, d_C/T_C) <= 1.
 struct MultimodalConfig {
   int normal_radius = 3;               ///< Multimodal.NormalRadius [px]: half-size of the normal window (also the curvature baseline)
-  double depth_jump_sigmas = 4.0;      ///< Multimodal.DepthJumpSigmas [σ_z]: neighbours differing more in depth are not connected
+  double depth_jump_sigmas = 5.0;      ///< Multimodal.DepthJumpSigmas [σ_z]: neighbours differing more in depth are not connected
   double color_threshold = 0.05;       ///< Multimodal.ColorThreshold, T_R [-]: distance of normalized rgb (R, G, B)/(R+G+B)
   double distance_threshold = 0.01;    ///< Multimodal.DistanceThreshold, T_D [m]: 3D distance to the neighbour grown from
   double angle_threshold_deg = 10.0;   ///< Multimodal.AngleThreshold, T_N [deg]: angle between normals

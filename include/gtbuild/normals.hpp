@@ -46,7 +46,7 @@ constexpr float kUnknownVariation = 4.0f;
 
 struct NormalParams {
   int radius = 3;                     ///< half-size of the plane-fit window [px] (window (2r+1)²)
-  double jump_sigmas = 4.0;           ///< depth discontinuity threshold, in σ_z(z) (see depth_jump)
+  double jump_sigmas = 5.0;           ///< depth discontinuity threshold, in σ_z(z) (see depth_jump)
   bool curvature = false;             ///< also compute curvature_radius
   double max_curvature_radius = 0.1;  ///< curvature radii are clamped to this [m] (flat = this value)
 };

@@ -7,17 +7,17 @@
 //    of the segment's plane and within MaxAngle of its normal; the plane is
 //    refitted to the members each time the segment doubles in size.
 // 3. Segments smaller than MinSegmentSize, and pixels no segment took, are
-//    leftovers: they join the adjacent segment whose plane they lie on (closest
-//    plane first, spreading through connected leftovers); the rest are kept as
+//    leftovers: they join the adjacent segment whose plane they lie on within
+//    PlaneDistanceSigmas·σ_z (closest first, spreading through connected
+//    leftovers); the rest are kept as
 //    connected components of their own. So every valid pixel is in a cluster
 //    and curved surfaces become patches no larger than the distance allows.
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
-#include <queue>
 #include <stdexcept>
 #include <string>
-#include <tuple>
 #include <vector>
 
 #include "growing.hpp"
@@ -29,6 +29,8 @@ namespace {
 constexpr std::int32_t kUnassigned = -2;  // work pixel not in a segment yet (kNoCluster = -1: not to cluster)
 constexpr std::int32_t kLeftover = -3;    // member of a segment that was too small
 constexpr double kDegToRad = 0.017453292519943295;
+// Steps of the leftover attachment's priority (distance to the plane / allowed distance).
+constexpr int kAttachBuckets = 32;
 
 struct Plane {
   Eigen::Vector3d n = Eigen::Vector3d::UnitZ();  // unit, facing the camera
@@ -176,16 +178,22 @@ class PlanarClusterer final : public Clusterer {
       planes.push_back(plane);
     }
 
-    // Leftovers join the adjacent segment whose plane they lie on, the pixel
-    // closest to a plane first (relative to its allowed distance), spreading
-    // through connected leftovers. Ties: pixel index, then segment id.
+    // Leftovers join the adjacent segment whose plane they lie on, those
+    // closest to a plane first (relative to their allowed distance, in
+    // kAttachBuckets steps; first come first served within a step), spreading
+    // through connected leftovers. A monotone bucket queue: O(1) per offer.
     void attach_leftovers() {
-      using Candidate = std::tuple<double, std::int32_t, std::int32_t>;  // cost, pixel, segment
-      std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> pq;
+      struct Candidate {
+        std::int32_t pixel, segment;
+      };
+      std::vector<std::vector<Candidate>> buckets(kAttachBuckets);
+      int current = 0;
       auto offer = [&](std::int32_t q, std::int32_t seg) {
         const double cost = planes[static_cast<std::size_t>(seg)].distance(maps.points[static_cast<std::size_t>(q)]) /
                             max_distance(q);
-        if (cost <= 1.0) pq.emplace(cost, q, seg);
+        if (!(cost <= 1.0)) return;
+        const int b = std::max(current, std::min(kAttachBuckets - 1, static_cast<int>(cost * kAttachBuckets)));
+        buckets[static_cast<std::size_t>(b)].push_back({q, seg});
       };
       const std::int32_t n = static_cast<std::int32_t>(ids.size());
       for (std::int32_t q = 0; q < n; ++q) {
@@ -197,15 +205,18 @@ class PlanarClusterer final : public Clusterer {
           if (seg >= 0) offer(q, seg);
         }
       }
-      while (!pq.empty()) {
-        const auto [cost, q, seg] = pq.top();
-        pq.pop();
-        if (!is_leftover(q)) continue;
-        ids[static_cast<std::size_t>(q)] = seg;
-        std::int32_t nb[4];
-        const int k = growing::linked4(q, w, maps.links, nb);
-        for (int j = 0; j < k; ++j)
-          if (is_leftover(nb[j])) offer(nb[j], seg);
+      for (current = 0; current < kAttachBuckets; ++current) {
+        std::vector<Candidate>& bucket = buckets[static_cast<std::size_t>(current)];
+        for (std::size_t next = 0; next < bucket.size(); ++next) {  // the bucket grows while it is read
+          const Candidate c = bucket[next];
+          if (!is_leftover(c.pixel)) continue;
+          ids[static_cast<std::size_t>(c.pixel)] = c.segment;
+          std::int32_t nb[4];
+          const int k = growing::linked4(c.pixel, w, maps.links, nb);
+          for (int j = 0; j < k; ++j)
+            if (is_leftover(nb[j])) offer(nb[j], c.segment);
+        }
+        std::vector<Candidate>().swap(bucket);
       }
     }
 
