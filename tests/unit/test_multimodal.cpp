@@ -68,6 +68,9 @@ MultimodalConfig sum_config() {
 
 const Variant kVariants[] = {{"mean_max", MultimodalConfig{}}, {"mean_sum", sum_config()}, {"border_max", border_config()}};
 
+void PrintTo(const SceneCase& c, std::ostream* os) { *os << c.name; }
+void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
+
 class MultimodalScenes : public ::testing::TestWithParam<std::tuple<Variant, SceneCase>> {};
 
 TEST_P(MultimodalScenes, ClustersNeverStraddleTwoObjects) {

@@ -53,6 +53,8 @@ const SceneCase kScenes[] = {
     {"sheet", sheet_scene, 1, 0.85, 0.05},
 };
 
+void PrintTo(const SceneCase& c, std::ostream* os) { *os << c.name; }
+
 class PlanarScenes : public ::testing::TestWithParam<SceneCase> {};
 
 TEST_P(PlanarScenes, ClustersNeverStraddleTwoObjects) {
