@@ -129,7 +129,7 @@ TEST(MultimodalRoi, CertificateFailsWhenTheObjectReachesTheRoiBorder) {
 
 // Compare = mean grows in a global seed order (and the running means depend on
 // where a segment started), so exactness cannot be proved; on these scenes the
-// votes agree all the same.
+// votes are the same all the same.
 TEST(MultimodalRoi, MeanComparisonVotesAsTheWholeFrameOnTheScenes) {
   for (const Scene& s : {box_and_sphere(), box_wall_scene(640, 480), sheet_scene(640, 480)}) {
     RoiCase c = roi_case(s);
@@ -142,9 +142,9 @@ TEST(MultimodalRoi, MeanComparisonVotesAsTheWholeFrameOnTheScenes) {
     const Mask roi = vote_roi(c.changes, c.config, 16);
     FrameView part = whole;
     part.roi = &roi;
-    const Overlap o = overlap(vote(m->cluster(part), c.changes, c.config).object,
-                              vote(m->cluster(whole), c.changes, c.config).object);
-    EXPECT_GE(o.iou, 0.995);
+    // Not guaranteed in general, but on these scenes: identical.
+    EXPECT_TRUE(vote(m->cluster(part), c.changes, c.config).object ==
+                vote(m->cluster(whole), c.changes, c.config).object);
   }
 }
 

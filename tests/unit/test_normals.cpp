@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -254,6 +255,20 @@ TEST(Normals, RegionGivesBitIdenticalValues) {
   EXPECT_GT(n, 3000);
   // Outside the region (beyond the curvature baseline) nothing is computed.
   EXPECT_FALSE(part.has_normal(5 * 160 + 5));
+}
+
+TEST(Normals, SameWhateverTheThreadCount) {
+  const Scene s = objects_scene(320, 240);
+  const auto r = render(s, {0.3, true, 0, 3});
+  const Mask valid = valid_mask(r.depth, 2.0);
+  NormalParams p;
+  p.curvature = true;
+  SurfaceMaps one, two;
+  tbb::task_arena(1).execute([&] { one = estimate_surface(r.depth, s.camera, valid, p); });
+  tbb::task_arena(2).execute([&] { two = estimate_surface(r.depth, s.camera, valid, p); });
+  EXPECT_TRUE(one.normals == two.normals);
+  EXPECT_TRUE(one.variation == two.variation);
+  EXPECT_TRUE(one.curvature_radius == two.curvature_radius);
 }
 
 TEST(Normals, RejectsBadParameters) {

@@ -1,7 +1,7 @@
 // `planar` with a region of interest (issue 4, item 4). Its segments grow in a
 // global seed order and refit their planes to whatever they have grown over,
 // so a segment cut by the roi can differ from the whole frame's (and the
-// certificate of roi.hpp does not apply); on the scenes the votes agree.
+// certificate of roi.hpp does not apply); on the scenes the votes are the same.
 #include <gtest/gtest.h>
 
 #include "clustering_scenes.hpp"
@@ -28,8 +28,8 @@ TEST(PlanarRoi, VotesAsTheWholeFrameOnTheScenes) {
     part.roi = &roi;
     const ClusterMap some = m->cluster(part);
     check_cluster_map(some, valid, "planar");
-    const Overlap o = overlap(vote(some, changes, config).object, vote(m->cluster(whole), changes, config).object);
-    EXPECT_GE(o.iou, 0.995);
+    // Not guaranteed in general (see above), but on these scenes: identical.
+    EXPECT_TRUE(vote(some, changes, config).object == vote(m->cluster(whole), changes, config).object);
   }
 }
 
