@@ -67,8 +67,8 @@ struct SurfaceMaps {
                                   ///< normals: Σ|p − q| / Σ|n_p − n_q| [m], clamped to max_curvature_radius;
                                   ///< < 0 where unknown (no normal, no usable neighbour); empty unless
                                   ///< NormalParams::curvature
-  Mask edge;               ///< valid pixels with a 4-neighbour they are not linked to (jump, invalid)
-  Mask links;              ///< depth_links(depth, valid, jump_sigmas): connectivity of the surface
+  Mask edge;                      ///< valid pixels with a 4-neighbour they are not linked to (jump, invalid)
+  Mask links;                     ///< depth_links(depth, valid, jump_sigmas): connectivity of the surface
 
   /// Pixel indices i and j = i + 1 (same row) or i + width are linked.
   bool linked_right(std::size_t i) const { return links[i] & kLinkRight; }

@@ -1,10 +1,10 @@
 #include "gtbuild/normals.hpp"
 
-#include <Eigen/Geometry>
-#include <opencv2/imgproc.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -224,7 +224,8 @@ SurfaceMaps estimate_surface(const DepthImage& depth, const CameraIntrinsics& ca
       Eigen::Vector3f* pts = s.points.row(v);
       for (int u = 0; u < w; ++u) {
         if (!ok[u]) continue;
-        pts[u] = Eigen::Vector3f(ray_u[static_cast<std::size_t>(u)] * z[u], ray_v[static_cast<std::size_t>(v)] * z[u], z[u]);
+        pts[u] =
+            Eigen::Vector3f(ray_u[static_cast<std::size_t>(u)] * z[u], ray_v[static_cast<std::size_t>(v)] * z[u], z[u]);
         const bool linked = (u + 1 >= w || (l[u] & kLinkRight)) && (u == 0 || (l[u - 1] & kLinkRight)) &&
                             (v + 1 >= h || (l[u] & kLinkDown)) && (v == 0 || (l_above[u] & kLinkDown));
         if (linked) {
@@ -296,60 +297,63 @@ SurfaceMaps estimate_surface(const DepthImage& depth, const CameraIntrinsics& ca
   const int bands = (h + kBand - 1) / kBand;
   const int W = w + 1;
   // (static_partitioner: one chunk of bands per thread, one integral buffer each.)
-  tbb::parallel_for(tbb::blocked_range<int>(0, bands, 1), [&](const tbb::blocked_range<int>& range) {
-    std::vector<Sum3> integral;
-    for (int band = range.begin(); band != range.end(); ++band) {
-      const int v0 = band * kBand, v1 = std::min(h, v0 + kBand);
-      const int lo = std::max(0, v0 - R), hi = std::min(h, v1 + R);
-      integral.assign(static_cast<std::size_t>(W) * static_cast<std::size_t>(hi - lo + 1), Sum3{0, 0, 0});
-      for (int v = lo; v < hi; ++v) {
-        double rx = 0, ry = 0, rz = 0;
-        const Sum3* above = &integral[static_cast<std::size_t>(v - lo) * W];
-        Sum3* out = &integral[static_cast<std::size_t>(v - lo + 1) * W];
-        const std::uint8_t* ok = valid.row(v);
-        const Eigen::Vector3f* pts = s.points.row(v);
-        for (int u = 0; u < w; ++u) {
-          if (ok[u]) {
-            rx += pts[u].x();
-            ry += pts[u].y();
-            rz += pts[u].z();
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, bands, 1),
+      [&](const tbb::blocked_range<int>& range) {
+        std::vector<Sum3> integral;
+        for (int band = range.begin(); band != range.end(); ++band) {
+          const int v0 = band * kBand, v1 = std::min(h, v0 + kBand);
+          const int lo = std::max(0, v0 - R), hi = std::min(h, v1 + R);
+          integral.assign(static_cast<std::size_t>(W) * static_cast<std::size_t>(hi - lo + 1), Sum3{0, 0, 0});
+          for (int v = lo; v < hi; ++v) {
+            double rx = 0, ry = 0, rz = 0;
+            const Sum3* above = &integral[static_cast<std::size_t>(v - lo) * W];
+            Sum3* out = &integral[static_cast<std::size_t>(v - lo + 1) * W];
+            const std::uint8_t* ok = valid.row(v);
+            const Eigen::Vector3f* pts = s.points.row(v);
+            for (int u = 0; u < w; ++u) {
+              if (ok[u]) {
+                rx += pts[u].x();
+                ry += pts[u].y();
+                rz += pts[u].z();
+              }
+              out[u + 1] = Sum3{above[u + 1].x + rx, above[u + 1].y + ry, above[u + 1].z + rz};
+            }
           }
-          out[u + 1] = Sum3{above[u + 1].x + rx, above[u + 1].y + ry, above[u + 1].z + rz};
-        }
-      }
-      // Sum of the points in columns [u0, u1) x rows [r0, r1).
-      auto box = [&](int u0, int r0, int u1, int r1) {
-        const std::size_t a0 = static_cast<std::size_t>(r0 - lo) * W, a1 = static_cast<std::size_t>(r1 - lo) * W;
-        const Sum3& p11 = integral[a1 + static_cast<std::size_t>(u1)];
-        const Sum3& p10 = integral[a1 + static_cast<std::size_t>(u0)];
-        const Sum3& p01 = integral[a0 + static_cast<std::size_t>(u1)];
-        const Sum3& p00 = integral[a0 + static_cast<std::size_t>(u0)];
-        return Eigen::Vector3d(p11.x - p10.x - p01.x + p00.x, p11.y - p10.y - p01.y + p00.y,
-                               p11.z - p10.z - p01.z + p00.z);
-      };
-      for (int v = v0; v < v1; ++v) {
-        const std::uint8_t* ok = valid.row(v);
-        const std::uint8_t* in = where ? normal_region.row(v) : nullptr;
-        const std::uint8_t* dv = dist.row(v);
-        for (int u = 0; u < w; ++u) {
-          if (!ok[u] || (in && !in[u])) continue;
-          const int d = dv[u];
-          if (d < 2) {
-            edge_fit(u, v);
-            continue;
+          // Sum of the points in columns [u0, u1) x rows [r0, r1).
+          auto box = [&](int u0, int r0, int u1, int r1) {
+            const std::size_t a0 = static_cast<std::size_t>(r0 - lo) * W, a1 = static_cast<std::size_t>(r1 - lo) * W;
+            const Sum3& p11 = integral[a1 + static_cast<std::size_t>(u1)];
+            const Sum3& p10 = integral[a1 + static_cast<std::size_t>(u0)];
+            const Sum3& p01 = integral[a0 + static_cast<std::size_t>(u1)];
+            const Sum3& p00 = integral[a0 + static_cast<std::size_t>(u0)];
+            return Eigen::Vector3d(p11.x - p10.x - p01.x + p00.x, p11.y - p10.y - p01.y + p00.y,
+                                   p11.z - p10.z - p01.z + p00.z);
+          };
+          for (int v = v0; v < v1; ++v) {
+            const std::uint8_t* ok = valid.row(v);
+            const std::uint8_t* in = where ? normal_region.row(v) : nullptr;
+            const std::uint8_t* dv = dist.row(v);
+            for (int u = 0; u < w; ++u) {
+              if (!ok[u] || (in && !in[u])) continue;
+              const int d = dv[u];
+              if (d < 2) {
+                edge_fit(u, v);
+                continue;
+              }
+              // Average 3D gradients over the window: right half minus left half,
+              // lower half minus upper half; the normal is their cross product.
+              const int r = std::min(R, d - 1);
+              const Eigen::Vector3d tu = box(u + 1, v - r, u + r + 1, v + r + 1) - box(u - r, v - r, u, v + r + 1);
+              const Eigen::Vector3d tv = box(u - r, v + 1, u + r + 1, v + r + 1) - box(u - r, v - r, u + r + 1, v);
+              const Eigen::Vector3d n = tv.cross(tu);
+              const double len = n.norm();
+              if (len > 0.0) store(u, v, n / len);
+            }
           }
-          // Average 3D gradients over the window: right half minus left half,
-          // lower half minus upper half; the normal is their cross product.
-          const int r = std::min(R, d - 1);
-          const Eigen::Vector3d tu = box(u + 1, v - r, u + r + 1, v + r + 1) - box(u - r, v - r, u, v + r + 1);
-          const Eigen::Vector3d tv = box(u - r, v + 1, u + r + 1, v + r + 1) - box(u - r, v - r, u + r + 1, v);
-          const Eigen::Vector3d n = tv.cross(tu);
-          const double len = n.norm();
-          if (len > 0.0) store(u, v, n / len);
         }
-      }
-    }
-  }, tbb::static_partitioner());
+      },
+      tbb::static_partitioner());
 
   // Per pixel, over its neighbours q at ± radius px along the row and the
   // column that it reaches through links and that have a normal:
@@ -372,7 +376,8 @@ SurfaceMaps estimate_surface(const DepthImage& depth, const CameraIntrinsics& ca
     const std::uint8_t* l = links.row(v);
     const std::uint8_t* below = &down[static_cast<std::size_t>(v + 1) * w];
     std::uint8_t* run = &down[static_cast<std::size_t>(v) * w];
-    for (int u = 0; u < w; ++u) run[u] = (l[u] & kLinkDown) ? static_cast<std::uint8_t>(std::min<int>(cap, below[u] + 1)) : 0;
+    for (int u = 0; u < w; ++u)
+      run[u] = (l[u] & kLinkDown) ? static_cast<std::uint8_t>(std::min<int>(cap, below[u] + 1)) : 0;
   }
   const float rmax = static_cast<float>(params.max_curvature_radius);
   const std::size_t stride = static_cast<std::size_t>(w), vstep = stride * static_cast<std::size_t>(b);

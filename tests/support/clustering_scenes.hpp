@@ -60,9 +60,9 @@ inline Scene empty_of(Scene s) {
 }
 
 struct StraddleReport {
-  std::int64_t excused = 0;   ///< minority pixels within `band` px of the cluster's majority object
-  std::int64_t violating = 0; ///< minority pixels farther away: a cluster spilling into another object
-  std::string first;          ///< description of the first violation
+  std::int64_t excused = 0;    ///< minority pixels within `band` px of the cluster's majority object
+  std::int64_t violating = 0;  ///< minority pixels farther away: a cluster spilling into another object
+  std::string first;           ///< description of the first violation
 };
 
 /// For each cluster, the pixels whose ground-truth object is not the cluster's
@@ -95,9 +95,9 @@ inline StraddleReport straddling(const ClusterMap& map, const LabelImage& truth,
         ++r.excused;
       } else {
         if (r.violating == 0)
-          r.first = "cluster " + std::to_string(c) + " (mostly object " + std::to_string(major[static_cast<std::size_t>(c)]) +
-                    ") holds pixel (" + std::to_string(u) + ", " + std::to_string(v) + ") of object " +
-                    std::to_string(truth(u, v));
+          r.first = "cluster " + std::to_string(c) + " (mostly object " +
+                    std::to_string(major[static_cast<std::size_t>(c)]) + ") holds pixel (" + std::to_string(u) + ", " +
+                    std::to_string(v) + ") of object " + std::to_string(truth(u, v));
         ++r.violating;
       }
     }
@@ -155,8 +155,8 @@ inline LabelConfig scene_label_config() {
 
 struct SequenceRun {
   std::vector<Rendered> frames;
-  std::vector<LabelImage> labels;      ///< S_1 .. S_n
-  std::vector<ClusterMap> clusters;    ///< of frames 2 .. n (index k − 2)
+  std::vector<LabelImage> labels;    ///< S_1 .. S_n
+  std::vector<ClusterMap> clusters;  ///< of frames 2 .. n (index k − 2)
 };
 
 /// Algorithm 1 over the sequence that places the objects of `scene` one by one

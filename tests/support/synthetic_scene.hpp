@@ -24,7 +24,7 @@ struct SceneBox {
   Eigen::Vector3d size;    ///< full extents along its own axes [m]
   double yaw_deg = 0.0;    ///< rotation about the vertical axis
   Rgb colour{200, 60, 40};
-  std::uint16_t id = 1;    ///< ground-truth object id (0 = background)
+  std::uint16_t id = 1;  ///< ground-truth object id (0 = background)
 };
 
 struct SceneSphere {
@@ -50,7 +50,7 @@ struct Scene {
   bool table = true;
   Rgb table_colour{150, 120, 90};
   bool wall = false;
-  double wall_z = 1.3;          ///< the wall is the plane z = wall_z, facing the camera
+  double wall_z = 1.3;  ///< the wall is the plane z = wall_z, facing the camera
   Rgb wall_colour{180, 180, 170};
   std::vector<SceneBox> boxes;
   std::vector<SceneSphere> spheres;
@@ -71,19 +71,19 @@ struct Scene {
 };
 
 struct RenderOptions {
-  double noise_scale = 0.0;   ///< depth noise = noise_scale · σ_z(z) (1 = raw Kinect, ~0.3 = burst-filtered)
-  bool quantize_mm = true;    ///< round depths to 1 mm as 16-bit PNGs store them
-  int colour_noise = 0;       ///< ± uniform noise on each colour channel
+  double noise_scale = 0.0;  ///< depth noise = noise_scale · σ_z(z) (1 = raw Kinect, ~0.3 = burst-filtered)
+  bool quantize_mm = true;   ///< round depths to 1 mm as 16-bit PNGs store them
+  int colour_noise = 0;      ///< ± uniform noise on each colour channel
   std::uint32_t seed = 1;
 };
 
 struct Rendered {
   DepthImage depth;
   RgbImage rgb;
-  LabelImage object;  ///< ground-truth object id per pixel: 0 = background (table, wall), 0xFFFF = nothing hit
-  LabelImage surface; ///< smooth surface per pixel: 1 table, 2 wall, 10 + 6·box + face (faces: −x +x −y +y −z +z
-                      ///< of the box's own axes), 200 + sphere, 300 + bowl inside, 350 + bowl outside;
-                      ///< 0xFFFF = nothing hit
+  LabelImage object;   ///< ground-truth object id per pixel: 0 = background (table, wall), 0xFFFF = nothing hit
+  LabelImage surface;  ///< smooth surface per pixel: 1 table, 2 wall, 10 + 6·box + face (faces: −x +x −y +y −z +z
+                       ///< of the box's own axes), 200 + sphere, 300 + bowl inside, 350 + bowl outside;
+                       ///< 0xFFFF = nothing hit
 };
 
 namespace detail {
@@ -209,7 +209,8 @@ inline Rendered render(const Scene& scene, const RenderOptions& opt = {}) {
       out.object(u, v) = hit.id;
       out.surface(u, v) = hit.surface;
       auto ch = [&](std::uint8_t c) {
-        return static_cast<std::uint8_t>(std::clamp(static_cast<int>(c) + (opt.colour_noise ? cnoise(rng) : 0), 0, 255));
+        return static_cast<std::uint8_t>(
+            std::clamp(static_cast<int>(c) + (opt.colour_noise ? cnoise(rng) : 0), 0, 255));
       };
       out.rgb(u, v) = Rgb{ch(hit.colour.r), ch(hit.colour.g), ch(hit.colour.b)};
     }

@@ -45,7 +45,7 @@ TEST(Descriptor, PlaneIsPlanarWithMeanNinetyDegrees) {
   Cloud c;
   for (int i = -20; i <= 20; ++i)
     for (int j = -20; j <= 20; ++j) {
-      c.points.emplace_back(0.01f * i, 0.01f * j, 1.0f + 0.003f * i);  // tilted plane
+      c.points.emplace_back(0.01f * i, 0.01f * j, 1.0f + 0.003f * i);        // tilted plane
       c.normals.push_back(Eigen::Vector3f(0.3f, 0.0f, -1.0f).normalized());  // ⟂ (1, 0, 0.3), facing the camera
     }
   const RegionDescriptor d = describe_region(c.points, c.normals);
@@ -69,7 +69,8 @@ TEST(Descriptor, BowlIsConcave) {
   EXPECT_LT(d.mean_deg, 85.0);
   EXPECT_EQ(d.surface, SurfaceClass::kConcave);
   // Mirror image of the ball: the same angles about 90°.
-  const RegionDescriptor ball = describe_region(cap(0.08, 60.0, 0.8, false).points, cap(0.08, 60.0, 0.8, false).normals);
+  const RegionDescriptor ball =
+      describe_region(cap(0.08, 60.0, 0.8, false).points, cap(0.08, 60.0, 0.8, false).normals);
   EXPECT_NEAR(d.mean_deg - 90.0, 90.0 - ball.mean_deg, 1e-3);
   EXPECT_NEAR(d.std_deg, ball.std_deg, 1e-3);
 }

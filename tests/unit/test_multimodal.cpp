@@ -50,7 +50,8 @@ struct SceneCase {
   Scene (*make)(int, int);
   std::uint16_t objects;
   double min_iou;
-  double max_excused;  ///< share of the object's pixels allowed in a neighbour's cluster (contact zone)  ///< see test_planar.cpp for the recall limits of cluster voting
+  double max_excused;  ///< share of the object's pixels allowed in a neighbour's cluster (contact zone)  ///< see
+                       ///< test_planar.cpp for the recall limits of cluster voting
 };
 
 const SceneCase kScenes[] = {
@@ -66,7 +67,8 @@ MultimodalConfig sum_config() {
   return c;
 }
 
-const Variant kVariants[] = {{"mean_max", MultimodalConfig{}}, {"mean_sum", sum_config()}, {"border_max", border_config()}};
+const Variant kVariants[] = {
+    {"mean_max", MultimodalConfig{}}, {"mean_sum", sum_config()}, {"border_max", border_config()}};
 
 void PrintTo(const SceneCase& c, std::ostream* os) { *os << c.name; }
 void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
@@ -95,8 +97,8 @@ TEST_P(MultimodalScenes, LabelsOfATwoFrameSequenceMatchTheObjects) {
   const Rendered& last = run.frames.back();
   const Mask valid = valid_mask(last.depth, 2.0);
   for (std::uint16_t id = 1; id <= c.objects; ++id) {
-    const Overlap o = overlap(label_mask(run.labels.back(), static_cast<std::uint16_t>(id + 1)),
-                              object_mask(last.object, valid, id));
+    const Overlap o =
+        overlap(label_mask(run.labels.back(), static_cast<std::uint16_t>(id + 1)), object_mask(last.object, valid, id));
     EXPECT_GE(o.iou, c.min_iou) << "object " << id;
     EXPECT_GE(o.precision, 0.995) << "object " << id;
   }
@@ -127,7 +129,8 @@ struct UnionFind {
   std::vector<std::int32_t> parent;
   explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
   std::int32_t find(std::int32_t x) {
-    while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    while (parent[static_cast<std::size_t>(x)] != x)
+      x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
     return x;
   }
   void unite(std::int32_t a, std::int32_t b) {
@@ -157,10 +160,12 @@ ClusterMap reference_border(const FrameView& f, const MultimodalConfig& c) {
     const float dr = rgb ? (chroma(f.rgb[a]) - chroma(f.rgb[b])).norm() / static_cast<float>(c.color_threshold) : 0.0f;
     const float ra = m.curvature_radius[a], rb = m.curvature_radius[b];
     const float dc = (ra >= 0 && rb >= 0) ? std::abs(ra - rb) / static_cast<float>(c.curvature_threshold) : 0.0f;
-    const double angle = std::acos(std::clamp(static_cast<double>(m.normals[a].dot(m.normals[b])), -1.0, 1.0)) * 180.0 / M_PI;
+    const double angle =
+        std::acos(std::clamp(static_cast<double>(m.normals[a].dot(m.normals[b])), -1.0, 1.0)) * 180.0 / M_PI;
     const double dn = angle / c.angle_threshold_deg;
-    return c.combine == "max" ? std::max({static_cast<double>(dd), static_cast<double>(dr), static_cast<double>(dc), dn}) <= 1.0
-                              : dd + dr + dc + dn <= 1.0;
+    return c.combine == "max"
+               ? std::max({static_cast<double>(dd), static_cast<double>(dr), static_cast<double>(dc), dn}) <= 1.0
+               : dd + dr + dc + dn <= 1.0;
   };
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
@@ -272,19 +277,19 @@ TEST(Multimodal, PixelsWithoutNormalAreClustersOfTheirOwn) {
 
 TEST(Multimodal, ParametersOutOfRangeAreRejectedWithTheItemName) {
   Config c;
-  for (const auto& [item, value] : std::vector<std::pair<std::string, std::string>>{
-           {"Multimodal.NormalRadius", "0"},
-           {"Multimodal.NormalRadius", "16"},
-           {"Multimodal.DepthJumpSigmas", "-1"},
-           {"Multimodal.ColorThreshold", "0"},
-           {"Multimodal.DistanceThreshold", "0"},
-           {"Multimodal.DistanceThreshold", "2"},
-           {"Multimodal.AngleThreshold", "0"},
-           {"Multimodal.AngleThreshold", "181"},
-           {"Multimodal.CurvatureThreshold", "-0.1"},
-           {"Multimodal.MaxCurvatureRadius", "0"},
-           {"Multimodal.Combine", "avg"},
-           {"Multimodal.Compare", "seed"}}) {
+  for (const auto& [item, value] :
+       std::vector<std::pair<std::string, std::string>>{{"Multimodal.NormalRadius", "0"},
+                                                        {"Multimodal.NormalRadius", "16"},
+                                                        {"Multimodal.DepthJumpSigmas", "-1"},
+                                                        {"Multimodal.ColorThreshold", "0"},
+                                                        {"Multimodal.DistanceThreshold", "0"},
+                                                        {"Multimodal.DistanceThreshold", "2"},
+                                                        {"Multimodal.AngleThreshold", "0"},
+                                                        {"Multimodal.AngleThreshold", "181"},
+                                                        {"Multimodal.CurvatureThreshold", "-0.1"},
+                                                        {"Multimodal.MaxCurvatureRadius", "0"},
+                                                        {"Multimodal.Combine", "avg"},
+                                                        {"Multimodal.Compare", "seed"}}) {
     try {
       set_config_item(c, item, value);
       ADD_FAILURE() << item << "=" << value << " was accepted";

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <tbb/task_arena.h>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>

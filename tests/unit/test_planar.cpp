@@ -36,7 +36,8 @@ struct SceneCase {
   Scene (*make)(int, int);
   std::uint16_t objects;
   double min_iou;
-  double max_excused;  ///< share of the object's pixels allowed in a neighbour's cluster (contact zone)  ///< per object, see the comment of each case
+  double max_excused;  ///< share of the object's pixels allowed in a neighbour's cluster (contact zone)  ///< per
+                       ///< object, see the comment of each case
 };
 
 // The sheet is thin: all of its 1.5 cm front face lies in the contact zone,
@@ -79,8 +80,8 @@ TEST_P(PlanarScenes, LabelsOfATwoFrameSequenceMatchTheObjects) {
   const Rendered& last = run.frames.back();
   const Mask valid = valid_mask(last.depth, 2.0);
   for (std::uint16_t id = 1; id <= c.objects; ++id) {
-    const Overlap o = overlap(label_mask(run.labels.back(), static_cast<std::uint16_t>(id + 1)),
-                              object_mask(last.object, valid, id));
+    const Overlap o =
+        overlap(label_mask(run.labels.back(), static_cast<std::uint16_t>(id + 1)), object_mask(last.object, valid, id));
     EXPECT_GE(o.iou, c.min_iou) << "object " << id;
     EXPECT_GE(o.precision, 0.995) << "object " << id << ": background or another object taken along";
   }
@@ -145,7 +146,8 @@ TEST(Planar, SegmentsAreFlatToTheirDistanceThreshold) {
   std::vector<std::vector<Eigen::Vector3d>> pts(static_cast<std::size_t>(map.count));
   for (int v = 0; v < 480; ++v)
     for (int u = 0; u < 640; ++u)
-      if (valid(u, v)) pts[static_cast<std::size_t>(map.at(u, v))].push_back(s.camera.unproject(u, v, r.depth(u, v)).cast<double>());
+      if (valid(u, v))
+        pts[static_cast<std::size_t>(map.at(u, v))].push_back(s.camera.unproject(u, v, r.depth(u, v)).cast<double>());
   int checked = 0;
   for (const auto& p : pts) {
     if (p.size() < 100) continue;
@@ -217,14 +219,13 @@ TEST(Planar, OnlyValidPixelsAndAllOfThem) {
 
 TEST(Planar, ParametersOutOfRangeAreRejectedWithTheItemName) {
   Config c;
-  for (const auto& [item, value] : std::vector<std::pair<std::string, std::string>>{
-           {"Planar.NormalRadius", "0"},
-           {"Planar.NormalRadius", "2.5"},
-           {"Planar.DepthJumpSigmas", "0"},
-           {"Planar.MaxAngle", "-5"},
-           {"Planar.MaxAngle", "91"},
-           {"Planar.PlaneDistanceSigmas", "0"},
-           {"Planar.MinSegmentSize", "0"}}) {
+  for (const auto& [item, value] : std::vector<std::pair<std::string, std::string>>{{"Planar.NormalRadius", "0"},
+                                                                                    {"Planar.NormalRadius", "2.5"},
+                                                                                    {"Planar.DepthJumpSigmas", "0"},
+                                                                                    {"Planar.MaxAngle", "-5"},
+                                                                                    {"Planar.MaxAngle", "91"},
+                                                                                    {"Planar.PlaneDistanceSigmas", "0"},
+                                                                                    {"Planar.MinSegmentSize", "0"}}) {
     try {
       set_config_item(c, item, value);
       ADD_FAILURE() << item << "=" << value << " was accepted";

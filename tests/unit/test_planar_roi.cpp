@@ -17,8 +17,8 @@ TEST(PlanarRoi, VotesAsTheWholeFrameOnTheScenes) {
   ClusterConfig cc;
   cc.method = "planar";
   const auto m = make_clusterer(cc);
-  for (const Scene& s : {two_boxes_scene(640, 480), sphere_scene(640, 480), box_wall_scene(640, 480),
-                         sheet_scene(640, 480)}) {
+  for (const Scene& s :
+       {two_boxes_scene(640, 480), sphere_scene(640, 480), box_wall_scene(640, 480), sheet_scene(640, 480)}) {
     const Rendered before = render(empty_of(s), filtered_noise(41)), after = render(s, filtered_noise(42));
     const Changes changes = detect_changes(before.depth, after.depth, config);
     const Mask valid = valid_mask(after.depth, config.max_dist);

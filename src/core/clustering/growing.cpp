@@ -32,7 +32,8 @@ std::vector<std::int32_t> seeds_by_flatness(const SurfaceMaps& maps, const Mask&
   for (int b = 0; b < kBuckets; ++b) start[b + 1] += start[b];
   std::vector<std::int32_t> order(static_cast<std::size_t>(start[kBuckets]));
   for (std::size_t i = 0; i < n; ++i)
-    if (work[i] && maps.has_normal(i)) order[static_cast<std::size_t>(start[bucket[i]]++)] = static_cast<std::int32_t>(i);
+    if (work[i] && maps.has_normal(i))
+      order[static_cast<std::size_t>(start[bucket[i]]++)] = static_cast<std::int32_t>(i);
   return order;
 }
 

@@ -119,7 +119,8 @@ class MultimodalClusterer final : public Clusterer {
     }
 
     Reference pixel_reference(std::size_t i) const {
-      return {use_rgb ? chromaticity(frame.rgb[i]) : Eigen::Vector3f::Zero(), maps.normals[i], maps.curvature_radius[i]};
+      return {use_rgb ? chromaticity(frame.rgb[i]) : Eigen::Vector3f::Zero(), maps.normals[i],
+              maps.curvature_radius[i]};
     }
 
     // S(q, ref) <= 1, with d_D measured from the pixel p grown from.

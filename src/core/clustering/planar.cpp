@@ -189,8 +189,8 @@ class PlanarClusterer final : public Clusterer {
       std::vector<std::vector<Candidate>> buckets(kAttachBuckets);
       int current = 0;
       auto offer = [&](std::int32_t q, std::int32_t seg) {
-        const double cost = planes[static_cast<std::size_t>(seg)].distance(maps.points[static_cast<std::size_t>(q)]) /
-                            max_distance(q);
+        const double cost =
+            planes[static_cast<std::size_t>(seg)].distance(maps.points[static_cast<std::size_t>(q)]) / max_distance(q);
         if (!(cost <= 1.0)) return;
         const int b = std::max(current, std::min(kAttachBuckets - 1, static_cast<int>(cost * kAttachBuckets)));
         buckets[static_cast<std::size_t>(b)].push_back({q, seg});
