@@ -207,15 +207,12 @@ TEST(SynthCorpus, GtbuildBuildsTheGeneratedCorpus) {
   c.width = 640;  // n_cc = 1000 px is meant for full-size images
   c.height = 480;
   write_corpus(c, t / "data", t / "ref");
-  // Far backgrounds (3-4.5 m) are noisy enough that their pixels count as "disturbed" now
-  // and then, which the default motion check takes for a moved camera: warn, don't fail.
-  auto r = test::run_gtbuild("-q build '" + (t / "data").string() + "' --out '" + (t / "out").string() +
-                             "' --set Motion.Action=warn");
+  auto r = test::run_gtbuild("-q build '" + (t / "data").string() + "' --out '" + (t / "out").string() + "'");
   EXPECT_EQ(r.status, 0) << r.output;
   ASSERT_TRUE(fs::exists(t / "out" / "dataset_stats.json")) << r.output;
   const auto stats = nlohmann::json::parse(test::slurp(t / "out" / "dataset_stats.json"));
   const auto corpus = nlohmann::json::parse(test::slurp(t / "ref" / "corpus.json"));
-  EXPECT_EQ(stats["sequences"]["built"].get<int>(), 4) << stats.dump();
+  EXPECT_EQ(stats["sequences"]["complete"].get<int>(), 4) << stats.dump();
   EXPECT_EQ(stats["images_with_objects"].get<int>(), corpus["images_with_objects"].get<int>());
   EXPECT_GT(stats["objects_found"].get<int>(), 0) << stats.dump();
 }
