@@ -34,14 +34,17 @@ LabelImage first_labels(const Changes& first);
 
 /// Camera / scene motion check of one frame.
 struct MotionCheck {
-  // Shares of the comparable pixels within d_max in frame k-1 or k.
-  double disturbed_share = 0.0;    ///< disturbed / comparable
+  // Shares of the comparable pixels within d_max in frame k-1 or k. Only the
+  // background (label 1 in S_{k-1}) counts as disturbed here: an earlier object
+  // that was bumped or removed leaves disturbed pixels too, and is no motion.
+  double disturbed_share = 0.0;    ///< disturbed background / comparable
   double unexplained_share = 0.0;  ///< changed outside the new object (after CC filtering) / comparable
   bool moved = false;
   std::string reason;              ///< empty unless moved
 };
 
-MotionCheck check_motion(const Changes& changes, const Mask& object, const MotionConfig& config);
+MotionCheck check_motion(const Changes& changes, const Mask& object, const LabelImage& previous_labels,
+                         const MotionConfig& config);
 
 /// Counters of one labelled frame (stats.json).
 struct FrameCounters {

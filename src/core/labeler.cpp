@@ -81,18 +81,21 @@ LabelImage first_labels(const Changes& first) {
   return s;
 }
 
-MotionCheck check_motion(const Changes& changes, const Mask& object, const MotionConfig& config) {
+MotionCheck check_motion(const Changes& changes, const Mask& object, const LabelImage& previous_labels,
+                         const MotionConfig& config) {
+  require_same_size(previous_labels, changes.map, "check_motion");
   MotionCheck m;
   // Over the considered scene only: comparable pixels within d_max in either
   // frame. A noisy far field beyond d_max is not evidence of motion.
   std::int64_t comparable = 0, disturbed = 0, unexplained = 0;
   const std::uint8_t* cls = changes.map.data();
   const std::uint8_t* obj = object.data();
+  const std::uint16_t* prev = previous_labels.data();
   for (std::size_t i = 0; i < changes.map.size(); ++i) {
     const std::uint8_t f = cls[i];
     if (!(f & kComparable) || !(f & (kValid | kValidPrev))) continue;
     ++comparable;
-    if (f & kDisturbed) ++disturbed;
+    if ((f & kDisturbed) && prev[i] == kLabelBackground) ++disturbed;
     if ((f & kChanged) && !obj[i]) ++unexplained;
   }
   if (comparable <= 0) return m;
@@ -102,7 +105,8 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Motio
   std::ostringstream why;
   why.precision(3);
   if (m.disturbed_share > config.max_disturbed_share) {
-    why << std::fixed << 100.0 * m.disturbed_share << "% of the comparable pixels moved away from the camera (limit "
+    why << std::fixed << 100.0 * m.disturbed_share
+        << "% of the comparable pixels, background in the previous frame, moved away from the camera (limit "
         << 100.0 * config.max_disturbed_share << "%, Motion.MaxDisturbedShare)";
   }
   if (m.unexplained_share > config.max_unexplained_share) {
@@ -129,7 +133,7 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
                                              label_config.connectivity);
   step.labels = previous_labels;                                                                 // step 5
   update_labels(step.labels, votes.object, step.changes, k);
-  step.counters.motion = check_motion(step.changes, votes.object, motion_config);
+  step.counters.motion = check_motion(step.changes, votes.object, previous_labels, motion_config);
 
   FrameCounters& c = step.counters;
   c.changes = step.changes.counts;

@@ -201,7 +201,10 @@ TEST(Build, RealKinectCameraMotionFailsInBothInputForms) {
   const RunResult w = run_gtbuild("build " + q(t / "data") + " --out " + q(t / "out2") + " --set Motion.Action=warn -q");
   EXPECT_EQ(w.status, 0) << w.output;
   const json ws = json::parse(test::slurp(t / "out2/dataset_stats.json"));
-  EXPECT_EQ(ws["warnings"].size(), 4u);
+  // Frame 0001 of both forms is flagged (0002 is then relative to the published bogus object).
+  ASSERT_GE(ws["warnings"].size(), 2u);
+  EXPECT_NE(ws["warnings"][0].get<std::string>().find("frame 0001: camera or scene moved"), std::string::npos);
+  EXPECT_NE(ws["warnings"][1].get<std::string>().find("frame 0001: camera or scene moved"), std::string::npos);
   // Both forms label identically (the PCD intrinsics are fitted to the cloud).
   EXPECT_EQ(read_file(t / "out2/png/labels/0002.png"), read_file(t / "out2/pcd/labels/0002.png"));
 }

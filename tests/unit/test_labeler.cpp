@@ -266,3 +266,35 @@ TEST(Labeler, RejectsMismatchedSizes) {
 
 }  // namespace
 }  // namespace gtbuild
+
+namespace gtbuild {
+namespace {
+TEST(Labeler, BumpedObjectIsNotCameraMotion) {
+  // A large object (a quarter of the frame) is pushed aside by 10 px when the
+  // next one is placed: many disturbed pixels, all on the earlier object.
+  DepthImage f1 = test::flat(W, H, 1.5f), f2 = f1;
+  test::paint(f2, 10, 10, 40, 34, 1.2f);
+  DepthImage f3 = f1;
+  test::paint(f3, 20, 10, 50, 34, 1.2f);  // object 2 moved right
+  test::paint(f3, 52, 36, 60, 44, 1.3f);  // object 3
+  LabelConfig cfg;
+  cfg.min_component_size = 10;
+  MotionConfig motion;
+  const LabelImage s1 = first_labels(classify_first(f1, cfg));
+  const LabelStep s2 = label_step(s1, f1, f2, pixel_clusters(f2, 2.0), cfg, motion, 2);
+  const LabelStep s3 = label_step(s2.labels, f2, f3, pixel_clusters(f3, 2.0), cfg, motion, 3);
+  EXPECT_EQ(s3.counters.changes.disturbed, 10 * 24);
+  EXPECT_GT(static_cast<double>(s3.counters.changes.disturbed) / (W * H), motion.max_disturbed_share);
+  EXPECT_FALSE(s3.counters.motion.moved) << s3.counters.motion.reason;
+  EXPECT_EQ(s3.counters.motion.disturbed_share, 0.0);
+  // The same depth change on the background is motion.
+  DepthImage g1 = test::flat(W, H, 1.2f);
+  test::paint(g1, 0, 0, W, H / 2, 1.5f);
+  DepthImage g2 = test::flat(W, H, 1.2f);
+  test::paint(g2, 0, 0, W, H / 2 + 8, 1.5f);  // the edge moved down by 8 rows: background moved away
+  const LabelImage b1 = first_labels(classify_first(g1, cfg));
+  const LabelStep m = label_step(b1, g1, g2, pixel_clusters(g2, 2.0), cfg, motion, 2);
+  EXPECT_TRUE(m.counters.motion.moved);
+}
+}  // namespace
+}  // namespace gtbuild
