@@ -70,6 +70,7 @@ add_library(gtbuild_io STATIC
   src/io/dataset.cpp
   src/io/frame_loader.cpp
   src/io/edits_io.cpp
+  src/io/ply_io.cpp
 )
 target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 target_link_libraries(gtbuild_io PRIVATE pcl_io)
@@ -84,9 +85,13 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/process.cpp
   src/pipeline/evaluate.cpp
   src/pipeline/edit_stage.cpp
+  src/pipeline/coco.cpp
+  src/pipeline/report.cpp
+  src/pipeline/report_svg.cpp
+  src/pipeline/report_sweep.cpp
 )
 target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
-  PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+  PRIVATE nlohmann_json::nlohmann_json TBB::tbb opencv_core opencv_imgproc)
 target_compile_definitions(gtbuild_pipeline PRIVATE
   GTBUILD_VERSION="${GTBUILD_VERSION_STRING}" GTBUILD_GIT_COMMIT="${GTBUILD_GIT_COMMIT}"
   GTBUILD_PCL_VERSION="${PCL_VERSION}" GTBUILD_OPENCV_VERSION="${OpenCV_VERSION}"

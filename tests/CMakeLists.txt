@@ -5,6 +5,7 @@ file(GLOB GTBUILD_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/uni
 add_executable(gtbuild_tests ${GTBUILD_TEST_SOURCES})
 target_include_directories(gtbuild_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(gtbuild_tests PRIVATE gtbuild_pipeline GTest::gtest_main GTest::gmock)
+target_link_libraries(gtbuild_tests PRIVATE pcl_io opencv_core)  # read back clouds and meshes (test_outputs)
 target_compile_definitions(gtbuild_tests PRIVATE
   GTBUILD_SOURCE_DIR="${CMAKE_SOURCE_DIR}" GTBUILD_BINARY="$<TARGET_FILE:gtbuild>")
 add_dependencies(gtbuild_tests gtbuild)

@@ -11,9 +11,12 @@
 #include <vector>
 
 #include "gtbuild/camera.hpp"
+#include "gtbuild/coco.hpp"
 #include "gtbuild/config.hpp"
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/edits.hpp"
+#include "gtbuild/evaluate.hpp"
+#include "gtbuild/files.hpp"
 #include "gtbuild/labeler.hpp"
 
 namespace gtbuild {
@@ -40,6 +43,10 @@ struct FrameRecord {
   std::int32_t edits_applied = 0;           ///< edits of this frame that changed pixels (step 6)
   std::int32_t edits_stale = 0;             ///< edits of this frame that changed nothing
   std::int64_t edit_pixels_changed = 0;     ///< pixels changed by this frame's edits
+  std::string rgb_file;                     ///< the frame's rgb/ file as discovered (empty: none)
+  // Filled by the writing stage for the corpus-wide outputs (coco.json, report/):
+  std::vector<ObjectMask> masks;            ///< Output.Coco: one per object label >= 2 with pixels in S_k
+  Bytes thumbnail;                          ///< Output.Report: the overlay downscaled (JPEG)
 };
 
 /// The edits of one sequence as applied by its build (SPEC §4).
@@ -68,6 +75,7 @@ struct BuildOptions {
   std::filesystem::path out;
   Config config;
   std::optional<std::filesystem::path> edits_root;
+  std::optional<std::filesystem::path> reference;  ///< --reference: evaluate the build (gtbuild eval) against it
   bool progress = true;  ///< progress line on stderr
 };
 
@@ -80,6 +88,8 @@ struct BuildResult {
   double wall_seconds = 0.0;
   std::string started_utc, finished_utc;
   int threads = 0;
+  std::optional<EvalResult> quality;  ///< --reference: the evaluation (dataset_stats.json "quality", report)
+  std::string quality_error;          ///< --reference: why the evaluation could not run (also in warnings)
 
   /// 0 when every sequence was built, 1 when some failed (or none was found).
   int exit_code() const;

@@ -53,6 +53,11 @@ struct OutputConfig {
   bool overlay = true;       ///< Output.Overlay: write overlay/<stem>.png
   bool clusters = false;     ///< Output.Clusters: write clusters/<stem>.png (cluster id + 1 in 24-bit RGB; 0 = none)
   int png_compression = 1;   ///< Output.PngCompression: zlib level 0..9 of the written PNGs
+  bool clouds = false;       ///< Output.Clouds: write clouds/<stem>.pcd (organized PointXYZRGBL, binary compressed)
+  bool meshes = false;       ///< Output.Meshes: write meshes/<stem>.ply (binary PLY, vertex colour and label)
+  double mesh_max_depth_jump = 0.03;  ///< Output.MeshMaxDepthJump [m]: no triangle whose vertex depths differ by more
+  bool coco = true;          ///< Output.Coco: write coco.json (COCO instance annotations, RLE masks) for the corpus
+  bool report = true;        ///< Output.Report: write report/index.html (statistics, plots, gallery of thumbnails)
 };
 
 /// The whole configuration of a build.

@@ -165,6 +165,18 @@ std::vector<Item> items() {
                         [](Config& c) -> bool& { return c.output.clusters; }));
     t.push_back(integer("Output.PngCompression", "", 0, 9, "zlib level of written PNGs (0 fastest, 9 smallest)",
                         [](Config& c) -> int& { return c.output.png_compression; }));
+    t.push_back(boolean("Output.Clouds",
+                        "write clouds/<stem>.pcd: organized PointXYZRGBL cloud with the labels (binary compressed PCD)",
+                        [](Config& c) -> bool& { return c.output.clouds; }));
+    t.push_back(boolean("Output.Meshes", "write meshes/<stem>.ply: triangle mesh of the depth with vertex colour and label",
+                        [](Config& c) -> bool& { return c.output.meshes; }));
+    t.push_back(number("Output.MeshMaxDepthJump", "m", 0.0, 100.0, true,
+                       "meshes: no triangle whose three vertex depths differ by more than this",
+                       [](Config& c) -> double& { return c.output.mesh_max_depth_jump; }));
+    t.push_back(boolean("Output.Coco", "write coco.json: COCO instance annotations (RLE masks) of the corpus",
+                        [](Config& c) -> bool& { return c.output.coco; }));
+    t.push_back(boolean("Output.Report", "write report/index.html: statistics, plots and a gallery (static, offline)",
+                        [](Config& c) -> bool& { return c.output.report; }));
     return t;
   }
 }

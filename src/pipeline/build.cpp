@@ -13,10 +13,14 @@
 #include "gtbuild/build.hpp"
 #include "gtbuild/changes.hpp"
 #include "gtbuild/clustering.hpp"
+#include "gtbuild/coco.hpp"
 #include "gtbuild/config_io.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/frame_loader.hpp"
 #include "gtbuild/image_io.hpp"
+#include "gtbuild/pcd_io.hpp"
+#include "gtbuild/ply_io.hpp"
+#include "gtbuild/report.hpp"
 #include "pipeline_internal.hpp"
 
 namespace gtbuild {
@@ -108,16 +112,32 @@ struct Staging {
   }
 };
 
-void write_frame_outputs(const FrameWork& w, const Staging& staging, const SequenceResult& seq, const Config& config) {
+/// What the writing stage of a frame keeps for the corpus-wide outputs (coco.json, report/).
+struct FrameExports {
+  std::vector<ObjectMask> masks;
+  Bytes thumbnail;
+};
+
+void write_frame_outputs(const FrameWork& w, const Staging& staging, const SequenceResult& seq, const Config& config,
+                         FrameExports& exports) {
+  const OutputConfig& out = config.output;
   const std::string name = w.frame.stem + ".png";
-  write_file_atomic(staging.dir / "labels" / name, encode_label_png(w.labels, config.output.png_compression));
-  if (config.output.overlay) {
+  write_file_atomic(staging.dir / "labels" / name, encode_label_png(w.labels, out.png_compression));
+  if (out.overlay || out.report) {
     const RgbImage overlay = make_overlay(w.labels, w.frame.rgb, w.frame.depth);
-    write_file_atomic(staging.dir / "overlay" / name, encode_rgb_png(overlay, config.output.png_compression));
+    if (out.overlay) write_file_atomic(staging.dir / "overlay" / name, encode_rgb_png(overlay, out.png_compression));
+    if (out.report) exports.thumbnail = make_thumbnail(overlay);
   }
-  if (config.output.clusters && !w.clusters.ids.empty())
-    write_file_atomic(staging.dir / "clusters" / name, encode_cluster_png(w.clusters.ids, config.output.png_compression));
-  (void)seq;
+  if (out.clusters && !w.clusters.ids.empty())
+    write_file_atomic(staging.dir / "clusters" / name, encode_cluster_png(w.clusters.ids, out.png_compression));
+  // seq.camera is final once frame 1 is labelled (the serial stage ran before this frame's writing).
+  if (out.clouds)
+    write_labelled_pcd(staging.dir / "clouds" / (w.frame.stem + ".pcd"), w.frame.depth, w.frame.rgb, w.labels,
+                       seq.camera);
+  if (out.meshes)
+    write_labelled_ply(staging.dir / "meshes" / (w.frame.stem + ".ply"), w.frame.depth, w.frame.rgb, w.labels,
+                       seq.camera, out.mesh_max_depth_jump);
+  if (out.coco) exports.masks = object_masks(w.labels);
 }
 
 std::string frame_file(const SequenceSource& s, std::size_t index) {
@@ -145,6 +165,7 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
     WorkPtr previous;  // frame k-1 after labelling (owned by the serial label stage)
     std::vector<FrameRecord> records;
     records.reserve(n);
+    std::vector<FrameExports> exports(n);  // by frame index, filled by the (parallel) writing stage
 
     const std::size_t tokens = 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()) + 1;
     tbb::parallel_pipeline(
@@ -192,6 +213,7 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                   rec.index = k;
                   rec.depth_source = w->frame.depth_source;
                   rec.filter_outliers = w->frame.filter.outliers_rejected;
+                  if (sequence.frames[w->index].rgb) rec.rgb_file = sequence.frames[w->index].rgb->string();
                   if (k == 1) {
                     result.width = w->frame.depth.width();
                     result.height = w->frame.depth.height();
@@ -239,7 +261,7 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
             // Encode and write: independent per frame.
             tbb::make_filter<WorkPtr, void>(tbb::filter_mode::parallel, [&](WorkPtr w) {
               const auto t0 = Clock::now();
-              write_frame_outputs(*w, staging, result, config);
+              write_frame_outputs(*w, staging, result, config, exports[w->index]);
               w->t_write = seconds_since(t0);
               times.add(*w);
               // Free the big buffers now; `previous` may still hold depth/labels.
@@ -249,6 +271,10 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
               if (on_frame) on_frame();
             }));
     previous.reset();
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      records[i].masks = std::move(exports[i].masks);
+      records[i].thumbnail = std::move(exports[i].thumbnail);
+    }
     result.edits = edits.finish(records);
     result.frames = std::move(records);
     result.ok = true;
@@ -286,6 +312,8 @@ BuildResult run_build(const BuildOptions& options) {
 
   if (options.edits_root && !fs::is_directory(*options.edits_root, ec))
     throw ConfigError("--edits " + options.edits_root->string() + ": not a directory (no edit would be applied)");
+  if (options.reference && !fs::is_directory(*options.reference, ec))
+    throw ConfigError("--reference " + options.reference->string() + ": not a directory (nothing to evaluate against)");
 
   auto t0 = Clock::now();
   DiscoveryOptions dopt;
@@ -325,10 +353,25 @@ BuildResult run_build(const BuildOptions& options) {
     out.failures.push_back({".", options.dataset.string() + ": no sequences found (a sequence is a directory with "
                                                            "depth/ or organized .pcd files)"});
 
+  write_file_atomic(options.out / "frames.csv", frames_csv(out));
+  if (options.reference) {
+    // gtbuild eval of what was just written, with this build's d_max.
+    EvalOptions eval;
+    eval.reference = *options.reference;
+    eval.labels = options.out;
+    eval.max_dist = options.config.label.max_dist;
+    try {
+      out.quality = run_eval(eval);
+    } catch (const std::exception& e) {
+      out.quality_error = e.what();
+      out.warnings.push_back(std::string("--reference: not evaluated: ") + e.what());
+    }
+  }
   out.wall_seconds = seconds_since(t_start);
   out.finished_utc = utc_now();
-  write_file_atomic(options.out / "frames.csv", frames_csv(out));
   write_file_atomic(options.out / "dataset_stats.json", dataset_stats_json(out, options));
+  if (options.config.output.coco) write_file_atomic(options.out / "coco.json", coco_json(out, options));
+  if (options.config.output.report) write_build_report(options.out, out, options);
   return out;
 }
 

@@ -172,6 +172,7 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   run["finished"] = r.finished_utc;
   run["wall_seconds"] = r.wall_seconds;
   run["threads"] = r.threads;
+  if (options.reference) run["reference"] = options.reference->string();
   run["time_per_stage_seconds"] = json{{"discover", r.times.discover},
                                        {"load", r.times.load},
                                        {"cluster", r.times.cluster},
@@ -275,6 +276,15 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   j["failures"] = failures;
   j["warnings"] = r.warnings;
   j["per_sequence"] = per_sequence;
+  if (r.quality) {
+    // The figures of gtbuild eval (its paths are in "run": this section stays byte-identical).
+    json q = json::parse(eval_json(*r.quality, 10));
+    q.erase("reference");
+    q.erase("labels");
+    j["quality"] = q;
+  } else if (options.reference) {
+    j["quality"] = json{{"error", r.quality_error}};
+  }
   return j.dump(1) + "\n";
 }
 

@@ -1,0 +1,49 @@
+// COCO instance annotations of a built corpus (issue 7): one image per frame,
+// one annotation per object per frame with its mask in COCO's compressed RLE.
+//
+// COCO's RLE (pycocotools maskApi): the mask of an image of height h and
+// width w is read in column-major order (pixel (u, v) at position u·h + v);
+// `counts` are the lengths of the alternating runs of 0s and 1s, starting with
+// a run of 0s (of length 0 when the first pixel is set). The "counts" string
+// compresses them: each count (from the fourth on, its difference to the
+// count two places before) is written as 5-bit groups, least significant
+// first, each as the character 48 + group, with 0x20 set while more groups
+// follow; the last group's bit 0x10 is the sign.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gtbuild/image.hpp"
+
+namespace gtbuild {
+
+struct BuildResult;
+struct BuildOptions;
+
+/// The mask of one object (label >= 2) in one label image.
+struct ObjectMask {
+  std::uint16_t label = 0;
+  std::int64_t area = 0;                ///< pixels
+  std::array<int, 4> bbox{0, 0, 0, 0};  ///< x, y, width, height [px]: the pixels' extent
+  std::vector<std::uint32_t> counts;    ///< COCO RLE run lengths (column-major)
+};
+
+/// The masks of every object label >= 2 present in `labels`, by label, in one
+/// column-major pass. Labels 0 and 1 (none, background) are not objects.
+std::vector<ObjectMask> object_masks(const LabelImage& labels);
+
+/// COCO's compressed "counts" string of run lengths (rleToString).
+std::string rle_to_string(const std::vector<std::uint32_t>& counts);
+
+/// coco.json of a build: the built sequences in id order, their frames in
+/// order (FrameRecord::masks must be filled: Output.Coco), categories from the
+/// class names of set_class edits (sorted by name; "object" for objects
+/// without a class). Images: the rgb file relative to the dataset root
+/// ("file_root": "dataset"), else the overlay, else the label image, relative
+/// to the output root ("file_root": "output"). Deterministic; no timestamps.
+std::string coco_json(const BuildResult& result, const BuildOptions& options);
+
+}  // namespace gtbuild

@@ -1,0 +1,516 @@
+// report/index.html of a build: statistics, SVG plots, gallery, problems,
+// quality, parameters and provenance. One self-contained page.
+#include "gtbuild/report.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <map>
+#include <sstream>
+
+#include "gtbuild/config_io.hpp"
+#include "gtbuild/image_io.hpp"
+#include "report_svg.hpp"
+
+namespace gtbuild {
+namespace fs = std::filesystem;
+using report::Bar;
+using report::html;
+using report::Plot;
+using report::url_path;
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+constexpr int kThumbnailJpegQuality = 85;
+constexpr std::size_t kWorstFrames = 20;
+
+// ---------------------------------------------------------------- figures of a sequence
+
+std::int64_t placed(const FrameRecord& f) {
+  return f.index >= 2 && f.index < f.label_pixels.size() ? f.label_pixels[f.index] : 0;
+}
+std::int64_t visible(const FrameRecord& f) {
+  std::int64_t n = 0;
+  for (std::size_t l = 2; l < f.label_pixels.size(); ++l) n += f.label_pixels[l] > 0;
+  return n;
+}
+std::int64_t labelled(const FrameRecord& f) {
+  std::int64_t n = 0;
+  for (std::size_t l = 1; l < f.label_pixels.size(); ++l) n += f.label_pixels[l];
+  return n;
+}
+
+/// Sums over the frames k >= 2 of one sequence (frame 1 has nothing to compare).
+struct SequenceFigures {
+  std::int64_t frames = 0, images = 0, objects_placed = 0, objects_found = 0;
+  std::int64_t pixels = 0, labelled = 0, disturbed = 0, cc_removed = 0, changed = 0;
+  std::int64_t edits_applied = 0, edits_stale = 0;
+  std::optional<double> share(std::int64_t part) const {
+    if (pixels <= 0) return std::nullopt;
+    return static_cast<double>(part) / static_cast<double>(pixels);
+  }
+};
+
+SequenceFigures figures_of(const SequenceResult& s) {
+  SequenceFigures f;
+  f.frames = static_cast<std::int64_t>(s.frames.size());
+  for (const FrameRecord& r : s.frames) {
+    if (r.index < 2) continue;
+    ++f.images;
+    ++f.objects_placed;
+    f.objects_found += placed(r) > 0;
+    f.pixels += r.total_pixels;
+    f.labelled += labelled(r);
+    f.disturbed += r.counters.changes.disturbed;
+    f.cc_removed += r.counters.cc.removed_pixels;
+    f.changed += r.counters.changes.changed;
+  }
+  for (const EditOutcome& o : s.edits.outcomes) (o.stale ? f.edits_stale : f.edits_applied) += 1;
+  return f;
+}
+
+std::string thumb_path(const std::string& id, const std::string& stem) { return "thumbs/" + id + "/" + stem + ".jpg"; }
+std::string overlay_path(const std::string& id, const std::string& stem) {
+  return "../" + id + "/overlay/" + stem + ".png";
+}
+
+std::string opt_share(const std::optional<double>& v, int decimals = 1) {
+  return v ? report::percent(*v, decimals) : "n/a";
+}
+std::string opt_num(const std::optional<double>& v, int decimals = 3) {
+  return v ? report::fixed(*v, decimals) : "n/a";
+}
+
+std::string card(const std::string& key, const std::string& value, const std::string& label,
+                 const std::string& cls = "") {
+  return "<div class=\"card" + (cls.empty() ? "" : " " + cls) + "\"><div class=\"n\" data-stat=\"" + key + "\">" +
+         html(value) + "</div><div class=\"l\">" + html(label) + "</div></div>";
+}
+
+// ---------------------------------------------------------------- sections
+
+struct Corpus {
+  std::int64_t built = 0, frames = 0, images = 0, objects_placed = 0, objects_found = 0;
+  std::int64_t pixels = 0, labelled = 0, object_pixels = 0, disturbed = 0, cc_removed = 0;
+  std::int64_t edits_applied = 0, edits_stale = 0;
+  std::map<std::int64_t, std::int64_t> per_image;  ///< objects visible -> images
+  std::vector<std::int64_t> sizes;                 ///< pixels of each object found, when placed
+};
+
+Corpus corpus_of(const BuildResult& r) {
+  Corpus c;
+  for (const SequenceResult& s : r.sequences) {
+    if (!s.ok) continue;
+    ++c.built;
+    const SequenceFigures f = figures_of(s);
+    c.frames += f.frames;
+    c.images += f.images;
+    c.objects_placed += f.objects_placed;
+    c.objects_found += f.objects_found;
+    c.pixels += f.pixels;
+    c.labelled += f.labelled;
+    c.disturbed += f.disturbed;
+    c.cc_removed += f.cc_removed;
+    c.edits_applied += f.edits_applied;
+    c.edits_stale += f.edits_stale;
+    for (const FrameRecord& fr : s.frames) {
+      if (fr.index < 2) continue;
+      ++c.per_image[visible(fr)];
+      if (placed(fr) > 0) c.sizes.push_back(placed(fr));
+      c.object_pixels += labelled(fr) - (fr.label_pixels.size() > 1 ? fr.label_pixels[1] : 0);
+    }
+  }
+  return c;
+}
+
+std::string summary_section(const BuildResult& r, const Corpus& c) {
+  const auto share = [&](std::int64_t part) -> std::optional<double> {
+    if (c.pixels <= 0) return std::nullopt;
+    return static_cast<double>(part) / static_cast<double>(c.pixels);
+  };
+  std::ostringstream s;
+  s << "<section id=\"summary\"><h2>Corpus</h2><div class=\"cards\">";
+  s << card("sequences_built", std::to_string(c.built) + " / " + std::to_string(r.sequences_found),
+            "sequences built / found");
+  s << card("sequences_failed", std::to_string(r.failures.size()), "sequences failed",
+            r.failures.empty() ? "" : "bad");
+  s << card("frames", std::to_string(c.frames), "frames");
+  s << card("images_with_objects", std::to_string(c.images), "images with objects (k \u2265 2)");
+  s << card("objects_found", std::to_string(c.objects_found) + " / " + std::to_string(c.objects_placed),
+            "objects found / placed");
+  s << card("labelled_share", opt_share(share(c.labelled)), "pixels labelled (k \u2265 2)");
+  s << card("object_share", opt_share(share(c.object_pixels)), "pixels on objects (k \u2265 2)");
+  s << card("disturbed_pixels", report::count(c.disturbed), "disturbed pixels");
+  s << card("cc_removed_pixels", report::count(c.cc_removed), "pixels removed by the CC filter");
+  s << card("edits", std::to_string(c.edits_applied) + " / " + std::to_string(c.edits_stale),
+            "edits applied / stale", c.edits_stale ? "warn" : "");
+  s << card("warnings", std::to_string(r.warnings.size()), "warnings", r.warnings.empty() ? "" : "warn");
+  if (r.quality) {
+    const QualityTotals& q = r.quality->quality.all;
+    s << card("mean_iou", opt_num(q.mean_iou()), "mean IoU (reference)");
+    s << card("missed", std::to_string(q.missed) + " / " + std::to_string(q.instances), "objects missed (IoU < 0.5)",
+              q.missed ? "warn" : "");
+  }
+  s << "</div></section>\n";
+  return s.str();
+}
+
+std::string plots_section(const BuildResult& r, const Corpus& c) {
+  std::ostringstream s;
+  s << "<section id=\"plots\"><h2>Statistics</h2><div class=\"plots\">";
+  {
+    Plot p;
+    p.id = "objects-per-image";
+    p.title = "Objects per image";
+    p.unit = "images";
+    const std::int64_t most = c.per_image.empty() ? 0 : c.per_image.rbegin()->first;
+    for (std::int64_t n = 0; n <= most; ++n) {
+      const auto it = c.per_image.find(n);
+      p.bars.push_back({std::to_string(n), static_cast<double>(it == c.per_image.end() ? 0 : it->second), ""});
+    }
+    s << report::vertical_bars(p);
+  }
+  {
+    Plot p;
+    p.id = "object-sizes";
+    p.title = "Object sizes when placed";
+    p.unit = "objects";
+    p.colour = "#5a8f4e";
+    const std::int64_t edges[] = {0, 500, 1000, 5000, 20000};
+    const char* names[] = {"<500", "500-1k", "1k-5k", "5k-20k", "\u226520k"};
+    std::int64_t bins[5] = {0, 0, 0, 0, 0};
+    for (std::int64_t v : c.sizes) {
+      int b = 4;
+      while (b > 0 && v < edges[b]) --b;
+      ++bins[b];
+    }
+    for (int b = 0; b < 5; ++b) p.bars.push_back({std::string(names[b]) + " px", static_cast<double>(bins[b]), ""});
+    s << report::vertical_bars(p);
+  }
+  {
+    Plot p;
+    p.id = "time-per-stage";
+    p.title = "Time per stage (summed over frames)";
+    p.unit = "seconds";
+    p.decimals = 2;
+    p.colour = "#8a6bb0";
+    p.bars = {{"discover", r.times.discover, ""},
+              {"load", r.times.load, ""},
+              {"cluster", r.times.cluster, ""},
+              {"label", r.times.label, ""},
+              {"write", r.times.write, ""}};
+    s << report::vertical_bars(p);
+  }
+  Plot lab, dist, cc;
+  lab.id = "labelled-share";
+  lab.title = "Pixels labelled per sequence (k \u2265 2)";
+  dist.id = "disturbed-share";
+  dist.title = "Disturbed pixels per sequence";
+  dist.colour = "#c0703a";
+  cc.id = "cc-removed-share";
+  cc.title = "Pixels removed by the CC filter per sequence";
+  cc.colour = "#a04f7c";
+  for (Plot* p : {&lab, &dist, &cc}) {
+    p->percent = true;
+    p->unit = "% of pixels";
+  }
+  for (const SequenceResult& q : r.sequences) {
+    if (!q.ok) continue;
+    const SequenceFigures f = figures_of(q);
+    lab.bars.push_back({q.id, f.share(f.labelled), std::to_string(f.objects_found) + " objects"});
+    dist.bars.push_back({q.id, f.share(f.disturbed), report::count(f.disturbed) + " px"});
+    cc.bars.push_back({q.id, f.share(f.cc_removed), report::count(f.cc_removed) + " px"});
+  }
+  s << report::horizontal_bars(lab) << report::horizontal_bars(dist) << report::horizontal_bars(cc);
+  s << "</div>";
+
+  // The numbers behind the per-sequence plots.
+  s << "<h3>Sequences</h3><table id=\"sequences\"><tr><th>sequence</th><th>status</th><th class=\"num\">frames</th>"
+       "<th class=\"num\">objects found / placed</th><th class=\"num\">labelled</th><th class=\"num\">disturbed</th>"
+       "<th class=\"num\">CC-removed</th><th class=\"num\">edits applied / stale</th><th>camera</th></tr>";
+  for (const SequenceResult& q : r.sequences) {
+    if (!q.ok) {
+      s << "<tr><td><code>" << html(q.id) << "</code></td><td class=\"bad\">failed</td><td colspan=\"7\">"
+        << html(q.error) << "</td></tr>";
+      continue;
+    }
+    const SequenceFigures f = figures_of(q);
+    s << "<tr><td><a href=\"#seq-" << html(url_path(q.id)) << "\"><code>" << html(q.id)
+      << "</code></a></td><td>built</td><td class=\"num\">" << f.frames << "</td><td class=\"num\">"
+      << f.objects_found << " / " << f.objects_placed << "</td><td class=\"num\">" << opt_share(f.share(f.labelled))
+      << "</td><td class=\"num\">" << opt_share(f.share(f.disturbed), 2) << "</td><td class=\"num\">"
+      << opt_share(f.share(f.cc_removed), 2) << "</td><td class=\"num\">" << f.edits_applied << " / "
+      << f.edits_stale << "</td><td class=\"muted\">" << html(q.camera_source) << "</td></tr>";
+  }
+  s << "</table></section>\n";
+  return s.str();
+}
+
+std::string problems_section(const BuildResult& r) {
+  std::ostringstream s;
+  s << "<section id=\"problems\"><h2>Failures and warnings</h2>";
+  if (r.failures.empty() && r.warnings.empty()) s << "<p class=\"muted\">None.</p>";
+  if (!r.failures.empty()) {
+    s << "<h3 class=\"bad\">" << r.failures.size() << " failed sequence" << (r.failures.size() == 1 ? "" : "s")
+      << "</h3><table id=\"failures\"><tr><th>sequence</th><th>reason</th></tr>";
+    for (const auto& f : r.failures)
+      s << "<tr><td><code>" << html(f.id) << "</code></td><td>" << html(f.message) << "</td></tr>";
+    s << "</table>";
+  }
+  if (!r.warnings.empty()) {
+    s << "<h3 class=\"warn\">" << r.warnings.size() << " warning" << (r.warnings.size() == 1 ? "" : "s")
+      << "</h3><ul id=\"warnings\">";
+    for (const auto& w : r.warnings) s << "<li>" << html(w) << "</li>";
+    s << "</ul>";
+  }
+  // Stale edits: corrections that no longer change anything (the data or the parameters moved).
+  bool header = false;
+  for (const SequenceResult& q : r.sequences)
+    for (const EditOutcome& o : q.edits.outcomes) {
+      if (!o.stale) continue;
+      if (!header) {
+        s << "<h3 class=\"warn\">Stale edits</h3><table id=\"stale-edits\"><tr><th>edit file</th><th>edit</th>"
+             "<th>frame</th><th>reason</th></tr>";
+        header = true;
+      }
+      s << "<tr><td><code>" << html(q.edits.file) << "</code></td><td>edits[" << o.index << "] " << html(o.op)
+        << "</td><td>" << html(o.frame) << "</td><td>" << html(o.stale_reason) << "</td></tr>";
+    }
+  if (header) s << "</table>";
+  s << "</section>\n";
+  return s.str();
+}
+
+/// Which (sequence, stem) have a thumbnail.
+std::map<std::pair<std::string, std::string>, bool> thumbnails(const BuildResult& r) {
+  std::map<std::pair<std::string, std::string>, bool> t;
+  for (const SequenceResult& q : r.sequences)
+    if (q.ok)
+      for (const FrameRecord& f : q.frames)
+        if (!f.thumbnail.empty()) t[{q.id, f.stem}] = true;
+  return t;
+}
+
+std::string quality_section(const BuildResult& r, const BuildOptions& o) {
+  std::ostringstream s;
+  s << "<section id=\"quality\"><h2>Quality against the reference</h2>";
+  if (!r.quality) {
+    s << "<p class=\"bad\">" << html(r.quality_error) << "</p></section>\n";
+    return s.str();
+  }
+  const EvalResult& e = *r.quality;
+  const QualityTotals& q = e.quality.all;
+  s << "<p>Reference <code>" << html(o.reference ? o.reference->string() : "") << "</code>; d_max applied to its "
+    << "depth: " << (e.max_dist ? report::fixed(*e.max_dist, 3) + " m" : std::string("none")) << ". " << e.evaluated()
+    << " of " << e.sequences.size() << " reference sequences evaluated.</p><div class=\"cards\">";
+  s << card("q_instances", std::to_string(q.instances), "object instances");
+  s << card("q_mean_iou", opt_num(q.mean_iou()), "mean IoU");
+  s << card("q_precision", opt_num(q.mean_precision()), "mean precision");
+  s << card("q_recall", opt_num(q.mean_recall()), "mean recall");
+  s << card("q_missed", opt_share(q.missed_share()), "missed (IoU < 0.5)");
+  s << card("q_spurious", std::to_string(q.spurious_objects), "spurious objects");
+  s << card("q_labelled", opt_share(q.labelled_share()), "reference pixels labelled");
+  s << "</div><div class=\"plots\">";
+  Plot p;
+  p.id = "iou-per-sequence";
+  p.title = "Mean IoU per sequence";
+  p.unit = "IoU";
+  p.decimals = 3;
+  p.colour = "#2f7d6d";
+  for (const SequenceEval& se : e.sequences)
+    p.bars.push_back({se.id, se.ok ? se.quality.all.mean_iou() : std::nullopt, se.ok ? "" : "failed"});
+  s << report::horizontal_bars(p);
+  Plot b;
+  b.id = "iou-by-size";
+  b.title = "Mean IoU by object size";
+  b.unit = "IoU";
+  b.decimals = 3;
+  b.colour = "#2f7d6d";
+  for (std::size_t i = 0; i < kSizeBuckets; ++i)
+    b.bars.push_back({std::string(size_bucket_name(i)) + " px", e.quality.by_size[i].mean_iou(),
+                      std::to_string(e.quality.by_size[i].instances) + " objects"});
+  s << report::vertical_bars(b) << "</div>";
+
+  const auto thumbs = thumbnails(r);
+  const std::vector<FrameRef> worst = worst_frames(e, kWorstFrames);
+  s << "<h3>Worst frames first</h3><table id=\"worst-frames\"><tr><th></th><th>sequence</th><th>frame</th>"
+       "<th class=\"num\">score</th><th class=\"num\">objects</th><th class=\"num\">mean IoU</th>"
+       "<th class=\"num\">missed</th><th class=\"num\">spurious</th></tr>";
+  for (const FrameRef& w : worst) {
+    QualityTotals t;
+    t.add(w.frame->metrics);
+    const std::string& id = w.sequence->id;
+    const std::string& stem = w.frame->stem;
+    s << "<tr><td>";
+    if (thumbs.count({id, stem}))
+      s << "<a href=\"" << html(url_path(overlay_path(id, stem))) << "\"><img src=\""
+        << html(url_path(thumb_path(id, stem))) << "\" width=\"80\" alt=\"" << html(id + " " + stem) << "\"></a>";
+    s << "</td><td><code>" << html(id) << "</code></td><td>" << html(stem) << "</td><td class=\"num\">"
+      << report::fixed(w.frame->metrics.score(), 3) << "</td><td class=\"num\">" << t.instances
+      << "</td><td class=\"num\">" << opt_num(t.mean_iou()) << "</td><td class=\"num\">" << t.missed
+      << "</td><td class=\"num\">" << t.spurious_objects << "</td></tr>";
+  }
+  s << "</table>";
+  if (!e.failures.empty()) {
+    s << "<h3 class=\"bad\">Not evaluated</h3><table><tr><th>sequence</th><th>reason</th></tr>";
+    for (const auto& f : e.failures)
+      s << "<tr><td><code>" << html(f.id) << "</code></td><td>" << html(f.message) << "</td></tr>";
+    s << "</table>";
+  }
+  if (!e.warnings.empty()) {
+    s << "<ul>";
+    for (const auto& w : e.warnings) s << "<li class=\"warn\">" << html(w) << "</li>";
+    s << "</ul>";
+  }
+  s << "</section>\n";
+  return s.str();
+}
+
+std::string gallery_section(const BuildResult& r, const BuildOptions& o) {
+  std::ostringstream s;
+  s << "<section id=\"gallery\"><h2>Gallery</h2><p class=\"muted\">The overlay of every frame: objects in their "
+       "colour over the greyed scene, background brighter, unlabelled pixels dark. Click a picture for the full "
+       "image.</p>";
+  for (const SequenceResult& q : r.sequences) {
+    s << "<details open id=\"seq-" << html(url_path(q.id)) << "\" class=\"sequence\" data-sequence=\"" << html(q.id)
+      << "\"><summary><b><code>" << html(q.id) << "</code></b> ";
+    if (!q.ok) {
+      s << "<span class=\"bad\">failed</span></summary><p class=\"bad\">" << html(q.error) << "</p></details>";
+      continue;
+    }
+    const SequenceFigures f = figures_of(q);
+    s << "<span class=\"muted\">" << f.frames << " frames, " << f.objects_found << " objects, " << q.width << "\u00d7"
+      << q.height << ", labelled " << opt_share(f.share(f.labelled)) << "</span></summary>";
+    for (const auto& w : q.warnings) s << "<p class=\"warn\">" << html(w) << "</p>";
+    s << "<div class=\"gallery\">";
+    for (const FrameRecord& fr : q.frames) {
+      if (fr.thumbnail.empty()) continue;
+      const std::string img = "<img src=\"" + html(url_path(thumb_path(q.id, fr.stem))) + "\" alt=\"" +
+                              html(q.id + " " + fr.stem) + "\">";
+      s << "<figure>";
+      if (o.config.output.overlay)
+        s << "<a href=\"" << html(url_path(overlay_path(q.id, fr.stem))) << "\">" << img << "</a>";
+      else
+        s << img;
+      s << "<figcaption>" << html(fr.stem) << " \u00b7 k=" << fr.index;
+      if (fr.index >= 2)
+        s << " \u00b7 " << visible(fr) << " obj \u00b7 +" << report::count(placed(fr)) << " px";
+      else
+        s << " \u00b7 empty scene";
+      if (fr.edits_applied) s << " \u00b7 " << fr.edits_applied << " edit" << (fr.edits_applied == 1 ? "" : "s");
+      s << "</figcaption></figure>";
+    }
+    s << "</div></details>";
+  }
+  s << "</section>\n";
+  return s.str();
+}
+
+std::string parameters_section(const BuildOptions& o) {
+  const json eff = json::parse(config_to_json(o.config));
+  const json def = json::parse(config_to_json(Config{}));
+  std::ostringstream s;
+  s << "<section id=\"parameters\"><h2>Parameters</h2><p class=\"muted\">The effective configuration; items that "
+       "differ from the built-in default are highlighted.</p><table id=\"config\"><tr><th>item</th><th>value</th>"
+       "<th>default</th><th>unit</th><th>meaning</th></tr>";
+  for (const ConfigItemInfo& it : config_items()) {
+    const std::string v = eff.contains(it.name) ? eff[it.name].dump() : "", d = def.contains(it.name) ? def[it.name].dump() : "";
+    s << "<tr" << (v != d ? " class=\"nondefault\"" : "") << "><td><code>" << html(it.name) << "</code></td><td><code>"
+      << html(v) << "</code></td><td><code>" << html(d) << "</code></td><td>" << html(it.unit) << "</td><td>"
+      << html(it.description) << "</td></tr>";
+  }
+  s << "</table></section>\n";
+  return s.str();
+}
+
+std::string provenance_section(const BuildResult& r, const BuildOptions& o) {
+  const Provenance p = provenance();
+  std::ostringstream s;
+  s << "<section id=\"provenance\"><h2>Provenance</h2><table>";
+  auto row = [&s](const std::string& k, const std::string& v) {
+    s << "<tr><th>" << html(k) << "</th><td>" << html(v) << "</td></tr>";
+  };
+  row("gtbuild", p.version + " (" + p.git_commit + ")");
+  row("libraries", "PCL " + p.pcl + ", OpenCV " + p.opencv + ", TBB " + p.tbb);
+  row("dataset", o.dataset.string());
+  row("output", o.out.string());
+  if (o.edits_root) row("edits", o.edits_root->string());
+  if (o.reference) row("reference", o.reference->string());
+  row("started (UTC)", r.started_utc);
+  row("finished (UTC)", r.finished_utc);
+  row("wall time", report::fixed(r.wall_seconds, 2) + " s");
+  row("threads", std::to_string(r.threads));
+  s << "</table><p class=\"muted\">The same facts are in <a href=\"../dataset_stats.json\">dataset_stats.json</a>; "
+       "one row per frame in <a href=\"../frames.csv\">frames.csv</a>"
+    << (o.config.output.coco ? "; COCO annotations in <a href=\"../coco.json\">coco.json</a>" : "") << ".</p>";
+  s << "</section>\n";
+  return s.str();
+}
+
+}  // namespace
+
+Bytes make_thumbnail(const RgbImage& overlay) {
+  if (overlay.empty()) return {};
+  const int w = overlay.width(), h = overlay.height();
+  const int tw = std::min(kThumbnailWidth, w);
+  const int th = std::max(1, static_cast<int>((static_cast<long long>(h) * tw + w / 2) / w));
+  const cv::Mat src(h, w, CV_8UC3, const_cast<Rgb*>(overlay.data()));
+  RgbImage out(tw, th);
+  cv::Mat dst(th, tw, CV_8UC3, out.data());
+  cv::resize(src, dst, dst.size(), 0, 0, cv::INTER_AREA);
+  return encode_rgb_jpeg(out, kThumbnailJpegQuality);
+}
+
+std::string build_report_html(const BuildResult& r, const BuildOptions& o) {
+  const Corpus c = corpus_of(r);
+  std::ostringstream s;
+  s << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
+       "<title>gtbuild report \u2014 "
+    << html(o.dataset.string()) << "</title><style>" << report::stylesheet() << "</style></head><body>\n";
+  s << "<header><h1>gtbuild report</h1><p><code>" << html(o.dataset.string()) << "</code> \u2192 <code>"
+    << html(o.out.string()) << "</code> \u00b7 " << html(r.finished_utc) << " \u00b7 gtbuild "
+    << html(provenance().version) << "</p></header>\n";
+  s << "<nav><a href=\"#summary\">Corpus</a><a href=\"#plots\">Statistics</a>"
+    << (o.reference ? "<a href=\"#quality\">Quality</a>" : "")
+    << "<a href=\"#problems\">Failures and warnings (" << r.failures.size() << " / " << r.warnings.size()
+    << ")</a><a href=\"#gallery\">Gallery</a><a href=\"#parameters\">Parameters</a>"
+       "<a href=\"#provenance\">Provenance</a></nav>\n<main>\n";
+  s << summary_section(r, c) << plots_section(r, c);
+  if (o.reference) s << quality_section(r, o);
+  s << problems_section(r) << gallery_section(r, o) << parameters_section(o) << provenance_section(r, o);
+  s << "</main></body></html>\n";
+  return s.str();
+}
+
+void write_build_report(const fs::path& out, const BuildResult& r, const BuildOptions& o) {
+  const fs::path final_dir = out / "report";
+  const std::string pid = std::to_string(::getpid());
+  const fs::path staging = out / (".report.staging." + pid), old = out / (".report.old." + pid);
+  std::error_code ec;
+  fs::remove_all(staging, ec);
+  try {
+    for (const SequenceResult& q : r.sequences)
+      if (q.ok)
+        for (const FrameRecord& f : q.frames)
+          if (!f.thumbnail.empty()) write_file_atomic(staging / thumb_path(q.id, f.stem), f.thumbnail);
+    write_file_atomic(staging / "index.html", build_report_html(r, o));
+    fs::remove_all(old, ec);
+    if (fs::exists(final_dir, ec)) fs::rename(final_dir, old);
+    fs::rename(staging, final_dir);
+    fs::remove_all(old, ec);
+  } catch (const fs::filesystem_error& e) {
+    fs::remove_all(staging, ec);
+    throw std::runtime_error(final_dir.string() + ": cannot write the report: " + e.what());
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
+}
+
+}  // namespace gtbuild
