@@ -1,0 +1,261 @@
+// coco.json: RLE masks checked with a decoder written here from the COCO
+// specification (pycocotools maskApi rleFrString / rleDecode), separately from
+// the encoder, against the label PNGs.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "gtbuild/build.hpp"
+#include "gtbuild/coco.hpp"
+#include "test_outputs_fixture.hpp"
+
+namespace gtbuild {
+namespace {
+
+using json = nlohmann::json;
+using test::TempDir;
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------- the independent decoder
+
+/// COCO "counts" string -> run lengths. Each count is a sequence of characters
+/// c - 48 holding 5 bits each, least significant first; bit 0x20 says another
+/// character follows; the last one's bit 0x10 is the sign. From the fourth
+/// count on, the value is a difference to the count two places before.
+std::vector<long long> decode_counts(const std::string& s) {
+  std::vector<long long> counts;
+  std::size_t p = 0;
+  while (p < s.size()) {
+    long long x = 0;
+    int shift = 0;
+    while (true) {
+      if (p >= s.size()) throw std::runtime_error("truncated counts string");
+      const int c = s[p++] - 48;
+      if (c < 0 || c > 63) throw std::runtime_error("bad character in counts string");
+      x |= static_cast<long long>(c & 0x1f) << shift;
+      shift += 5;
+      if (!(c & 0x20)) {
+        if (c & 0x10) x -= 1LL << shift;  // sign-extend
+        break;
+      }
+    }
+    if (counts.size() > 2) x += counts[counts.size() - 2];
+    counts.push_back(x);
+  }
+  return counts;
+}
+
+/// Run lengths (0s first) over the column-major order -> a row-major mask.
+Mask decode_mask(const std::vector<long long>& counts, int height, int width) {
+  Mask m(width, height, 0);
+  long long pos = 0;
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    if (counts[i] < 0) throw std::runtime_error("negative run");
+    for (long long j = 0; j < counts[i]; ++j, ++pos) {
+      if (pos >= static_cast<long long>(width) * height) throw std::runtime_error("runs exceed the image");
+      if (i % 2 == 1) m(static_cast<int>(pos / height), static_cast<int>(pos % height)) = 1;
+    }
+  }
+  if (pos != static_cast<long long>(width) * height) throw std::runtime_error("runs do not cover the image");
+  return m;
+}
+
+// ---------------------------------------------------------------- the encoding
+
+TEST(CocoRle, StringsOfHandDerivedCounts) {
+  // Worked by hand from the specification: 0 -> '0'; 3 -> '3'; 100 = 3·32 + 4 ->
+  // (4 | 0x20) + 48 = 'T', then 3 -> '3'; 16 has bit 0x10 set, so a second
+  // group follows: (16 | 0x20) + 48 = '`', then '0'; the fourth count is sent
+  // as 3 - 10 = -7 = ...11001 -> 25 + 48 = 'I'.
+  EXPECT_EQ(rle_to_string({0, 3, 2}), "032");
+  EXPECT_EQ(rle_to_string({100}), "T3");
+  EXPECT_EQ(rle_to_string({16}), "`0");
+  EXPECT_EQ(rle_to_string({5, 10, 5, 3}), "5:5I");
+  EXPECT_EQ(decode_counts("5:5I"), (std::vector<long long>{5, 10, 5, 3}));
+  EXPECT_EQ(decode_counts("T3"), (std::vector<long long>{100}));
+}
+
+TEST(CocoRle, RoundTripOfRandomCounts) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<std::uint32_t> len(0, 70000);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<std::uint32_t> c(1 + rng() % 40);
+    for (auto& x : c) x = trial % 3 == 0 ? len(rng) % 40 : len(rng);
+    const std::vector<long long> back = decode_counts(rle_to_string(c));
+    ASSERT_EQ(back, std::vector<long long>(c.begin(), c.end()));
+  }
+}
+
+/// Brute force: the column-major runs of (labels == l).
+std::vector<std::uint32_t> reference_runs(const LabelImage& labels, std::uint16_t l) {
+  std::vector<std::uint32_t> runs;
+  bool current = false;
+  std::uint32_t n = 0;
+  for (int u = 0; u < labels.width(); ++u)
+    for (int v = 0; v < labels.height(); ++v) {
+      const bool x = labels(u, v) == l;
+      if (x != current) {
+        runs.push_back(n);
+        n = 0;
+        current = x;
+      }
+      ++n;
+    }
+  runs.push_back(n);
+  return runs;
+}
+
+TEST(CocoRle, ObjectMasksMatchBruteForceOnRandomImages) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int w = 1 + static_cast<int>(rng() % 30), h = 1 + static_cast<int>(rng() % 30);
+    LabelImage labels(w, h, 0);
+    // Blobs of labels 0..6 (0 and 1 are not objects).
+    for (int b = 0; b < 8; ++b) {
+      const int u0 = static_cast<int>(rng() % w), v0 = static_cast<int>(rng() % h);
+      const int u1 = std::min(w, u0 + 1 + static_cast<int>(rng() % 12)), v1 = std::min(h, v0 + 1 + static_cast<int>(rng() % 12));
+      const auto l = static_cast<std::uint16_t>(rng() % 7);
+      for (int v = v0; v < v1; ++v)
+        for (int u = u0; u < u1; ++u) labels(u, v) = l;
+    }
+    const std::vector<ObjectMask> masks = object_masks(labels);
+    std::size_t i = 0;
+    for (std::uint16_t l = 2; l <= 6; ++l) {
+      std::int64_t area = 0;
+      int umin = w, umax = -1, vmin = h, vmax = -1;
+      for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u)
+          if (labels(u, v) == l) {
+            ++area;
+            umin = std::min(umin, u), umax = std::max(umax, u), vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+          }
+      if (area == 0) continue;
+      ASSERT_LT(i, masks.size());
+      const ObjectMask& m = masks[i++];
+      ASSERT_EQ(m.label, l);
+      EXPECT_EQ(m.area, area);
+      EXPECT_EQ(m.counts, reference_runs(labels, l)) << "trial " << trial << " label " << l;
+      EXPECT_EQ(m.bbox, (std::array<int, 4>{umin, vmin, umax - umin + 1, vmax - vmin + 1})) << trial;
+    }
+    EXPECT_EQ(i, masks.size());
+  }
+  EXPECT_TRUE(object_masks(LabelImage(5, 4, 1)).empty());
+  // First pixel set: the 0s run is empty.
+  LabelImage one(2, 2, 0);
+  one(0, 0) = 2;
+  EXPECT_EQ(object_masks(one)[0].counts, (std::vector<std::uint32_t>{0, 1, 3}));
+}
+
+// ---------------------------------------------------------------- coco.json of a build
+
+BuildOptions options(const fs::path& data, const fs::path& out) {
+  BuildOptions o;
+  o.dataset = data;
+  o.out = out;
+  o.config.label.min_component_size = 50;
+  o.progress = false;
+  return o;
+}
+
+TEST(CocoJson, MasksDecodeToTheLabelImages) {
+  TempDir t;
+  test::write_fixture_sequence(t / "data/room/a");
+  test::write_fixture_sequence(t / "data/room/b", /*with_rgb=*/false);
+  const BuildResult r = run_build(options(t / "data", t / "out"));
+  ASSERT_EQ(r.exit_code(), 0);
+  const json coco = json::parse(test::slurp(t / "out/coco.json"));
+  ASSERT_EQ(coco["images"].size(), 6u);
+  ASSERT_EQ(coco["categories"].size(), 1u);
+  EXPECT_EQ(coco["categories"][0]["name"], "object");
+  std::map<long long, json> images;
+  for (const json& im : coco["images"]) images[im["id"].get<long long>()] = im;
+  // Image files: rgb in the dataset, else the overlay in the output.
+  for (const auto& [id, im] : images) {
+    const fs::path root = im["file_root"] == "dataset" ? t / "data" : t / "out";
+    EXPECT_TRUE(fs::exists(root / im["file_name"].get<std::string>())) << im.dump();
+    EXPECT_EQ(im["width"], test::kOutW);
+    EXPECT_EQ(im["height"], test::kOutH);
+  }
+  EXPECT_EQ(images[2]["file_name"], "room/a/rgb/0001.png");
+  EXPECT_EQ(images[5]["file_name"], "room/b/overlay/0001.png");
+  EXPECT_EQ(images[5]["file_root"], "output");
+
+  // Every object of every label image has exactly one annotation, and its mask is the label's pixels.
+  std::map<std::pair<long long, int>, const json*> by_object;
+  for (const json& a : coco["annotations"]) {
+    EXPECT_EQ(a["iscrowd"], 0);
+    EXPECT_EQ(a["category_id"], 1);
+    by_object[{a["image_id"].get<long long>(), a["object_label"].get<int>()}] = &a;
+  }
+  std::size_t objects = 0;
+  for (const auto& [id, im] : images) {
+    const LabelImage labels = test::read_labels(t / "out" / im["labels_file"].get<std::string>());
+    for (int l = 2; l <= 3; ++l) {
+      std::int64_t area = 0;
+      int umin = 1 << 20, vmin = 1 << 20, umax = -1, vmax = -1;
+      for (int v = 0; v < labels.height(); ++v)
+        for (int u = 0; u < labels.width(); ++u)
+          if (labels(u, v) == l) {
+            ++area;
+            umin = std::min(umin, u), vmin = std::min(vmin, v), umax = std::max(umax, u), vmax = std::max(vmax, v);
+          }
+      const auto it = by_object.find({id, l});
+      if (area == 0) {
+        EXPECT_EQ(it, by_object.end());
+        continue;
+      }
+      ASSERT_NE(it, by_object.end()) << "image " << id << " label " << l;
+      const json& a = *it->second;
+      ++objects;
+      EXPECT_EQ(a["segmentation"]["size"], json::array({labels.height(), labels.width()}));
+      const Mask m = decode_mask(decode_counts(a["segmentation"]["counts"].get<std::string>()), labels.height(),
+                                 labels.width());
+      for (int v = 0; v < labels.height(); ++v)
+        for (int u = 0; u < labels.width(); ++u) ASSERT_EQ(m(u, v) == 1, labels(u, v) == l) << u << "," << v;
+      EXPECT_EQ(a["area"], area);
+      EXPECT_EQ(a["bbox"], json::array({umin, vmin, umax - umin + 1, vmax - vmin + 1}));
+    }
+  }
+  EXPECT_EQ(objects, 2u * 3);  // per sequence: A in frame 2, A and B in frame 3
+  EXPECT_EQ(coco["annotations"].size(), objects);
+  // Box B of sequence a in frame 3, with A's occluded part: known from the scene.
+  const json& b = *by_object.at({3, 3});
+  EXPECT_EQ(b["bbox"], json::array({40, 20, 30, 35}));
+  EXPECT_EQ(by_object.at({3, 2})->at("area"), 40 * 30 - 10 * 20);
+}
+
+TEST(CocoJson, CategoriesFromClassNamesOfEdits) {
+  TempDir t;
+  test::write_fixture_sequence(t / "data/seq");
+  test::write_text(t / "data/seq/edits.json", R"({"edits": [{"op": "set_class", "label": 3, "class": "mug"}]})");
+  const BuildResult r = run_build(options(t / "data", t / "out"));
+  ASSERT_EQ(r.exit_code(), 0) << (r.failures.empty() ? "" : r.failures[0].message);
+  const json coco = json::parse(test::slurp(t / "out/coco.json"));
+  ASSERT_EQ(coco["categories"].size(), 2u);
+  EXPECT_EQ(coco["categories"][0]["name"], "mug");
+  EXPECT_EQ(coco["categories"][1]["name"], "object");
+  for (const json& a : coco["annotations"])
+    EXPECT_EQ(a["category_id"], a["object_label"] == 3 ? 1 : 2) << a.dump();
+}
+
+TEST(CocoJson, OffWhenDisabledAndFailedSequencesLeftOut) {
+  TempDir t;
+  test::write_fixture_sequence(t / "data/good");
+  test::write_fixture_sequence(t / "data/bad");
+  test::write_depth(t / "data/bad/depth/0002.png", test::flat(test::kOutW + 1, test::kOutH, 1.5f));
+  BuildOptions o = options(t / "data", t / "out");
+  const BuildResult r = run_build(o);
+  ASSERT_EQ(r.exit_code(), 1);
+  const json coco = json::parse(test::slurp(t / "out/coco.json"));
+  for (const json& im : coco["images"]) EXPECT_EQ(im["sequence"], "good");
+  EXPECT_EQ(coco["images"].size(), 3u);
+  o.config.output.coco = false;
+  run_build(options(t / "data", t / "out2"));
+  o.out = t / "out3";
+  run_build(o);
+  EXPECT_FALSE(fs::exists(t / "out3/coco.json"));
+}
+
+}  // namespace
+}  // namespace gtbuild
