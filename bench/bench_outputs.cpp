@@ -61,8 +61,7 @@ BENCHMARK(BM_LabelsPng)->Unit(benchmark::kMillisecond);
 
 void BM_OverlayPng(benchmark::State& st) {
   Frame& f = frame();
-  for (auto _ : st)
-    write_file_atomic(f.dir / "overlay.png", encode_rgb_png(make_overlay(f.labels, f.rgb, f.depth), 1));
+  for (auto _ : st) write_file_atomic(f.dir / "overlay.png", encode_rgb_png(make_overlay(f.labels, f.rgb, f.depth), 1));
 }
 BENCHMARK(BM_OverlayPng)->Unit(benchmark::kMillisecond);
 

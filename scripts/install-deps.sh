@@ -18,6 +18,8 @@ build_pkgs=(
   libcli11-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  chromium              # tests only: the HTML report is opened in headless chromium
+                        # (~290 MB installed with its libraries; without it that test is skipped)
 )
 
 runtime_pkgs=(

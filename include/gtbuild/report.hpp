@@ -37,26 +37,26 @@ void write_build_report(const std::filesystem::path& out, const BuildResult& res
 
 /// One point of a sweep: the values of the grid items and its figures.
 struct SweepReportPoint {
-  std::vector<std::string> values;            ///< one per SweepReport::axes, as written (e.g. "0.010")
-  std::vector<std::optional<double>> figures; ///< one per SweepReport::figures (none = not measured)
-  std::string link;                           ///< relative URL of the point's report (empty: none)
+  std::vector<std::string> values;             ///< one per SweepReport::axes, as written (e.g. "0.010")
+  std::vector<std::optional<double>> figures;  ///< one per SweepReport::figures (none = not measured)
+  std::string link;                            ///< relative URL of the point's report (empty: none)
 };
 
 /// A figure of the summary (a column and a plot).
 struct SweepFigure {
-  std::string name;           ///< e.g. "mean IoU", "objects found"
+  std::string name;  ///< e.g. "mean IoU", "objects found"
   bool higher_is_better = true;
-  bool share = false;         ///< a fraction: shown as a percentage
+  bool share = false;  ///< a fraction: shown as a percentage
 };
 
 /// The summary of a sweep.
 struct SweepReport {
-  std::string title;                    ///< e.g. "sweep of DATASET"
-  std::vector<std::string> axes;        ///< the grid items, e.g. {"GT.DifferenceThreshold", "GT.MaxDist"}
+  std::string title;              ///< e.g. "sweep of DATASET"
+  std::vector<std::string> axes;  ///< the grid items, e.g. {"GT.DifferenceThreshold", "GT.MaxDist"}
   std::vector<SweepFigure> figures;
-  std::vector<SweepReportPoint> points; ///< in grid order
-  std::optional<std::size_t> rank_by;   ///< index into figures: rows ranked best first by it, the best named
-  std::vector<std::string> notes;       ///< free lines shown under the title (the dataset, the reference...)
+  std::vector<SweepReportPoint> points;  ///< in grid order
+  std::optional<std::size_t> rank_by;    ///< index into figures: rows ranked best first by it, the best named
+  std::vector<std::string> notes;        ///< free lines shown under the title (the dataset, the reference...)
 };
 
 /// The summary page: the points ranked (when rank_by) with the best named, one

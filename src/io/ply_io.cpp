@@ -31,9 +31,7 @@ class LeWriter {
   std::uint8_t* p_;
 };
 
-bool within(float a, float b, float c, float jump) {
-  return std::max({a, b, c}) - std::min({a, b, c}) <= jump;
-}
+bool within(float a, float b, float c, float jump) { return std::max({a, b, c}) - std::min({a, b, c}) <= jump; }
 
 }  // namespace
 
@@ -82,25 +80,26 @@ LabelledMesh mesh_from_depth(const DepthImage& depth, const RgbImage& rgb, const
 }
 
 Bytes encode_ply(const LabelledMesh& mesh) {
-  const std::string header = "ply\n"
-                             "format binary_little_endian 1.0\n"
-                             "comment gtbuild labelled mesh: camera coordinates [m], label = S_k "
-                             "(0 none, 1 background, k >= 2 object placed before frame k)\n"
-                             "element vertex " +
-                             std::to_string(mesh.vertices.size()) +
-                             "\n"
-                             "property float x\n"
-                             "property float y\n"
-                             "property float z\n"
-                             "property uchar red\n"
-                             "property uchar green\n"
-                             "property uchar blue\n"
-                             "property uint label\n"
-                             "element face " +
-                             std::to_string(mesh.faces.size()) +
-                             "\n"
-                             "property list uchar int vertex_indices\n"
-                             "end_header\n";
+  const std::string header =
+      "ply\n"
+      "format binary_little_endian 1.0\n"
+      "comment gtbuild labelled mesh: camera coordinates [m], label = S_k "
+      "(0 none, 1 background, k >= 2 object placed before frame k)\n"
+      "element vertex " +
+      std::to_string(mesh.vertices.size()) +
+      "\n"
+      "property float x\n"
+      "property float y\n"
+      "property float z\n"
+      "property uchar red\n"
+      "property uchar green\n"
+      "property uchar blue\n"
+      "property uint label\n"
+      "element face " +
+      std::to_string(mesh.faces.size()) +
+      "\n"
+      "property list uchar int vertex_indices\n"
+      "end_header\n";
   Bytes out(header.size() + kVertexBytes * mesh.vertices.size() + kFaceBytes * mesh.faces.size());
   std::memcpy(out.data(), header.data(), header.size());
   LeWriter wr(out.data() + header.size());

@@ -2,10 +2,10 @@
 // quality, parameters and provenance. One self-contained page.
 #include "gtbuild/report.hpp"
 
+#include <unistd.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-#include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include <algorithm>
 #include <map>
@@ -137,8 +137,7 @@ std::string summary_section(const BuildResult& r, const Corpus& c) {
   s << "<section id=\"summary\"><h2>Corpus</h2><div class=\"cards\">";
   s << card("sequences_built", std::to_string(c.built) + " / " + std::to_string(r.sequences_found),
             "sequences built / found");
-  s << card("sequences_failed", std::to_string(r.failures.size()), "sequences failed",
-            r.failures.empty() ? "" : "bad");
+  s << card("sequences_failed", std::to_string(r.failures.size()), "sequences failed", r.failures.empty() ? "" : "bad");
   s << card("frames", std::to_string(c.frames), "frames");
   s << card("images_with_objects", std::to_string(c.images), "images with objects (k \u2265 2)");
   s << card("objects_found", std::to_string(c.objects_found) + " / " + std::to_string(c.objects_placed),
@@ -147,8 +146,8 @@ std::string summary_section(const BuildResult& r, const Corpus& c) {
   s << card("object_share", opt_share(share(c.object_pixels)), "pixels on objects (k \u2265 2)");
   s << card("disturbed_pixels", report::count(c.disturbed), "disturbed pixels");
   s << card("cc_removed_pixels", report::count(c.cc_removed), "pixels removed by the CC filter");
-  s << card("edits", std::to_string(c.edits_applied) + " / " + std::to_string(c.edits_stale),
-            "edits applied / stale", c.edits_stale ? "warn" : "");
+  s << card("edits", std::to_string(c.edits_applied) + " / " + std::to_string(c.edits_stale), "edits applied / stale",
+            c.edits_stale ? "warn" : "");
   s << card("warnings", std::to_string(r.warnings.size()), "warnings", r.warnings.empty() ? "" : "warn");
   if (r.quality) {
     const QualityTotals& q = r.quality->quality.all;
@@ -241,11 +240,11 @@ std::string plots_section(const BuildResult& r, const Corpus& c) {
     }
     const SequenceFigures f = figures_of(q);
     s << "<tr><td><a href=\"#seq-" << html(url_path(q.id)) << "\"><code>" << html(q.id)
-      << "</code></a></td><td>built</td><td class=\"num\">" << f.frames << "</td><td class=\"num\">"
-      << f.objects_found << " / " << f.objects_placed << "</td><td class=\"num\">" << opt_share(f.share(f.labelled))
+      << "</code></a></td><td>built</td><td class=\"num\">" << f.frames << "</td><td class=\"num\">" << f.objects_found
+      << " / " << f.objects_placed << "</td><td class=\"num\">" << opt_share(f.share(f.labelled))
       << "</td><td class=\"num\">" << opt_share(f.share(f.disturbed), 2) << "</td><td class=\"num\">"
-      << opt_share(f.share(f.cc_removed), 2) << "</td><td class=\"num\">" << f.edits_applied << " / "
-      << f.edits_stale << "</td><td class=\"muted\">" << html(q.camera_source) << "</td></tr>";
+      << opt_share(f.share(f.cc_removed), 2) << "</td><td class=\"num\">" << f.edits_applied << " / " << f.edits_stale
+      << "</td><td class=\"muted\">" << html(q.camera_source) << "</td></tr>";
   }
   s << "</table></section>\n";
   return s.str();
@@ -390,8 +389,8 @@ std::string gallery_section(const BuildResult& r, const BuildOptions& o) {
     s << "<div class=\"gallery\">";
     for (const FrameRecord& fr : q.frames) {
       if (fr.thumbnail.empty()) continue;
-      const std::string img = "<img src=\"" + html(url_path(thumb_path(q.id, fr.stem))) + "\" alt=\"" +
-                              html(q.id + " " + fr.stem) + "\">";
+      const std::string img =
+          "<img src=\"" + html(url_path(thumb_path(q.id, fr.stem))) + "\" alt=\"" + html(q.id + " " + fr.stem) + "\">";
       s << "<figure>";
       if (o.config.output.overlay)
         s << "<a href=\"" << html(url_path(overlay_path(q.id, fr.stem))) << "\">" << img << "</a>";
@@ -419,7 +418,8 @@ std::string parameters_section(const BuildOptions& o) {
        "differ from the built-in default are highlighted.</p><table id=\"config\"><tr><th>item</th><th>value</th>"
        "<th>default</th><th>unit</th><th>meaning</th></tr>";
   for (const ConfigItemInfo& it : config_items()) {
-    const std::string v = eff.contains(it.name) ? eff[it.name].dump() : "", d = def.contains(it.name) ? def[it.name].dump() : "";
+    const std::string v = eff.contains(it.name) ? eff[it.name].dump() : "",
+                      d = def.contains(it.name) ? def[it.name].dump() : "";
     s << "<tr" << (v != d ? " class=\"nondefault\"" : "") << "><td><code>" << html(it.name) << "</code></td><td><code>"
       << html(v) << "</code></td><td><code>" << html(d) << "</code></td><td>" << html(it.unit) << "</td><td>"
       << html(it.description) << "</td></tr>";
@@ -477,8 +477,8 @@ std::string build_report_html(const BuildResult& r, const BuildOptions& o) {
     << html(o.out.string()) << "</code> \u00b7 " << html(r.finished_utc) << " \u00b7 gtbuild "
     << html(provenance().version) << "</p></header>\n";
   s << "<nav><a href=\"#summary\">Corpus</a><a href=\"#plots\">Statistics</a>"
-    << (o.reference ? "<a href=\"#quality\">Quality</a>" : "")
-    << "<a href=\"#problems\">Failures and warnings (" << r.failures.size() << " / " << r.warnings.size()
+    << (o.reference ? "<a href=\"#quality\">Quality</a>" : "") << "<a href=\"#problems\">Failures and warnings ("
+    << r.failures.size() << " / " << r.warnings.size()
     << ")</a><a href=\"#gallery\">Gallery</a><a href=\"#parameters\">Parameters</a>"
        "<a href=\"#provenance\">Provenance</a></nav>\n<main>\n";
   s << summary_section(r, c) << plots_section(r, c);

@@ -13,12 +13,23 @@ std::string html(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -136,9 +147,8 @@ std::string vertical_bars(const Plot& p) {
     if (b.value) {
       const double bh = ph * std::max(0.0, *b.value) / sc.top;
       s << "<rect fill=\"" << p.colour << "\" x=\"" << fixed(x, 1) << "\" y=\"" << fixed(top + ph - bh, 1)
-        << "\" width=\"" << fixed(bw, 1) << "\" height=\"" << fixed(bh, 1) << "\"><title>" << html(b.label)
-        << ": " << value_text(p, *b.value) << (b.note.empty() ? "" : " (" + html(b.note) + ")")
-        << "</title></rect>";
+        << "\" width=\"" << fixed(bw, 1) << "\" height=\"" << fixed(bh, 1) << "\"><title>" << html(b.label) << ": "
+        << value_text(p, *b.value) << (b.note.empty() ? "" : " (" + html(b.note) + ")") << "</title></rect>";
       s << "<text class=\"v\" x=\"" << fixed(cx, 1) << "\" y=\"" << fixed(top + ph - bh - 3, 1)
         << "\" text-anchor=\"middle\">" << value_text(p, *b.value) << "</text>";
     }
@@ -149,8 +159,8 @@ std::string vertical_bars(const Plot& p) {
       s << "<text class=\"a\" x=\"" << fixed(cx, 1) << "\" y=\"" << top + ph + 14 << "\" text-anchor=\"middle\">"
         << html(truncate(b.label, 12)) << "</text>";
   }
-  s << "<line class=\"x\" x1=\"" << left << "\" x2=\"" << left + pw << "\" y1=\"" << top + ph << "\" y2=\""
-    << top + ph << "\"/></svg>";
+  s << "<line class=\"x\" x1=\"" << left << "\" x2=\"" << left + pw << "\" y1=\"" << top + ph << "\" y2=\"" << top + ph
+    << "\"/></svg>";
   return s.str();
 }
 
@@ -166,8 +176,8 @@ std::string horizontal_bars(const Plot& p) {
   const int bottom = top + row * std::max(n, 1);
   for (double t = 0.0; t <= sc.top + 1e-9; t += sc.step) {
     const double x = left + pw * t / sc.top;
-    s << "<line class=\"g\" x1=\"" << fixed(x, 1) << "\" x2=\"" << fixed(x, 1) << "\" y1=\"" << top
-      << "\" y2=\"" << bottom << "\"/><text class=\"a\" x=\"" << fixed(x, 1) << "\" y=\"" << bottom + 12
+    s << "<line class=\"g\" x1=\"" << fixed(x, 1) << "\" x2=\"" << fixed(x, 1) << "\" y1=\"" << top << "\" y2=\""
+      << bottom << "\"/><text class=\"a\" x=\"" << fixed(x, 1) << "\" y=\"" << bottom + 12
       << "\" text-anchor=\"middle\">" << tick_text(p, t, sc.step) << "</text>";
   }
   s << "<text class=\"a\" x=\"" << left + pw << "\" y=\"" << bottom + 25 << "\" text-anchor=\"end\">" << html(p.unit)

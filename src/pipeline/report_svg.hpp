@@ -29,11 +29,11 @@ struct Bar {
 };
 
 struct Plot {
-  std::string id;          ///< data-plot attribute (tests and anchors)
+  std::string id;  ///< data-plot attribute (tests and anchors)
   std::string title;
-  std::string unit;        ///< axis caption, e.g. "images", "pixels [%]"
-  bool percent = false;    ///< values are fractions, shown as percentages
-  int decimals = 0;        ///< of the value labels when !percent (< 0: 3 significant digits)
+  std::string unit;      ///< axis caption, e.g. "images", "pixels [%]"
+  bool percent = false;  ///< values are fractions, shown as percentages
+  int decimals = 0;      ///< of the value labels when !percent (< 0: 3 significant digits)
   std::string colour = "#3b78b0";
   std::vector<Bar> bars;
 };

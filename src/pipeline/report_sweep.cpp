@@ -64,9 +64,9 @@ std::string sweep_report_html(const SweepReport& r) {
   const bool has_best = r.rank_by && !order.empty() && r.points[order.front()].figures[*r.rank_by].has_value();
 
   std::ostringstream s;
-  s << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << html(r.title)
-    << "</title><style>" << report::stylesheet() << "</style></head><body>\n<header><h1>" << html(r.title)
-    << "</h1><p>" << r.points.size() << " points over " << r.axes.size() << " axes";
+  s << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << html(r.title) << "</title><style>"
+    << report::stylesheet() << "</style></head><body>\n<header><h1>" << html(r.title) << "</h1><p>" << r.points.size()
+    << " points over " << r.axes.size() << " axes";
   for (const std::string& a : r.axes) s << " \u00b7 <code>" << html(a) << "</code>";
   s << "</p></header>\n<main>\n";
   if (!r.notes.empty()) {

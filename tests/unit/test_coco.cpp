@@ -114,7 +114,8 @@ TEST(CocoRle, ObjectMasksMatchBruteForceOnRandomImages) {
     // Blobs of labels 0..6 (0 and 1 are not objects).
     for (int b = 0; b < 8; ++b) {
       const int u0 = static_cast<int>(rng() % w), v0 = static_cast<int>(rng() % h);
-      const int u1 = std::min(w, u0 + 1 + static_cast<int>(rng() % 12)), v1 = std::min(h, v0 + 1 + static_cast<int>(rng() % 12));
+      const int u1 = std::min(w, u0 + 1 + static_cast<int>(rng() % 12)),
+                v1 = std::min(h, v0 + 1 + static_cast<int>(rng() % 12));
       const auto l = static_cast<std::uint16_t>(rng() % 7);
       for (int v = v0; v < v1; ++v)
         for (int u = u0; u < u1; ++u) labels(u, v) = l;
@@ -209,8 +210,8 @@ TEST(CocoJson, MasksDecodeToTheLabelImages) {
       const json& a = *it->second;
       ++objects;
       EXPECT_EQ(a["segmentation"]["size"], json::array({labels.height(), labels.width()}));
-      const Mask m = decode_mask(decode_counts(a["segmentation"]["counts"].get<std::string>()), labels.height(),
-                                 labels.width());
+      const Mask m =
+          decode_mask(decode_counts(a["segmentation"]["counts"].get<std::string>()), labels.height(), labels.width());
       for (int v = 0; v < labels.height(); ++v)
         for (int u = 0; u < labels.width(); ++u) ASSERT_EQ(m(u, v) == 1, labels(u, v) == l) << u << "," << v;
       EXPECT_EQ(a["area"], area);
@@ -235,8 +236,7 @@ TEST(CocoJson, CategoriesFromClassNamesOfEdits) {
   ASSERT_EQ(coco["categories"].size(), 2u);
   EXPECT_EQ(coco["categories"][0]["name"], "mug");
   EXPECT_EQ(coco["categories"][1]["name"], "object");
-  for (const json& a : coco["annotations"])
-    EXPECT_EQ(a["category_id"], a["object_label"] == 3 ? 1 : 2) << a.dump();
+  for (const json& a : coco["annotations"]) EXPECT_EQ(a["category_id"], a["object_label"] == 3 ? 1 : 2) << a.dump();
 }
 
 TEST(CocoJson, OffWhenDisabledAndFailedSequencesLeftOut) {

@@ -28,8 +28,8 @@ inline CameraIntrinsics fixture_camera() {
 /// then box B (label 3, 30x35 px at 1.1 m) partly in front of A.
 inline std::vector<DepthImage> fixture_frames() {
   DepthImage f0 = flat(kOutW, kOutH, 1.5f);
-  paint(f0, 0, 0, 8, 6, 0.0f);       // hole: undefined
-  paint(f0, 70, 0, 80, 10, 2.5f);    // beyond d_max
+  paint(f0, 0, 0, 8, 6, 0.0f);     // hole: undefined
+  paint(f0, 70, 0, 80, 10, 2.5f);  // beyond d_max
   DepthImage f1 = f0;
   paint(f1, 10, 10, 50, 40, 1.3f);
   DepthImage f2 = f1;

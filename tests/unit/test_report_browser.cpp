@@ -1,0 +1,133 @@
+// The report opened in a real browser: Debian's chromium, headless, offline,
+// from a file:// URL. A copy of the page with a small inline script records
+// what the browser made of it (images decoded, plots laid out, resources
+// fetched) into the DOM, which --dump-dom prints.
+//
+// Skipped, with a message, when chromium is not installed
+// (scripts/install-deps.sh installs it for the tests).
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include "gtbuild/build.hpp"
+#include "test_outputs_fixture.hpp"
+
+namespace gtbuild {
+namespace {
+
+using test::TempDir;
+namespace fs = std::filesystem;
+
+std::string find_chromium() {
+  for (const char* p : {"/usr/bin/chromium", "/usr/bin/chromium-browser"})
+    if (::access(p, X_OK) == 0) return p;
+  return "";
+}
+
+/// stdout of a shell command.
+std::string run(const std::string& cmd) {
+  std::string out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return out;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  ::pclose(p);
+  return out;
+}
+
+constexpr const char* kCheckScript = R"(<script>
+window.addEventListener('load', function () {
+  var imgs = document.querySelectorAll('img'), loaded = 0, gallery = 0;
+  imgs.forEach(function (i) {
+    if (i.complete && i.naturalWidth > 0) ++loaded;
+    if (i.closest('.gallery')) ++gallery;
+  });
+  var svgs = document.querySelectorAll('svg.plot'), laid = 0, bars = 0;
+  svgs.forEach(function (s) {
+    var b = s.getBoundingClientRect();
+    if (b.width > 50 && b.height > 50) ++laid;
+    bars += s.querySelectorAll('rect').length;
+  });
+  var external = performance.getEntriesByType('resource').filter(function (e) {
+    return e.name.indexOf('file:') !== 0;
+  }).length;
+  var d = document.createElement('div');
+  d.id = 'browser-check';
+  d.setAttribute('data-images', imgs.length);
+  d.setAttribute('data-loaded', loaded);
+  d.setAttribute('data-gallery', gallery);
+  d.setAttribute('data-svg', svgs.length);
+  d.setAttribute('data-svg-laid-out', laid);
+  d.setAttribute('data-bars', bars);
+  d.setAttribute('data-external', external);
+  d.setAttribute('data-frames', document.querySelector('[data-stat=frames]').textContent);
+  d.setAttribute('data-objects', document.querySelector('[data-stat=objects_found]').textContent);
+  d.setAttribute('data-failed', document.querySelector('[data-stat=sequences_failed]').textContent);
+  document.body.appendChild(d);
+});
+</script>)";
+
+std::string attribute(const std::string& dom, const std::string& name) {
+  const std::regex re("id=\"browser-check\"[^>]*\\s" + name + "=\"([^\"]*)\"");
+  std::smatch m;
+  return std::regex_search(dom, m, re) ? m[1].str() : "<missing>";
+}
+
+TEST(ReportBrowser, HeadlessChromiumShowsStatisticsPlotsAndGallery) {
+  const std::string chromium = find_chromium();
+  if (chromium.empty())
+    GTEST_SKIP() << "chromium is not installed: the report was NOT opened in a browser "
+                    "(bash scripts/install-deps.sh installs it)";
+  TempDir t;
+  test::write_fixture_sequence(t / "data/lab/a");
+  test::write_fixture_sequence(t / "data/lab/b b");
+  test::write_fixture_sequence(t / "data/broken");
+  test::write_depth(t / "data/broken/depth/0001.png", test::flat(test::kOutW, test::kOutH + 2, 1.5f));
+  BuildOptions o;
+  o.dataset = t / "data";
+  o.out = t / "out";
+  o.config.label.min_component_size = 50;
+  o.progress = false;
+  const BuildResult r = run_build(o);
+  ASSERT_EQ(r.exit_code(), 1);
+
+  // The page as written, plus the check script, beside it (same relative links).
+  std::string page = test::slurp(t / "out/report/index.html");
+  const std::size_t end = page.rfind("</body>");
+  ASSERT_NE(end, std::string::npos);
+  page.insert(end, kCheckScript);
+  test::write_text(t / "out/report/check.html", page);
+
+  fs::create_directories(t / "profile");
+  const std::string cmd = "timeout 120 '" + chromium +
+                          "' --headless --no-sandbox --disable-gpu --disable-dev-shm-usage "
+                          "--disable-background-networking --disable-component-update --disable-sync "
+                          "--no-first-run --no-default-browser-check --host-resolver-rules='MAP * ~NOTFOUND' "
+                          "--user-data-dir='" +
+                          (t / "profile").string() + "' --virtual-time-budget=5000 --dump-dom 'file://" +
+                          (t / "out/report/check.html").string() + "' 2>/dev/null";
+  const std::string dom = run(cmd);
+  ASSERT_NE(dom.find("id=\"browser-check\""), std::string::npos) << "chromium printed no checked DOM:\n"
+                                                                 << dom.substr(0, 2000);
+  // 2 built sequences x 3 frames: every gallery thumbnail decoded by the browser.
+  EXPECT_EQ(attribute(dom, "data-gallery"), "6");
+  EXPECT_EQ(attribute(dom, "data-images"), "6");
+  EXPECT_EQ(attribute(dom, "data-loaded"), "6");
+  // The six plots, laid out with their bars.
+  EXPECT_EQ(attribute(dom, "data-svg"), "6");
+  EXPECT_EQ(attribute(dom, "data-svg-laid-out"), "6");
+  EXPECT_GE(std::stoi(attribute(dom, "data-bars")), 2 + 5 + 5 + 3 * 2);
+  // The corpus numbers, and nothing fetched from outside file://.
+  EXPECT_EQ(attribute(dom, "data-frames"), "6");
+  EXPECT_EQ(attribute(dom, "data-objects"), "4 / 4");
+  EXPECT_EQ(attribute(dom, "data-failed"), "1");
+  EXPECT_EQ(attribute(dom, "data-external"), "0");
+  // The failure's reason is on the page the browser rendered.
+  const std::size_t failures = dom.find("id=\"failures\"");
+  ASSERT_NE(failures, std::string::npos);
+  EXPECT_NE(dom.find("differs from the depth", failures), std::string::npos) << dom.substr(failures, 500);
+}
+
+}  // namespace
+}  // namespace gtbuild
