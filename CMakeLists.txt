@@ -69,6 +69,7 @@ add_library(gtbuild_io STATIC
   src/io/pcd_io.cpp
   src/io/dataset.cpp
   src/io/frame_loader.cpp
+  src/io/lock.cpp
   src/io/edits_io.cpp
   src/io/ply_io.cpp
 )
@@ -83,6 +84,9 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/stats_json.cpp
   src/pipeline/progress.cpp
   src/pipeline/process.cpp
+  src/pipeline/manifest.cpp
+  src/pipeline/runlog.cpp
+  src/pipeline/merge.cpp
   src/pipeline/evaluate.cpp
   src/pipeline/edit_stage.cpp
   src/pipeline/coco.cpp
@@ -90,13 +94,29 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/report_svg.cpp
   src/pipeline/report_sweep.cpp
 )
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
-  PRIVATE nlohmann_json::nlohmann_json TBB::tbb opencv_core opencv_imgproc)
+  PRIVATE nlohmann_json::nlohmann_json TBB::tbb ${XXHASH_LIBRARY} opencv_core opencv_imgproc)
+target_include_directories(gtbuild_pipeline PRIVATE ${XXHASH_INCLUDE_DIR})
 target_compile_definitions(gtbuild_pipeline PRIVATE
   GTBUILD_VERSION="${GTBUILD_VERSION_STRING}" GTBUILD_GIT_COMMIT="${GTBUILD_GIT_COMMIT}"
   GTBUILD_PCL_VERSION="${PCL_VERSION}" GTBUILD_OPENCV_VERSION="${OpenCV_VERSION}"
   GTBUILD_TBB_VERSION="${TBB_VERSION}")
 gtbuild_set_warnings(gtbuild_pipeline)
+
+# ---------------------------------------------------------------- synth
+# Synthetic acquisition sequences with exact reference labels (docs/synthetic.md).
+add_library(gtbuild_synth STATIC
+  src/synth/geometry.cpp
+  src/synth/texture.cpp
+  src/synth/render.cpp
+  src/synth/sensor.cpp
+  src/synth/scene.cpp
+  src/synth/corpus.cpp
+)
+target_link_libraries(gtbuild_synth PUBLIC gtbuild_core gtbuild_io PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+gtbuild_set_warnings(gtbuild_synth)
 
 # ---------------------------------------------------------------- app
 add_executable(gtbuild
@@ -106,8 +126,9 @@ add_executable(gtbuild
   src/app/cmd_config.cpp
   src/app/cmd_eval.cpp
   src/app/cmd_edits.cpp
+  src/app/cmd_synth.cpp
 )
-target_link_libraries(gtbuild PRIVATE gtbuild_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core TBB::tbb)
+target_link_libraries(gtbuild PRIVATE gtbuild_pipeline gtbuild_synth CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core TBB::tbb)
 gtbuild_set_warnings(gtbuild)
 install(TARGETS gtbuild RUNTIME DESTINATION bin)
 install(DIRECTORY configs/ DESTINATION share/gtbuild/configs)

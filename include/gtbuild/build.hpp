@@ -11,12 +11,10 @@
 #include <vector>
 
 #include "gtbuild/camera.hpp"
-#include "gtbuild/coco.hpp"
 #include "gtbuild/config.hpp"
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/edits.hpp"
 #include "gtbuild/evaluate.hpp"
-#include "gtbuild/files.hpp"
 #include "gtbuild/labeler.hpp"
 
 namespace gtbuild {
@@ -43,10 +41,6 @@ struct FrameRecord {
   std::int32_t edits_applied = 0;           ///< edits of this frame that changed pixels (step 6)
   std::int32_t edits_stale = 0;             ///< edits of this frame that changed nothing
   std::int64_t edit_pixels_changed = 0;     ///< pixels changed by this frame's edits
-  std::string rgb_file;                     ///< the frame's rgb/ file as discovered (empty: none)
-  // Filled by the writing stage for the corpus-wide outputs (coco.json, report/):
-  std::vector<ObjectMask> masks;            ///< Output.Coco: one per object label >= 2 with pixels in S_k
-  Bytes thumbnail;                          ///< Output.Report: the overlay downscaled (JPEG)
 };
 
 /// The edits of one sequence as applied by its build (SPEC §4).
@@ -68,6 +62,13 @@ struct SequenceResult {
   int width = 0, height = 0;
   StageTimes times;
   SequenceEdits edits;
+  bool skipped = false;              ///< its output was already up to date (incremental build)
+};
+
+/// Shard I of N (0 <= I < N) of a scale-out build.
+struct Shard {
+  int index = 0;
+  int count = 1;
 };
 
 struct BuildOptions {
@@ -75,8 +76,11 @@ struct BuildOptions {
   std::filesystem::path out;
   Config config;
   std::optional<std::filesystem::path> edits_root;
-  std::optional<std::filesystem::path> reference;  ///< --reference: evaluate the build (gtbuild eval) against it
+  std::optional<std::filesystem::path> reference;  ///< --reference: evaluate the build (gtbuild eval) against it (not with a shard)
   bool progress = true;  ///< progress line on stderr
+  bool force = false;    ///< rebuild every sequence, whatever the manifest says
+  bool rehash = false;   ///< hash every input again instead of trusting unchanged size and mtime
+  std::optional<Shard> shard;  ///< build only this shard's share (outputs in OUT, state in OUT/shards/I-of-N)
 };
 
 struct BuildResult {
@@ -84,6 +88,9 @@ struct BuildResult {
   std::vector<SequenceFailure> failures;   ///< every failed sequence (discovery and build), sorted by id
   std::size_t sequences_found = 0;         ///< sequences discovered (built + failed)
   std::vector<std::string> warnings;
+  std::vector<std::string> discovery_warnings;  ///< the part of `warnings` found while walking the dataset
+  std::vector<std::string> run_notes;           ///< about this run only (e.g. resumed after a kill)
+  std::size_t built = 0, skipped = 0, removed = 0, failed = 0;  ///< this run's work
   StageTimes times;
   double wall_seconds = 0.0;
   std::string started_utc, finished_utc;
@@ -98,6 +105,15 @@ struct BuildResult {
 /// Run a whole build. Throws ConfigError for a bad configuration or output
 /// path and InputError when the dataset root cannot be read: before any work.
 BuildResult run_build(const BuildOptions& options);
+
+/// Merge the shards of OUT (OUT/shards/I-of-N, all N of them, same program and
+/// configuration) into OUT's corpus statistics and manifest, as one build of
+/// the whole dataset would have written them; removes outputs of sequences no
+/// shard has. Throws InputError / ConfigError when shards are missing or differ.
+BuildResult run_merge(const std::filesystem::path& out, bool progress);
+
+/// Write frames.csv and dataset_stats.json of `result` into `dir` (atomic).
+void write_corpus_outputs(BuildResult& result, const BuildOptions& options, const std::filesystem::path& dir);
 
 /// Build one sequence into `out_dir` (replaced as a whole on success; left
 /// untouched on failure). Never throws for bad input: the result says why.

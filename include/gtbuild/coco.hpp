@@ -16,12 +16,14 @@
 #include <string>
 #include <vector>
 
+#include "gtbuild/config.hpp"
 #include "gtbuild/image.hpp"
 
 namespace gtbuild {
 
 struct BuildResult;
 struct BuildOptions;
+struct SequenceResult;
 
 /// The mask of one object (label >= 2) in one label image.
 struct ObjectMask {
@@ -38,12 +40,30 @@ std::vector<ObjectMask> object_masks(const LabelImage& labels);
 /// COCO's compressed "counts" string of run lengths (rleToString).
 std::string rle_to_string(const std::vector<std::uint32_t>& counts);
 
-/// coco.json of a build: the built sequences in id order, their frames in
-/// order (FrameRecord::masks must be filled: Output.Coco), categories from the
-/// class names of set_class edits (sorted by name; "object" for objects
-/// without a class). Images: the rgb file relative to the dataset root
-/// ("file_root": "dataset"), else the overlay, else the label image, relative
-/// to the output root ("file_root": "output"). Deterministic; no timestamps.
-std::string coco_json(const BuildResult& result, const BuildOptions& options);
+/// One frame of a sequence's coco.json.
+struct CocoFrame {
+  std::string stem;
+  std::uint16_t index = 0;        ///< k
+  std::string rgb_file;           ///< rgb image relative to the sequence's input directory (empty: none)
+  std::vector<ObjectMask> masks;  ///< object_masks of its label image
+};
+
+/// OUT/<sequence>/coco.json: the sequence's frames as images (ids 1..n in
+/// frame order), one annotation per object mask (ids in order), categories
+/// from the sequence's set_class edits (sorted by name, then "object" for
+/// objects without a class). Image "file_name": the rgb image relative to the
+/// sequence's input directory ("file_root": "sequence"), else the overlay
+/// (when `output.overlay`), else the label image, relative to the directory
+/// of this file ("file_root": "output").
+std::string sequence_coco_json(const SequenceResult& sequence, const std::vector<CocoFrame>& frames,
+                               const OutputConfig& output);
+
+/// OUT/coco.json: the coco.json files of the complete sequences of `result`
+/// (read from options.out/<id>/), in id order, renumbered: image and
+/// annotation ids 1.., categories the union of the sequences' names (sorted).
+/// "file_name" relative to the dataset root ("file_root": "dataset") or to
+/// OUT ("file_root": "output"). Throws InputError naming a sequence's
+/// coco.json that is missing or unreadable.
+std::string corpus_coco_json(const BuildResult& result, const BuildOptions& options);
 
 }  // namespace gtbuild

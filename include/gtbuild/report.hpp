@@ -2,9 +2,11 @@
 //
 // Static pages with no external resource (inline CSS and SVG, images by
 // relative path): they work from a file:// URL, offline. The plots are SVG
-// drawn here. The page shows the run's provenance (times, durations): unlike
-// every other output it is not byte-identical between runs; the thumbnails
-// beside it are.
+// drawn here. report/index.html depends only on the inputs, the parameters and
+// the program (byte-identical between runs, like every other output); the facts
+// of the run itself (times, durations, threads, the output path) are in
+// report/run.html, which index.html shows in a frame - the one file besides
+// the "run" section of dataset_stats.json that differs from run to run.
 #pragma once
 
 #include <filesystem>
@@ -21,17 +23,23 @@ namespace gtbuild {
 /// Width of the gallery thumbnails [px] (never upscaled).
 constexpr int kThumbnailWidth = 160;
 
-/// The overlay downscaled to kThumbnailWidth (area averaging), as JPEG.
+/// The overlay downscaled to kThumbnailWidth (area averaging), as JPEG: the
+/// build writes it as OUT/<sequence>/thumbs/<stem>.jpg (Output.Report), so an
+/// incremental build keeps the thumbnails of the sequences it skips.
 Bytes make_thumbnail(const RgbImage& overlay);
 
-/// OUT/report/index.html of a build. Links: thumbnails at
-/// thumbs/<sequence>/<stem>.jpg, full overlays at ../<sequence>/overlay/<stem>.png.
-std::string build_report_html(const BuildResult& result, const BuildOptions& options);
+/// index.html of a build. `to_out` is the relative URL from the report's
+/// directory to OUT ("../"): thumbnails at <to_out><sequence>/thumbs/<stem>.jpg
+/// (shown when the file exists), full overlays at <to_out><sequence>/overlay/<stem>.png.
+std::string build_report_html(const BuildResult& result, const BuildOptions& options, const std::string& to_out);
 
-/// Write OUT/report/ (index.html and thumbs/ from FrameRecord::thumbnail):
-/// built beside it and renamed into place as a whole. Throws
-/// std::runtime_error naming the file.
-void write_build_report(const std::filesystem::path& out, const BuildResult& result, const BuildOptions& options);
+/// run.html: this run's times and facts (shown inside index.html).
+std::string build_report_run_html(const BuildResult& result, const BuildOptions& options);
+
+/// Write DIR/report/ (index.html, run.html; DIR = OUT, or a shard's state
+/// directory): built beside it and renamed into place as a whole. Throws
+/// std::runtime_error naming the directory.
+void write_build_report(const std::filesystem::path& dir, const BuildResult& result, const BuildOptions& options);
 
 // ---------------------------------------------------------------- sweeps
 

@@ -8,6 +8,8 @@
 #include <set>
 
 #include "gtbuild/build.hpp"
+#include "gtbuild/errors.hpp"
+#include "gtbuild/files.hpp"
 
 namespace gtbuild {
 namespace {
@@ -112,78 +114,11 @@ std::string rle_to_string(const std::vector<std::uint32_t>& counts) {
   return s;
 }
 
-std::string coco_json(const BuildResult& result, const BuildOptions& options) {
-  // Categories: the class names of the set_class edits, sorted; "object" for the rest.
-  std::set<std::string> names;
-  bool unnamed = false;
-  for (const SequenceResult& s : result.sequences) {
-    if (!s.ok) continue;
-    for (const FrameRecord& f : s.frames)
-      for (const ObjectMask& m : f.masks) {
-        const auto c = s.edits.classes.find(m.label);
-        if (c == s.edits.classes.end())
-          unnamed = true;
-        else
-          names.insert(c->second);
-      }
-    for (const auto& [label, name] : s.edits.classes) names.insert(name);
-  }
-  if (unnamed || names.empty()) names.insert("object");
-  std::map<std::string, int> category_id;
-  json categories = json::array();
-  for (const std::string& n : names) {
-    const int id = static_cast<int>(category_id.size()) + 1;
-    category_id[n] = id;
-    categories.push_back(json{{"id", id}, {"name", n}, {"supercategory", "object"}});
-  }
+namespace {
 
-  std::vector<std::string> images, annotations;
-  std::int64_t image_id = 0, annotation_id = 0;
-  for (const SequenceResult& s : result.sequences) {
-    if (!s.ok) continue;
-    for (const FrameRecord& f : s.frames) {
-      ++image_id;
-      const std::string prefix = s.id == "." ? "" : s.id + "/";
-      json im;
-      im["id"] = image_id;
-      if (!f.rgb_file.empty()) {
-        im["file_name"] = relative_id(f.rgb_file, options.dataset);
-        im["file_root"] = "dataset";
-      } else if (options.config.output.overlay) {
-        im["file_name"] = prefix + "overlay/" + f.stem + ".png";
-        im["file_root"] = "output";
-      } else {
-        im["file_name"] = prefix + "labels/" + f.stem + ".png";
-        im["file_root"] = "output";
-      }
-      im["width"] = s.width;
-      im["height"] = s.height;
-      im["sequence"] = s.id;
-      im["frame"] = f.stem;
-      im["frame_index"] = f.index;
-      im["labels_file"] = prefix + "labels/" + f.stem + ".png";
-      images.push_back(im.dump());
-      for (const ObjectMask& m : f.masks) {
-        const auto c = s.edits.classes.find(m.label);
-        json a;
-        a["id"] = ++annotation_id;
-        a["image_id"] = image_id;
-        a["category_id"] = category_id.at(c == s.edits.classes.end() ? std::string("object") : c->second);
-        a["segmentation"] = json{{"size", {s.height, s.width}}, {"counts", rle_to_string(m.counts)}};
-        a["area"] = m.area;
-        a["bbox"] = {m.bbox[0], m.bbox[1], m.bbox[2], m.bbox[3]};
-        a["iscrowd"] = 0;
-        a["object_label"] = m.label;
-        annotations.push_back(a.dump());
-      }
-    }
-  }
-
-  const Provenance p = provenance();
-  json info{{"description", "gtbuild ground truth (differential depth, ARP3D.TR4 Algorithm 1)"},
-            {"version", p.version},
-            {"image_roots", json{{"dataset", "the dataset directory given to gtbuild build"},
-                                 {"output", "the output directory of gtbuild build (this file's directory)"}}}};
+/// One element per line: readable diffs between nightly builds, compact enough.
+std::string document(const json& info, const std::vector<std::string>& images,
+                     const std::vector<std::string>& annotations, const json& categories) {
   std::string out = "{\n\"info\": " + info.dump() + ",\n\"licenses\": [],\n\"images\": [";
   auto list = [&out](const std::vector<std::string>& items) {
     for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ",\n" : "\n") + items[i];
@@ -194,6 +129,138 @@ std::string coco_json(const BuildResult& result, const BuildOptions& options) {
   list(annotations);
   out += ",\n\"categories\": " + categories.dump() + "\n}\n";
   return out;
+}
+
+json info_json(const std::string& scope) {
+  return json{{"description", "gtbuild ground truth (differential depth, ARP3D.TR4 Algorithm 1): " + scope},
+              {"version", provenance().version},
+              {"file_roots", json{{"dataset", "the dataset directory given to gtbuild build"},
+                                  {"sequence", "the sequence's directory in the dataset"},
+                                  {"output", "the directory of this file"}}}};
+}
+
+json categories_json(const std::set<std::string>& names, std::map<std::string, int>& ids) {
+  json categories = json::array();
+  for (const std::string& n : names) {
+    const int id = static_cast<int>(ids.size()) + 1;
+    ids[n] = id;
+    categories.push_back(json{{"id", id}, {"name", n}, {"supercategory", "object"}});
+  }
+  return categories;
+}
+
+}  // namespace
+
+std::string sequence_coco_json(const SequenceResult& s, const std::vector<CocoFrame>& frames,
+                               const OutputConfig& output) {
+  const std::string kObject = "object";
+  auto class_of = [&](std::uint16_t label) -> const std::string& {
+    const auto c = s.edits.classes.find(label);
+    return c == s.edits.classes.end() ? kObject : c->second;
+  };
+  std::set<std::string> names;
+  for (const CocoFrame& f : frames)
+    for (const ObjectMask& m : f.masks) names.insert(class_of(m.label));
+  for (const auto& [label, name] : s.edits.classes) names.insert(name);
+  if (names.empty()) names.insert(kObject);
+  std::map<std::string, int> category_id;
+  const json categories = categories_json(names, category_id);
+
+  std::vector<std::string> images, annotations;
+  std::int64_t image_id = 0, annotation_id = 0;
+  for (const CocoFrame& f : frames) {
+    ++image_id;
+    json im;
+    im["id"] = image_id;
+    if (!f.rgb_file.empty()) {
+      im["file_name"] = f.rgb_file;
+      im["file_root"] = "sequence";
+    } else {
+      im["file_name"] = (output.overlay ? "overlay/" : "labels/") + f.stem + ".png";
+      im["file_root"] = "output";
+    }
+    im["width"] = s.width;
+    im["height"] = s.height;
+    im["sequence"] = s.id;
+    im["frame"] = f.stem;
+    im["frame_index"] = f.index;
+    im["labels_file"] = "labels/" + f.stem + ".png";
+    images.push_back(im.dump());
+    for (const ObjectMask& m : f.masks) {
+      json a;
+      a["id"] = ++annotation_id;
+      a["image_id"] = image_id;
+      a["category_id"] = category_id.at(class_of(m.label));
+      a["segmentation"] = json{{"size", {s.height, s.width}}, {"counts", rle_to_string(m.counts)}};
+      a["area"] = m.area;
+      a["bbox"] = {m.bbox[0], m.bbox[1], m.bbox[2], m.bbox[3]};
+      a["iscrowd"] = 0;
+      a["object_label"] = m.label;
+      annotations.push_back(a.dump());
+    }
+  }
+  return document(info_json("sequence " + s.id), images, annotations, categories);
+}
+
+std::string corpus_coco_json(const BuildResult& result, const BuildOptions& options) {
+  namespace fs = std::filesystem;
+  // rgb paths are relative to each sequence's input directory: below the
+  // dataset root at the sequence's id, unless the root is the sequence itself.
+  std::error_code ec;
+  const bool root_is_sequence = fs::is_directory(options.dataset / "depth", ec);
+  struct Part {
+    std::string id;
+    json doc;
+  };
+  std::vector<Part> parts;
+  std::set<std::string> names;
+  for (const SequenceResult& s : result.sequences) {
+    if (!s.ok) continue;
+    const fs::path file = options.out / s.id / "coco.json";
+    Part p{s.id, {}};
+    try {
+      p.doc = json::parse(read_text_file(file));
+      for (const json& c : p.doc.at("categories")) names.insert(c.at("name").get<std::string>());
+    } catch (const json::exception& e) {
+      throw InputError(file.string(), std::string("unreadable COCO annotations: ") + e.what());
+    }
+    parts.push_back(std::move(p));
+  }
+  if (names.empty()) names.insert("object");
+  std::map<std::string, int> category_id;
+  const json categories = categories_json(names, category_id);
+
+  std::vector<std::string> images, annotations;
+  std::int64_t image_id = 0, annotation_id = 0;
+  for (Part& p : parts) {
+    const std::string out_prefix = p.id + "/";
+    const std::string data_prefix = root_is_sequence ? "" : p.id + "/";
+    std::map<std::int64_t, std::int64_t> image_ids;
+    std::map<std::int64_t, int> categories_of;
+    try {
+      for (const json& c : p.doc.at("categories"))
+        categories_of[c.at("id").get<std::int64_t>()] = category_id.at(c.at("name").get<std::string>());
+      for (json im : p.doc.at("images")) {
+        image_ids[im.at("id").get<std::int64_t>()] = ++image_id;
+        im["id"] = image_id;
+        const bool in_dataset = im.at("file_root") == "sequence";
+        im["file_name"] = (in_dataset ? data_prefix : out_prefix) + im.at("file_name").get<std::string>();
+        im["file_root"] = in_dataset ? "dataset" : "output";
+        im["labels_file"] = out_prefix + im.at("labels_file").get<std::string>();
+        images.push_back(im.dump());
+      }
+      for (json a : p.doc.at("annotations")) {
+        a["id"] = ++annotation_id;
+        a["image_id"] = image_ids.at(a.at("image_id").get<std::int64_t>());
+        a["category_id"] = categories_of.at(a.at("category_id").get<std::int64_t>());
+        annotations.push_back(a.dump());
+      }
+    } catch (const std::exception& e) {
+      throw InputError((options.out / p.id / "coco.json").string(),
+                       std::string("inconsistent COCO annotations: ") + e.what());
+    }
+  }
+  return document(info_json("corpus"), images, annotations, categories);
 }
 
 }  // namespace gtbuild

@@ -74,10 +74,30 @@ SequenceFigures figures_of(const SequenceResult& s) {
   return f;
 }
 
-std::string thumb_path(const std::string& id, const std::string& stem) { return "thumbs/" + id + "/" + stem + ".jpg"; }
-std::string overlay_path(const std::string& id, const std::string& stem) {
-  return "../" + id + "/overlay/" + stem + ".png";
-}
+/// Where the report's links point to: the sequences' outputs below OUT.
+struct Links {
+  fs::path out;        ///< OUT on disk (to check that a thumbnail exists)
+  std::string to_out;  ///< relative URL from the report's directory to OUT
+  bool overlays = true;
+  std::string thumb(const std::string& id, const std::string& stem) const {
+    return to_out + id + "/thumbs/" + stem + ".jpg";
+  }
+  std::string overlay(const std::string& id, const std::string& stem) const {
+    return to_out + id + "/overlay/" + stem + ".png";
+  }
+  bool has_thumb(const std::string& id, const std::string& stem) const {
+    std::error_code ec;
+    return fs::is_regular_file(out / id / "thumbs" / (stem + ".jpg"), ec);
+  }
+  /// An <img> of the thumbnail, linked to the full overlay when there is one.
+  std::string picture(const std::string& id, const std::string& stem, int width = 0) const {
+    std::string img = "<img src=\"" + html(url_path(thumb(id, stem))) + "\"" +
+                      (width ? " width=\"" + std::to_string(width) + "\"" : "") + " alt=\"" + html(id + " " + stem) +
+                      "\">";
+    if (!overlays) return img;
+    return "<a href=\"" + html(url_path(overlay(id, stem))) + "\">" + img + "</a>";
+  }
+};
 
 std::string opt_share(const std::optional<double>& v, int decimals = 1) {
   return v ? report::percent(*v, decimals) : "n/a";
@@ -191,20 +211,6 @@ std::string plots_section(const BuildResult& r, const Corpus& c) {
     for (int b = 0; b < 5; ++b) p.bars.push_back({std::string(names[b]) + " px", static_cast<double>(bins[b]), ""});
     s << report::vertical_bars(p);
   }
-  {
-    Plot p;
-    p.id = "time-per-stage";
-    p.title = "Time per stage (summed over frames)";
-    p.unit = "seconds";
-    p.decimals = 2;
-    p.colour = "#8a6bb0";
-    p.bars = {{"discover", r.times.discover, ""},
-              {"load", r.times.load, ""},
-              {"cluster", r.times.cluster, ""},
-              {"label", r.times.label, ""},
-              {"write", r.times.write, ""}};
-    s << report::vertical_bars(p);
-  }
   Plot lab, dist, cc;
   lab.id = "labelled-share";
   lab.title = "Pixels labelled per sequence (k \u2265 2)";
@@ -233,11 +239,7 @@ std::string plots_section(const BuildResult& r, const Corpus& c) {
        "<th class=\"num\">objects found / placed</th><th class=\"num\">labelled</th><th class=\"num\">disturbed</th>"
        "<th class=\"num\">CC-removed</th><th class=\"num\">edits applied / stale</th><th>camera</th></tr>";
   for (const SequenceResult& q : r.sequences) {
-    if (!q.ok) {
-      s << "<tr><td><code>" << html(q.id) << "</code></td><td class=\"bad\">failed</td><td colspan=\"7\">"
-        << html(q.error) << "</td></tr>";
-      continue;
-    }
+    if (!q.ok) continue;  // with the failures below (a merge of shards knows them only from there)
     const SequenceFigures f = figures_of(q);
     s << "<tr><td><a href=\"#seq-" << html(url_path(q.id)) << "\"><code>" << html(q.id)
       << "</code></a></td><td>built</td><td class=\"num\">" << f.frames << "</td><td class=\"num\">" << f.objects_found
@@ -246,6 +248,9 @@ std::string plots_section(const BuildResult& r, const Corpus& c) {
       << opt_share(f.share(f.cc_removed), 2) << "</td><td class=\"num\">" << f.edits_applied << " / " << f.edits_stale
       << "</td><td class=\"muted\">" << html(q.camera_source) << "</td></tr>";
   }
+  for (const SequenceFailure& f : r.failures)
+    s << "<tr><td><code>" << html(f.id) << "</code></td><td class=\"bad\">failed</td><td colspan=\"7\">"
+      << html(f.message) << "</td></tr>";
   s << "</table></section>\n";
   return s.str();
 }
@@ -285,17 +290,7 @@ std::string problems_section(const BuildResult& r) {
   return s.str();
 }
 
-/// Which (sequence, stem) have a thumbnail.
-std::map<std::pair<std::string, std::string>, bool> thumbnails(const BuildResult& r) {
-  std::map<std::pair<std::string, std::string>, bool> t;
-  for (const SequenceResult& q : r.sequences)
-    if (q.ok)
-      for (const FrameRecord& f : q.frames)
-        if (!f.thumbnail.empty()) t[{q.id, f.stem}] = true;
-  return t;
-}
-
-std::string quality_section(const BuildResult& r, const BuildOptions& o) {
+std::string quality_section(const BuildResult& r, const BuildOptions& o, const Links& links) {
   std::ostringstream s;
   s << "<section id=\"quality\"><h2>Quality against the reference</h2>";
   if (!r.quality) {
@@ -335,7 +330,6 @@ std::string quality_section(const BuildResult& r, const BuildOptions& o) {
                       std::to_string(e.quality.by_size[i].instances) + " objects"});
   s << report::vertical_bars(b) << "</div>";
 
-  const auto thumbs = thumbnails(r);
   const std::vector<FrameRef> worst = worst_frames(e, kWorstFrames);
   s << "<h3>Worst frames first</h3><table id=\"worst-frames\"><tr><th></th><th>sequence</th><th>frame</th>"
        "<th class=\"num\">score</th><th class=\"num\">objects</th><th class=\"num\">mean IoU</th>"
@@ -346,9 +340,7 @@ std::string quality_section(const BuildResult& r, const BuildOptions& o) {
     const std::string& id = w.sequence->id;
     const std::string& stem = w.frame->stem;
     s << "<tr><td>";
-    if (thumbs.count({id, stem}))
-      s << "<a href=\"" << html(url_path(overlay_path(id, stem))) << "\"><img src=\""
-        << html(url_path(thumb_path(id, stem))) << "\" width=\"80\" alt=\"" << html(id + " " + stem) << "\"></a>";
+    if (links.has_thumb(id, stem)) s << links.picture(id, stem, 80);
     s << "</td><td><code>" << html(id) << "</code></td><td>" << html(stem) << "</td><td class=\"num\">"
       << report::fixed(w.frame->metrics.score(), 3) << "</td><td class=\"num\">" << t.instances
       << "</td><td class=\"num\">" << opt_num(t.mean_iou()) << "</td><td class=\"num\">" << t.missed
@@ -370,32 +362,23 @@ std::string quality_section(const BuildResult& r, const BuildOptions& o) {
   return s.str();
 }
 
-std::string gallery_section(const BuildResult& r, const BuildOptions& o) {
+std::string gallery_section(const BuildResult& r, const Links& links) {
   std::ostringstream s;
   s << "<section id=\"gallery\"><h2>Gallery</h2><p class=\"muted\">The overlay of every frame: objects in their "
        "colour over the greyed scene, background brighter, unlabelled pixels dark. Click a picture for the full "
        "image.</p>";
   for (const SequenceResult& q : r.sequences) {
+    if (!q.ok) continue;  // listed with its reason under failures
     s << "<details open id=\"seq-" << html(url_path(q.id)) << "\" class=\"sequence\" data-sequence=\"" << html(q.id)
       << "\"><summary><b><code>" << html(q.id) << "</code></b> ";
-    if (!q.ok) {
-      s << "<span class=\"bad\">failed</span></summary><p class=\"bad\">" << html(q.error) << "</p></details>";
-      continue;
-    }
     const SequenceFigures f = figures_of(q);
     s << "<span class=\"muted\">" << f.frames << " frames, " << f.objects_found << " objects, " << q.width << "\u00d7"
       << q.height << ", labelled " << opt_share(f.share(f.labelled)) << "</span></summary>";
     for (const auto& w : q.warnings) s << "<p class=\"warn\">" << html(w) << "</p>";
     s << "<div class=\"gallery\">";
     for (const FrameRecord& fr : q.frames) {
-      if (fr.thumbnail.empty()) continue;
-      const std::string img =
-          "<img src=\"" + html(url_path(thumb_path(q.id, fr.stem))) + "\" alt=\"" + html(q.id + " " + fr.stem) + "\">";
-      s << "<figure>";
-      if (o.config.output.overlay)
-        s << "<a href=\"" << html(url_path(overlay_path(q.id, fr.stem))) << "\">" << img << "</a>";
-      else
-        s << img;
+      if (!links.has_thumb(q.id, fr.stem)) continue;
+      s << "<figure>" << links.picture(q.id, fr.stem);
       s << "<figcaption>" << html(fr.stem) << " \u00b7 k=" << fr.index;
       if (fr.index >= 2)
         s << " \u00b7 " << visible(fr) << " obj \u00b7 +" << report::count(placed(fr)) << " px";
@@ -428,8 +411,9 @@ std::string parameters_section(const BuildOptions& o) {
   return s.str();
 }
 
-std::string provenance_section(const BuildResult& r, const BuildOptions& o) {
+std::string provenance_section(const BuildOptions& o, const Links& links) {
   const Provenance p = provenance();
+  const std::string out = html(url_path(links.to_out));
   std::ostringstream s;
   s << "<section id=\"provenance\"><h2>Provenance</h2><table>";
   auto row = [&s](const std::string& k, const std::string& v) {
@@ -438,18 +422,20 @@ std::string provenance_section(const BuildResult& r, const BuildOptions& o) {
   row("gtbuild", p.version + " (" + p.git_commit + ")");
   row("libraries", "PCL " + p.pcl + ", OpenCV " + p.opencv + ", TBB " + p.tbb);
   row("dataset", o.dataset.string());
-  row("output", o.out.string());
   if (o.edits_root) row("edits", o.edits_root->string());
   if (o.reference) row("reference", o.reference->string());
-  row("started (UTC)", r.started_utc);
-  row("finished (UTC)", r.finished_utc);
-  row("wall time", report::fixed(r.wall_seconds, 2) + " s");
-  row("threads", std::to_string(r.threads));
-  s << "</table><p class=\"muted\">The same facts are in <a href=\"../dataset_stats.json\">dataset_stats.json</a>; "
-       "one row per frame in <a href=\"../frames.csv\">frames.csv</a>"
-    << (o.config.output.coco ? "; COCO annotations in <a href=\"../coco.json\">coco.json</a>" : "") << ".</p>";
-  s << "</section>\n";
+  s << "</table><p class=\"muted\">The same facts are in <a href=\"" << out
+    << "dataset_stats.json\">dataset_stats.json</a>; one row per frame in <a href=\"" << out
+    << "frames.csv\">frames.csv</a>";
+  if (o.config.output.coco) s << "; COCO annotations in <a href=\"" << out << "coco.json\">coco.json</a>";
+  s << ".</p><h3>This run</h3><iframe id=\"run\" src=\"run.html\" title=\"this run\"></iframe></section>\n";
   return s.str();
+}
+
+std::string page_head(const std::string& title) {
+  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+         "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>" +
+         html(title) + "</title><style>" + report::stylesheet() + "</style></head>";
 }
 
 }  // namespace
@@ -466,40 +452,72 @@ Bytes make_thumbnail(const RgbImage& overlay) {
   return encode_rgb_jpeg(out, kThumbnailJpegQuality);
 }
 
-std::string build_report_html(const BuildResult& r, const BuildOptions& o) {
+std::string build_report_html(const BuildResult& r, const BuildOptions& o, const std::string& to_out) {
+  const Links links{o.out, to_out, o.config.output.overlay};
   const Corpus c = corpus_of(r);
   std::ostringstream s;
-  s << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
-       "<title>gtbuild report \u2014 "
-    << html(o.dataset.string()) << "</title><style>" << report::stylesheet() << "</style></head><body>\n";
-  s << "<header><h1>gtbuild report</h1><p><code>" << html(o.dataset.string()) << "</code> \u2192 <code>"
-    << html(o.out.string()) << "</code> \u00b7 " << html(r.finished_utc) << " \u00b7 gtbuild "
+  s << page_head("gtbuild report \u2014 " + o.dataset.string()) << "<body>\n";
+  s << "<header><h1>gtbuild report</h1><p><code>" << html(o.dataset.string()) << "</code> \u00b7 gtbuild "
     << html(provenance().version) << "</p></header>\n";
   s << "<nav><a href=\"#summary\">Corpus</a><a href=\"#plots\">Statistics</a>"
     << (o.reference ? "<a href=\"#quality\">Quality</a>" : "") << "<a href=\"#problems\">Failures and warnings ("
     << r.failures.size() << " / " << r.warnings.size()
     << ")</a><a href=\"#gallery\">Gallery</a><a href=\"#parameters\">Parameters</a>"
-       "<a href=\"#provenance\">Provenance</a></nav>\n<main>\n";
+       "<a href=\"#provenance\">Provenance and this run</a></nav>\n<main>\n";
   s << summary_section(r, c) << plots_section(r, c);
-  if (o.reference) s << quality_section(r, o);
-  s << problems_section(r) << gallery_section(r, o) << parameters_section(o) << provenance_section(r, o);
+  if (o.reference) s << quality_section(r, o, links);
+  s << problems_section(r) << gallery_section(r, links) << parameters_section(o) << provenance_section(o, links);
   s << "</main></body></html>\n";
   return s.str();
 }
 
-void write_build_report(const fs::path& out, const BuildResult& r, const BuildOptions& o) {
-  const fs::path final_dir = out / "report";
-  const std::string pid = std::to_string(::getpid());
-  const fs::path staging = out / (".report.staging." + pid), old = out / (".report.old." + pid);
+std::string build_report_run_html(const BuildResult& r, const BuildOptions& o) {
+  std::ostringstream s;
+  s << page_head("gtbuild run") << "<body class=\"run\"><div class=\"plots\"><table id=\"run-facts\">";
+  auto row = [&s](const std::string& k, const std::string& v) {
+    s << "<tr><th>" << html(k) << "</th><td>" << html(v) << "</td></tr>";
+  };
+  row("output", o.out.string());
+  row("started (UTC)", r.started_utc);
+  row("finished (UTC)", r.finished_utc);
+  row("wall time", report::fixed(r.wall_seconds, 2) + " s");
+  row("threads", std::to_string(r.threads));
+  row("sequences", std::to_string(r.built) + " built, " + std::to_string(r.skipped) + " up to date, " +
+                       std::to_string(r.removed) + " removed, " + std::to_string(r.failures.size()) + " failed");
+  for (const std::string& n : r.run_notes) row("note", n);
+  s << "</table>";
+  {
+    Plot p;
+    p.id = "time-per-stage";
+    p.title = "Time per stage (summed over frames)";
+    p.unit = "seconds";
+    p.decimals = 2;
+    p.colour = "#8a6bb0";
+    p.bars = {{"discover", r.times.discover, ""},
+              {"load", r.times.load, ""},
+              {"cluster", r.times.cluster, ""},
+              {"label", r.times.label, ""},
+              {"write", r.times.write, ""}};
+    s << report::vertical_bars(p);
+  }
+  s << "</div></body></html>\n";
+  return s.str();
+}
+
+void write_build_report(const fs::path& dir, const BuildResult& r, const BuildOptions& o) {
+  // The relative URL from DIR/report/ to OUT.
+  std::string to_out = "../";
   std::error_code ec;
+  const fs::path rel = fs::weakly_canonical(dir, ec).lexically_relative(fs::weakly_canonical(o.out, ec));
+  for (const auto& part : rel)
+    if (!part.empty() && part != ".") to_out += "../";
+  const fs::path final_dir = dir / "report";
+  const std::string pid = std::to_string(::getpid());
+  const fs::path staging = dir / (".report.staging." + pid), old = dir / (".report.old." + pid);
   fs::remove_all(staging, ec);
   try {
-    for (const SequenceResult& q : r.sequences)
-      if (q.ok)
-        for (const FrameRecord& f : q.frames)
-          if (!f.thumbnail.empty()) write_file_atomic(staging / thumb_path(q.id, f.stem), f.thumbnail);
-    write_file_atomic(staging / "index.html", build_report_html(r, o));
+    write_file_atomic(staging / "index.html", build_report_html(r, o, to_out));
+    write_file_atomic(staging / "run.html", build_report_run_html(r, o));
     fs::remove_all(old, ec);
     if (fs::exists(final_dir, ec)) fs::rename(final_dir, old);
     fs::rename(staging, final_dir);

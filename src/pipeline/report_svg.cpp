@@ -299,6 +299,9 @@ figure { margin: 0; font-size: 11px; color: var(--muted); }
 figure img { display: block; border: 1px solid var(--line); background: #222; }
 figcaption { max-width: 160px; }
 details > summary { cursor: pointer; }
+iframe#run { width: 100%; height: 290px; border: 1px solid var(--line); border-radius: 4px; background: #fff; }
+body.run { background: #fff; margin: 0; padding: 6px 8px; }
+body.run table { margin-right: 24px; }
 )css";
 }
 

@@ -226,6 +226,29 @@ TEST(CocoJson, MasksDecodeToTheLabelImages) {
   EXPECT_EQ(by_object.at({3, 2})->at("area"), 40 * 30 - 10 * 20);
 }
 
+TEST(CocoJson, PerSequenceFilesAndARootThatIsASequence) {
+  TempDir t;
+  test::write_fixture_sequence(t / "seq");
+  // The dataset root is the sequence itself: its id is the directory's name.
+  const BuildResult r = run_build(options(t / "seq", t / "out"));
+  ASSERT_EQ(r.exit_code(), 0);
+  const json one = json::parse(test::slurp(t / "out/seq/coco.json"));
+  EXPECT_EQ(one["images"][1]["file_name"], "rgb/0001.png");
+  EXPECT_EQ(one["images"][1]["file_root"], "sequence");
+  EXPECT_EQ(one["images"][1]["labels_file"], "labels/0001.png");
+  EXPECT_EQ(one["annotations"].size(), 3u);
+  const json corpus = json::parse(test::slurp(t / "out/coco.json"));
+  ASSERT_EQ(corpus["images"].size(), 3u);
+  for (const json& im : corpus["images"]) {
+    EXPECT_EQ(im["file_root"], "dataset");
+    EXPECT_TRUE(fs::exists(t / "seq" / im["file_name"].get<std::string>())) << im.dump();
+    EXPECT_TRUE(fs::exists(t / "out" / im["labels_file"].get<std::string>())) << im.dump();
+  }
+  // The corpus file is the sequence's, renumbered and re-rooted: same masks.
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_EQ(corpus["annotations"][i]["segmentation"], one["annotations"][i]["segmentation"]);
+}
+
 TEST(CocoJson, CategoriesFromClassNamesOfEdits) {
   TempDir t;
   test::write_fixture_sequence(t / "data/seq");

@@ -251,11 +251,14 @@ TEST(OutputsMesh, BuildWritesOnePlyPerFrameWithTheLabels) {
 
 // ---------------------------------------------------------------- determinism
 
-/// Every regular file under `root`, relative path -> bytes.
+/// Every regular file under `root` but the run logs and the lock, relative path -> bytes.
 std::map<std::string, std::string> tree(const fs::path& root) {
   std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file()) out[fs::relative(e.path(), root).generic_string()] = test::slurp(e.path());
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    const std::string rel = fs::relative(e.path(), root).generic_string();
+    if (!e.is_regular_file() || rel.rfind("logs/", 0) == 0 || rel.rfind(".gtbuild", 0) == 0) continue;
+    out[rel] = test::slurp(e.path());
+  }
   return out;
 }
 
@@ -277,7 +280,7 @@ TEST(OutputsDeterminism, EveryOutputByteIdenticalWhateverThreads) {
   int compared = 0;
   for (const auto& [name, bytes] : a) {
     ASSERT_TRUE(b.count(name)) << name;
-    if (name == "report/index.html") continue;  // shows the run's times: documented exception
+    if (name == "report/run.html") continue;  // this run's times: the documented exception
     if (name == "dataset_stats.json") {
       auto ja = nlohmann::json::parse(bytes), jb = nlohmann::json::parse(b.at(name));
       ja.erase("run");
@@ -289,8 +292,8 @@ TEST(OutputsDeterminism, EveryOutputByteIdenticalWhateverThreads) {
     ++compared;
   }
   EXPECT_TRUE(a.count("a/clouds/0002.pcd") && a.count("b/c/meshes/0001.ply") && a.count("coco.json") &&
-              a.count("report/thumbs/a/0002.jpg"));
-  EXPECT_GE(compared, 2 * 3 * 4 + 4);
+              a.count("a/coco.json") && a.count("a/thumbs/0002.jpg") && a.count("report/index.html"));
+  EXPECT_GE(compared, 2 * 3 * 5 + 2 + 5);
 }
 
 }  // namespace

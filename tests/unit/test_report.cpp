@@ -74,9 +74,9 @@ TEST(Report, StatisticsPlotsAndGalleryWithWorkingLinks) {
   EXPECT_EQ(stat(page, "sequences_failed"), "0");
   // Plots made here, as inline SVG.
   for (const char* plot :
-       {"objects-per-image", "object-sizes", "time-per-stage", "labelled-share", "disturbed-share", "cc-removed-share"})
+       {"objects-per-image", "object-sizes", "labelled-share", "disturbed-share", "cc-removed-share"})
     EXPECT_EQ(occurrences(page, std::string("data-plot=\"") + plot + "\""), 1u) << plot;
-  EXPECT_EQ(occurrences(page, "<svg class=\"plot\""), 6u);
+  EXPECT_EQ(occurrences(page, "<svg class=\"plot\""), 5u);
   // Objects per image: one image with 1 object and one with 2, per sequence -> bars of 2 and 2.
   EXPECT_NE(page.find("<title>1: 2</title>"), std::string::npos);
   EXPECT_NE(page.find("<title>2: 2</title>"), std::string::npos);
@@ -85,7 +85,8 @@ TEST(Report, StatisticsPlotsAndGalleryWithWorkingLinks) {
   const std::vector<std::string> imgs = all_matches(page, "<img src=\"([^\"]+)\"");
   ASSERT_EQ(imgs.size(), 6u);
   for (const std::string& src : imgs) {
-    EXPECT_EQ(src.rfind("thumbs/", 0), 0u) << src;
+    EXPECT_EQ(src.rfind("../", 0), 0u) << src;
+    EXPECT_NE(src.find("/thumbs/"), std::string::npos) << src;
     const fs::path file = t / "out/report" / url_decode(src);
     ASSERT_TRUE(fs::exists(file)) << file;
     const ImageHeader h = read_image_header(read_file(file), file.string());
@@ -93,7 +94,7 @@ TEST(Report, StatisticsPlotsAndGalleryWithWorkingLinks) {
     EXPECT_EQ(h.width, test::kOutW);
     EXPECT_EQ(h.height, test::kOutH);
   }
-  EXPECT_NE(page.find("thumbs/room%20one/a/0002.jpg"), std::string::npos);
+  EXPECT_NE(page.find("src=\"../room%20one/a/thumbs/0002.jpg\""), std::string::npos);
   // Links to the full overlays resolve from report/.
   const std::vector<std::string> links = all_matches(page, "<a href=\"(\\.\\./[^\"#]+)\"");
   std::size_t overlays = 0;
@@ -113,7 +114,14 @@ TEST(Report, StatisticsPlotsAndGalleryWithWorkingLinks) {
   EXPECT_NE(page.find("<tr class=\"nondefault\"><td><code>GT.minConnectedComponentSize</code></td><td><code>50"),
             std::string::npos);
   EXPECT_NE(page.find(provenance().version), std::string::npos);
-  EXPECT_NE(page.find(r.started_utc), std::string::npos);
+  // This run's facts are in run.html, shown in a frame: index.html has no time in it.
+  EXPECT_EQ(page.find(r.started_utc), std::string::npos);
+  EXPECT_NE(page.find("<iframe id=\"run\" src=\"run.html\""), std::string::npos);
+  const std::string run = test::slurp(t / "out/report/run.html");
+  EXPECT_NE(run.find(r.started_utc), std::string::npos);
+  EXPECT_NE(run.find((t / "out").string()), std::string::npos);
+  EXPECT_EQ(occurrences(run, "data-plot=\"time-per-stage\""), 1u);
+  EXPECT_NE(run.find("2 built, 0 up to date"), std::string::npos);
 }
 
 TEST(Report, FailuresAndWarningsWithTheirReasons) {
@@ -224,10 +232,14 @@ TEST(Report, ReplacedAsAWholeAndOffWhenDisabled) {
   test::write_fixture_sequence(t / "data/a");
   test::write_fixture_sequence(t / "data/b");
   ASSERT_EQ(run_build(options(t / "data", t / "out")).exit_code(), 0);
-  ASSERT_TRUE(fs::exists(t / "out/report/thumbs/b/0001.jpg"));
+  ASSERT_TRUE(fs::exists(t / "out/b/thumbs/0001.jpg"));
+  const std::string before = test::slurp(t / "out/report/index.html");
+  ASSERT_NE(before.find("../b/thumbs/0001.jpg"), std::string::npos);
   fs::remove_all(t / "data/b");
   ASSERT_EQ(run_build(options(t / "data", t / "out")).exit_code(), 0);
-  EXPECT_FALSE(fs::exists(t / "out/report/thumbs/b")) << "thumbnails of an earlier build stay behind";
+  const std::string after = test::slurp(t / "out/report/index.html");
+  EXPECT_EQ(after.find("../b/"), std::string::npos) << "a removed sequence stays in the report";
+  EXPECT_NE(after.find("../a/thumbs/0001.jpg"), std::string::npos) << "the skipped sequence's thumbnails";
   for (const auto& e : fs::directory_iterator(t / "out"))
     EXPECT_EQ(e.path().filename().string().find(".report"), std::string::npos) << e.path();
   BuildOptions o = options(t / "data", t / "off");

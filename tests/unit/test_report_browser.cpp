@@ -61,6 +61,11 @@ window.addEventListener('load', function () {
   d.setAttribute('data-svg-laid-out', laid);
   d.setAttribute('data-bars', bars);
   d.setAttribute('data-external', external);
+  // The frame with this run's facts (readable here thanks to --allow-file-access-from-files).
+  var run = null;
+  try { run = document.getElementById('run').contentDocument; } catch (e) {}
+  d.setAttribute('data-run-plots', run ? run.querySelectorAll('svg.plot').length : -1);
+  d.setAttribute('data-run-facts', run && run.getElementById('run-facts') ? 'yes' : 'no');
   d.setAttribute('data-frames', document.querySelector('[data-stat=frames]').textContent);
   d.setAttribute('data-objects', document.querySelector('[data-stat=objects_found]').textContent);
   d.setAttribute('data-failed', document.querySelector('[data-stat=sequences_failed]').textContent);
@@ -104,6 +109,7 @@ TEST(ReportBrowser, HeadlessChromiumShowsStatisticsPlotsAndGallery) {
                           "' --headless --no-sandbox --disable-gpu --disable-dev-shm-usage "
                           "--disable-background-networking --disable-component-update --disable-sync "
                           "--no-first-run --no-default-browser-check --host-resolver-rules='MAP * ~NOTFOUND' "
+                          "--allow-file-access-from-files "
                           "--user-data-dir='" +
                           (t / "profile").string() + "' --virtual-time-budget=5000 --dump-dom 'file://" +
                           (t / "out/report/check.html").string() + "' 2>/dev/null";
@@ -114,10 +120,12 @@ TEST(ReportBrowser, HeadlessChromiumShowsStatisticsPlotsAndGallery) {
   EXPECT_EQ(attribute(dom, "data-gallery"), "6");
   EXPECT_EQ(attribute(dom, "data-images"), "6");
   EXPECT_EQ(attribute(dom, "data-loaded"), "6");
-  // The six plots, laid out with their bars.
-  EXPECT_EQ(attribute(dom, "data-svg"), "6");
-  EXPECT_EQ(attribute(dom, "data-svg-laid-out"), "6");
-  EXPECT_GE(std::stoi(attribute(dom, "data-bars")), 2 + 5 + 5 + 3 * 2);
+  // The five corpus plots, laid out with their bars; the time per stage in the run's frame.
+  EXPECT_EQ(attribute(dom, "data-svg"), "5");
+  EXPECT_EQ(attribute(dom, "data-svg-laid-out"), "5");
+  EXPECT_GE(std::stoi(attribute(dom, "data-bars")), 2 + 5 + 3 * 2);
+  EXPECT_EQ(attribute(dom, "data-run-plots"), "1");
+  EXPECT_EQ(attribute(dom, "data-run-facts"), "yes");
   // The corpus numbers, and nothing fetched from outside file://.
   EXPECT_EQ(attribute(dom, "data-frames"), "6");
   EXPECT_EQ(attribute(dom, "data-objects"), "4 / 4");
