@@ -27,7 +27,7 @@ namespace {
 using json = nlohmann::ordered_json;
 
 constexpr int kThumbnailJpegQuality = 85;
-constexpr std::size_t kWorstFrames = 20;
+constexpr std::size_t kWorstFrames = 10;
 
 // ---------------------------------------------------------------- figures of a sequence
 
@@ -340,7 +340,7 @@ std::string quality_section(const BuildResult& r, const BuildOptions& o, const L
     const std::string& id = w.sequence->id;
     const std::string& stem = w.frame->stem;
     s << "<tr><td>";
-    if (links.has_thumb(id, stem)) s << links.picture(id, stem, 80);
+    if (links.has_thumb(id, stem)) s << links.picture(id, stem, 56);
     s << "</td><td><code>" << html(id) << "</code></td><td>" << html(stem) << "</td><td class=\"num\">"
       << report::fixed(w.frame->metrics.score(), 3) << "</td><td class=\"num\">" << t.instances
       << "</td><td class=\"num\">" << opt_num(t.mean_iou()) << "</td><td class=\"num\">" << t.missed
