@@ -19,6 +19,8 @@ build_pkgs=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   libxxhash-dev         # content hashes of the manifest (incremental builds)
+  chromium              # tests only: the HTML report is opened in headless chromium
+                        # (~290 MB installed with its libraries; without it that test is skipped)
 )
 
 runtime_pkgs=(

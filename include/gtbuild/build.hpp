@@ -14,6 +14,7 @@
 #include "gtbuild/config.hpp"
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/edits.hpp"
+#include "gtbuild/evaluate.hpp"
 #include "gtbuild/labeler.hpp"
 
 namespace gtbuild {
@@ -75,6 +76,7 @@ struct BuildOptions {
   std::filesystem::path out;
   Config config;
   std::optional<std::filesystem::path> edits_root;
+  std::optional<std::filesystem::path> reference;  ///< --reference: evaluate the build (gtbuild eval) against it (not with a shard)
   bool progress = true;  ///< progress line on stderr
   bool force = false;    ///< rebuild every sequence, whatever the manifest says
   bool rehash = false;   ///< hash every input again instead of trusting unchanged size and mtime
@@ -93,6 +95,8 @@ struct BuildResult {
   double wall_seconds = 0.0;
   std::string started_utc, finished_utc;
   int threads = 0;
+  std::optional<EvalResult> quality;  ///< --reference: the evaluation (dataset_stats.json "quality", report)
+  std::string quality_error;          ///< --reference: why the evaluation could not run (also in warnings)
 
   /// 0 when every sequence was built, 1 when some failed (or none was found).
   int exit_code() const;

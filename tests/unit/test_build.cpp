@@ -117,14 +117,15 @@ TEST(Build, FailedRebuildKeepsThePreviousOutput) {
 
 }  // namespace
 
-/// Every output file except the run logs, the lock and dataset_stats.json's
-/// "run" section (times of this run).
+/// Every output file except the run logs, the lock, dataset_stats.json's
+/// "run" section and report/run.html (times of this run).
 std::map<std::string, std::string> output_files(const fs::path& out) {
   std::map<std::string, std::string> m;
   for (const auto& e : fs::recursive_directory_iterator(out)) {
     if (!e.is_regular_file()) continue;
     const std::string rel = fs::relative(e.path(), out).string();
     if (rel.rfind("logs/", 0) == 0 || e.path().filename().string().rfind(".gtbuild", 0) == 0) continue;
+    if (rel == "report/run.html") continue;
     std::string content = test::slurp(e.path());
     if (e.path().filename() == "dataset_stats.json") {
       json j = json::parse(content);
