@@ -43,6 +43,7 @@ add_library(gtbuild_core STATIC
   src/core/filter.cpp
   src/core/changes.cpp
   src/core/labeler.cpp
+  src/core/bump.cpp
   src/core/components.cpp
   src/core/clustering/clustering.cpp
   src/core/clustering/pixel.cpp

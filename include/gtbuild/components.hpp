@@ -25,4 +25,14 @@ struct ComponentFilterResult {
 /// Clear the components of `mask` smaller than `min_size` pixels.
 ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, int connectivity);
 
+/// The surface a pixel at depth z [m] covers, seen by a camera of focal
+/// lengths fx, fy [px]: z²/(fx·fy) [m²] (fronto-parallel; slanted surfaces are larger).
+inline double pixel_area(double z, double fx, double fy) { return z * z / (fx * fy); }
+
+/// Clear the components of `mask` smaller than `min_size` pixels or whose
+/// surface Σ pixel_area(depth) is smaller than `min_area` [m²] (pixels without
+/// depth count nothing). `min_area` <= 0: pixels only.
+ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, double min_area,
+                                              const Image<float>& depth, double fx, double fy, int connectivity);
+
 }  // namespace gtbuild

@@ -7,6 +7,17 @@
 
 namespace gtbuild {
 
+/// Bumped objects (bump.hpp): Bump.* items. Off = the report's rule (vacated pixels 0,
+/// the pixels an earlier object moved into go to the new object).
+struct BumpConfig {
+  bool recover = false;                ///< Bump.Recover: find the motion of earlier objects that left disturbed pixels and keep their label
+  int min_disturbed_pixels = 20;       ///< Bump.MinDisturbedPixels [px]: an earlier object with fewer disturbed pixels is not examined
+  double min_disturbed_share = 0.05;   ///< Bump.MinDisturbedShare [fraction of the object's pixels]: idem, relative
+  double max_shift = 0.08;             ///< Bump.MaxShift [m]: largest translation searched
+  double max_rotation_deg = 15.0;      ///< Bump.MaxRotation [deg]: largest rotation about the support's normal searched
+  double min_fit = 0.8;                ///< Bump.MinFit [fraction]: share of the moved object's visible points that must lie on the new surface
+};
+
 /// Algorithm 1 (SPEC §3): GT.* items of the technical report's Table 1 and ours.
 struct LabelConfig {
   double difference_threshold = 0.010;  ///< GT.DifferenceThreshold, τ_GT [m]: a depth decrease larger than this is a change
@@ -16,6 +27,11 @@ struct LabelConfig {
   double depth_quadratic = 0.0;         ///< GT.DepthQuadraticThreshold, c [1/m]: τ(z) = τ_GT + c·z² (0 = off)
   bool newly_defined_changed = false;   ///< GT.NewlyDefinedAsChanged: pixels undefined in k-1 and valid in k count as changed
   int connectivity = 8;                 ///< GT.Connectivity: 4 or 8, neighbourhood of the connected components
+  bool fill_dropouts = false;           ///< GT.FillDropouts: a pixel undefined in k-1 is compared with its last defined depth and keeps its last label (LastObservation)
+  double grow_threshold = 0.0;          ///< GT.GrowThreshold [m]: after the CC filter the new object grows into neighbouring pixels nearer by more than this (+ c·z²); 0 = off
+  double min_significance = 0.0;        ///< GT.MinSignificance [σ_z]: components whose median depth decrease is below this many σ_z(z) = 0.0012 + 0.0019 (z − 0.4)² m are dropped (0 = off)
+  double min_component_area = 0.0;      ///< GT.MinComponentArea [cm²]: components whose surface (Σ z²/(fx·fy) over their pixels) is smaller are dropped too (0 = off)
+  BumpConfig bump;                      ///< Bump.*
 };
 
 /// Burst averaging: raw/<stem>/<n>.png -> filtered depth (SPEC §1).

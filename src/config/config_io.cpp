@@ -126,6 +126,41 @@ std::vector<Item> items() {
                         [](Config& c) -> bool& { return c.label.newly_defined_changed; }));
     t.push_back(integer("GT.Connectivity", "", 4, 8, "neighbourhood of connected components",
                         [](Config& c) -> int& { return c.label.connectivity; }, {4, 8}));
+    t.push_back(boolean("GT.FillDropouts",
+                        "a pixel without depth in frame k-1 is compared with its last defined depth and keeps its "
+                        "last label: a dropout that comes back is not a newly defined pixel",
+                        [](Config& c) -> bool& { return c.label.fill_dropouts; }));
+    t.push_back(number("GT.GrowThreshold", "m", 0.0, 1.0, false,
+                       "after the CC filter the new object grows into 8-connected pixels that got nearer by more "
+                       "than this (+ c·z² of GT.DepthQuadraticThreshold): hysteresis below τ_GT; 0 = off",
+                       [](Config& c) -> double& { return c.label.grow_threshold; }));
+    t.push_back(number("GT.MinSignificance", "σ_z", 0.0, 100.0, false,
+                       "components of the new object whose median depth decrease is below this many σ_z(z) "
+                       "(the sensor's noise at their median depth) are dropped: noise specks far away; 0 = off",
+                       [](Config& c) -> double& { return c.label.min_significance; }));
+    t.push_back(number("GT.MinComponentArea", "cm²", 0.0, 100000.0, false,
+                       "components of the new object whose surface (Σ z²/(fx·fy) over their pixels) is smaller are "
+                       "dropped too; 0 = off (n_cc in pixels only)",
+                       [](Config& c) -> double& { return c.label.min_component_area; }));
+    t.push_back(boolean("Bump.Recover",
+                        "an earlier object that left disturbed pixels is searched for at a new place (rigid motion); "
+                        "if found, it keeps its label there and its vacated pixels that show the background again "
+                        "become background (false = the report's rule: vacated 0, moved-into pixels to the new object)",
+                        [](Config& c) -> bool& { return c.label.bump.recover; }));
+    t.push_back(integer("Bump.MinDisturbedPixels", "px", 1, 100000000,
+                        "an earlier object with fewer disturbed pixels is not examined",
+                        [](Config& c) -> int& { return c.label.bump.min_disturbed_pixels; }));
+    t.push_back(number("Bump.MinDisturbedShare", "fraction", 0.0, 1.0, false,
+                       "an earlier object with a smaller share of its pixels disturbed is not examined",
+                       [](Config& c) -> double& { return c.label.bump.min_disturbed_share; }));
+    t.push_back(number("Bump.MaxShift", "m", 0.0, 1.0, true, "largest translation of a bumped object searched",
+                       [](Config& c) -> double& { return c.label.bump.max_shift; }));
+    t.push_back(number("Bump.MaxRotation", "deg", 0.0, 90.0, false,
+                       "largest rotation of a bumped object about the support's normal searched",
+                       [](Config& c) -> double& { return c.label.bump.max_rotation_deg; }));
+    t.push_back(number("Bump.MinFit", "fraction", 0.0, 1.0, true,
+                       "share of the moved object's visible points (not hidden by a nearer surface) that must lie on the new surface",
+                       [](Config& c) -> double& { return c.label.bump.min_fit; }));
     t.push_back(number("Filter.OutlierDistance", "m", 0.0, 10.0, true,
                        "burst filter: samples farther than this from the pixel's median are rejected",
                        [](Config& c) -> double& { return c.filter.outlier_distance; }));

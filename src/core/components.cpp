@@ -27,16 +27,36 @@ Components connected_components(const Mask& mask, int connectivity) {
 }
 
 ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, int connectivity) {
+  return remove_small_components(mask, min_size, 0.0, Image<float>(), 1.0, 1.0, connectivity);
+}
+
+ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, double min_area,
+                                              const Image<float>& depth, double fx, double fy, int connectivity) {
+  const bool by_area = min_area > 0.0;
+  if (by_area) {
+    require_same_size(mask, depth, "remove_small_components");
+    if (!(fx > 0.0 && fy > 0.0)) throw std::invalid_argument("remove_small_components: focal lengths must be > 0");
+  }
   ComponentFilterResult r;
-  if (min_size <= 1) {
+  const Components cc = connected_components(mask, connectivity);
+  if (min_size <= 1 && !by_area) {
     // Every component has at least one pixel: nothing to remove, but count them.
-    r.kept_components = static_cast<std::int32_t>(connected_components(mask, connectivity).sizes.size());
+    r.kept_components = static_cast<std::int32_t>(cc.sizes.size());
     return r;
   }
-  const Components cc = connected_components(mask, connectivity);
+  const std::int32_t* id = cc.ids.data();
+  std::vector<double> area;
+  if (by_area) {
+    // Per-component sums in raster order: deterministic.
+    area.assign(cc.sizes.size(), 0.0);
+    const float* z = depth.data();
+    const double inv = 1.0 / (fx * fy);
+    for (std::size_t i = 0; i < mask.size(); ++i)
+      if (id[i] >= 0 && z[i] > 0.0f) area[static_cast<std::size_t>(id[i])] += static_cast<double>(z[i]) * z[i] * inv;
+  }
   std::vector<char> drop(cc.sizes.size(), 0);
   for (std::size_t c = 0; c < cc.sizes.size(); ++c) {
-    if (cc.sizes[c] < min_size) {
+    if (cc.sizes[c] < min_size || (by_area && area[c] < min_area)) {
       drop[c] = 1;
       ++r.removed_components;
       r.removed_pixels += cc.sizes[c];
@@ -46,7 +66,6 @@ ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size,
   }
   if (r.removed_components == 0) return r;
   std::uint8_t* m = mask.data();
-  const std::int32_t* id = cc.ids.data();
   for (std::size_t i = 0; i < mask.size(); ++i)
     if (id[i] >= 0 && drop[static_cast<std::size_t>(id[i])]) m[i] = 0;
   return r;

@@ -1,5 +1,8 @@
 #include "gtbuild/labeler.hpp"
 
+#include <algorithm>
+#include "gtbuild/normals.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -61,6 +64,82 @@ VoteResult vote(const ClusterMap& clusters, const Changes& changes, const LabelC
   return r;
 }
 
+ComponentFilterResult remove_insignificant_components(Mask& object, const DepthImage& previous_depth,
+                                                      const DepthImage& depth, const LabelConfig& config) {
+  ComponentFilterResult r;
+  if (!(config.min_significance > 0.0)) return r;
+  require_same_size(object, depth, "remove_insignificant_components");
+  require_same_size(previous_depth, depth, "remove_insignificant_components");
+  const Components cc = connected_components(object, config.connectivity);
+  const std::size_t n = cc.sizes.size();
+  std::vector<std::vector<float>> decrease(n), z(n);
+  for (std::size_t i = 0; i < object.size(); ++i) {
+    const std::int32_t c = cc.ids[i];
+    if (c < 0 || !(previous_depth[i] > 0.0f && depth[i] > 0.0f)) continue;
+    decrease[static_cast<std::size_t>(c)].push_back(previous_depth[i] - depth[i]);
+    z[static_cast<std::size_t>(c)].push_back(depth[i]);
+  }
+  auto median = [](std::vector<float>& v) {
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return static_cast<double>(*mid);
+  };
+  std::vector<char> drop(n, 0);
+  for (std::size_t c = 0; c < n; ++c) {
+    if (decrease[c].empty()) {
+      ++r.kept_components;
+      continue;
+    }
+    const double zc = median(z[c]);
+    if (median(decrease[c]) < config.min_significance * depth_noise_sigma(zc)) {
+      drop[c] = 1;
+      ++r.removed_components;
+      r.removed_pixels += cc.sizes[c];
+    } else {
+      ++r.kept_components;
+    }
+  }
+  if (r.removed_components == 0) return r;
+  for (std::size_t i = 0; i < object.size(); ++i)
+    if (cc.ids[i] >= 0 && drop[static_cast<std::size_t>(cc.ids[i])]) object[i] = 0;
+  return r;
+}
+
+std::int64_t grow_object(Mask& object, const Changes& changes, const DepthImage& previous_depth,
+                         const DepthImage& depth, const LabelConfig& config) {
+  if (!(config.grow_threshold > 0.0)) return 0;
+  require_same_size(object, changes.map, "grow_object");
+  require_same_size(previous_depth, depth, "grow_object");
+  require_same_size(object, depth, "grow_object");
+  const int w = object.width(), h = object.height();
+  auto eligible = [&](std::size_t i) {
+    const std::uint8_t f = changes.map[i];
+    if (!(f & kComparable) || !(f & kValid) || (f & kDisturbed)) return false;
+    const double zp = previous_depth[i], zk = depth[i];
+    return zp - zk > config.grow_threshold + config.depth_quadratic * zp * zp;
+  };
+  // Breadth-first from every mask pixel: the result is the set of eligible
+  // pixels connected to the mask, whatever the visiting order.
+  std::vector<std::int32_t> queue;
+  for (std::size_t i = 0; i < object.size(); ++i)
+    if (object[i]) queue.push_back(static_cast<std::int32_t>(i));
+  std::int64_t added = 0;
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const int i = queue[head], u = i % w, v = i / w;
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        const int x = u + du, y = v + dv;
+        if ((du == 0 && dv == 0) || x < 0 || y < 0 || x >= w || y >= h) continue;
+        const std::size_t j = static_cast<std::size_t>(y) * w + x;
+        if (object[j] || !eligible(j)) continue;
+        object[j] = 1;
+        ++added;
+        queue.push_back(static_cast<std::int32_t>(j));
+      }
+  }
+  return added;
+}
+
 void update_labels(LabelImage& labels, const Mask& object, const Changes& changes, std::uint16_t k) {
   require_same_size(labels, changes.map, "update_labels");
   require_same_size(object, changes.map, "update_labels");
@@ -81,9 +160,18 @@ LabelImage first_labels(const Changes& first) {
   return s;
 }
 
+void release_moved_pixels(Mask& object, const BumpResult& bumps) {
+  if (bumps.moved.empty()) return;
+  require_same_size(object, bumps.moved, "release_moved_pixels");
+  for (std::size_t i = 0; i < object.size(); ++i)
+    if (bumps.moved[i] != 0) object[i] = 0;
+}
+
 MotionCheck check_motion(const Changes& changes, const Mask& object, const LabelImage& previous_labels,
-                         const MotionConfig& config) {
+                         const MotionConfig& config, const LabelImage& moved) {
   require_same_size(previous_labels, changes.map, "check_motion");
+  if (!moved.empty()) require_same_size(moved, changes.map, "check_motion");
+  const std::uint16_t* mv = moved.empty() ? nullptr : moved.data();
   MotionCheck m;
   // Over the considered scene only: comparable pixels within d_max in either
   // frame. A noisy far field beyond d_max is not evidence of motion.
@@ -96,7 +184,7 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
     if (!(f & kComparable) || !(f & (kValid | kValidPrev))) continue;
     ++comparable;
     if ((f & kDisturbed) && prev[i] == kLabelBackground) ++disturbed;
-    if ((f & kChanged) && !obj[i]) ++unexplained;
+    if ((f & kChanged) && !obj[i] && !(mv && mv[i])) ++unexplained;
   }
   if (comparable <= 0) return m;
   m.disturbed_share = static_cast<double>(disturbed) / static_cast<double>(comparable);
@@ -123,17 +211,28 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
 
 LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth,
                      const DepthImage& depth, const ClusterMap& clusters, const LabelConfig& label_config,
-                     const MotionConfig& motion_config, std::uint16_t k) {
+                     const MotionConfig& motion_config, std::uint16_t k, const CameraIntrinsics& camera,
+                     const DepthImage& background_depth) {
   if (k < 2) throw std::invalid_argument("label_step: frame index must be >= 2");
   require_same_size(previous_labels, depth, "label_step");
   LabelStep step;
-  step.changes = detect_changes(previous_depth, depth, label_config);                            // steps 1, 2
-  VoteResult votes = vote(clusters, step.changes, label_config);                                 // step 3
-  step.counters.cc = remove_small_components(votes.object, label_config.min_component_size,     // step 4
+  step.changes = detect_changes(previous_depth, depth, label_config);                      // steps 1, 2
+  VoteResult votes = vote(clusters, step.changes, label_config);                           // step 3
+  BumpResult bumps;                                                                        // bumped objects
+  if (label_config.bump.recover) {
+    bumps = find_bumped_objects({previous_labels, previous_depth, depth, step.changes, camera}, label_config,
+                                label_config.bump);
+    release_moved_pixels(votes.object, bumps);
+  }
+  step.counters.cc = remove_small_components(votes.object, label_config.min_component_size,  // step 4
+                                             label_config.min_component_area * 1e-4, depth, camera.fx, camera.fy,
                                              label_config.connectivity);
-  step.labels = previous_labels;                                                                 // step 5
+  step.counters.insignificant = remove_insignificant_components(votes.object, previous_depth, depth, label_config);
+  step.counters.grown_pixels = grow_object(votes.object, step.changes, previous_depth, depth, label_config);
+  step.labels = previous_labels;                                                           // step 5
   update_labels(step.labels, votes.object, step.changes, k);
-  step.counters.motion = check_motion(step.changes, votes.object, previous_labels, motion_config);
+  apply_bumps(step.labels, bumps, previous_labels, depth, background_depth, label_config);
+  step.counters.motion = check_motion(step.changes, votes.object, previous_labels, motion_config, bumps.moved);
 
   FrameCounters& c = step.counters;
   c.changes = step.changes.counts;
@@ -143,9 +242,25 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
   c.voted_pixels = votes.voted_pixels;
   c.voted_unchanged = votes.voted_unchanged;
   c.rejected_changed = votes.rejected_changed;
+  c.bumps = std::move(bumps.objects);
   for (std::size_t i = 0; i < step.labels.size(); ++i)
     if (step.labels[i] == k) ++c.object_pixels;
   return step;
+}
+
+void LastObservation::update(const LabelImage& s, const DepthImage& d) {
+  require_same_size(s, d, "LastObservation::update");
+  if (labels.empty()) {
+    labels = s;
+    depth = d;
+    return;
+  }
+  require_same_size(labels, d, "LastObservation::update");
+  for (std::size_t i = 0; i < d.size(); ++i)
+    if (d[i] > 0.0f) {
+      depth[i] = d[i];
+      labels[i] = s[i];
+    }
 }
 
 std::vector<std::int64_t> label_histogram(const LabelImage& labels, std::uint16_t max_label) {

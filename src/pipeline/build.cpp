@@ -163,6 +163,8 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
     const std::size_t n = sequence.frames.size();
     std::size_t next = 0;
     WorkPtr previous;  // frame k-1 after labelling (owned by the serial label stage)
+    DepthImage background;  // the background's last observed depth (serial label stage; Bump.Recover)
+    LastObservation last;   // each pixel's last defined depth and label (serial label stage; GT.FillDropouts)
     std::vector<FrameRecord> records;
     records.reserve(n);
     std::vector<std::vector<ObjectMask>> masks(n);  // by frame index, filled by the (parallel) writing stage
@@ -230,8 +232,10 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                                            std::to_string(w->frame.depth.height()) + " differs from frame " +
                                            previous->frame.stem + "'s " + std::to_string(result.width) + "x" +
                                            std::to_string(result.height));
-                    LabelStep step = label_step(previous->labels, previous->frame.depth, w->frame.depth, w->clusters,
-                                                config.label, config.motion, k);
+                    const bool fill = config.label.fill_dropouts;
+                    LabelStep step = label_step(fill ? last.labels : previous->labels,
+                                                fill ? last.depth : previous->frame.depth, w->frame.depth,
+                                                w->clusters, config.label, config.motion, k, result.camera, background);
                     w->labels = std::move(step.labels);
                     rec.counters = step.counters;
                     if (rec.counters.motion.moved) {
@@ -249,6 +253,8 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                                              previous ? &previous->labels : nullptr,
                                              config.label.connectivity};
                   edits.apply(w->index, w->labels, edit_frame, rec);
+                  if (config.label.bump.recover) update_background_depth(background, w->labels, w->frame.depth);
+                  if (config.label.fill_dropouts) last.update(w->labels, w->frame.depth);
                   rec.label_pixels = label_histogram(w->labels, k);
                   rec.total_pixels = static_cast<std::int64_t>(w->labels.size());
                   records.push_back(rec);

@@ -51,9 +51,28 @@ json frame_json(const FrameRecord& f) {
   j["cc_kept_components"] = c.cc.kept_components;
   j["cc_removed_components"] = c.cc.removed_components;
   j["cc_removed_pixels"] = c.cc.removed_pixels;
+  j["insignificant_removed_pixels"] = c.insignificant.removed_pixels;
+  j["grown_pixels"] = c.grown_pixels;
   j["object_pixels"] = placed_pixels(f);
   j["disturbed_share"] = c.motion.disturbed_share;
   j["unexplained_share"] = c.motion.unexplained_share;
+  if (!c.bumps.empty()) {
+    json bumps = json::array();
+    for (const BumpedObject& b : c.bumps)
+      bumps.push_back({{"label", b.label},
+                       {"object_pixels", b.object_pixels},
+                       {"disturbed_pixels", b.disturbed_pixels},
+                       {"source_points", b.source_points},
+                       {"inliers", b.inliers},
+                       {"identity_inliers", b.identity_inliers},
+                       {"fit", b.fit},
+                       {"shift_m", b.shift_m},
+                       {"rotation_deg", b.rotation_deg},
+                       {"accepted", b.accepted},
+                       {"moved_pixels", b.moved_pixels},
+                       {"restored_background", b.restored_background}});
+    j["bumps"] = bumps;
+  }
   if (f.depth_source == "raw") j["filter_outliers"] = f.filter_outliers;
   j["edits_applied"] = f.edits_applied;
   j["edits_stale"] = f.edits_stale;
@@ -212,8 +231,27 @@ SequenceResult parse_sequence_stats(const std::string& text, const std::string& 
       c.cc.kept_components = f.at("cc_kept_components").get<std::int32_t>();
       c.cc.removed_components = f.at("cc_removed_components").get<std::int32_t>();
       c.cc.removed_pixels = f.at("cc_removed_pixels").get<std::int64_t>();
+      c.grown_pixels = f.value("grown_pixels", std::int64_t{0});
+      c.insignificant.removed_pixels = f.value("insignificant_removed_pixels", std::int64_t{0});
       c.motion.disturbed_share = f.at("disturbed_share").get<double>();
       c.motion.unexplained_share = f.at("unexplained_share").get<double>();
+      if (f.contains("bumps"))
+        for (const json& b : f.at("bumps")) {
+          BumpedObject o;
+          o.label = b.at("label").get<std::uint16_t>();
+          o.object_pixels = b.at("object_pixels").get<std::int64_t>();
+          o.disturbed_pixels = b.at("disturbed_pixels").get<std::int64_t>();
+          o.source_points = b.at("source_points").get<std::int64_t>();
+          o.inliers = b.at("inliers").get<std::int64_t>();
+          o.identity_inliers = b.at("identity_inliers").get<std::int64_t>();
+          o.fit = b.at("fit").get<double>();
+          o.shift_m = b.at("shift_m").get<double>();
+          o.rotation_deg = b.at("rotation_deg").get<double>();
+          o.accepted = b.at("accepted").get<bool>();
+          o.moved_pixels = b.at("moved_pixels").get<std::int64_t>();
+          o.restored_background = b.at("restored_background").get<std::int64_t>();
+          c.bumps.push_back(o);
+        }
       if (f.contains("filter_outliers")) rec.filter_outliers = f.at("filter_outliers").get<std::int64_t>();
       rec.edits_applied = f.at("edits_applied").get<std::int32_t>();
       rec.edits_stale = f.at("edits_stale").get<std::int32_t>();

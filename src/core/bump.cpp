@@ -1,0 +1,315 @@
+#include "gtbuild/bump.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace gtbuild {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+void validate(const BumpConfig& c) {
+  if (c.min_disturbed_pixels < 1) throw std::invalid_argument("Bump.MinDisturbedPixels must be >= 1");
+  if (!(c.min_disturbed_share >= 0.0 && c.min_disturbed_share <= 1.0))
+    throw std::invalid_argument("Bump.MinDisturbedShare must be in [0, 1]");
+  if (!(c.max_shift > 0.0 && c.max_shift <= 1.0)) throw std::invalid_argument("Bump.MaxShift must be in (0, 1] m");
+  if (!(c.max_rotation_deg >= 0.0 && c.max_rotation_deg <= 90.0))
+    throw std::invalid_argument("Bump.MaxRotation must be in [0, 90] deg");
+  if (!(c.min_fit > 0.0 && c.min_fit <= 1.0)) throw std::invalid_argument("Bump.MinFit must be in (0, 1]");
+}
+
+struct Pixel {
+  int u, v;
+};
+
+/// A candidate motion of object j: rotation by θ about the axis n through the
+/// centroid c, then translation t.
+struct Motion {
+  double a = 0, b = 0, h = 0;  ///< translation along e1, e2 (in the support plane) and n [m]
+  double theta = 0;            ///< rotation about n [rad]
+};
+
+class ObjectFit {
+ public:
+  ObjectFit(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& centroid, const Eigen::Vector3f& normal,
+            const DepthImage& depth, const CameraIntrinsics& camera, const LabelConfig& label_config)
+      : points_(points), c_(centroid), n_(normal), depth_(depth), cam_(camera), label_(label_config) {
+    // A basis of the support plane.
+    Eigen::Vector3f x = std::abs(n_.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
+    e1_ = (x - n_ * n_.dot(x)).normalized();
+    e2_ = n_.cross(e1_);
+  }
+
+  Eigen::Isometry3f transform(const Motion& m) const {
+    Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
+    const Eigen::Matrix3f r = Eigen::AngleAxisf(static_cast<float>(m.theta), n_).toRotationMatrix();
+    t.linear() = r;
+    t.translation() = c_ - r * c_ + static_cast<float>(m.a) * e1_ + static_cast<float>(m.b) * e2_ +
+                      static_cast<float>(m.h) * n_;
+    return t;
+  }
+
+  /// Inliers minus free-space violations of the points (every `stride`-th) moved by `m`.
+  std::int64_t score(const Motion& m, std::size_t stride, std::int64_t* inliers = nullptr,
+                     std::int64_t* violated = nullptr) const {
+    const Eigen::Isometry3f t = transform(m);
+    std::int64_t in = 0, violations = 0;
+    for (std::size_t i = 0; i < points_.size(); i += stride) {
+      const Eigen::Vector3f y = t * points_[i];
+      if (y.z() <= 0.0f) continue;
+      const int u = static_cast<int>(std::lround(cam_.fx * y.x() / y.z() + cam_.cx));
+      const int v = static_cast<int>(std::lround(cam_.fy * y.y() / y.z() + cam_.cy));
+      if (u < 0 || v < 0 || u >= depth_.width() || v >= depth_.height()) continue;
+      const float d = depth_(u, v);
+      if (d <= 0.0f) continue;
+      const double tol = change_threshold(label_, y.z());
+      const double diff = static_cast<double>(d) - static_cast<double>(y.z());
+      if (std::abs(diff) <= tol)
+        ++in;
+      else if (diff > tol)
+        ++violations;  // the camera sees through where the object would be
+    }
+    if (inliers) *inliers = in;
+    if (violated) *violated = violations;
+    return in - violations;
+  }
+
+  /// The best motion on a grid (deterministic: ties go to the lowest grid index).
+  Motion search(const Motion& centre, double half_shift, double shift_step, double half_h, double h_step,
+                double half_theta, double theta_step, std::size_t stride) const {
+    const int na = static_cast<int>(std::lround(half_shift / shift_step));
+    const int nh = static_cast<int>(std::lround(half_h / h_step));
+    const int nt = theta_step > 0.0 ? static_cast<int>(std::lround(half_theta / theta_step)) : 0;
+    const int sa = 2 * na + 1, sh = 2 * nh + 1, st = 2 * nt + 1;
+    const std::int64_t total = static_cast<std::int64_t>(sa) * sa * sh * st;
+    auto motion_at = [&](std::int64_t idx) {
+      Motion m = centre;
+      const int it = static_cast<int>(idx % st);
+      idx /= st;
+      const int ih = static_cast<int>(idx % sh);
+      idx /= sh;
+      const int ib = static_cast<int>(idx % sa);
+      const int ia = static_cast<int>(idx / sa);
+      m.a += (ia - na) * shift_step;
+      m.b += (ib - na) * shift_step;
+      m.h += (ih - nh) * h_step;
+      m.theta += (it - nt) * theta_step;
+      return m;
+    };
+    using Best = std::pair<std::int64_t, std::int64_t>;  // (score, -index): max keeps the lowest index on ties
+    const Best best = tbb::parallel_reduce(
+        tbb::blocked_range<std::int64_t>(0, total, 64), Best{std::numeric_limits<std::int64_t>::min(), 0},
+        [&](const tbb::blocked_range<std::int64_t>& r, Best acc) {
+          for (std::int64_t i = r.begin(); i != r.end(); ++i) acc = std::max(acc, Best{score(motion_at(i), stride), -i});
+          return acc;
+        },
+        [](const Best& x, const Best& y) { return std::max(x, y); });
+    return motion_at(-best.second);
+  }
+
+ private:
+  const std::vector<Eigen::Vector3f>& points_;
+  Eigen::Vector3f c_, n_, e1_, e2_;
+  const DepthImage& depth_;
+  const CameraIntrinsics& cam_;
+  const LabelConfig& label_;
+};
+
+/// Normal of the support under object j: a plane fitted to the background
+/// pixels around j's bounding box (iteratively re-fitted to the points near
+/// the plane), oriented towards the camera. Falls back to the camera's up.
+Eigen::Vector3f support_normal(const BumpInputs& in, std::uint16_t j, int u0, int v0, int u1, int v1) {
+  const int margin = std::max(10, std::max(u1 - u0, v1 - v0) / 3);
+  const int ua = std::max(0, u0 - margin), ub = std::min(in.depth.width() - 1, u1 + margin);
+  // The lower half of the box and below it: the support the object rests on
+  // (the camera looks down at it); above the object a wall may dominate.
+  const int va = std::max(0, (v0 + v1) / 2), vb = std::min(in.depth.height() - 1, v1 + margin);
+  std::vector<Eigen::Vector3f> pts;
+  for (int v = va; v <= vb; v += 2)
+    for (int u = ua; u <= ub; u += 2) {
+      const float z = in.previous_depth(u, v);
+      if (z > 0.0f && in.previous_labels(u, v) == kLabelBackground) pts.push_back(in.camera.unproject(u, v, z));
+    }
+  (void)j;
+  const Eigen::Vector3f fallback(0.0f, -1.0f, 0.0f);
+  if (pts.size() < 30) return fallback;
+  std::vector<char> use(pts.size(), 1);
+  Eigen::Vector3f normal = fallback, mean = Eigen::Vector3f::Zero();
+  for (int iter = 0; iter < 4; ++iter) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      if (use[i]) m += pts[i].cast<double>(), ++n;
+    if (n < 30) break;
+    m /= static_cast<double>(n);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      if (use[i]) {
+        const Eigen::Vector3d d = pts[i].cast<double>() - m;
+        cov += d * d.transpose();
+      }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    normal = es.eigenvectors().col(0).cast<float>();
+    mean = m.cast<float>();
+    const float keep = iter < 2 ? 0.03f : 0.015f;  // [m] from the plane
+    for (std::size_t i = 0; i < pts.size(); ++i) use[i] = std::abs(normal.dot(pts[i] - mean)) <= keep;
+  }
+  if (normal.dot(-mean) < 0.0f) normal = -normal;  // towards the camera
+  return normal.normalized();
+}
+
+}  // namespace
+
+BumpResult find_bumped_objects(const BumpInputs& in, const LabelConfig& label_config, const BumpConfig& config) {
+  validate(config);
+  require_same_size(in.previous_labels, in.depth, "find_bumped_objects");
+  require_same_size(in.previous_depth, in.depth, "find_bumped_objects");
+  require_same_size(in.changes.map, in.depth, "find_bumped_objects");
+  BumpResult result;
+  const int w = in.depth.width(), h = in.depth.height();
+  std::uint16_t max_label = 0;
+  for (std::size_t i = 0; i < in.previous_labels.size(); ++i) max_label = std::max(max_label, in.previous_labels[i]);
+  if (max_label < 2) return result;
+  std::vector<std::int64_t> pixels(max_label + 1u, 0), disturbed(max_label + 1u, 0);
+  for (std::size_t i = 0; i < in.previous_labels.size(); ++i) {
+    const std::uint16_t l = in.previous_labels[i];
+    ++pixels[l];
+    if (in.changes.map[i] & kDisturbed) ++disturbed[l];
+  }
+  for (std::uint16_t j = 2; j <= max_label; ++j) {
+    if (disturbed[j] < config.min_disturbed_pixels ||
+        static_cast<double>(disturbed[j]) < config.min_disturbed_share * static_cast<double>(pixels[j]))
+      continue;
+    BumpedObject obj;
+    obj.label = j;
+    obj.object_pixels = pixels[j];
+    obj.disturbed_pixels = disturbed[j];
+    // The object's points in frame k-1.
+    std::vector<Eigen::Vector3f> pts;
+    int u0 = w, v0 = h, u1 = -1, v1 = -1;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        if (in.previous_labels(u, v) != j) continue;
+        const float z = in.previous_depth(u, v);
+        if (z <= 0.0f) continue;
+        pts.push_back(in.camera.unproject(u, v, z));
+        sum += pts.back().cast<double>();
+        u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+      }
+    obj.source_points = static_cast<std::int64_t>(pts.size());
+    if (pts.size() < static_cast<std::size_t>(config.min_disturbed_pixels)) {
+      result.objects.push_back(obj);
+      continue;
+    }
+    const Eigen::Vector3f centroid = (sum / static_cast<double>(pts.size())).cast<float>();
+    const Eigen::Vector3f normal = support_normal(in, j, u0, v0, u1, v1);
+    const ObjectFit fit(pts, centroid, normal, in.depth, in.camera, label_config);
+
+    // Coarse to fine: 1 cm and 3° steps on a subsample, then 2.5 mm and 1° on all points.
+    const double max_theta = config.max_rotation_deg * kPi / 180.0;
+    const std::size_t coarse_stride = std::max<std::size_t>(1, pts.size() / 600);
+    const std::size_t fine_stride = std::max<std::size_t>(1, pts.size() / 3000);
+    Motion m = fit.search(Motion{}, config.max_shift, 0.01, 0.01, 0.01, max_theta, 3.0 * kPi / 180.0, coarse_stride);
+    m = fit.search(m, 0.01, 0.0025, 0.005, 0.0025, 2.0 * kPi / 180.0, 1.0 * kPi / 180.0, fine_stride);
+
+    std::int64_t in_fit = 0, in_identity = 0, viol_fit = 0;
+    const std::int64_t score_fit = fit.score(m, 1, &in_fit, &viol_fit);
+    const std::int64_t score_identity = fit.score(Motion{}, 1, &in_identity);
+    obj.inliers = in_fit;
+    obj.identity_inliers = in_identity;
+    // Of the points that are seen after the motion (not hidden behind a nearer
+    // surface, e.g. the new object), the share on the new surface.
+    obj.fit = in_fit + viol_fit > 0 ? static_cast<double>(in_fit) / static_cast<double>(in_fit + viol_fit) : 0.0;
+    const Eigen::Isometry3f t = fit.transform(m);
+    obj.shift_m = static_cast<double>((t * centroid - centroid).norm());
+    obj.rotation_deg = m.theta * 180.0 / kPi;
+    // Accepted when the moved object is seen where it should be, and explains
+    // at least half of its disturbed pixels better than staying in place.
+    obj.accepted = obj.fit >= config.min_fit && in_fit >= config.min_disturbed_pixels &&
+                   2 * (score_fit - score_identity) >= obj.disturbed_pixels;
+    if (obj.accepted) {
+      if (result.moved.empty()) result.moved = LabelImage(w, h, 0);
+      // Where the object is now: frame-k pixels whose point, moved back, lands
+      // on j's surface of frame k-1.
+      int qa = w, qb = -1, ra = h, rb = -1;
+      for (const Eigen::Vector3f& p : pts) {
+        const Eigen::Vector3f y = t * p;
+        if (y.z() <= 0.0f) continue;
+        const int u = static_cast<int>(std::lround(in.camera.fx * y.x() / y.z() + in.camera.cx));
+        const int v = static_cast<int>(std::lround(in.camera.fy * y.y() / y.z() + in.camera.cy));
+        qa = std::min(qa, u), qb = std::max(qb, u), ra = std::min(ra, v), rb = std::max(rb, v);
+      }
+      qa = std::max(0, qa - 3), qb = std::min(w - 1, qb + 3), ra = std::max(0, ra - 3), rb = std::min(h - 1, rb + 3);
+      const Eigen::Isometry3f back = t.inverse();
+      for (int v = ra; v <= rb; ++v)
+        for (int u = qa; u <= qb; ++u) {
+          if (!(in.changes.map(u, v) & kValid) || result.moved(u, v) != 0) continue;
+          const Eigen::Vector3f x = back * in.camera.unproject(u, v, in.depth(u, v));
+          if (x.z() <= 0.0f) continue;
+          const int pu = static_cast<int>(std::lround(in.camera.fx * x.x() / x.z() + in.camera.cx));
+          const int pv = static_cast<int>(std::lround(in.camera.fy * x.y() / x.z() + in.camera.cy));
+          if (pu < 0 || pv < 0 || pu >= w || pv >= h || in.previous_labels(pu, pv) != j) continue;
+          const float z = in.previous_depth(pu, pv);
+          if (z > 0.0f && std::abs(static_cast<double>(z) - x.z()) <= change_threshold(label_config, x.z())) {
+            result.moved(u, v) = j;
+            ++obj.moved_pixels;
+          }
+        }
+      result.moved_pixels += obj.moved_pixels;
+    }
+    result.objects.push_back(obj);
+  }
+  return result;
+}
+
+void apply_bumps(LabelImage& labels, BumpResult& bumps, const LabelImage& previous_labels, const DepthImage& depth,
+                 const DepthImage& background_depth, const LabelConfig& label_config) {
+  if (bumps.moved.empty()) return;
+  require_same_size(labels, bumps.moved, "apply_bumps");
+  require_same_size(labels, previous_labels, "apply_bumps");
+  require_same_size(labels, depth, "apply_bumps");
+  const bool memory = !background_depth.empty();
+  if (memory) require_same_size(labels, background_depth, "apply_bumps");
+  std::uint16_t max_label = 0;
+  for (const BumpedObject& o : bumps.objects) max_label = std::max(max_label, o.label);
+  std::vector<char> moved_label(max_label + 1u, 0);
+  std::vector<std::int64_t> restored(max_label + 1u, 0);
+  for (const BumpedObject& o : bumps.objects)
+    if (o.accepted) moved_label[o.label] = 1;
+  const float dmax = static_cast<float>(label_config.max_dist);
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const std::uint16_t m = bumps.moved[i];
+    if (m != 0) {
+      labels[i] = m;
+      continue;
+    }
+    const std::uint16_t p = previous_labels[i];
+    if (p > max_label || !moved_label[p] || !memory) continue;
+    // Vacated by a moved object: background again where the depth is the background's.
+    if (labels[i] != p && labels[i] != kLabelNone) continue;  // taken by the new object
+    const float z = depth[i], b = background_depth[i];
+    if (z > 0.0f && z <= dmax && b > 0.0f &&
+        std::abs(static_cast<double>(z) - b) <= change_threshold(label_config, std::max(z, b))) {
+      labels[i] = kLabelBackground;
+      ++restored[p];
+    }
+  }
+  for (BumpedObject& o : bumps.objects) o.restored_background = o.label <= max_label ? restored[o.label] : 0;
+}
+
+void update_background_depth(DepthImage& memory, const LabelImage& labels, const DepthImage& depth) {
+  require_same_size(labels, depth, "update_background_depth");
+  if (memory.empty()) memory = DepthImage(depth.width(), depth.height(), 0.0f);
+  require_same_size(memory, depth, "update_background_depth");
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] == kLabelBackground && depth[i] > 0.0f) memory[i] = depth[i];
+}
+
+}  // namespace gtbuild
