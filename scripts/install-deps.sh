@@ -4,6 +4,9 @@
 #
 #   scripts/install-deps.sh            build + test dependencies
 #   scripts/install-deps.sh --runtime  only the shared libraries the binary needs
+#   scripts/install-deps.sh --slurm-tools  CI-only tools of scripts/slurm-check.sh and
+#                                      scripts/k8s-check.sh (a single-node Slurm, PyYAML),
+#                                      never needed by the program or its tests
 set -euo pipefail
 
 mode=${1:-build}
@@ -29,10 +32,19 @@ runtime_pkgs=(
   libtbb12 libxxhash0
 )
 
+# Not a dependency of gtbuild: a single-node Slurm (slurmctld, slurmd, the client
+# commands) with munge authentication for scripts/slurm-check.sh, and PyYAML for
+# scripts/k8s-check.sh to read the Kubernetes manifest. The daemons are started
+# by those scripts only (Debian's service units are not used).
+slurm_tool_pkgs=(
+  slurm-wlm munge python3-yaml
+)
+
 case "$mode" in
   build|--build) pkgs=("${build_pkgs[@]}") ;;
   --runtime) pkgs=("${runtime_pkgs[@]}") ;;
-  *) echo "install-deps.sh: unknown mode '$mode' (use --runtime or nothing)" >&2; exit 2 ;;
+  --slurm-tools) pkgs=("${slurm_tool_pkgs[@]}") ;;
+  *) echo "install-deps.sh: unknown mode '$mode' (use --runtime, --slurm-tools or nothing)" >&2; exit 2 ;;
 esac
 
 SUDO=""
