@@ -208,52 +208,6 @@ for ((i = 0; i < shards; i++)); do
 done
 
 # --- merged shards == one build, byte for byte
-python3 - "$tmp/out/one" "$tmp/out/sharded" "$shards" <<'EOF'
-import json, os, sys
-one, sharded, shards = sys.argv[1], sys.argv[2], int(sys.argv[3])
-
-def outputs(root):
-    """Every output file but the run logs, the locks, the shards' state,
-    dataset_stats.json's "run" section and report/run.html (this run's times)."""
-    files = {}
-    for d, _, names in os.walk(root):
-        for n in names:
-            path = os.path.join(d, n)
-            rel = os.path.relpath(path, root)
-            if rel.startswith(("logs/", "shards/", ".gtbuild")) or rel == "report/run.html":
-                continue
-            with open(path, "rb") as f:
-                data = f.read()
-            if rel == "dataset_stats.json":
-                stats = json.loads(data)
-                stats.pop("run")
-                data = json.dumps(stats, sort_keys=True).encode()
-            files[rel] = data
-    return files
-
-a, b = outputs(one), outputs(sharded)
-problems = [f"only in the single build: {r}" for r in sorted(a.keys() - b.keys())]
-problems += [f"only in the merged shards: {r}" for r in sorted(b.keys() - a.keys())]
-problems += [f"differs: {r}" for r in sorted(a.keys() & b.keys()) if a[r] != b[r]]
-labels = sum(1 for r in a if "/labels/" in r)
-stats = sum(1 for r in a if r.endswith("/stats.json"))
-if labels == 0 or stats != 5 or "dataset_stats.json" not in a:
-    problems.append(f"the single build is incomplete: {labels} label images, {stats} sequence stats")
-
-# Each sequence built by exactly one shard.
-owners = {}
-for i in range(shards):
-    with open(os.path.join(sharded, "shards", f"{i}-of-{shards}", "manifest.json")) as f:
-        for seq in json.load(f)["sequences"]:
-            owners.setdefault(seq, []).append(i)
-problems += [f"{seq} built by shards {o}" for seq, o in sorted(owners.items()) if len(o) != 1]
-if len(owners) != stats:
-    problems.append(f"the shards built {len(owners)} sequences, the single build {stats}")
-print(f"slurm-check: {len(a)} files compared ({labels} label images, {stats} sequence stats); "
-      f"sequences per shard: {[sum(1 for o in owners.values() if o[0] == i) for i in range(shards)]}")
-if problems:
-    print("slurm-check: merged shards differ from one build:\n  " + "\n  ".join(problems), file=sys.stderr)
-    sys.exit(1)
-EOF
+python3 scripts/compare-outputs.py "$tmp/out/one" "$tmp/out/sharded" "$shards" 5
 ok=1
 say "merged output of $shards Slurm array tasks is byte-identical to one build"
