@@ -203,7 +203,7 @@ tasks=$(scontrol -o show job "$array_id" | grep -c 'JobState=COMPLETED .*ExitCod
   exit 1
 }
 for ((i = 0; i < shards; i++)); do
-  grep -q "^gtbuild-array: task $i of $shards " "$tmp/out/sharded/logs/slurm-${array_id}_$i.out" ||
+  grep -q "^gtbuild-array: job $array_id task $i = shard $i of $shards " "$tmp/out/sharded/logs/slurm-${array_id}_$i.out" ||
     { echo "slurm-check: task $i's log does not say it ran as shard $i of $shards" >&2; exit 1; }
 done
 

@@ -39,7 +39,8 @@ fi
 
 # One worker thread per CPU Slurm gave this task (all of the node's otherwise).
 threads=${SLURM_CPUS_PER_TASK:-0}
-echo "gtbuild-array: task ${SLURM_ARRAY_TASK_ID} of ${SLURM_ARRAY_TASK_COUNT:-?} (job ${SLURM_ARRAY_JOB_ID:-?}) on $(hostname), ${threads} threads"
+echo "gtbuild-array: job ${SLURM_ARRAY_JOB_ID:-?} task ${SLURM_ARRAY_TASK_ID} = shard" \
+  "$((SLURM_ARRAY_TASK_ID - ${SLURM_ARRAY_TASK_MIN:-0})) of ${SLURM_ARRAY_TASK_COUNT:-?} on $(hostname), ${threads} threads"
 # Exit status as gtbuild's: 0 all built, 1 some sequences failed (listed), 2 bad
 # command line or configuration, 3 internal error, 4 OUT's shard locked by another run.
 exec "${GTBUILD:-gtbuild}" --threads "$threads" build "$data" --out "$out" --shard auto "$@"

@@ -38,4 +38,13 @@ class OutputLock {
   std::string previous_holder_;
 };
 
+/// What OUT/<name> says without taking it: `held` while a process has it
+/// locked, and the holder's record, which stays non-empty when that holder was
+/// killed or crashed (a clean end empties it). No lock file: not held, no record.
+struct LockState {
+  bool held = false;
+  std::string record;
+};
+LockState probe_lock(const std::filesystem::path& dir, const std::string& name);
+
 }  // namespace gtbuild

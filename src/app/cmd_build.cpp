@@ -99,7 +99,9 @@ Command add_build_command(CLI::App& app, GlobalArgs& global) {
             o.rehash = args->rehash;
             o.shard = parse_shard(args->shard);
             const BuildResult r = run_build(o);
-            report(r, global, args->out, o.shard ? ("shard " + args->shard).c_str() : "build");
+            const std::string what =
+                o.shard ? "shard " + std::to_string(o.shard->index) + "/" + std::to_string(o.shard->count) : "build";
+            report(r, global, args->out, what.c_str());
             if (r.quality && (!global.quiet || !r.failures.empty())) {
               const auto miou = r.quality->quality.all.mean_iou();
               std::fprintf(stderr, "gtbuild: against %s: mean IoU %s over %lld objects, %lld missed\n",

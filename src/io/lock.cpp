@@ -46,6 +46,21 @@ OutputLock::OutputLock(const std::filesystem::path& dir, const std::string& name
   }
 }
 
+LockState probe_lock(const std::filesystem::path& dir, const std::string& name) {
+  LockState state;
+  const std::filesystem::path file = dir / name;
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENOENT) return state;
+    throw std::runtime_error(file.string() + ": cannot read lock file: " + std::strerror(errno));
+  }
+  // A shared lock fails while a run holds the exclusive one; taken, it changes nothing.
+  state.held = ::flock(fd, LOCK_SH | LOCK_NB) != 0;
+  state.record = read_all(fd);
+  ::close(fd);
+  return state;
+}
+
 void OutputLock::release_cleanly() {
   if (fd_ >= 0 && ::ftruncate(fd_, 0) != 0) {
   }

@@ -50,6 +50,18 @@ BuildResult run_merge(const fs::path& out, bool progress) {
     if (!shards.count(i))
       throw InputError((out / "shards" / (std::to_string(i) + "-of-" + std::to_string(count))).string(),
                        "shard " + std::to_string(i) + " of " + std::to_string(count) + " is missing");
+  // Each shard's last run must have finished: not running now, not killed on the way.
+  for (int i = 0; i < count; ++i) {
+    const std::string dir = (std::to_string(i) + "-of-" + std::to_string(count));
+    const LockState lock_state = probe_lock(out, ".gtbuild.shard-" + dir + ".lock");
+    const std::string what = "shard " + std::to_string(i) + " of " + std::to_string(count);
+    if (lock_state.held)
+      throw InputError((out / "shards" / dir).string(),
+                       what + " is still running (" + lock_state.record + "): merge when every shard has ended");
+    if (!lock_state.record.empty())
+      throw InputError((out / "shards" / dir).string(), what + " did not finish (" + lock_state.record +
+                                                            " was killed or crashed): run that shard again");
+  }
   const Manifest& first = shards.begin()->second;
   for (const auto& [i, m] : shards)
     if (m.program != first.program || m.config_hash != first.config_hash)
@@ -98,6 +110,16 @@ BuildResult run_merge(const fs::path& out, bool progress) {
     const fs::path f = out / ids[i] / "stats.json";
     r.sequences[i] = parse_sequence_stats(read_text_file(f), f.string());
   });
+  // This night's work is the shards' work: their counts and stage times, summed.
+  for (int i = 0; i < count; ++i) {
+    const fs::path stats = out / "shards" / (std::to_string(i) + "-of-" + std::to_string(count)) / "dataset_stats.json";
+    const auto run = nlohmann::json::parse(read_text_file(stats)).at("run");
+    r.built += run.at("sequences").at("built").get<std::size_t>();
+    r.skipped += run.at("sequences").at("skipped").get<std::size_t>();
+    const auto& t = run.at("time_per_stage_seconds");
+    r.times += StageTimes{t.at("discover").get<double>(), t.at("load").get<double>(), t.at("cluster").get<double>(),
+                          t.at("label").get<double>(), t.at("write").get<double>()};
+  }
   r.sequences_found = merged.found;
   r.failures = merged.failures;
   r.warnings = merged.warnings;
