@@ -60,9 +60,10 @@ std::map<std::string, std::string> outputs(const fs::path& out) {
 
 /// Run a shell command line with extra environment, the engines' variables cleared first.
 RunResult run_shell(const std::string& env, const std::string& command) {
-  const std::string cmd = "env -u JOB_COMPLETION_INDEX -u GTBUILD_SHARDS -u SLURM_ARRAY_TASK_ID -u "
-                          "SLURM_ARRAY_TASK_MIN -u SLURM_ARRAY_TASK_COUNT -u SLURM_ARRAY_TASK_STEP " +
-                          env + " " + command + " 2>&1";
+  const std::string cmd =
+      "env -u JOB_COMPLETION_INDEX -u GTBUILD_SHARDS -u SLURM_ARRAY_TASK_ID -u "
+      "SLURM_ARRAY_TASK_MIN -u SLURM_ARRAY_TASK_COUNT -u SLURM_ARRAY_TASK_STEP " +
+      env + " " + command + " 2>&1";
   RunResult r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -90,7 +91,8 @@ TEST(Deploy, SlurmArrayScriptBuildsOneShardPerTask) {
   const std::string gtbuild = std::string("GTBUILD='") + GTBUILD_BINARY + "'";
   // Not in an array task, or an array with a step: refused before any work.
   EXPECT_EQ(run_shell(gtbuild, script + args).status, 2);
-  RunResult r = run_shell(gtbuild + " SLURM_ARRAY_TASK_ID=2 SLURM_ARRAY_TASK_COUNT=2 SLURM_ARRAY_TASK_STEP=2", script + args);
+  RunResult r =
+      run_shell(gtbuild + " SLURM_ARRAY_TASK_ID=2 SLURM_ARRAY_TASK_COUNT=2 SLURM_ARRAY_TASK_STEP=2", script + args);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_FALSE(fs::exists(t / "sharded"));
   // An array 10-12 (Slurm numbers the tasks by their id; the shard is id - min).
@@ -113,7 +115,7 @@ TEST(Deploy, SlurmArrayScriptBuildsOneShardPerTask) {
   EXPECT_EQ(r.status, 0) << r.output;
   ASSERT_EQ(test::run_gtbuild("build " + q(t / "data") + " --out " + q(t / "one") + kSmall + " -q").status, 0);
   EXPECT_EQ(outputs(t / "sharded"), outputs(t / "one"));
-  // The script's own default array and the shard count it implies agree with its usage line.
+  // Without --array on the sbatch command line, the script's own array starts at 0.
   const std::string sbatch = test::slurp(kSource / "deploy/slurm/gtbuild-array.sbatch");
   EXPECT_EQ(find(sbatch, "\n#SBATCH --array=(0)-[0-9]+\n"), "0") << "the default array must start at 0";
 }
@@ -140,18 +142,18 @@ TEST(Deploy, KubernetesIndexedJobSetsTheEnvironmentGtbuildReads) {
   TempDir t;
   make_dataset(t / "data", 4);
   const int n = std::stoi(completions);
-  const std::string cmd = "'" + std::string(GTBUILD_BINARY) + "' -q build " + q(t / "data") + " --out " +
-                          q(t / "out") + kSmall + " --shard auto";
+  const std::string cmd = "'" + std::string(GTBUILD_BINARY) + "' -q build " + q(t / "data") + " --out " + q(t / "out") +
+                          kSmall + " --shard auto";
   for (int i = 0; i < n; ++i) {
     const RunResult r = run_shell("JOB_COMPLETION_INDEX=" + std::to_string(i) + " GTBUILD_SHARDS=" + shards, cmd);
     EXPECT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(fs::exists(t / ("out/shards/" + std::to_string(i) + "-of-" + shards + "/manifest.json")));
   }
   const std::string merge = test::slurp(kSource / "deploy/kubernetes/gtbuild-merge.yaml");
-  EXPECT_NE(merge.find("args: [\"merge\", \"" + a[static_cast<std::size_t>(
-                                                     std::find(a.begin(), a.end(), "--out") - a.begin() + 1)] +
-                       "\"]"),
-            std::string::npos);
+  const auto out_flag = std::find(a.begin(), a.end(), "--out");
+  ASSERT_TRUE(out_flag != a.end() && out_flag + 1 != a.end()) << args;
+  EXPECT_NE(merge.find("args: [\"merge\", \"" + out_flag[1] + "\"]"), std::string::npos)
+      << "the merge Job must run gtbuild merge on the shards' OUT";
   const RunResult m = test::run_gtbuild("merge " + q(t / "out") + " -q");
   EXPECT_EQ(m.status, 0) << m.output;
   EXPECT_EQ(run_section(t / "out")["sequences"]["built"], 4);
@@ -166,9 +168,9 @@ TEST(NightlyMerge, CountsTheShardsWorkAndRefusesUnfinishedShards) {
   RunResult r = test::run_gtbuild("merge " + q(t / "out") + " -q");
   ASSERT_EQ(r.status, 0) << r.output;
   const auto shard_built = [&](int i) {
-    return json::parse(test::slurp(t / ("out/shards/" + std::to_string(i) + "-of-2/dataset_stats.json")))["run"]
-        ["sequences"]["built"]
-            .get<int>();
+    return json::parse(test::slurp(
+        t / ("out/shards/" + std::to_string(i) + "-of-2/dataset_stats.json")))["run"]["sequences"]["built"]
+        .get<int>();
   };
   EXPECT_GT(shard_built(0), 0);
   EXPECT_GT(shard_built(1), 0);
