@@ -34,6 +34,10 @@ struct Manifest {
   std::string config_hash;   ///< of the effective configuration
   std::string shard;         ///< "" for a whole build, "I/N" for a shard
   std::size_t found = 0;     ///< sequences of this build's share (complete + failed)
+  /// A shard's: hash of every sequence id of the dataset with its frame count
+  /// (the input of the share), so that merge sees whether all shards divided
+  /// the same dataset. Empty for a whole build.
+  std::string dataset_hash;
   std::map<std::string, SequenceEntry> sequences;  ///< by sequence id: outputs complete in OUT
   std::vector<SequenceFailure> failures;           ///< sequences that failed in that run
   std::vector<std::string> warnings;               ///< discovery warnings of that run

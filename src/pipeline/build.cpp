@@ -344,6 +344,18 @@ bool failure_is_mine(const std::string& id, const Shard& shard) {
          shard.index;
 }
 
+/// What a shard's share is computed from: every sequence id with its frame
+/// count, and the ids that failed discovery, in id order.
+std::string dataset_hash(const Discovery& found) {
+  std::vector<std::string> lines;
+  for (const auto& s : found.sequences) lines.push_back(s.id + " " + std::to_string(s.frames.size()));
+  for (const auto& f : found.failures) lines.push_back(f.id + " failed");
+  std::sort(lines.begin(), lines.end());
+  std::string all;
+  for (const auto& l : lines) all += l + "\n";
+  return content_hash(all);
+}
+
 std::string shard_dir_name(const Shard& s) {
   return std::to_string(s.index) + "-of-" + std::to_string(s.count);
 }
@@ -448,6 +460,7 @@ BuildResult run_build(const BuildOptions& options) {
   next.config_hash = content_hash(config_to_json(options.config, -1));
   next.shard = options.shard ? std::to_string(options.shard->index) + "/" + std::to_string(options.shard->count) : "";
   next.warnings = out.discovery_warnings;
+  if (options.shard) next.dataset_hash = dataset_hash(found);
 
   std::int64_t total_frames = 0;
   for (const auto* s : share) total_frames += static_cast<std::int64_t>(s->frames.size());

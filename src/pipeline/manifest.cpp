@@ -87,6 +87,7 @@ std::string manifest_json(const Manifest& m) {
   j["config_hash"] = m.config_hash;
   j["shard"] = m.shard;
   j["found"] = m.found;
+  if (!m.dataset_hash.empty()) j["dataset_hash"] = m.dataset_hash;
   json seqs = json::object();
   for (const auto& [id, e] : m.sequences) {
     json inputs = json::array();
@@ -114,6 +115,7 @@ Manifest load_manifest(const fs::path& file) {
     m.config_hash = j.at("config_hash").get<std::string>();
     m.shard = j.at("shard").get<std::string>();
     m.found = j.at("found").get<std::size_t>();
+    if (j.contains("dataset_hash")) m.dataset_hash = j.at("dataset_hash").get<std::string>();
     for (const auto& [id, e] : j.at("sequences").items()) {
       SequenceEntry s;
       s.key = e.at("key").get<std::string>();

@@ -63,10 +63,17 @@ BuildResult run_merge(const fs::path& out, bool progress) {
                                                             " was killed or crashed): run that shard again");
   }
   const Manifest& first = shards.begin()->second;
-  for (const auto& [i, m] : shards)
+  for (const auto& [i, m] : shards) {
+    const std::string dir = (out / "shards" / (std::to_string(i) + "-of-" + std::to_string(count))).string();
     if (m.program != first.program || m.config_hash != first.config_hash)
-      throw InputError((out / "shards" / (std::to_string(i) + "-of-" + std::to_string(count))).string(),
-                       "shard built by another program or configuration than shard 0");
+      throw InputError(dir, "shard built by another program or configuration than shard 0");
+    // Each sequence in exactly one shard only if all divided the same dataset.
+    if (m.dataset_hash != first.dataset_hash)
+      throw InputError(dir, "shard " + std::to_string(i) + " of " + std::to_string(count) +
+                                " divided another state of the dataset than shard 0 (sequences added, removed or "
+                                "changed in length between the shards' runs, or a shard that did not run this "
+                                "time): run every shard again");
+  }
 
   // The options of the shards' build (configuration, dataset) from shard 0's statistics.
   BuildOptions options;

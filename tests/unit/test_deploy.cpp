@@ -203,6 +203,26 @@ TEST(NightlyMerge, CountsTheShardsWorkAndRefusesUnfinishedShards) {
   EXPECT_EQ(outputs(t / "out"), merged);
 }
 
+TEST(NightlyMerge, RefusesShardsThatDividedAnotherDataset) {
+  TempDir t;
+  make_dataset(t / "data", 4);
+  const std::string build = "build " + q(t / "data") + " --out " + q(t / "out") + kSmall + " -q --shard ";
+  ASSERT_EQ(test::run_gtbuild(build + "0/2").status, 0);
+  ASSERT_EQ(test::run_gtbuild(build + "1/2").status, 0);
+  ASSERT_EQ(test::run_gtbuild("merge " + q(t / "out") + " -q").status, 0);
+  // A new recording; only shard 0 runs the next night (shard 1's results are last night's).
+  make_dataset(t / "data", 6);
+  ASSERT_EQ(test::run_gtbuild(build + "0/2").status, 0);
+  RunResult r = test::run_gtbuild("merge " + q(t / "out"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("divided another state of the dataset than shard 0"), std::string::npos) << r.output;
+  ASSERT_EQ(test::run_gtbuild(build + "1/2").status, 0);
+  r = test::run_gtbuild("merge " + q(t / "out") + " -q");
+  EXPECT_EQ(r.status, 0) << r.output;
+  ASSERT_EQ(test::run_gtbuild("build " + q(t / "data") + " --out " + q(t / "one") + kSmall + " -q").status, 0);
+  EXPECT_EQ(outputs(t / "out"), outputs(t / "one"));
+}
+
 TEST(NightlyMerge, ProbeLockSeesHeldKilledAndCleanLocks) {
   TempDir t;
   EXPECT_FALSE(probe_lock(t.path(), "x.lock").held);
