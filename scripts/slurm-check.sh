@@ -3,7 +3,10 @@
 # single-node Slurm on localhost (Debian's slurm-wlm 22.05 with munge), run
 # deploy/slurm/submit.sh (an array job of N shards, then the merge job), and
 # check that the merged dataset is byte-identical to one `gtbuild build` of the
-# same data. Stops every daemon it started, also on failure or Ctrl-C.
+# same data; then a second night with one recording broken: its task fails
+# (exit 1), the merge still runs and lists it (exit 1), the other sequences are
+# skipped, and the result equals the single build's second run. Stops every
+# daemon it started, also on failure or Ctrl-C.
 #
 #   scripts/slurm-check.sh [--gtbuild BIN] [--shards N] [--keep]
 #
@@ -209,5 +212,36 @@ done
 
 # --- merged shards == one build, byte for byte
 python3 scripts/compare-outputs.py "$tmp/out/one" "$tmp/out/sharded" "$shards" 5
-ok=1
 say "merged output of $shards Slurm array tasks is byte-identical to one build"
+
+# --- the next night: one recording broken, the rest unchanged. Its task exits 1,
+# the merge still runs (afterany), lists the failure and exits 1; the other
+# sequences are skipped, and the result equals the single build's next run.
+broken=$(cd "$tmp/data" && find . -name 0002.png -path '*/rgb/*' | sort | head -n 1)
+broken=${broken#./}
+broken=${broken%/rgb/0002.png}
+find "$tmp/data/$broken" -name 0002.png -exec sh -c 'printf broken >"$1"' sh {} \;
+status=0
+"$gtbuild" -q --threads 1 build "$tmp/data" --out "$tmp/out/one" 2>/dev/null || status=$?
+[ "$status" = 1 ] || { echo "slurm-check: the single build with $broken broken ended with $status, not 1" >&2; exit 1; }
+env "$marker" GTBUILD="$gtbuild" timeout 900 bash deploy/slurm/submit.sh --shards "$shards" --cpus 1 --mem 1G --wait \
+  "$tmp/data" "$tmp/out/sharded" >"$tmp/submit.log" 2>&1 &
+merge_status=0
+wait $! || merge_status=$?
+cat "$tmp/submit.log"
+[ "$merge_status" = 1 ] || { echo "slurm-check: with $broken broken the merge ended with $merge_status, not 1" >&2; exit 1; }
+array_id=$(sed -n 's/^gtbuild shards: job \([0-9]*\) .*/\1/p' "$tmp/submit.log")
+failed_tasks=$(scontrol -o show job "$array_id" | grep -c 'JobState=FAILED .*ExitCode=1:0' || true)
+[ "$failed_tasks" = 1 ] || { echo "slurm-check: $failed_tasks array tasks failed with exit 1, expected 1" >&2; exit 1; }
+grep -q "gtbuild: error: $broken: " "$tmp"/out/sharded/logs/slurm-*-merge.out ||
+  { echo "slurm-check: the merge's log does not name $broken" >&2; exit 1; }
+python3 scripts/compare-outputs.py "$tmp/out/one" "$tmp/out/sharded" "$shards" 5 1
+python3 -c '
+import json, sys
+run = json.load(open(sys.argv[1]))["run"]["sequences"]
+built, skipped = run["built"], run["skipped"]
+if (built, skipped) != (0, 4):
+    sys.exit(f"slurm-check: the second night built {built} and skipped {skipped}, expected 0 and 4")
+' "$tmp/out/sharded/dataset_stats.json"
+ok=1
+say "next night with $broken broken: its task failed, the merge listed it (exit 1), 4 sequences skipped, same bytes as one build"
