@@ -10,7 +10,7 @@ namespace gtbuild {
 /// Bumped objects (bump.hpp): Bump.* items. Off = the report's rule (vacated pixels 0,
 /// the pixels an earlier object moved into go to the new object).
 struct BumpConfig {
-  bool recover = false;                ///< Bump.Recover: find the motion of earlier objects that left disturbed pixels and keep their label
+  bool recover = true;                 ///< Bump.Recover: find the motion of earlier objects that left disturbed pixels and keep their label
   int min_disturbed_pixels = 20;       ///< Bump.MinDisturbedPixels [px]: an earlier object with fewer disturbed pixels is not examined
   double min_disturbed_share = 0.05;   ///< Bump.MinDisturbedShare [fraction of the object's pixels]: idem, relative
   double max_shift = 0.08;             ///< Bump.MaxShift [m]: largest translation searched
@@ -23,14 +23,14 @@ struct LabelConfig {
   double difference_threshold = 0.010;  ///< GT.DifferenceThreshold, τ_GT [m]: a depth decrease larger than this is a change
   double perc_threshold = 0.80;         ///< GT.PercThreshold, α_GT [fraction]: share of a cluster's comparable pixels that must change
   double max_dist = 2.0;                ///< GT.MaxDist, d_max [m]: only points with depth <= d_max are considered
-  int min_component_size = 1000;        ///< GT.minConnectedComponentSize, n_cc [px]: smaller components of a new object are dropped
+  int min_component_size = 30;          ///< GT.minConnectedComponentSize, n_cc [px]: smaller components of a new object are dropped
   double depth_quadratic = 0.0;         ///< GT.DepthQuadraticThreshold, c [1/m]: τ(z) = τ_GT + c·z² (0 = off)
-  bool newly_defined_changed = false;   ///< GT.NewlyDefinedAsChanged: pixels undefined in k-1 and valid in k count as changed
+  bool newly_defined_changed = true;    ///< GT.NewlyDefinedAsChanged: pixels undefined in k-1 and valid in k count as changed
   int connectivity = 8;                 ///< GT.Connectivity: 4 or 8, neighbourhood of the connected components
-  bool fill_dropouts = false;           ///< GT.FillDropouts: a pixel undefined in k-1 is compared with its last defined depth and keeps its last label (LastObservation)
-  double grow_threshold = 0.0;          ///< GT.GrowThreshold [m]: after the CC filter the new object grows into neighbouring pixels nearer by more than this (+ c·z²); 0 = off
-  double min_significance = 0.0;        ///< GT.MinSignificance [σ_z]: components whose median depth decrease is below this many σ_z(z) = 0.0012 + 0.0019 (z − 0.4)² m are dropped (0 = off)
-  double min_component_area = 0.0;      ///< GT.MinComponentArea [cm²]: components whose surface (Σ z²/(fx·fy) over their pixels) is smaller are dropped too (0 = off)
+  bool fill_dropouts = true;            ///< GT.FillDropouts: a pixel undefined in k-1 is compared with its last defined depth and keeps its last label (LastObservation)
+  double grow_threshold = 0.004;          ///< GT.GrowThreshold [m]: after the CC filter the new object grows into neighbouring pixels nearer by more than this (+ c·z²); 0 = off
+  double min_significance = 2.0;        ///< GT.MinSignificance [σ_z]: components whose median depth decrease is below this many σ_z(z) = 0.0012 + 0.0019 (z − 0.4)² m are dropped (0 = off)
+  double min_component_area = 3.0;      ///< GT.MinComponentArea [cm²]: components whose surface (Σ z²/(fx·fy) over their pixels) is smaller are dropped too (0 = off)
   BumpConfig bump;                      ///< Bump.*
 };
 
@@ -76,7 +76,7 @@ struct MultimodalConfig {
 
 /// Which over-segmentation the cluster vote uses.
 struct ClusterConfig {
-  std::string method = "pixel";  ///< Cluster.Method: pixel | vccs | planar | multimodal
+  std::string method = "multimodal";  ///< Cluster.Method: pixel | vccs | planar | multimodal
   double max_depth = 0.0;        ///< Cluster.MaxDepth [m]: cluster pixels up to this depth, then keep the parts within d_max (0 = d_max). A sweep over d_max sets it to the largest d_max so one clustering serves every point.
   VccsConfig vccs;
   PlanarConfig planar;

@@ -80,9 +80,12 @@ class ObjectFit {
     return in - violations;
   }
 
-  /// The best motion on a grid (deterministic: ties go to the lowest grid index).
+  /// The best motion on a grid. An integer score has plateaus (motions within
+  /// a fraction of a pixel score the same): with `plateau_centre` the result is
+  /// the mean of the grid motions of the best score, else the lowest grid index
+  /// of the best score. Deterministic either way.
   Motion search(const Motion& centre, double half_shift, double shift_step, double half_h, double h_step,
-                double half_theta, double theta_step, std::size_t stride) const {
+                double half_theta, double theta_step, std::size_t stride, bool plateau_centre = false) const {
     const int na = static_cast<int>(std::lround(half_shift / shift_step));
     const int nh = static_cast<int>(std::lround(half_h / h_step));
     const int nt = theta_step > 0.0 ? static_cast<int>(std::lround(half_theta / theta_step)) : 0;
@@ -110,7 +113,18 @@ class ObjectFit {
           return acc;
         },
         [](const Best& x, const Best& y) { return std::max(x, y); });
-    return motion_at(-best.second);
+    if (!plateau_centre) return motion_at(-best.second);
+    Motion mean;
+    mean.a = mean.b = mean.h = mean.theta = 0.0;
+    std::int64_t n = 0;
+    for (std::int64_t i = 0; i < total; ++i) {  // serial: a fixed order of the sums
+      if (score(motion_at(i), stride) != best.first) continue;
+      const Motion m = motion_at(i);
+      mean.a += m.a, mean.b += m.b, mean.h += m.h, mean.theta += m.theta;
+      ++n;
+    }
+    mean.a /= n, mean.b /= n, mean.h /= n, mean.theta /= n;
+    return mean;
   }
 
  private:
@@ -217,7 +231,7 @@ BumpResult find_bumped_objects(const BumpInputs& in, const LabelConfig& label_co
     const std::size_t coarse_stride = std::max<std::size_t>(1, pts.size() / 600);
     const std::size_t fine_stride = std::max<std::size_t>(1, pts.size() / 3000);
     Motion m = fit.search(Motion{}, config.max_shift, 0.01, 0.01, 0.01, max_theta, 3.0 * kPi / 180.0, coarse_stride);
-    m = fit.search(m, 0.01, 0.0025, 0.005, 0.0025, 2.0 * kPi / 180.0, 1.0 * kPi / 180.0, fine_stride);
+    m = fit.search(m, 0.01, 0.0025, 0.005, 0.0025, 2.0 * kPi / 180.0, 1.0 * kPi / 180.0, fine_stride, true);
 
     std::int64_t in_fit = 0, in_identity = 0, viol_fit = 0;
     const std::int64_t score_fit = fit.score(m, 1, &in_fit, &viol_fit);

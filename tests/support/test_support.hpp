@@ -14,6 +14,8 @@
 #include <sstream>
 #include <string>
 
+#include "gtbuild/config.hpp"
+#include "gtbuild/config_io.hpp"
 #include "gtbuild/files.hpp"
 #include "gtbuild/image.hpp"
 #include "gtbuild/image_io.hpp"
@@ -44,6 +46,14 @@ class TempDir {
 };
 
 inline DepthImage flat(int w, int h, float z) { return DepthImage(w, h, z); }
+
+/// configs/arp3d-tr4.json: the report's values and rules (the reference behaviour).
+inline Config report_config() {
+  Config c;
+  apply_config_file(c, std::string(GTBUILD_SOURCE_DIR) + "/configs/arp3d-tr4.json");
+  return c;
+}
+inline LabelConfig report_rules() { return report_config().label; }
 
 /// Set the depth of the rectangle [u0, u1) x [v0, v1).
 inline void paint(DepthImage& d, int u0, int v0, int u1, int v1, float z) {

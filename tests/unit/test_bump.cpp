@@ -42,17 +42,17 @@ ClusterMap pixel_clusters(const DepthImage& d, double dmax) {
   return make_clusterer(ClusterConfig{})->cluster(FrameView{d, no_rgb, cam, valid});
 }
 
-struct Run {
+struct BumpRun {
   LabelImage s2, s3;
   FrameCounters c3;
 };
 
 /// Frames 1 (empty), 2 (box placed), 3 (`f3`: box moved, new object placed).
-Run run(const DepthImage& f1, const DepthImage& f2, const DepthImage& f3, const LabelConfig& cfg) {
+BumpRun run(const DepthImage& f1, const DepthImage& f2, const DepthImage& f3, const LabelConfig& cfg) {
   MotionConfig motion;
   motion.action = "ignore";
   const CameraIntrinsics cam = small_camera();
-  Run r;
+  BumpRun r;
   LabelImage s1 = first_labels(classify_first(f1, cfg));
   DepthImage background;
   update_background_depth(background, s1, f1);
@@ -79,7 +79,7 @@ TEST(Bump, ShiftedBoxKeepsItsLabelAndItsOldPlaceIsBackgroundAgain) {
   paint(f2, 40, 40, 70, 70, kBox);
   paint(f3, 46, 40, 76, 70, kBox);   // shifted by 6 px: 6 * 1.4 m / 131.25 px = 6.4 cm
   paint(f3, 110, 40, 140, 70, kNew); // the new object
-  const Run r = run(f1, f2, f3, config(true));
+  const BumpRun r = run(f1, f2, f3, config(true));
   ASSERT_EQ(count(r.s2, 2), 900);
   ASSERT_EQ(r.c3.bumps.size(), 1u);
   EXPECT_TRUE(r.c3.bumps[0].accepted);
@@ -102,7 +102,7 @@ TEST(Bump, ReportRuleGivesTheVacatedPixelsZeroAndTheMovedIntoPixelsToTheNewObjec
   paint(f2, 40, 40, 70, 70, kBox);
   paint(f3, 46, 40, 76, 70, kBox);
   paint(f3, 110, 40, 140, 70, kNew);
-  const Run r = run(f1, f2, f3, config(false));
+  const BumpRun r = run(f1, f2, f3, config(false));
   EXPECT_TRUE(r.c3.bumps.empty());
   EXPECT_EQ(count_in(r.s3, 0, 40, 40, 46, 70), 180);  // disturbed
   EXPECT_EQ(count_in(r.s3, 3, 70, 40, 76, 70), 180);  // changed: voted for the new object
@@ -128,7 +128,7 @@ TEST(Bump, TurnedBoxIsFoundAtItsNewPose) {
       }
     }
   paint(f3, 110, 40, 140, 70, kNew);
-  const Run r = run(f1, f2, f3, config(true));
+  const BumpRun r = run(f1, f2, f3, config(true));
   ASSERT_EQ(r.c3.bumps.size(), 1u);
   ASSERT_TRUE(r.c3.bumps[0].accepted);
   EXPECT_NEAR(std::abs(r.c3.bumps[0].rotation_deg), 8.0, 1.5);
@@ -148,7 +148,7 @@ TEST(Bump, RemovedObjectIsNotFoundElsewhere) {
   DepthImage f2 = f1, f3 = f1;
   paint(f2, 40, 40, 70, 70, kBox);
   paint(f3, 110, 40, 140, 70, kNew);
-  const Run r = run(f1, f2, f3, config(true));
+  const BumpRun r = run(f1, f2, f3, config(true));
   ASSERT_EQ(r.c3.bumps.size(), 1u);
   EXPECT_FALSE(r.c3.bumps[0].accepted);
   EXPECT_EQ(count_in(r.s3, 0, 40, 40, 70, 70), 900);
@@ -162,7 +162,7 @@ TEST(Bump, ObjectThatDidNotMoveIsNotExamined) {
   paint(f2, 40, 40, 70, 70, kBox);
   paint(f3, 40, 40, 70, 70, kBox);
   paint(f3, 110, 40, 140, 70, kNew);
-  const Run r = run(f1, f2, f3, config(true));
+  const BumpRun r = run(f1, f2, f3, config(true));
   EXPECT_TRUE(r.c3.bumps.empty());
   EXPECT_EQ(count(r.s3, 2), 900);
   EXPECT_EQ(count(r.s3, 3), 900);

@@ -50,6 +50,13 @@ TEST(Config, Arp3dConfigHasTable1Values) {
   EXPECT_EQ(c.label.min_component_size, 1000);
   EXPECT_FALSE(c.label.newly_defined_changed);
   EXPECT_DOUBLE_EQ(c.label.depth_quadratic, 0.0);
+  // The report's rules: none of gtbuild's extensions, its clustering method.
+  EXPECT_FALSE(c.label.fill_dropouts);
+  EXPECT_FALSE(c.label.bump.recover);
+  EXPECT_DOUBLE_EQ(c.label.grow_threshold, 0.0);
+  EXPECT_DOUBLE_EQ(c.label.min_significance, 0.0);
+  EXPECT_DOUBLE_EQ(c.label.min_component_area, 0.0);
+  EXPECT_EQ(c.cluster.method, "planar");
 }
 
 TEST(Config, JsonRoundTripIsComplete) {

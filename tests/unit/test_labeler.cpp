@@ -15,8 +15,9 @@ using test::paint;
 
 constexpr int W = 64, H = 48;
 
+// The hand-made sequences of the foundation: the report's rules (arp3d-tr4).
 LabelConfig small_cc() {
-  LabelConfig c;
+  LabelConfig c = test::report_rules();
   c.min_component_size = 10;
   return c;
 }
@@ -46,7 +47,7 @@ TEST(Labeler, FirstFrameIsBackgroundOnValidPixels) {
   DepthImage d = flat(W, H, 1.5f);
   paint(d, 0, 0, 5, 5, 0.0f);   // undefined
   paint(d, 10, 0, 15, 5, 2.5f); // beyond d_max
-  const LabelImage s = first_labels(classify_first(d, LabelConfig{}));
+  const LabelImage s = first_labels(classify_first(d, test::report_rules()));
   EXPECT_EQ(count(s, 0), 50);
   EXPECT_EQ(count(s, 1), W * H - 50);
   EXPECT_EQ(s(2, 2), 0);
@@ -160,7 +161,7 @@ TEST(Labeler, SmallComponentsAreRemoved) {
   DepthImage f1 = flat(W, H, 1.5f), f2 = f1;
   paint(f2, 0, 0, 10, 10, 1.2f);   // 100 px
   paint(f2, 30, 0, 39, 11, 1.2f);  // 99 px
-  LabelConfig cfg;
+  LabelConfig cfg = test::report_rules();
   cfg.min_component_size = 100;
   std::vector<FrameCounters> c;
   const LabelImage s = run({f1, f2}, cfg, &c);
@@ -175,7 +176,7 @@ TEST(Labeler, DiagonalNeighboursJoinOnlyWithEightConnectivity) {
   DepthImage f1 = flat(W, H, 1.5f), f2 = f1;
   paint(f2, 0, 0, 6, 6, 1.2f);   // 36 px
   paint(f2, 6, 6, 12, 12, 1.2f); // 36 px touching at a corner
-  LabelConfig cfg;
+  LabelConfig cfg = test::report_rules();
   cfg.min_component_size = 50;
   EXPECT_EQ(count(run({f1, f2}, cfg), 2), 72);
   cfg.connectivity = 4;
@@ -201,7 +202,7 @@ TEST_P(ClusterVote, AlphaDecides) {
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) m.ids(u, v) = (v == 0 && u < 20) ? 0 : next++;
   m.count = next;
-  LabelConfig cfg;
+  LabelConfig cfg = test::report_rules();
   cfg.min_component_size = 1;
   MotionConfig motion;
   const LabelImage s1 = first_labels(classify_first(f1, cfg));
@@ -230,7 +231,7 @@ TEST(Labeler, VotingClusterTakesItsNewlyDefinedPixels) {
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) m.ids(u, v) = (v == 0 && u < 15) ? 0 : next++;
   m.count = next;
-  LabelConfig cfg;
+  LabelConfig cfg = test::report_rules();
   cfg.min_component_size = 1;
   const LabelImage s1 = first_labels(classify_first(f1, cfg));
   const LabelStep step = label_step(s1, f1, f2, m, cfg, MotionConfig{}, 2);
@@ -277,7 +278,7 @@ TEST(Labeler, BumpedObjectIsNotCameraMotion) {
   DepthImage f3 = f1;
   test::paint(f3, 20, 10, 50, 34, 1.2f);  // object 2 moved right
   test::paint(f3, 52, 36, 60, 44, 1.3f);  // object 3
-  LabelConfig cfg;
+  LabelConfig cfg = test::report_rules();
   cfg.min_component_size = 10;
   MotionConfig motion;
   const LabelImage s1 = first_labels(classify_first(f1, cfg));

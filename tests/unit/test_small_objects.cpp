@@ -147,11 +147,7 @@ Outcome label_two_frames(const DepthImage& f1, const DepthImage& f2, const Label
   return o;
 }
 
-Config arp3d_tr4() {
-  Config c;
-  apply_config_file(c, std::string(GTBUILD_SOURCE_DIR) + "/configs/arp3d-tr4.json");
-  return c;
-}
+Config arp3d_tr4() { return test::report_config(); }
 
 /// The ball scene: a floor 1.4 m below a camera tilted by 35°; a 4 cm ball on
 /// the floor where the camera sees it at 2.5 m.
