@@ -17,8 +17,15 @@ option(GTBUILD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 include(cmake/Warnings.cmake)
 include(cmake/Version.cmake)
 
-# Reproducible builds: no absolute source paths in the binary.
+# Reproducible builds (scripts/repro-check.sh): no absolute source or build
+# paths in the binary (the last matching map wins, so a build directory inside
+# the tree maps to "build"), deterministic static archives (no timestamps,
+# uids or modes, whatever binutils' default), no __DATE__/__TIME__, and the
+# version from git (cmake/Version.cmake).
 add_compile_options("-ffile-prefix-map=${CMAKE_SOURCE_DIR}=." "-ffile-prefix-map=${CMAKE_BINARY_DIR}=build")
+set(CMAKE_CXX_ARCHIVE_CREATE "<CMAKE_AR> qcD <TARGET> <LINK_FLAGS> <OBJECTS>")
+set(CMAKE_CXX_ARCHIVE_APPEND "<CMAKE_AR> qD <TARGET> <LINK_FLAGS> <OBJECTS>")
+set(CMAKE_CXX_ARCHIVE_FINISH "<CMAKE_RANLIB> -D <TARGET>")
 if(GTBUILD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -2,8 +2,14 @@
 # The one list of gtbuild's system dependencies (Debian 12 "bookworm").
 # Used by the README, .ci/run and the Dockerfile. Non-interactive, idempotent.
 #
-#   scripts/install-deps.sh            build + test dependencies
-#   scripts/install-deps.sh --runtime  only the shared libraries the binary needs
+#   scripts/install-deps.sh                    build + test dependencies
+#   scripts/install-deps.sh --runtime          only the shared libraries the binary needs
+#                                              (the Dockerfile's runtime stage)
+#   scripts/install-deps.sh --container-tools  CI-only tools that build and run the
+#                                              image without a Docker engine (buildah,
+#                                              podman, debootstrap for the base image);
+#                                              used by scripts/container-check.sh, never
+#                                              by the program or its tests
 set -euo pipefail
 
 mode=${1:-build}
@@ -26,10 +32,17 @@ runtime_pkgs=(
   libtbb12
 )
 
+# Not a dependency of gtbuild: what CI needs to build the OCI image and run it
+# in chroot isolation (buildah), import a debootstrapped base image (podman).
+container_tool_pkgs=(
+  buildah podman debootstrap
+)
+
 case "$mode" in
   build|--build) pkgs=("${build_pkgs[@]}") ;;
   --runtime) pkgs=("${runtime_pkgs[@]}") ;;
-  *) echo "install-deps.sh: unknown mode '$mode' (use --runtime or nothing)" >&2; exit 2 ;;
+  --container-tools) pkgs=("${container_tool_pkgs[@]}") ;;
+  *) echo "install-deps.sh: unknown mode '$mode' (use --runtime, --container-tools or nothing)" >&2; exit 2 ;;
 esac
 
 SUDO=""
