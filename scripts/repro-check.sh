@@ -68,10 +68,11 @@ checkout() {
 build() {
   local src=$1 bld=$2 t0
   t0=$(date +%s)
-  cmake -S "$src" -B "$bld" -DCMAKE_BUILD_TYPE=Release -DGTBUILD_WERROR=ON >"$bld.configure.log" 2>&1 ||
-    { cat "$bld.configure.log"; return 1; }
-  cmake --build "$bld" --target gtbuild -j"$(nproc)" >"$bld.build.log" 2>&1 ||
-    { tail -50 "$bld.build.log"; return 1; }
+  mkdir -p "$bld"
+  cmake -S "$src" -B "$bld" -DCMAKE_BUILD_TYPE=Release -DGTBUILD_WERROR=ON >"$bld/configure.log" 2>&1 ||
+    { cat "$bld/configure.log"; return 1; }
+  cmake --build "$bld" --target gtbuild -j"$(nproc)" >"$bld/build.log" 2>&1 ||
+    { tail -50 "$bld/build.log"; return 1; }
   echo "repro-check: built $bld/gtbuild in $(($(date +%s) - t0)) s"
 }
 
