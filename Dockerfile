@@ -1,22 +1,48 @@
-# gtbuild container: a build-and-test stage and a slim runtime stage.
-#   docker build -t gtbuild .
-#   docker run --rm -v /data:/data:ro -v /out:/out gtbuild build /data --out /out
-FROM debian:bookworm AS build
+# gtbuild container image: a build-and-test stage and a slim runtime stage.
+# CI builds and runs it for real (scripts/container-check.sh, buildah; see
+# docs/container.md). The steps are the script calls CI runs on the host.
+#
+#   docker build -t gtbuild \
+#     --build-arg GTBUILD_GIT_COMMIT=$(git rev-parse HEAD) \
+#     --build-arg GTBUILD_GIT_DESCRIBE=$(git describe --tags --always --dirty) \
+#     --build-arg SOURCE_DATE_EPOCH=$(git log -1 --format=%ct) .
+#   docker run --rm --user $(id -u):$(id -g) -v /recordings:/data:ro -v /dataset:/out \
+#     gtbuild build /data --out /out
+#
+# .git is not in the build context (.dockerignore): the build args carry the
+# provenance that `gtbuild --version` and dataset_stats.json report.
+ARG BASE_IMAGE=debian:bookworm
+
+# ---------------------------------------------------------------- build + test
+FROM ${BASE_IMAGE} AS build
 WORKDIR /src
 COPY scripts/install-deps.sh scripts/install-deps.sh
 RUN bash scripts/install-deps.sh
 COPY . .
 ARG SOURCE_DATE_EPOCH
-ARG GTBUILD_GIT_COMMIT=unknown
+ARG GTBUILD_GIT_COMMIT
+ARG GTBUILD_GIT_DESCRIBE
 ARG GTBUILD_VERSION
-ENV GTBUILD_GIT_COMMIT=${GTBUILD_GIT_COMMIT} SOURCE_DATE_EPOCH=${SOURCE_DATE_EPOCH}
+# The whole test suite; then the binary built again in other directories must
+# be byte-identical; then the stripped install, with the list of the packages
+# (and versions) it was built with.
 RUN bash scripts/test.sh --no-install \
- && cmake --install build --prefix /opt/gtbuild --strip
+ && bash scripts/repro-check.sh --reference build/gtbuild \
+ && cmake --install build --prefix /opt/gtbuild --strip \
+ && dpkg-query -W -f '${Package} ${Version}\n' > /opt/gtbuild/share/gtbuild/build-packages.txt
 
-FROM debian:bookworm AS runtime
+# ---------------------------------------------------------------- runtime
+FROM ${BASE_IMAGE} AS runtime
 COPY scripts/install-deps.sh /tmp/install-deps.sh
-RUN bash /tmp/install-deps.sh --runtime && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh
+RUN GTBUILD_IMAGE_BUILD=1 bash /tmp/install-deps.sh --runtime-image && rm /tmp/install-deps.sh
 COPY --from=build /opt/gtbuild /opt/gtbuild
+ARG GTBUILD_GIT_COMMIT
+ARG GTBUILD_GIT_DESCRIBE
+LABEL org.opencontainers.image.title="gtbuild" \
+      org.opencontainers.image.description="ground-truth labels for RGB-D segmentation from recorded acquisition sequences" \
+      org.opencontainers.image.revision="${GTBUILD_GIT_COMMIT}" \
+      org.opencontainers.image.version="${GTBUILD_GIT_DESCRIBE}"
 ENV PATH=/opt/gtbuild/bin:$PATH
+WORKDIR /
 ENTRYPOINT ["gtbuild"]
 CMD ["--help"]

@@ -3,13 +3,19 @@
 # Used by the README, .ci/run and the Dockerfile. Non-interactive, idempotent.
 #
 #   scripts/install-deps.sh                    build + test dependencies
-#   scripts/install-deps.sh --runtime          only the shared libraries the binary needs
-#                                              (the Dockerfile's runtime stage)
+#   scripts/install-deps.sh --runtime          only the shared libraries the binary links
+#   scripts/install-deps.sh --runtime-image    the Dockerfile's runtime stage: --runtime,
+#                                              then purge what Debian's package dependencies
+#                                              drag in but the binary never loads (see
+#                                              runtime_unused_pkgs; leaves dpkg with unmet
+#                                              dependencies, so it refuses to run outside an
+#                                              image build: GTBUILD_IMAGE_BUILD=1)
 #   scripts/install-deps.sh --container-tools  CI-only tools that build and run the
 #                                              image without a Docker engine (buildah,
 #                                              podman, debootstrap for the base image);
 #                                              used by scripts/container-check.sh, never
 #                                              by the program or its tests
+#   scripts/install-deps.sh MODE --list        print the packages of MODE, one a line
 set -euo pipefail
 
 mode=${1:-build}
@@ -26,10 +32,27 @@ build_pkgs=(
   libbenchmark-dev
 )
 
+# Exactly the packages of the libraries the binary links (its ELF NEEDED
+# entries; libc6, libstdc++6 and libgcc-s1 are in every Debian image), all
+# else comes as their dependencies. scripts/container-check.sh checks this
+# against `ldd` in the runtime image: nothing missing, nothing listed in vain.
 runtime_pkgs=(
-  libpcl-io1.13 libpcl-segmentation1.13 libpcl-features1.13 libpcl-octree1.13 libpcl-common1.13
+  libpcl-io1.13 libpcl-segmentation1.13 libpcl-common1.13
   libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406
   libtbb12
+)
+
+# Pulled in by Depends of libvtk9.1 (via libpcl-io1.13) and of libgdal32 (via
+# libopencv-imgcodecs406), but never loaded by gtbuild: no library in the
+# binary's ldd closure links them, and we use neither OpenGL, MPI, Tcl/Tk nor
+# GDAL's raster drivers or coordinate systems (OpenCV only calls GDAL for
+# IMREAD_LOAD_GDAL). About 215 MB of the runtime image (docs/container.md).
+runtime_unused_pkgs=(
+  libgl1-mesa-dri libglx-mesa0 libllvm15 libz3-4               # Mesa GL drivers and their LLVM
+  libopenmpi3 libpmix2 libucx0 libfabric1 ibverbs-providers    # MPI and its network stacks
+  libpsm-infinipath1 libpsm2-2 librdmacm1 libibverbs1 libnl-route-3-200 libnl-3-200 libmunge2
+  libtk8.6 libtcl8.6                                           # VTK's Tcl/Tk wrapping
+  proj-data gdal-data gdal-plugins                             # GDAL/PROJ data and drivers
 )
 
 # Not a dependency of gtbuild: what CI needs to build the OCI image and run it
@@ -40,10 +63,19 @@ container_tool_pkgs=(
 
 case "$mode" in
   build|--build) pkgs=("${build_pkgs[@]}") ;;
-  --runtime) pkgs=("${runtime_pkgs[@]}") ;;
+  --runtime|--runtime-image) pkgs=("${runtime_pkgs[@]}") ;;
   --container-tools) pkgs=("${container_tool_pkgs[@]}") ;;
-  *) echo "install-deps.sh: unknown mode '$mode' (use --runtime, --container-tools or nothing)" >&2; exit 2 ;;
+  *) echo "install-deps.sh: unknown mode '$mode' (use --runtime, --runtime-image, --container-tools or nothing)" >&2; exit 2 ;;
 esac
+if [ "${2:-}" = "--list" ]; then
+  printf '%s\n' "${pkgs[@]}"
+  exit 0
+fi
+if [ "$mode" = --runtime-image ] && [ "${GTBUILD_IMAGE_BUILD:-}" != 1 ]; then
+  echo "install-deps.sh: --runtime-image purges packages with unmet dependencies; it is for the" >&2
+  echo "  Dockerfile's runtime stage only (GTBUILD_IMAGE_BUILD=1). On a machine use --runtime." >&2
+  exit 2
+fi
 
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -52,11 +84,24 @@ missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+export DEBIAN_FRONTEND=noninteractive
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps.sh: all ${#pkgs[@]} packages present"
-  exit 0
+else
+  echo "install-deps.sh: installing ${missing[*]}"
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
-echo "install-deps.sh: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+
+if [ "$mode" = --runtime-image ]; then
+  unused=()
+  for p in "${runtime_unused_pkgs[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" && unused+=("$p")
+  done
+  if [ ${#unused[@]} -gt 0 ]; then
+    echo "install-deps.sh: purging ${#unused[@]} packages that gtbuild never loads: ${unused[*]}"
+    dpkg --purge --force-depends "${unused[@]}"
+  fi
+  apt-get clean
+  rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log
+fi

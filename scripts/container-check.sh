@@ -1,0 +1,221 @@
+#!/usr/bin/env bash
+# Build the project's Dockerfile for real and check the image (CI runs this;
+# docs/container.md). No Docker engine needed: buildah in chroot isolation.
+#
+#   bash scripts/container-check.sh            (after scripts/test.sh: uses build/gtbuild)
+#
+# 1. installs buildah/podman/debootstrap (scripts/install-deps.sh --container-tools);
+# 2. makes the base image debian:bookworm with debootstrap when it is missing
+#    (kept in the container storage: later runs reuse it);
+# 3. builds the Dockerfile (build stage: the whole test suite and a second,
+#    byte-compared build; runtime stage: binary, runtime libraries, configs);
+# 4. checks the runtime image: `gtbuild --version` names this commit; ldd
+#    finds every library; the --runtime package list is exactly what the
+#    binary links; no compiler, no -dev package, no PCL visualization;
+#    the image's binary is byte-identical to the host's when the toolchains
+#    are the same package versions;
+# 5. runs the image on a demo dataset (gtbuild synth, plus the recorded
+#    tests/data/kinect-moved) with the recordings mounted read-only, and
+#    compares its labels and every other output file with the host build's:
+#    byte-identical (dataset_stats.json: all but its "run" timing section).
+#
+# Environment: GTBUILD_IMAGE (default gtbuild), GTBUILD_BASE_IMAGE (default
+# debian:bookworm), GTBUILD_DEBIAN_MIRROR (default: the Debian archive that
+# this machine's apt sources name), GTBUILD_BIN (default build/gtbuild),
+# CONTAINERS_CONF (default: a file without default ulimits, since this
+# sandbox forbids setrlimit).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+image=${GTBUILD_IMAGE:-gtbuild}
+base=${GTBUILD_BASE_IMAGE:-debian:bookworm}
+host_bin=$(readlink -f "${GTBUILD_BIN:-build/gtbuild}")
+t_start=$(date +%s)
+say() { echo "container-check: $*"; }
+fail() { echo "container-check: FAIL: $*" >&2; exit 1; }
+
+work=$(mktemp -d "${TMPDIR:-/tmp}/gtbuild-container.XXXXXX")
+containers=()
+cleanup() {
+  local c
+  for c in "${containers[@]}"; do buildah rm "$c" >/dev/null 2>&1 || true; done
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+if [ -z "${CONTAINERS_CONF:-}" ]; then
+  printf '[containers]\n# this sandbox forbids setrlimit: no default ulimits\ndefault_ulimits = []\n' >"$work/containers.conf"
+  export CONTAINERS_CONF=$work/containers.conf
+fi
+
+# ------------------------------------------------------------ 1. tools, host binary
+bash scripts/install-deps.sh --container-tools
+[ -x "$host_bin" ] || fail "no host build at $host_bin: run scripts/test.sh first (or set GTBUILD_BIN)"
+if [ -f "$(dirname "$host_bin")/CMakeCache.txt" ]; then
+  cmake --build "$(dirname "$host_bin")" --target gtbuild -j"$(nproc)" >"$work/host-build.log" 2>&1 ||
+    { tail -30 "$work/host-build.log"; fail "host build"; }
+fi
+commit=$(git rev-parse HEAD)
+describe=$(git describe --tags --always --dirty)
+epoch=$(git log -1 --format=%ct HEAD)
+
+# ------------------------------------------------------------ 2. base image
+debian_mirror() {
+  local m=""
+  if [ -f /etc/apt/sources.list.d/debian.sources ]; then
+    m=$(awk '/^URIs:/ {for (i = 2; i <= NF; i++) if ($i !~ /security/) {print $i; exit}}' /etc/apt/sources.list.d/debian.sources)
+  fi
+  if [ -z "$m" ] && [ -f /etc/apt/sources.list ]; then
+    m=$(awk '$1 == "deb" && $0 ~ / bookworm / && $0 !~ /security/ {for (i = 2; i <= NF; i++) if ($i ~ /^[a-z]+:\/\//) {print $i; exit}}' /etc/apt/sources.list)
+  fi
+  echo "${m:-http://deb.debian.org/debian}"
+}
+
+t0=$(date +%s)
+if podman image exists "$base"; then
+  say "base image $base present (cached)"
+else
+  mirror=${GTBUILD_DEBIAN_MIRROR:-$(debian_mirror)}
+  say "making base image $base: debootstrap --variant=minbase bookworm from $mirror"
+  rootfs=$work/rootfs
+  debootstrap --variant=minbase bookworm "$rootfs" "$mirror" >"$work/debootstrap.log" 2>&1 ||
+    { tail -30 "$work/debootstrap.log"; fail "debootstrap"; }
+  # The same archive suites as this machine (bookworm, -updates, -security),
+  # so that apt-get in the image installs the host's package versions.
+  if [ -f /etc/apt/sources.list.d/debian.sources ] && [ -z "${GTBUILD_DEBIAN_MIRROR:-}" ]; then
+    cp /etc/apt/sources.list.d/debian.sources "$rootfs/etc/apt/sources.list.d/debian.sources"
+    rm -f "$rootfs/etc/apt/sources.list"
+  else
+    printf 'deb %s bookworm main\ndeb %s bookworm-updates main\n' "$mirror" "$mirror" >"$rootfs/etc/apt/sources.list"
+  fi
+  rm -rf "$rootfs"/var/lib/apt/lists/* "$rootfs"/var/cache/apt/*.bin "$rootfs"/var/cache/apt/archives/*.deb \
+    "$rootfs/etc/resolv.conf" "$rootfs/etc/hostname"
+  tar --numeric-owner -C "$rootfs" -c . | podman import --change 'CMD ["/bin/bash"]' - "$base" >/dev/null
+  rm -rf "$rootfs"
+fi
+t_base=$(($(date +%s) - t0))
+
+# ------------------------------------------------------------ 3. image build
+old_id=$(buildah images -q --noheading "$image" 2>/dev/null | head -1 || true)
+say "building $image from Dockerfile (commit $commit, $describe); log in $work/bud.log while it runs"
+t0=$(date +%s)
+if ! buildah bud --isolation chroot --pull=never -f Dockerfile -t "$image" \
+  --build-arg BASE_IMAGE="$base" \
+  --build-arg GTBUILD_GIT_COMMIT="$commit" --build-arg GTBUILD_GIT_DESCRIBE="$describe" \
+  --build-arg SOURCE_DATE_EPOCH="$epoch" . >"$work/bud.log" 2>&1; then
+  tail -60 "$work/bud.log"
+  fail "buildah bud"
+fi
+t_image=$(($(date +%s) - t0))
+grep -E '^(repro-check:|[0-9]+% tests passed|Total Test time)' "$work/bud.log" | sed 's/^/  [image build] /'
+grep -q '^repro-check: OK' "$work/bud.log" || fail "the build stage did not report a byte-identical rebuild"
+new_id=$(buildah images -q --noheading "$image" | head -1)
+if [ -n "$old_id" ] && [ "$old_id" != "$new_id" ]; then buildah rmi "$old_id" >/dev/null 2>&1 || true; fi
+
+# ------------------------------------------------------------ 4. runtime image
+t0=$(date +%s)
+ctr=$(buildah from --pull=never "$image")
+containers+=("$ctr")
+inside() { buildah run --isolation chroot "$ctr" -- "$@"; }
+
+size=$(podman image inspect --format '{{.Size}}' "$image")
+say "runtime image $image: $((size / 1000000)) MB ($size bytes)"
+
+# Provenance: the commit the host built, the version string git gives here.
+inside gtbuild --version >"$work/version-image.txt"
+"$host_bin" --version >"$work/version-host.txt"
+sed 's/^/  [image] /' "$work/version-image.txt"
+grep -qx "commit $commit" "$work/version-image.txt" || fail "gtbuild --version in the image does not name commit $commit"
+grep -qx "gtbuild 0*[0-9.]*+$describe" "$work/version-image.txt" || fail "image version is not '...+$describe'"
+cmp -s "$work/version-host.txt" "$work/version-image.txt" ||
+  { diff "$work/version-host.txt" "$work/version-image.txt" || true; fail "host and image print different versions"; }
+
+# Runtime libraries: none missing; the --runtime list is what the binary links.
+inside sh -c 'ldd /opt/gtbuild/bin/gtbuild' >"$work/ldd.txt"
+if grep -q 'not found' "$work/ldd.txt"; then grep 'not found' "$work/ldd.txt"; fail "libraries missing in the runtime image"; fi
+say "ldd: $(grep -c '=>' "$work/ldd.txt") shared libraries, none missing"
+# NEEDED entries (no binutils in the runtime image: read them on the host, same binary)
+needed=$(readelf -d "$host_bin" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p')
+owners=$(for lib in $needed; do
+  path=$(awk -v l="$lib" '$1 == l {print $3}' "$work/ldd.txt")
+  [ -n "$path" ] || fail "NEEDED $lib not resolved in the image"
+  echo "$path"
+done | inside sh -c 'while read -r p; do r=$(readlink -f "$p"); dpkg -S "$r" 2>/dev/null || dpkg -S "${r#/usr}"; done' |
+  cut -d: -f1 | sort -u)
+listed=$(bash scripts/install-deps.sh --runtime --list | sort -u)
+base_ctr=$(buildah from --pull=never "$base")
+containers+=("$base_ctr")
+base_pkgs=$(buildah run --isolation chroot "$base_ctr" -- dpkg-query -W -f '${Package}\n' | sort -u)
+missing_list=$(comm -23 <(echo "$owners") <(echo "$base_pkgs") | comm -23 - <(echo "$listed"))
+unneeded_list=$(comm -13 <(echo "$owners") <(echo "$listed"))
+[ -z "$missing_list" ] || fail "the binary links libraries of packages not in install-deps.sh --runtime: $missing_list"
+[ -z "$unneeded_list" ] || fail "install-deps.sh --runtime lists packages the binary does not link: $unneeded_list"
+say "runtime list = the packages of the binary's NEEDED libraries: $(echo $listed)"
+
+# Slim: no compiler, no -dev package, no PCL visualization / Qt / GL drivers.
+inside sh -c 'dpkg-query -W -f "\${Package} \${Installed-Size}\n"' >"$work/image-packages.txt"
+bad=$(grep -E '^(gcc|g\+\+|cpp|clang|binutils|cmake|make)(-[0-9]+)? |-dev |^libpcl-visualization|^libvtk9.1-qt|^libqt5|^libgl1-mesa-dri |^libllvm' "$work/image-packages.txt" || true)
+[ -z "$bad" ] || fail "the runtime image has packages it must not have: $bad"
+inside sh -c 'for c in cc c++ gcc g++ cc1plus ld; do command -v $c; done' >"$work/compilers.txt" || true
+[ ! -s "$work/compilers.txt" ] || fail "compiler in the runtime image: $(cat "$work/compilers.txt")"
+say "no compiler, no -dev package, no visualization stack; largest packages (kB installed):"
+sort -k2 -rn "$work/image-packages.txt" | head -8 | sed 's/^/    /'
+
+# Reproducibility across host and image: the same toolchain gives the same bytes.
+inside cat /opt/gtbuild/share/gtbuild/build-packages.txt >"$work/build-packages.txt"
+dpkg-query -W -f '${Package} ${Version}\n' | sort >"$work/host-packages.txt"
+toolchain_diff=$(join <(sort "$work/build-packages.txt") "$work/host-packages.txt" | awk '$2 != $3 {print $1 " " $2 " (image) " $3 " (host)"}')
+only_image=$(join -v1 <(sort "$work/build-packages.txt") "$work/host-packages.txt" | awk '{print $1}')
+inside cat /opt/gtbuild/bin/gtbuild >"$work/gtbuild-image"
+strip -o "$work/gtbuild-host-stripped" "$host_bin"
+if [ -z "$toolchain_diff" ] && [ -z "$only_image" ]; then
+  cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped" ||
+    fail "same toolchain, yet the image's gtbuild differs from the host's (stripped) build: not reproducible"
+  say "image binary = host binary (stripped), byte-identical: sha256 $(sha256sum <"$work/gtbuild-image" | cut -d' ' -f1)"
+else
+  say "host and image toolchains differ, binaries not compared across them:"
+  { echo "$toolchain_diff"; echo "$only_image" | sed 's/$/ (image only)/'; } | grep -v '^ *$' | head -20 | sed 's/^/    /'
+fi
+t_checks=$(($(date +%s) - t0))
+
+# ------------------------------------------------------------ 5. demo dataset, host vs image
+t0=$(date +%s)
+data=$work/data
+mkdir -p "$data" "$work/out-host" "$work/out-image"
+if "$host_bin" synth --help >/dev/null 2>&1; then
+  "$host_bin" --quiet synth --out "$data/synth" --reference "$work/reference" --seed 11 --sequences 2 >/dev/null
+else
+  say "no 'gtbuild synth' in this build: demo dataset = the recorded sequence only"
+fi
+cp -r tests/data/kinect-moved "$data/kinect-moved"
+chmod -R a-w "$data"
+# kinect-moved is a real recording whose camera moved: warn instead of failing it.
+"$host_bin" --quiet build "$data" --out "$work/out-host" --set Motion.Action=warn ||
+  fail "host build of the demo dataset (exit $?)"
+buildah run --isolation chroot -v "$data:/data:ro" -v "$work/out-image:/out" "$ctr" -- \
+  gtbuild --quiet build /data --out /out --set Motion.Action=warn || fail "image build of the demo dataset (exit $?)"
+n_labels=$(find "$work/out-host" -path '*/labels/*.png' | wc -l)
+[ "$n_labels" -gt 0 ] || fail "the host build wrote no label image"
+# Every output file, byte for byte; dataset_stats.json without its timing section.
+strip_run() { sed '/^  "run": {/,/^  }/d' "$1"; }
+diffs=0
+while IFS= read -r f; do
+  rel=${f#"$work/out-host/"}
+  case "$rel" in
+    dataset_stats.json) cmp -s <(strip_run "$f") <(strip_run "$work/out-image/$rel") || { echo "  differs: $rel"; diffs=$((diffs + 1)); } ;;
+    logs/*) ;;
+    *) cmp -s "$f" "$work/out-image/$rel" || { echo "  differs: $rel"; diffs=$((diffs + 1)); } ;;
+  esac
+done < <(find "$work/out-host" -type f | sort)
+n_host=$(find "$work/out-host" -type f -not -path '*/logs/*' | wc -l)
+n_image=$(find "$work/out-image" -type f -not -path '*/logs/*' | wc -l)
+[ "$n_host" = "$n_image" ] || fail "host wrote $n_host files, the image $n_image"
+[ $diffs = 0 ] || fail "$diffs output files differ between host and image"
+grep -q "\"git_commit\": \"$commit\"" "$work/out-image/dataset_stats.json" ||
+  fail "dataset_stats.json written in the image does not name commit $commit"
+say "demo dataset: $n_labels label images ($n_host files) byte-identical between host and image; provenance names $commit"
+t_demo=$(($(date +%s) - t0))
+
+buildah rm "$ctr" >/dev/null
+containers=()
+say "OK: base image ${t_base} s, image build ${t_image} s, image checks ${t_checks} s, demo ${t_demo} s, total $(($(date +%s) - t_start)) s"
