@@ -197,7 +197,7 @@ buildah run --isolation chroot -v "$data:/data:ro" -v "$work/out-image:/out" "$c
 n_labels=$(find "$work/out-host" -path '*/labels/*.png' | wc -l)
 [ "$n_labels" -gt 0 ] || fail "the host build wrote no label image"
 # Every output file, byte for byte; dataset_stats.json without its timing section.
-strip_run() { sed '/^  "run": {/,/^  }/d' "$1"; }
+strip_run() { sed "/^ \"run\": {/,/^ }/d" "$1"; }  # dump(1): the run section (times, paths) at indent 1
 diffs=0
 while IFS= read -r f; do
   rel=${f#"$work/out-host/"}
