@@ -214,6 +214,14 @@ n_image=$(find "$work/out-image" -type f -not -path '*/logs/*' | wc -l)
 grep -q "\"git_commit\": \"$commit\"" "$work/out-image/dataset_stats.json" ||
   fail "dataset_stats.json written in the image does not name commit $commit"
 say "demo dataset: $n_labels label images ($n_host files) byte-identical between host and image; provenance names $commit"
+# The exit status comes through the container: kinect-moved fails by default (camera motion).
+mkdir -p "$work/out-image-fail"
+rc=0
+buildah run --isolation chroot -v "$data:/data:ro" -v "$work/out-image-fail:/out" "$ctr" -- \
+  gtbuild --quiet build /data --out /out >"$work/fail-run.log" 2>&1 || rc=$?
+[ $rc = 1 ] || { cat "$work/fail-run.log"; fail "expected exit status 1 (kinect-moved: camera motion) from the image, got $rc"; }
+grep -q kinect-moved "$work/fail-run.log" || fail "the failed sequence is not named on stderr"
+say "exit status through buildah run: 1 with the moved-camera recording failing, as on the host"
 t_demo=$(($(date +%s) - t0))
 
 buildah rm "$ctr" >/dev/null
