@@ -30,6 +30,7 @@ build_pkgs=(
   libcli11-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  libxxhash-dev         # content hashes of the manifest (incremental builds)
 )
 
 # Exactly the packages of the libraries the binary links (its ELF NEEDED
@@ -39,7 +40,7 @@ build_pkgs=(
 runtime_pkgs=(
   libpcl-io1.13 libpcl-segmentation1.13 libpcl-common1.13
   libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406
-  libtbb12
+  libtbb12 libxxhash0
 )
 
 # Pulled in by Depends of libvtk9.1 (via libpcl-io1.13) and of libgdal32 (via
