@@ -2,7 +2,9 @@
 # Build the project's Dockerfile for real and check the image (CI runs this;
 # docs/container.md). No Docker engine needed: buildah in chroot isolation.
 #
-#   bash scripts/container-check.sh            (after scripts/test.sh: uses build/gtbuild)
+#   bash scripts/container-check.sh             (after scripts/test.sh: uses build/gtbuild)
+#   bash scripts/container-check.sh --no-build  check the existing image $GTBUILD_IMAGE as it
+#                                               is (steps 4-5 only, after a build of this commit)
 #
 # 1. installs buildah/podman/debootstrap (scripts/install-deps.sh --container-tools);
 # 2. makes the base image debian:bookworm with debootstrap when it is missing
@@ -30,7 +32,14 @@ root=$PWD
 image=${GTBUILD_IMAGE:-gtbuild}
 base=${GTBUILD_BASE_IMAGE:-debian:bookworm}
 host_bin=$(readlink -f "${GTBUILD_BIN:-build/gtbuild}")
+logdir=$(dirname "$host_bin")  # the image build's log stays there
 t_start=$(date +%s)
+no_build=0
+case "${1:-}" in
+  "") ;;
+  --no-build) no_build=1 ;;
+  *) echo "container-check.sh: unknown argument '$1' (use --no-build or nothing)" >&2; exit 2 ;;
+esac
 say() { echo "container-check: $*"; }
 fail() { echo "container-check: FAIL: $*" >&2; exit 1; }
 
@@ -72,7 +81,10 @@ debian_mirror() {
 }
 
 t0=$(date +%s)
-if podman image exists "$base"; then
+if [ $no_build = 1 ]; then
+  podman image exists "$image" || fail "--no-build: no image $image"
+  say "--no-build: checking the existing image $image"
+elif podman image exists "$base"; then
   say "base image $base present (cached)"
 else
   mirror=${GTBUILD_DEBIAN_MIRROR:-$(debian_mirror)}
@@ -96,21 +108,24 @@ fi
 t_base=$(($(date +%s) - t0))
 
 # ------------------------------------------------------------ 3. image build
-old_id=$(buildah images -q --noheading "$image" 2>/dev/null | head -1 || true)
-say "building $image from Dockerfile (commit $commit, $describe); log in $work/bud.log while it runs"
-t0=$(date +%s)
-if ! buildah bud --isolation chroot --pull=never -f Dockerfile -t "$image" \
-  --build-arg BASE_IMAGE="$base" \
-  --build-arg GTBUILD_GIT_COMMIT="$commit" --build-arg GTBUILD_GIT_DESCRIBE="$describe" \
-  --build-arg SOURCE_DATE_EPOCH="$epoch" . >"$work/bud.log" 2>&1; then
-  tail -60 "$work/bud.log"
-  fail "buildah bud"
+t_image=0
+if [ $no_build = 0 ]; then
+  old_id=$(buildah images -q --noheading "$image" 2>/dev/null | head -1 || true)
+  say "building $image from Dockerfile (commit $commit, $describe); log: $logdir/container-bud.log"
+  t0=$(date +%s)
+  if ! buildah bud --isolation chroot --pull=never -f Dockerfile -t "$image" \
+    --build-arg BASE_IMAGE="$base" \
+    --build-arg GTBUILD_GIT_COMMIT="$commit" --build-arg GTBUILD_GIT_DESCRIBE="$describe" \
+    --build-arg SOURCE_DATE_EPOCH="$epoch" . >"$logdir/container-bud.log" 2>&1; then
+    tail -60 "$logdir/container-bud.log"
+    fail "buildah bud"
+  fi
+  t_image=$(($(date +%s) - t0))
+  grep -E '^(repro-check:|[0-9]+% tests passed|Total Test time)' "$logdir/container-bud.log" | sed 's/^/  [image build] /'
+  grep -q '^repro-check: OK' "$logdir/container-bud.log" || fail "the build stage did not report a byte-identical rebuild"
+  new_id=$(buildah images -q --noheading "$image" | head -1)
+  if [ -n "$old_id" ] && [ "$old_id" != "$new_id" ]; then buildah rmi "$old_id" >/dev/null 2>&1 || true; fi
 fi
-t_image=$(($(date +%s) - t0))
-grep -E '^(repro-check:|[0-9]+% tests passed|Total Test time)' "$work/bud.log" | sed 's/^/  [image build] /'
-grep -q '^repro-check: OK' "$work/bud.log" || fail "the build stage did not report a byte-identical rebuild"
-new_id=$(buildah images -q --noheading "$image" | head -1)
-if [ -n "$old_id" ] && [ "$old_id" != "$new_id" ]; then buildah rmi "$old_id" >/dev/null 2>&1 || true; fi
 
 # ------------------------------------------------------------ 4. runtime image
 t0=$(date +%s)
@@ -183,7 +198,7 @@ t0=$(date +%s)
 data=$work/data
 mkdir -p "$data" "$work/out-host" "$work/out-image"
 if "$host_bin" synth --help >/dev/null 2>&1; then
-  "$host_bin" --quiet synth --out "$data/synth" --reference "$work/reference" --seed 11 --sequences 2 >/dev/null
+  "$host_bin" --quiet synth --out "$data/synth" --reference "$work/reference" --seed 11 --sequences 2 --objects 3 --raw-share 0.5 >/dev/null
 else
   say "no 'gtbuild synth' in this build: demo dataset = the recorded sequence only"
 fi
