@@ -215,7 +215,7 @@ TEST(SynthCorpus, GtbuildBuildsTheGeneratedCorpus) {
   ASSERT_TRUE(fs::exists(t / "out" / "dataset_stats.json")) << r.output;
   const auto stats = nlohmann::json::parse(test::slurp(t / "out" / "dataset_stats.json"));
   const auto corpus = nlohmann::json::parse(test::slurp(t / "ref" / "corpus.json"));
-  EXPECT_EQ(stats["sequences"]["built"].get<int>(), 4) << stats.dump();
+  EXPECT_EQ(stats["run"]["sequences"]["built"].get<int>(), 4) << stats.dump();
   EXPECT_EQ(stats["images_with_objects"].get<int>(), corpus["images_with_objects"].get<int>());
   EXPECT_GT(stats["objects_found"].get<int>(), 0) << stats.dump();
 }
