@@ -21,14 +21,15 @@
 #    compares its labels and every other output file with the host build's:
 #    byte-identical (dataset_stats.json: all but its "run" timing section).
 #
-# Environment: GTBUILD_IMAGE (default gtbuild), GTBUILD_BASE_IMAGE (default
+# Environment: GTBUILD_GIT_COMMIT / GTBUILD_GIT_DESCRIBE (default: from git),
+# GTBUILD_IMAGE (default gtbuild), GTBUILD_BASE_IMAGE (default
 # debian:bookworm), GTBUILD_DEBIAN_MIRROR (default: the Debian archive that
 # this machine's apt sources name), GTBUILD_BIN (default build/gtbuild),
 # CONTAINERS_CONF (default: a file without default ulimits, since this
 # sandbox forbids setrlimit).
 set -euo pipefail
+export LC_ALL=C  # sort, comm and join agree on the order
 cd "$(dirname "$0")/.."
-root=$PWD
 image=${GTBUILD_IMAGE:-gtbuild}
 base=${GTBUILD_BASE_IMAGE:-debian:bookworm}
 host_bin=$(readlink -f "${GTBUILD_BIN:-build/gtbuild}")
@@ -48,6 +49,7 @@ containers=()
 cleanup() {
   local c
   for c in "${containers[@]}"; do buildah rm "$c" >/dev/null 2>&1 || true; done
+  chmod -R u+w "$work" 2>/dev/null || true
   rm -rf "$work"
 }
 trap cleanup EXIT
@@ -64,8 +66,10 @@ if [ -f "$(dirname "$host_bin")/CMakeCache.txt" ]; then
   cmake --build "$(dirname "$host_bin")" --target gtbuild -j"$(nproc)" >"$work/host-build.log" 2>&1 ||
     { tail -30 "$work/host-build.log"; fail "host build"; }
 fi
-commit=$(git rev-parse HEAD)
-describe=$(git describe --tags --always --dirty)
+# What is built: from git, or from the environment as in cmake/Version.cmake
+# (then the host build and the image both take it from there).
+commit=${GTBUILD_GIT_COMMIT:-$(git rev-parse HEAD)}
+describe=${GTBUILD_GIT_DESCRIBE:-$(git describe --tags --always --dirty)}
 epoch=$(git log -1 --format=%ct HEAD)
 
 # ------------------------------------------------------------ 2. base image
@@ -110,7 +114,7 @@ t_base=$(($(date +%s) - t0))
 # ------------------------------------------------------------ 3. image build
 t_image=0
 if [ $no_build = 0 ]; then
-  old_id=$(buildah images -q --noheading "$image" 2>/dev/null | head -1 || true)
+  old_id=$(buildah images -q --noheading "$image" 2>/dev/null | sed -n 1,1p || true)
   say "building $image from Dockerfile (commit $commit, $describe); log: $logdir/container-bud.log"
   t0=$(date +%s)
   if ! buildah bud --isolation chroot --pull=never -f Dockerfile -t "$image" \
@@ -123,7 +127,7 @@ if [ $no_build = 0 ]; then
   t_image=$(($(date +%s) - t0))
   grep -E '^(repro-check:|[0-9]+% tests passed|Total Test time)' "$logdir/container-bud.log" | sed 's/^/  [image build] /'
   grep -q '^repro-check: OK' "$logdir/container-bud.log" || fail "the build stage did not report a byte-identical rebuild"
-  new_id=$(buildah images -q --noheading "$image" | head -1)
+  new_id=$(buildah images -q --noheading "$image" | sed -n 1,1p)
   if [ -n "$old_id" ] && [ "$old_id" != "$new_id" ]; then buildah rmi "$old_id" >/dev/null 2>&1 || true; fi
 fi
 
@@ -171,25 +175,25 @@ say "runtime list = the packages of the binary's NEEDED libraries: $(echo $liste
 inside sh -c 'dpkg-query -W -f "\${Package} \${Installed-Size}\n"' >"$work/image-packages.txt"
 bad=$(grep -E '^(gcc|g\+\+|cpp|clang|binutils|cmake|make)(-[0-9]+)? |-dev |^libpcl-visualization|^libvtk9.1-qt|^libqt5|^libgl1-mesa-dri |^libllvm' "$work/image-packages.txt" || true)
 [ -z "$bad" ] || fail "the runtime image has packages it must not have: $bad"
-inside sh -c 'for c in cc c++ gcc g++ cc1plus ld; do command -v $c; done' >"$work/compilers.txt" || true
+inside sh -c 'for c in cc c++ gcc g++ cc1plus ld; do command -v $c || :; done' >"$work/compilers.txt"
 [ ! -s "$work/compilers.txt" ] || fail "compiler in the runtime image: $(cat "$work/compilers.txt")"
 say "no compiler, no -dev package, no visualization stack; largest packages (kB installed):"
-sort -k2 -rn "$work/image-packages.txt" | head -8 | sed 's/^/    /'
+sort -k2 -rn "$work/image-packages.txt" | sed -n 1,8p | sed 's/^/    /'
 
 # Reproducibility across host and image: the same toolchain gives the same bytes.
 inside cat /opt/gtbuild/share/gtbuild/build-packages.txt >"$work/build-packages.txt"
 dpkg-query -W -f '${Package} ${Version}\n' | sort >"$work/host-packages.txt"
 toolchain_diff=$(join <(sort "$work/build-packages.txt") "$work/host-packages.txt" | awk '$2 != $3 {print $1 " " $2 " (image) " $3 " (host)"}')
-only_image=$(join -v1 <(sort "$work/build-packages.txt") "$work/host-packages.txt" | awk '{print $1}')
 inside cat /opt/gtbuild/bin/gtbuild >"$work/gtbuild-image"
 strip -o "$work/gtbuild-host-stripped" "$host_bin"
-if [ -z "$toolchain_diff" ] && [ -z "$only_image" ]; then
+if [ -z "$toolchain_diff" ]; then
   cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped" ||
-    fail "same toolchain, yet the image's gtbuild differs from the host's (stripped) build: not reproducible"
+    fail "same package versions, yet the image's gtbuild differs from the host's (stripped) build: not reproducible"
   say "image binary = host binary (stripped), byte-identical: sha256 $(sha256sum <"$work/gtbuild-image" | cut -d' ' -f1)"
+  say "  ($(wc -l <"$work/build-packages.txt") packages of the build stage, same versions on the host where installed)"
 else
-  say "host and image toolchains differ, binaries not compared across them:"
-  { echo "$toolchain_diff"; echo "$only_image" | sed 's/$/ (image only)/'; } | grep -v '^ *$' | head -20 | sed 's/^/    /'
+  say "host and image package versions differ, binaries not compared across them:"
+  echo "$toolchain_diff" | sed -n 1,20p | sed 's/^/    /'
 fi
 t_checks=$(($(date +%s) - t0))
 
@@ -207,8 +211,10 @@ chmod -R a-w "$data"
 # kinect-moved is a real recording whose camera moved: warn instead of failing it.
 "$host_bin" --quiet build "$data" --out "$work/out-host" --set Motion.Action=warn ||
   fail "host build of the demo dataset (exit $?)"
-buildah run --isolation chroot -v "$data:/data:ro" -v "$work/out-image:/out" "$ctr" -- \
-  gtbuild --quiet build /data --out /out --set Motion.Action=warn || fail "image build of the demo dataset (exit $?)"
+# The image sees the recordings at the host's path: the outputs name camera.json
+# by the dataset path given (stats.json "camera.source"), the rest is relative.
+buildah run --isolation chroot -v "$data:$data:ro" -v "$work/out-image:/out" "$ctr" -- \
+  gtbuild --quiet build "$data" --out /out --set Motion.Action=warn || fail "image build of the demo dataset (exit $?)"
 n_labels=$(find "$work/out-host" -path '*/labels/*.png' | wc -l)
 [ "$n_labels" -gt 0 ] || fail "the host build wrote no label image"
 # Every output file, byte for byte; dataset_stats.json without its timing section.
@@ -218,12 +224,12 @@ while IFS= read -r f; do
   rel=${f#"$work/out-host/"}
   case "$rel" in
     dataset_stats.json) cmp -s <(strip_run "$f") <(strip_run "$work/out-image/$rel") || { echo "  differs: $rel"; diffs=$((diffs + 1)); } ;;
-    logs/*) ;;
+    logs/* | .gtbuild*.lock) ;;  # run log (times), lock file: not outputs
     *) cmp -s "$f" "$work/out-image/$rel" || { echo "  differs: $rel"; diffs=$((diffs + 1)); } ;;
   esac
 done < <(find "$work/out-host" -type f | sort)
-n_host=$(find "$work/out-host" -type f -not -path '*/logs/*' | wc -l)
-n_image=$(find "$work/out-image" -type f -not -path '*/logs/*' | wc -l)
+n_host=$(find "$work/out-host" -type f -not -path '*/logs/*' -not -name '.gtbuild*.lock' | wc -l)
+n_image=$(find "$work/out-image" -type f -not -path '*/logs/*' -not -name '.gtbuild*.lock' | wc -l)
 [ "$n_host" = "$n_image" ] || fail "host wrote $n_host files, the image $n_image"
 [ $diffs = 0 ] || fail "$diffs output files differ between host and image"
 grep -q "\"git_commit\": \"$commit\"" "$work/out-image/dataset_stats.json" ||

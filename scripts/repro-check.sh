@@ -87,7 +87,7 @@ explain() {
     objcopy -O binary --only-section="$sec" "$b" "$work/sb" 2>/dev/null || { echo "  section $sec: missing in $b"; continue; }
     cmp -s "$work/sa" "$work/sb" || echo "  section $sec differs"
   done
-  strings -a "$a" | grep -E '^/(tmp|src|work|home|root)/' | head -5 | sed 's/^/  absolute path in binary: /' || true
+  strings -a "$a" | grep -E '^/(tmp|src|work|home|root)/' | sed -n 1,5p | sed 's/^/  absolute path in binary: /' || true
 }
 
 checkout "$work/a/src"
