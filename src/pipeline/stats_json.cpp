@@ -250,6 +250,7 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   run["finished"] = r.finished_utc;
   run["wall_seconds"] = r.wall_seconds;
   run["threads"] = r.threads;
+  if (options.reference) run["reference"] = options.reference->string();
   if (options.shard) run["shard"] = std::to_string(options.shard->index) + "/" + std::to_string(options.shard->count);
   run["sequences"] = json{{"built", r.built}, {"skipped", r.skipped}, {"removed", r.removed}, {"failed", r.failures.size()}};
   run["notes"] = r.run_notes;
@@ -359,6 +360,15 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   j["failures"] = failures;
   j["warnings"] = r.warnings;
   j["per_sequence"] = per_sequence;
+  if (r.quality) {
+    // The figures of gtbuild eval (its paths are in "run": this section stays byte-identical).
+    json q = json::parse(eval_json(*r.quality, 10));
+    q.erase("reference");
+    q.erase("labels");
+    j["quality"] = q;
+  } else if (options.reference) {
+    j["quality"] = json{{"error", r.quality_error}};
+  }
   return j.dump(1) + "\n";
 }
 

@@ -50,13 +50,15 @@ std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 const std::string kSmall = " --set GT.minConnectedComponentSize=20";
 
 /// Output files that must be identical between equivalent builds: all but the
-/// run logs, the lock, shard state, and dataset_stats.json's "run" section.
+/// run logs, the lock, shard state, dataset_stats.json's "run" section and
+/// report/run.html (this run's times).
 std::map<std::string, std::string> outputs(const fs::path& out) {
   std::map<std::string, std::string> m;
   for (const auto& e : fs::recursive_directory_iterator(out)) {
     if (!e.is_regular_file()) continue;
     const std::string rel = fs::relative(e.path(), out).string();
     if (rel.rfind("logs/", 0) == 0 || rel.rfind("shards/", 0) == 0 || rel.rfind(".gtbuild", 0) == 0) continue;
+    if (rel == "report/run.html") continue;
     std::string content = test::slurp(e.path());
     if (rel == "dataset_stats.json") {
       json j = json::parse(content);
