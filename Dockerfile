@@ -23,11 +23,16 @@ ARG SOURCE_DATE_EPOCH
 ARG GTBUILD_GIT_COMMIT
 ARG GTBUILD_GIT_DESCRIBE
 ARG GTBUILD_VERSION
-# The whole test suite; then the binary built again in other directories must
-# be byte-identical; then the stripped install, with the list of the packages
-# (and versions) it was built with.
+# 1: the binary is built a second time in other directories and must be
+# byte-identical. scripts/container-check.sh (CI) passes 0: it compares the
+# image's binary with the host's build instead, which .ci/run has already
+# rebuilt and byte-compared (docs/container.md, "CI budget").
+ARG GTBUILD_IMAGE_REPRO=1
+# The whole test suite; then the reproducibility rebuild; then the stripped
+# install, with the list of the packages (and versions) it was built with.
 RUN bash scripts/test.sh --no-install \
- && bash scripts/repro-check.sh --reference build/gtbuild \
+ && if [ "$GTBUILD_IMAGE_REPRO" = 1 ]; then bash scripts/repro-check.sh --reference build/gtbuild; \
+    else echo "repro-check: skipped in the image (GTBUILD_IMAGE_REPRO=$GTBUILD_IMAGE_REPRO)"; fi \
  && cmake --install build --prefix /opt/gtbuild --strip \
  && dpkg-query -W -f '${Package} ${Version}\n' > /opt/gtbuild/share/gtbuild/build-packages.txt
 

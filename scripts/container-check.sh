@@ -9,20 +9,25 @@
 # 1. installs buildah/podman/debootstrap (scripts/install-deps.sh --container-tools);
 # 2. makes the base image debian:bookworm with debootstrap when it is missing
 #    (kept in the container storage: later runs reuse it);
-# 3. builds the Dockerfile (build stage: the whole test suite and a second,
-#    byte-compared build; runtime stage: binary, runtime libraries, configs);
+# 3. builds the Dockerfile (build stage: the whole test suite, and with
+#    GTBUILD_IMAGE_REPRO=1 a second, byte-compared build; runtime stage:
+#    binary, runtime libraries, configs);
 # 4. checks the runtime image: `gtbuild --version` names this commit; ldd
 #    finds every library; the --runtime package list is exactly what the
 #    binary links; no compiler, no -dev package, no PCL visualization;
-#    the image's binary is byte-identical to the host's when the toolchains
-#    are the same package versions;
+#    the image's binary is byte-identical to the host's: the packages whose
+#    files went into the binary (compiler, headers, libraries linked) must
+#    have the same versions in the image as on the host, unless the image
+#    rebuilt and byte-compared its binary itself (GTBUILD_IMAGE_REPRO=1);
 # 5. runs the image on a demo dataset (gtbuild synth, plus the recorded
 #    tests/data/kinect-moved) with the recordings mounted read-only, and
 #    compares its labels and every other output file with the host build's:
 #    byte-identical (dataset_stats.json: all but its "run" timing section).
 #
 # Environment: GTBUILD_GIT_COMMIT / GTBUILD_GIT_DESCRIBE (default: from git),
-# GTBUILD_IMAGE (default gtbuild), GTBUILD_BASE_IMAGE (default
+# GTBUILD_IMAGE (default gtbuild), GTBUILD_IMAGE_REPRO (default 0: no second
+# build in the image, the host comparison proves it; 1: the Dockerfile's
+# in-image rebuild, and a toolchain that differs from the host's is allowed), GTBUILD_BASE_IMAGE (default
 # debian:bookworm), GTBUILD_DEBIAN_MIRROR (default: the Debian archive that
 # this machine's apt sources name), GTBUILD_BIN (default build/gtbuild),
 # CONTAINERS_CONF (default: a file without default ulimits, since this
@@ -36,6 +41,8 @@ host_bin=$(readlink -f "${GTBUILD_BIN:-build/gtbuild}")
 logdir=$(dirname "$host_bin")  # the image build's log stays there
 t_start=$(date +%s)
 no_build=0
+image_repro=${GTBUILD_IMAGE_REPRO:-0}
+case "$image_repro" in 0 | 1) ;; *) echo "container-check.sh: GTBUILD_IMAGE_REPRO must be 0 or 1" >&2; exit 2 ;; esac
 case "${1:-}" in
   "") ;;
   --no-build) no_build=1 ;;
@@ -120,13 +127,15 @@ if [ $no_build = 0 ]; then
   if ! buildah bud --isolation chroot --pull=never -f Dockerfile -t "$image" \
     --build-arg BASE_IMAGE="$base" \
     --build-arg GTBUILD_GIT_COMMIT="$commit" --build-arg GTBUILD_GIT_DESCRIBE="$describe" \
-    --build-arg SOURCE_DATE_EPOCH="$epoch" . >"$logdir/container-bud.log" 2>&1; then
+    --build-arg SOURCE_DATE_EPOCH="$epoch" --build-arg GTBUILD_IMAGE_REPRO="$image_repro" . >"$logdir/container-bud.log" 2>&1; then
     tail -60 "$logdir/container-bud.log"
     fail "buildah bud"
   fi
   t_image=$(($(date +%s) - t0))
   grep -E '^(repro-check:|[0-9]+% tests passed|Total Test time)' "$logdir/container-bud.log" | sed 's/^/  [image build] /'
-  grep -q '^repro-check: OK' "$logdir/container-bud.log" || fail "the build stage did not report a byte-identical rebuild"
+  if [ "$image_repro" = 1 ]; then
+    grep -q '^repro-check: OK' "$logdir/container-bud.log" || fail "the build stage did not report a byte-identical rebuild"
+  fi
   new_id=$(buildah images -q --noheading "$image" | sed -n 1,1p)
   if [ -n "$old_id" ] && [ "$old_id" != "$new_id" ]; then buildah rmi "$old_id" >/dev/null 2>&1 || true; fi
 fi
@@ -180,20 +189,62 @@ inside sh -c 'for c in cc c++ gcc g++ cc1plus ld; do command -v $c || :; done' >
 say "no compiler, no -dev package, no visualization stack; largest packages (kB installed):"
 sort -k2 -rn "$work/image-packages.txt" | sed -n 1,8p | sed 's/^/    /'
 
-# Reproducibility across host and image: the same toolchain gives the same bytes.
-inside cat /opt/gtbuild/share/gtbuild/build-packages.txt >"$work/build-packages.txt"
+# Reproducibility across host and image: the same toolchain gives the same
+# bytes. The toolchain = the packages whose files went into the host's binary:
+# the headers its objects include (the compiler's depfiles of gtbuild and its
+# libraries, not of the tests), the libraries on its link line (the -dev
+# symlinks and the files they point to), the compiler driver, cc1plus,
+# assembler, linker, start files and default libraries. Other packages of the
+# build stage (chromium for the tests, perl, apt...) may differ: they do not
+# make the binary.
+host_build=$(dirname "$host_bin")
+toolchain_files() {
+  find "$host_build"/CMakeFiles -path "$host_build/CMakeFiles/gtbuild*.dir/*" -name '*.o.d' -exec cat {} + |
+    tr -s ' \\' '\n\n' | grep -E '^/(usr|lib)' || true
+  tr ' ' '\n' <"$host_build/CMakeFiles/gtbuild.dir/link.txt" | grep -E '^/(usr|lib)' || true
+  local cxx
+  cxx=$(sed -n '1s/ .*//p' "$host_build/CMakeFiles/gtbuild.dir/link.txt")
+  command -v "$cxx" || echo "$cxx"
+  command -v cmake
+  local f
+  for f in cc1plus as ld collect2; do f=$("$cxx" -print-prog-name=$f); command -v "$f" || echo "$f"; done
+  for f in crt1.o Scrt1.o crti.o crtn.o crtbeginS.o crtendS.o libstdc++.so libstdc++.so.6 libgcc_s.so libgcc_s.so.1 \
+    libgcc.a libc.so libc.so.6 libc_nonshared.a libm.so libm.so.6; do
+    "$cxx" -print-file-name=$f
+  done
+}
+toolchain_files | grep '^/' | sort -u >"$work/toolchain-files.txt"
+# The owning packages, from dpkg's file lists in one pass (dpkg -S per file is
+# minutes); the paths as given and resolved, with and without /usr (merged /usr).
+{ cat "$work/toolchain-files.txt"; xargs -r -d '\n' realpath -e -q <"$work/toolchain-files.txt" || true; } |
+  awk '{print} sub(/^\/usr\//, "/") {print}' | sort -u >"$work/toolchain-paths.txt"
+grep -Fx -f "$work/toolchain-paths.txt" /var/lib/dpkg/info/*.list | sed 's|^/var/lib/dpkg/info/||; s|\.list:.*||; s|:.*||' |
+  sort -u >"$work/toolchain-packages.txt" || true
+[ -s "$work/toolchain-packages.txt" ] || fail "no package found for the files that made the host's binary ($host_build)"
+for p in g++-12 gcc-12 binutils-x86-64-linux-gnu libc6-dev libstdc++-12-dev libpcl-dev; do
+  grep -qx "$p" "$work/toolchain-packages.txt" || fail "toolchain package $p not among those of the host build's files: the list is wrong"
+done
+inside cat /opt/gtbuild/share/gtbuild/build-packages.txt | sort >"$work/build-packages.txt"
 dpkg-query -W -f '${Package} ${Version}\n' | sort >"$work/host-packages.txt"
-toolchain_diff=$(join <(sort "$work/build-packages.txt") "$work/host-packages.txt" | awk '$2 != $3 {print $1 " " $2 " (image) " $3 " (host)"}')
+toolchain_diff=$(join -a 1 -e '(none)' -o 0,1.2,2.2 <(join -o 0,2.2 "$work/toolchain-packages.txt" "$work/host-packages.txt") \
+  "$work/build-packages.txt" | awk '$2 != $3 {print $1 " " $2 " (host) " $3 " (image)"}')
+n_toolchain=$(wc -l <"$work/toolchain-packages.txt")
 inside cat /opt/gtbuild/bin/gtbuild >"$work/gtbuild-image"
 strip -o "$work/gtbuild-host-stripped" "$host_bin"
 if [ -z "$toolchain_diff" ]; then
   cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped" ||
-    fail "same package versions, yet the image's gtbuild differs from the host's (stripped) build: not reproducible"
+    fail "same toolchain, yet the image's gtbuild differs from the host's (stripped) build: not reproducible"
   say "image binary = host binary (stripped), byte-identical: sha256 $(sha256sum <"$work/gtbuild-image" | cut -d' ' -f1)"
-  say "  ($(wc -l <"$work/build-packages.txt") packages of the build stage, same versions on the host where installed)"
-else
-  say "host and image package versions differ, binaries not compared across them:"
+  say "  (the $n_toolchain packages whose files made the binary have the same versions in the image and on the host)"
+elif [ "$image_repro" = 1 ]; then
+  say "toolchain versions differ between host and image, binaries not compared across them" \
+    "(the image rebuilt its binary byte-identically, repro-check above):"
   echo "$toolchain_diff" | sed -n 1,20p | sed 's/^/    /'
+else
+  echo "$toolchain_diff" | sed -n 1,20p | sed 's/^/    /' >&2
+  fail "of the $n_toolchain packages that make the binary, these differ between host and image, so the image's binary" \
+    "cannot be compared with the host's, and the image did not rebuild it (GTBUILD_IMAGE_REPRO=0). Bring the host" \
+    "up to date (apt-get upgrade), or run with GTBUILD_IMAGE_REPRO=1 (the in-image rebuild instead)"
 fi
 t_checks=$(($(date +%s) - t0))
 
@@ -209,14 +260,20 @@ fi
 cp -r tests/data/kinect-moved "$data/kinect-moved"
 chmod -R a-w "$data"
 # kinect-moved is a real recording whose camera moved: warn instead of failing it.
-"$host_bin" --quiet build "$data" --out "$work/out-host" --set Motion.Action=warn ||
+demo_set=(--set Motion.Action=warn --set Output.Clouds=true --set Output.Meshes=true)
+"$host_bin" --quiet build "$data" --out "$work/out-host" "${demo_set[@]}" ||
   fail "host build of the demo dataset (exit $?)"
 # The image sees the recordings at the host's path: the outputs name camera.json
 # by the dataset path given (stats.json "camera.source"), the rest is relative.
 buildah run --isolation chroot -v "$data:$data:ro" -v "$work/out-image:/out" "$ctr" -- \
-  gtbuild --quiet build "$data" --out /out --set Motion.Action=warn || fail "image build of the demo dataset (exit $?)"
+  gtbuild --quiet build "$data" --out /out "${demo_set[@]}" || fail "image build of the demo dataset (exit $?)"
 n_labels=$(find "$work/out-host" -path '*/labels/*.png' | wc -l)
 [ "$n_labels" -gt 0 ] || fail "the host build wrote no label image"
+n_clouds=$(find "$work/out-host" -path '*/clouds/*.pcd' | wc -l)
+n_meshes=$(find "$work/out-host" -path '*/meshes/*.ply' | wc -l)
+[ "$n_clouds" = "$n_labels" ] && [ "$n_meshes" = "$n_labels" ] ||
+  fail "the host build wrote $n_labels label images but $n_clouds clouds and $n_meshes meshes"
+[ -f "$work/out-host/coco.json" ] && [ -f "$work/out-host/report/index.html" ] || fail "no coco.json or report/index.html"
 # Every output file, byte for byte; dataset_stats.json without its timing section.
 strip_run() { sed "/^ \"run\": {/,/^ }/d" "$1"; }  # dump(1): the run section (times, paths) at indent 1
 diffs=0
@@ -224,17 +281,17 @@ while IFS= read -r f; do
   rel=${f#"$work/out-host/"}
   case "$rel" in
     dataset_stats.json) cmp -s <(strip_run "$f") <(strip_run "$work/out-image/$rel") || { echo "  differs: $rel"; diffs=$((diffs + 1)); } ;;
-    logs/* | .gtbuild*.lock) ;;  # run log (times), lock file: not outputs
+    logs/* | .gtbuild*.lock | report/run.html) ;;  # run log, this run's times (docs/outputs.md), lock: not outputs
     *) cmp -s "$f" "$work/out-image/$rel" || { echo "  differs: $rel"; diffs=$((diffs + 1)); } ;;
   esac
 done < <(find "$work/out-host" -type f | sort)
-n_host=$(find "$work/out-host" -type f -not -path '*/logs/*' -not -name '.gtbuild*.lock' | wc -l)
-n_image=$(find "$work/out-image" -type f -not -path '*/logs/*' -not -name '.gtbuild*.lock' | wc -l)
+n_host=$(find "$work/out-host" -type f -not -path '*/logs/*' -not -name '.gtbuild*.lock' -not -path '*/report/run.html' | wc -l)
+n_image=$(find "$work/out-image" -type f -not -path '*/logs/*' -not -name '.gtbuild*.lock' -not -path '*/report/run.html' | wc -l)
 [ "$n_host" = "$n_image" ] || fail "host wrote $n_host files, the image $n_image"
 [ $diffs = 0 ] || fail "$diffs output files differ between host and image"
 grep -q "\"git_commit\": \"$commit\"" "$work/out-image/dataset_stats.json" ||
   fail "dataset_stats.json written in the image does not name commit $commit"
-say "demo dataset: $n_labels label images ($n_host files) byte-identical between host and image; provenance names $commit"
+say "demo dataset: $n_labels label images, as many clouds and meshes, COCO, report ($n_host files) byte-identical between host and image; provenance names $commit"
 # The exit status comes through the container: kinect-moved fails by default (camera motion).
 mkdir -p "$work/out-image-fail"
 rc=0
