@@ -24,8 +24,8 @@
 namespace gtbuild {
 namespace {
 using json = nlohmann::json;
-using test::RunResult;
 using test::run_gtbuild;
+using test::RunResult;
 using test::TempDir;
 namespace fs = std::filesystem;
 
@@ -62,7 +62,9 @@ std::string expected_commit() {
 
 /// The version the binary must print, as a regular expression.
 std::string expected_version_regex() {
-  const auto quote = [](const std::string& s) { return std::regex_replace(s, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)"); };
+  const auto quote = [](const std::string& s) {
+    return std::regex_replace(s, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)");
+  };
   if (!env("GTBUILD_VERSION").empty()) return quote(env("GTBUILD_VERSION"));
   const std::string project = R"([0-9]+\.[0-9]+\.[0-9]+)";
   if (!env("GTBUILD_GIT_DESCRIBE").empty()) return project + R"(\+)" + quote(env("GTBUILD_GIT_DESCRIBE"));
@@ -102,7 +104,9 @@ TEST(Provenance, VersionNamesVersionCommitAndLibraries) {
   const std::vector<std::string> l = lines(r.output);
   ASSERT_EQ(l.size(), 3u) << r.output;
   const std::string commit = expected_commit();
-  if (commit != "unknown") ASSERT_TRUE(std::regex_match(commit, std::regex("[0-9a-f]{40}"))) << commit;
+  if (commit != "unknown") {
+    ASSERT_TRUE(std::regex_match(commit, std::regex("[0-9a-f]{40}"))) << commit;
+  }
   EXPECT_TRUE(std::regex_match(l[0], std::regex("gtbuild " + expected_version_regex()))) << l[0];
   EXPECT_EQ(l[1], "commit " + commit) << "a binary built from another commit: build again (CMake configures again "
                                          "when HEAD moves)";
