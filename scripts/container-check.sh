@@ -15,10 +15,10 @@
 # 4. checks the runtime image: `gtbuild --version` names this commit; ldd
 #    finds every library; the --runtime package list is exactly what the
 #    binary links; no compiler, no -dev package, no PCL visualization;
-#    the image's binary is byte-identical to the host's: the packages whose
-#    files went into the binary (compiler, headers, libraries linked) must
-#    have the same versions in the image as on the host, unless the image
-#    rebuilt and byte-compared its binary itself (GTBUILD_IMAGE_REPRO=1);
+#    no chromium; the image's binary is byte-identical to the host's (when
+#    not, it names the packages whose files made the binary and whose
+#    versions differ; allowed only if the image rebuilt and byte-compared its
+#    binary itself, GTBUILD_IMAGE_REPRO=1);
 # 5. runs the image on a demo dataset (gtbuild synth, plus the recorded
 #    tests/data/kinect-moved) with the recordings mounted read-only, and
 #    compares its labels and every other output file with the host build's:
@@ -182,11 +182,11 @@ say "runtime list = the packages of the binary's NEEDED libraries: $(echo $liste
 
 # Slim: no compiler, no -dev package, no PCL visualization / Qt / GL drivers.
 inside sh -c 'dpkg-query -W -f "\${Package} \${Installed-Size}\n"' >"$work/image-packages.txt"
-bad=$(grep -E '^(gcc|g\+\+|cpp|clang|binutils|cmake|make)(-[0-9]+)? |-dev |^libpcl-visualization|^libvtk9.1-qt|^libqt5|^libgl1-mesa-dri |^libllvm' "$work/image-packages.txt" || true)
+bad=$(grep -E '^(gcc|g\+\+|cpp|clang|binutils|cmake|make)(-[0-9]+)? |-dev |^libpcl-visualization|^chromium|^libvtk9.1-qt|^libqt5|^libgl1-mesa-dri |^libllvm' "$work/image-packages.txt" || true)
 [ -z "$bad" ] || fail "the runtime image has packages it must not have: $bad"
 inside sh -c 'for c in cc c++ gcc g++ cc1plus ld; do command -v $c || :; done' >"$work/compilers.txt"
 [ ! -s "$work/compilers.txt" ] || fail "compiler in the runtime image: $(cat "$work/compilers.txt")"
-say "no compiler, no -dev package, no visualization stack; largest packages (kB installed):"
+say "no compiler, no -dev package, no visualization stack, no chromium; largest packages (kB installed):"
 sort -k2 -rn "$work/image-packages.txt" | sed -n 1,8p | sed 's/^/    /'
 
 # Reproducibility across host and image: the same toolchain gives the same
@@ -231,20 +231,26 @@ toolchain_diff=$(join -a 1 -e '(none)' -o 0,1.2,2.2 <(join -o 0,2.2 "$work/toolc
 n_toolchain=$(wc -l <"$work/toolchain-packages.txt")
 inside cat /opt/gtbuild/bin/gtbuild >"$work/gtbuild-image"
 strip -o "$work/gtbuild-host-stripped" "$host_bin"
-if [ -z "$toolchain_diff" ]; then
-  cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped" ||
-    fail "same toolchain, yet the image's gtbuild differs from the host's (stripped) build: not reproducible"
+if cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped"; then
   say "image binary = host binary (stripped), byte-identical: sha256 $(sha256sum <"$work/gtbuild-image" | cut -d' ' -f1)"
-  say "  (the $n_toolchain packages whose files made the binary have the same versions in the image and on the host)"
+  if [ -z "$toolchain_diff" ]; then
+    say "  (the $n_toolchain packages whose files made the binary have the same versions in the image and on the host)"
+  else
+    say "  (of the $n_toolchain packages whose files made the binary, these differ, without changing its bytes:"
+    echo "$toolchain_diff" | sed -n 1,20p | sed 's/^/    /'
+    say "  )"
+  fi
+elif [ -z "$toolchain_diff" ]; then
+  fail "same toolchain, yet the image's gtbuild differs from the host's (stripped) build: not reproducible"
 elif [ "$image_repro" = 1 ]; then
-  say "toolchain versions differ between host and image, binaries not compared across them" \
-    "(the image rebuilt its binary byte-identically, repro-check above):"
+  say "the image's binary differs from the host's, whose toolchain differs (the image rebuilt its binary" \
+    "byte-identically, repro-check above):"
   echo "$toolchain_diff" | sed -n 1,20p | sed 's/^/    /'
 else
   echo "$toolchain_diff" | sed -n 1,20p | sed 's/^/    /' >&2
-  fail "of the $n_toolchain packages that make the binary, these differ between host and image, so the image's binary" \
-    "cannot be compared with the host's, and the image did not rebuild it (GTBUILD_IMAGE_REPRO=0). Bring the host" \
-    "up to date (apt-get upgrade), or run with GTBUILD_IMAGE_REPRO=1 (the in-image rebuild instead)"
+  fail "the image's binary differs from the host's, and of the $n_toolchain packages that make it these differ" \
+    "between host and image; the image did not rebuild it (GTBUILD_IMAGE_REPRO=0). Bring the host up to date" \
+    "(apt-get upgrade), or run with GTBUILD_IMAGE_REPRO=1 (the in-image rebuild instead)"
 fi
 t_checks=$(($(date +%s) - t0))
 
