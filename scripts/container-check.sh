@@ -308,6 +308,4 @@ grep -q kinect-moved "$work/fail-run.log" || fail "the failed sequence is not na
 say "exit status through buildah run: 1 with the moved-camera recording failing, as on the host"
 t_demo=$(($(date +%s) - t0))
 
-buildah rm "$ctr" >/dev/null
-containers=()
 say "OK: base image ${t_base} s, image build ${t_image} s, image checks ${t_checks} s, demo ${t_demo} s, total $(($(date +%s) - t_start)) s"

@@ -16,6 +16,9 @@
 #                                              used by scripts/container-check.sh, never
 #                                              by the program or its tests
 #   scripts/install-deps.sh MODE --list        print the packages of MODE, one a line
+#   scripts/install-deps.sh --slurm-tools      CI-only tools of scripts/slurm-check.sh and
+#                                              scripts/k8s-check.sh (a single-node Slurm, PyYAML),
+#                                              never needed by the program or its tests
 set -euo pipefail
 
 mode=${1:-build}
@@ -64,11 +67,20 @@ container_tool_pkgs=(
   buildah podman debootstrap
 )
 
+# Not a dependency of gtbuild: a single-node Slurm (slurmctld, slurmd, the client
+# commands) with munge authentication for scripts/slurm-check.sh, and PyYAML for
+# scripts/k8s-check.sh to read the Kubernetes manifest. The daemons are started
+# by those scripts only (Debian's service units are not used).
+slurm_tool_pkgs=(
+  slurm-wlm munge python3-yaml
+)
+
 case "$mode" in
   build|--build) pkgs=("${build_pkgs[@]}") ;;
   --runtime|--runtime-image) pkgs=("${runtime_pkgs[@]}") ;;
   --container-tools) pkgs=("${container_tool_pkgs[@]}") ;;
-  *) echo "install-deps.sh: unknown mode '$mode' (use --runtime, --runtime-image, --container-tools or nothing)" >&2; exit 2 ;;
+  --slurm-tools) pkgs=("${slurm_tool_pkgs[@]}") ;;
+  *) echo "install-deps.sh: unknown mode '$mode' (use --runtime, --runtime-image, --container-tools, --slurm-tools or nothing)" >&2; exit 2 ;;
 esac
 if [ "${2:-}" = "--list" ]; then
   printf '%s\n' "${pkgs[@]}"

@@ -163,6 +163,8 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
     const std::size_t n = sequence.frames.size();
     std::size_t next = 0;
     WorkPtr previous;  // frame k-1 after labelling (owned by the serial label stage)
+    DepthImage background;  // the background's last observed depth (serial label stage; Bump.Recover)
+    LastObservation last;   // each pixel's last defined depth and label (serial label stage; GT.FillDropouts)
     std::vector<FrameRecord> records;
     records.reserve(n);
     std::vector<std::vector<ObjectMask>> masks(n);  // by frame index, filled by the (parallel) writing stage
@@ -230,8 +232,10 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                                            std::to_string(w->frame.depth.height()) + " differs from frame " +
                                            previous->frame.stem + "'s " + std::to_string(result.width) + "x" +
                                            std::to_string(result.height));
-                    LabelStep step = label_step(previous->labels, previous->frame.depth, w->frame.depth, w->clusters,
-                                                config.label, config.motion, k);
+                    const bool fill = config.label.fill_dropouts;
+                    LabelStep step = label_step(fill ? last.labels : previous->labels,
+                                                fill ? last.depth : previous->frame.depth, w->frame.depth,
+                                                w->clusters, config.label, config.motion, k, result.camera, background);
                     w->labels = std::move(step.labels);
                     rec.counters = step.counters;
                     if (rec.counters.motion.moved) {
@@ -249,6 +253,8 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                                              previous ? &previous->labels : nullptr,
                                              config.label.connectivity};
                   edits.apply(w->index, w->labels, edit_frame, rec);
+                  if (config.label.bump.recover) update_background_depth(background, w->labels, w->frame.depth);
+                  if (config.label.fill_dropouts) last.update(w->labels, w->frame.depth);
                   rec.label_pixels = label_histogram(w->labels, k);
                   rec.total_pixels = static_cast<std::int64_t>(w->labels.size());
                   records.push_back(rec);
@@ -342,6 +348,18 @@ bool failure_is_mine(const std::string& id, const Shard& shard) {
   const std::string h = content_hash(id);
   return static_cast<int>(std::stoull(h.substr(0, 8), nullptr, 16) % static_cast<unsigned>(shard.count)) ==
          shard.index;
+}
+
+/// What a shard's share is computed from: every sequence id with its frame
+/// count, and the ids that failed discovery, in id order.
+std::string dataset_hash(const Discovery& found) {
+  std::vector<std::string> lines;
+  for (const auto& s : found.sequences) lines.push_back(s.id + " " + std::to_string(s.frames.size()));
+  for (const auto& f : found.failures) lines.push_back(f.id + " failed");
+  std::sort(lines.begin(), lines.end());
+  std::string all;
+  for (const auto& l : lines) all += l + "\n";
+  return content_hash(all);
 }
 
 std::string shard_dir_name(const Shard& s) {
@@ -448,6 +466,7 @@ BuildResult run_build(const BuildOptions& options) {
   next.config_hash = content_hash(config_to_json(options.config, -1));
   next.shard = options.shard ? std::to_string(options.shard->index) + "/" + std::to_string(options.shard->count) : "";
   next.warnings = out.discovery_warnings;
+  if (options.shard) next.dataset_hash = dataset_hash(found);
 
   std::int64_t total_frames = 0;
   for (const auto* s : share) total_frames += static_cast<std::int64_t>(s->frames.size());
