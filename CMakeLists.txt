@@ -13,6 +13,7 @@ option(GTBUILD_BUILD_TESTS "Build the test suite" ON)
 option(GTBUILD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(GTBUILD_WERROR "Treat warnings in our code as errors" OFF)
 option(GTBUILD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GTBUILD_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang only; separate build directory)" OFF)
 
 include(cmake/Warnings.cmake)
 include(cmake/Version.cmake)
@@ -26,6 +27,9 @@ if(GTBUILD_SANITIZE)
   # Debian's (unsanitized) PCL frees Eigen-allocated point vectors with free():
   # keep the allocator of the PCL build so that ownership can cross the library.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+if(GTBUILD_FUZZ)
+  include(fuzz/flags.cmake)
 endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -128,9 +132,16 @@ gtbuild_set_warnings(gtbuild)
 install(TARGETS gtbuild RUNTIME DESTINATION bin)
 install(DIRECTORY configs/ DESTINATION share/gtbuild/configs)
 
+if(GTBUILD_BUILD_TESTS OR GTBUILD_FUZZ)
+  add_subdirectory(fuzz/targets)  # the fuzz targets; the test suite replays their corpus and regressions
+endif()
 if(GTBUILD_BUILD_TESTS)
   enable_testing()
+  add_subdirectory(tools)  # make_bad_corpus: the bad-input corpus and the fuzz seeds
   add_subdirectory(tests)
+endif()
+if(GTBUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(GTBUILD_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -1,8 +1,10 @@
 // gtbuild build DATASET --out OUT [--config FILE] [--set ITEM=VALUE]... [--edits DIR]
 //               [--force] [--rehash] [--shard I/N|auto]
 // gtbuild merge OUT
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 
 #include "cli_common.hpp"
 #include "gtbuild/build.hpp"
@@ -38,37 +40,44 @@ void report(const BuildResult& r, const GlobalArgs& global, const std::string& o
 
 std::optional<Shard> parse_shard(const std::string& text) {
   if (text.empty()) return std::nullopt;
+  // Every number fits an int before it is used: a wrapping cast would silently
+  // pick another shard (4294967297/4294967298 is not 1/2).
   auto number = [&](const char* s, const char* what) -> long {
     char* end = nullptr;
     errno = 0;
     const long v = s ? std::strtol(s, &end, 10) : -1;
-    if (!s || *s == '\0' || *end != '\0' || errno != 0)
+    if (!s || *s == '\0' || *end != '\0' || (errno != 0 && errno != ERANGE))
       throw ConfigError(std::string("--shard ") + text + ": " + what + " is not a number (" + (s ? s : "unset") + ")");
+    if (errno == ERANGE || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+      throw ConfigError(std::string("--shard ") + text + ": " + what + " is out of range (" + s + ")");
     return v;
   };
-  Shard s;
+  long index = 0, count = 1;
   if (text == "auto") {
     // Kubernetes Indexed Job: JOB_COMPLETION_INDEX (0-based) + the count in GTBUILD_SHARDS.
     // Slurm job array: SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN of SLURM_ARRAY_TASK_COUNT.
     if (const char* k8s = std::getenv("JOB_COMPLETION_INDEX")) {
-      s.index = static_cast<int>(number(k8s, "JOB_COMPLETION_INDEX"));
-      s.count = static_cast<int>(number(std::getenv("GTBUILD_SHARDS"), "GTBUILD_SHARDS"));
+      index = number(k8s, "JOB_COMPLETION_INDEX");
+      count = number(std::getenv("GTBUILD_SHARDS"), "GTBUILD_SHARDS");
     } else if (const char* id = std::getenv("SLURM_ARRAY_TASK_ID")) {
       const char* min = std::getenv("SLURM_ARRAY_TASK_MIN");
-      s.index = static_cast<int>(number(id, "SLURM_ARRAY_TASK_ID") - (min ? number(min, "SLURM_ARRAY_TASK_MIN") : 0));
-      s.count = static_cast<int>(number(std::getenv("SLURM_ARRAY_TASK_COUNT"), "SLURM_ARRAY_TASK_COUNT"));
+      index = number(id, "SLURM_ARRAY_TASK_ID") - (min ? number(min, "SLURM_ARRAY_TASK_MIN") : 0);  // ints: no overflow
+      count = number(std::getenv("SLURM_ARRAY_TASK_COUNT"), "SLURM_ARRAY_TASK_COUNT");
     } else {
       throw ConfigError("--shard auto: neither JOB_COMPLETION_INDEX (Kubernetes) nor SLURM_ARRAY_TASK_ID (Slurm) is set");
     }
   } else {
     const auto slash = text.find('/');
     if (slash == std::string::npos) throw ConfigError("--shard " + text + ": expected I/N (0 <= I < N) or auto");
-    s.index = static_cast<int>(number(text.substr(0, slash).c_str(), "I"));
-    s.count = static_cast<int>(number(text.substr(slash + 1).c_str(), "N"));
+    index = number(text.substr(0, slash).c_str(), "I");
+    count = number(text.substr(slash + 1).c_str(), "N");
   }
-  if (s.count < 1 || s.index < 0 || s.index >= s.count)
-    throw ConfigError("--shard " + text + ": shard " + std::to_string(s.index) + " of " + std::to_string(s.count) +
+  if (count < 1 || index < 0 || index >= count)
+    throw ConfigError("--shard " + text + ": shard " + std::to_string(index) + " of " + std::to_string(count) +
                       " (need 0 <= I < N)");
+  Shard s;
+  s.index = static_cast<int>(index);
+  s.count = static_cast<int>(count);
   return s;
 }
 

@@ -223,6 +223,8 @@ void apply_config_json(Config& config, const std::string& text, const std::strin
     // e.byte is 1-based position of the offending character.
     throw ConfigError(source + ": invalid JSON at " + text_location(text, e.byte > 0 ? e.byte - 1 : 0) + ": " +
                       e.what());
+  } catch (const json::exception& e) {  // a number too large for a double (1e999): out_of_range.406
+    throw ConfigError(source + ": invalid JSON: " + e.what());
   }
   if (!doc.is_object()) throw ConfigError(source + ": a configuration must be a JSON object");
   std::vector<std::pair<std::string, json>> flat;
@@ -255,7 +257,7 @@ void set_config_item(Config& config, const std::string& item, const std::string&
   } else {
     try {
       v = json::parse(value);
-    } catch (const json::parse_error&) {
+    } catch (const json::exception&) {  // parse_error, or out_of_range for 1e999
       fail(item, "cannot read '" + value + "' as " + it.info.type);
     }
   }

@@ -63,13 +63,21 @@ std::map<std::string, fs::path> files_by_stem(const fs::path& dir, std::initiali
                                               const char* what) {
   std::map<std::string, fs::path> out;
   for (const auto& e : list_dir(dir)) {
-    if (is_dir(e)) continue;
+    const bool image_name = has_ext(e.path(), exts);
+    if (is_dir(e) && !image_name) continue;
     if (!is_file(e)) {
       std::error_code ec;
-      if (!fs::exists(e.path(), ec)) throw InputError(e.path().string(), "broken symbolic link");
-      continue;  // FIFOs, sockets: not ours
+      const fs::file_status st = fs::status(e.path(), ec);
+      if (ec || !fs::exists(st))  // dangling, or a loop (ELOOP)
+        throw InputError(e.path().string(), "broken symbolic link" + (ec ? " (" + ec.message() + ")" : std::string()));
+      // A frame that cannot be read: a directory, FIFO, socket or device with an image's name.
+      if (image_name)
+        throw InputError(e.path().string(), fs::is_directory(st) ? "not a regular file (a directory)"
+                                            : fs::is_fifo(st)    ? "not a regular file (a FIFO)"
+                                                                 : "not a regular file");
+      continue;  // other FIFOs, sockets: not ours
     }
-    if (!has_ext(e.path(), exts))
+    if (!image_name)
       throw InputError(e.path().string(), std::string("unexpected file in ") + what + "/ (expected " +
                                               (exts.size() > 1 ? "PNG or JPEG" : "PNG") + " images)");
     const std::string stem = e.path().stem().string();
@@ -267,6 +275,8 @@ CameraIntrinsics parse_camera_json(const std::string& text, const std::string& f
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(file, "invalid JSON at " + text_location(text, e.byte > 0 ? e.byte - 1 : 0));
+  } catch (const nlohmann::json::exception& e) {  // a number too large for a double (1e999): out_of_range.406
+    throw InputError(file, std::string("invalid JSON: ") + e.what());
   }
   if (!j.is_object()) throw InputError(file, "camera.json must be a JSON object");
   CameraIntrinsics c;

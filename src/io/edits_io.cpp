@@ -281,6 +281,9 @@ EditFile parse_edit_file(const std::string& text, const std::string& file, std::
     problems.push_back(
         {file, std::nullopt, "", "invalid JSON at " + text_location(text, e.byte > 0 ? e.byte - 1 : 0) + ": " + why});
     return out;
+  } catch (const json::exception& e) {  // a number too large for a double (1e999): out_of_range.406
+    problems.push_back({file, std::nullopt, "", std::string("invalid JSON: ") + e.what()});
+    return out;
   }
   if (!doc.is_object()) {
     problems.push_back({file, std::nullopt, "", "an edit file must be a JSON object {\"edits\": [...]}"});

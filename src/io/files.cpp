@@ -1,6 +1,7 @@
 #include "gtbuild/files.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <functional>
@@ -14,20 +15,33 @@
 namespace gtbuild {
 namespace fs = std::filesystem;
 
+namespace {
+/// What a non-regular file is, for the message.
+const char* file_kind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISSOCK(mode)) return "a socket";
+  if (S_ISCHR(mode) || S_ISBLK(mode)) return "a device";
+  return "not a plain file";
+}
+}  // namespace
+
 Bytes read_file(const fs::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: opening a FIFO must not wait for a writer (a hang of the whole
+  // build); it is refused below like every file that is not a regular one.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) throw InputError(path.string(), std::string("cannot open: ") + std::strerror(errno));
   Bytes out;
   struct Closer {
     int fd;
     ~Closer() { ::close(fd); }
   } closer{fd};
-  const off_t end = ::lseek(fd, 0, SEEK_END);
-  if (end < 0 || ::lseek(fd, 0, SEEK_SET) < 0) {
-    // Not seekable (a FIFO, say): not a recording.
-    throw InputError(path.string(), "not a regular file");
-  }
-  out.resize(static_cast<std::size_t>(end));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw InputError(path.string(), std::string("cannot stat: ") + std::strerror(errno));
+  // A directory's "size" (lseek SEEK_END) can be 2^63: never trust it as a length.
+  if (!S_ISREG(st.st_mode))
+    throw InputError(path.string(), std::string("not a regular file (") + file_kind(st.st_mode) + ")");
+  out.resize(static_cast<std::size_t>(st.st_size));
   std::size_t done = 0;
   while (done < out.size()) {
     const ssize_t n = ::read(fd, out.data() + done, out.size() - done);

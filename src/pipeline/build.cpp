@@ -330,6 +330,11 @@ std::string key_prefix(const Config& config) {
 void check_paths(const BuildOptions& options) {
   std::error_code ec;
   if (options.out.empty()) throw ConfigError("--out: an output directory is required");
+  // Before anything is created: a wrong dataset path must leave no output directory behind.
+  if (!fs::exists(options.dataset, ec))
+    throw InputError(options.dataset.string(), "dataset directory does not exist");
+  if (!fs::is_directory(options.dataset, ec))
+    throw InputError(options.dataset.string(), "dataset path is not a directory");
   const fs::path data_abs = fs::weakly_canonical(options.dataset, ec);
   const fs::path out_abs = fs::weakly_canonical(options.out, ec);
   const std::string d = data_abs.string() + "/", o = out_abs.string() + "/";
@@ -374,6 +379,15 @@ BuildResult run_build(const BuildOptions& options) {
   fs::create_directories(state_dir, ec);
   OutputLock lock(options.out, options.shard ? ".gtbuild.shard-" + shard_dir_name(*options.shard) + ".lock"
                                              : ".gtbuild.lock");
+  // A corrupt manifest stops the run before it logs or builds anything (exit 2),
+  // and is no interrupted run for the next one.
+  Manifest previous;
+  try {
+    previous = load_manifest(state_dir / "manifest.json");
+  } catch (...) {
+    lock.release_cleanly();
+    throw;
+  }
   RunLog log(options.out / "logs", options.shard ? "shard-" + shard_dir_name(*options.shard) : "build");
   log.start(options, lock.interrupted() ? lock.previous_holder() : "");
   if (lock.interrupted())
@@ -407,7 +421,6 @@ BuildResult run_build(const BuildOptions& options) {
   if (options.shard) out.sequences_found = share.size() + discovery_failures;
   for (const auto& f : out.failures) log.sequence(f.id, "failed", 0.0, f.message);
 
-  const Manifest previous = load_manifest(state_dir / "manifest.json");
   const std::string prefix = key_prefix(options.config);
   Manifest next;
   const Provenance p = provenance();
@@ -436,8 +449,16 @@ BuildResult run_build(const BuildOptions& options) {
       if (skip)
         for (const std::string& f : old_entry->outputs)
           if (!fs::exists(dir / f, ec)) skip = false;
+      std::string unreadable_stats;  // a corrupt stats.json of an up-to-date output: built again
       if (skip) {
-        r = read_sequence_result(dir);
+        try {
+          r = read_sequence_result(dir);
+        } catch (const InputError& e) {
+          unreadable_stats = std::string(e.what()) + ": the sequence is built again";
+          skip = false;
+        }
+      }
+      if (skip) {
         r.skipped = true;
         entry.outputs = old_entry->outputs;
         for (std::size_t k = 0; k < s.frames.size(); ++k) progress.frame_done();
@@ -450,6 +471,7 @@ BuildResult run_build(const BuildOptions& options) {
         } else {
           r = built;
         }
+        if (!unreadable_stats.empty()) r.warnings.insert(r.warnings.begin(), unreadable_stats);
       }
       if (r.ok) entries[i] = std::move(entry);
     } catch (const std::exception& e) {

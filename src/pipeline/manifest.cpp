@@ -128,7 +128,8 @@ Manifest load_manifest(const fs::path& file) {
       m.failures.push_back({f.at("sequence").get<std::string>(), f.at("reason").get<std::string>()});
     m.warnings = j.at("warnings").get<std::vector<std::string>>();
   } catch (const json::exception& e) {
-    throw InputError(file.string(), std::string("corrupt manifest: ") + e.what());
+    throw InputError(file.string(),
+                     std::string("corrupt manifest (delete it to build every sequence again): ") + e.what());
   }
   return m;
 }

@@ -1,0 +1,461 @@
+// The fuzz targets (see fuzz_targets.hpp and docs/fuzzing.md).
+#include "fuzz_targets.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <optional>
+
+#include "app/cli_common.hpp"
+#include "gtbuild/config_io.hpp"
+#include "gtbuild/dataset.hpp"
+#include "gtbuild/edits.hpp"
+#include "gtbuild/edits_io.hpp"
+#include "gtbuild/errors.hpp"
+#include "gtbuild/evaluate.hpp"
+#include "gtbuild/files.hpp"
+#include "gtbuild/image_io.hpp"
+#include "gtbuild/manifest.hpp"
+#include "gtbuild/pcd_io.hpp"
+#include "pipeline/pipeline_internal.hpp"
+
+namespace gtbuild::fuzz {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string text_of(const std::uint8_t* data, std::size_t size) {
+  return std::string(reinterpret_cast<const char*>(data), size);
+}
+
+[[noreturn]] void bug(const std::string& what) { throw FuzzBug(what); }
+
+void require(bool ok, const std::string& what) {
+  if (!ok) bug(what);
+}
+
+/// An InputError must name the file it was given and say why.
+void check_input_error(const InputError& e, const std::string& file) {
+  require(e.file() == file, "InputError names '" + e.file() + "', expected '" + file + "': " + e.what());
+  require(!e.reason().empty(), "InputError without a reason for " + file);
+}
+
+/// A scratch directory for the targets whose parser reads a path; removed at exit.
+/// (Test code: one per process is what a fuzzer run needs.)
+const fs::path& scratch() {
+  static const fs::path dir = [] {
+    std::string tmpl = (fs::temp_directory_path() / "gtbuild-fuzz-XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) bug("mkdtemp failed");
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove_all(scratch(), ec);
+    });
+    return fs::path(tmpl);
+  }();
+  return dir;
+}
+
+void write_bytes(const fs::path& file, const std::uint8_t* data, std::size_t size) {
+  fs::create_directories(file.parent_path());
+  write_file_atomic(file, data, size);
+}
+
+// ------------------------------------------------------------------ edits
+
+constexpr int kEditWidth = 32, kEditHeight = 24;
+
+/// Apply validated edits to a small synthetic sequence the way the build does:
+/// S_k = S_{k-1} edited, object k a vertical band, clusters 8x8 blocks.
+void apply_like_a_build(const EditFile& file, const std::vector<std::string>& stems) {
+  const EditPlan plan = plan_edits(file.edits, stems);
+  Mask valid(kEditWidth, kEditHeight, 1);
+  ClusterMap clusters;
+  clusters.ids = Image<std::int32_t>(kEditWidth, kEditHeight, ClusterMap::kNoCluster);
+  for (int v = 0; v < kEditHeight; ++v) {
+    valid(0, v) = 0;  // one undefined column: edits must leave it at 0
+    for (int u = 1; u < kEditWidth; ++u) clusters.ids(u, v) = u / 8 + 4 * (v / 8);
+  }
+  clusters.count = 4 * ((kEditHeight + 7) / 8);
+  LabelImage previous;
+  std::vector<std::int64_t> pixels_ever(stems.size() + 1, 0);
+  for (std::size_t i = 0; i < stems.size(); ++i) {
+    const auto k = static_cast<std::uint16_t>(i + 1);
+    LabelImage labels = i == 0 ? LabelImage(kEditWidth, kEditHeight, 1) : previous;
+    for (int v = 0; v < kEditHeight; ++v)
+      for (int u = 0; u < kEditWidth; ++u) {
+        if (k >= 2 && u >= 4 * k && u < 4 * k + 4) labels(u, v) = k;
+        if (!valid(u, v)) labels(u, v) = 0;
+      }
+    const EditFrame frame{k, stems[i], &valid, &clusters, i == 0 ? nullptr : &previous, 8};
+    try {
+      apply_edits(labels, frame, plan.per_frame[i]);
+    } catch (const EditError&) {
+      return;  // a label that does not exist: the build fails the sequence, as it should
+    }
+    for (int v = 0; v < kEditHeight; ++v)
+      for (int u = 0; u < kEditWidth; ++u) {
+        require(labels(u, v) <= k, "an edit left label " + std::to_string(labels(u, v)) + " in frame k = " +
+                                       std::to_string(k));
+        require(valid(u, v) || labels(u, v) == 0, "an edit labelled an invalid pixel");
+        ++pixels_ever[labels(u, v)];
+      }
+    previous = labels;
+  }
+  try {
+    apply_object_edits(plan.sequence_wide, pixels_ever);
+  } catch (const EditError&) {
+  }
+}
+
+// ------------------------------------------------------------------ eval
+
+/// The files of a small evaluation: a reference tree and a labels tree.
+struct EvalTree {
+  fs::path ref, out;
+  std::vector<std::pair<fs::path, Bytes>> files;  ///< the valid content of each fuzzable file
+};
+
+const EvalTree& eval_tree() {
+  static const EvalTree tree = [] {
+    EvalTree t;
+    t.ref = scratch() / "eval" / "ref";
+    t.out = scratch() / "eval" / "out";
+    const int w = 16, h = 12;
+    LabelImage r0(w, h, 1), r1(w, h, 1);
+    for (int v = 2; v < 8; ++v)
+      for (int u = 3; u < 9; ++u) r1(u, v) = 2;
+    DepthImage d(w, h, 1.0f);
+    Image<std::int32_t> ids(w, h, 0);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) ids(u, v) = u / 4;
+    const std::string stats = R"({"config": {"GT.MaxDist": 2.0}})";
+    const std::string objects = R"({"objects": [{"label": 2, "kind": "box"}]})";
+    t.files = {
+        {t.ref / "seq" / "0000.png", encode_label_png(r0, 1)},
+        {t.ref / "seq" / "0001.png", encode_label_png(r1, 1)},
+        {t.ref / "seq" / "depth" / "0000.png", encode_depth_png(d, 0.001, 1)},
+        {t.ref / "seq" / "depth" / "0001.png", encode_depth_png(d, 0.001, 1)},
+        {t.ref / "seq" / "objects.json", Bytes(objects.begin(), objects.end())},
+        {t.out / "seq" / "labels" / "0000.png", encode_label_png(r0, 1)},
+        {t.out / "seq" / "labels" / "0001.png", encode_label_png(r1, 1)},
+        {t.out / "seq" / "clusters" / "0001.png", encode_cluster_png(ids, 1)},
+        {t.out / "dataset_stats.json", Bytes(stats.begin(), stats.end())},
+    };
+    for (const auto& [file, bytes] : t.files) write_bytes(file, bytes.data(), bytes.size());
+    return t;
+  }();
+  return tree;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ targets
+
+void fuzz_edits(const std::uint8_t* data, std::size_t size) {
+  const std::string file = "edits.json";
+  const std::vector<std::string> stems = {"0000", "0001", "0002", "0003", "0004"};
+  std::vector<EditProblem> problems;
+  EditFile edits;
+  try {
+    edits = parse_edit_file(text_of(data, size), file, problems);
+    validate_edit_frames(edits, stems, problems);
+    validate_edit_pixels(edits, kEditWidth, kEditHeight, problems);
+  } catch (const std::exception& e) {
+    bug(std::string("edit validation threw instead of reporting a problem: ") + e.what());
+  }
+  for (const EditProblem& p : problems) {
+    require(p.file == file, "problem names file '" + p.file + "'");
+    require(!p.reason.empty(), "problem without a reason: " + p.describe());
+    require(p.message().rfind(file + ": ", 0) == 0, "message does not start with the file: " + p.message());
+  }
+  std::size_t last = 0;
+  for (std::size_t i = 0; i < edits.edits.size(); ++i) {
+    require(i == 0 || edits.edits[i].index > last, "edits out of file order");
+    last = edits.edits[i].index;
+  }
+  if (!problems.empty()) {
+    require(!problems_text(problems).empty(), "problems_text empty");
+    return;  // the build stops here: the sequence fails before anything is written
+  }
+  try {
+    apply_like_a_build(edits, stems);
+  } catch (const FuzzBug&) {
+    throw;
+  } catch (const std::exception& e) {
+    bug(std::string("applying validated edits threw: ") + e.what());
+  }
+}
+
+void fuzz_config_json(const std::uint8_t* data, std::size_t size) {
+  const Config defaults;
+  Config c;
+  try {
+    apply_config_json(c, text_of(data, size), "config.json");
+  } catch (const ConfigError& e) {
+    require(std::string(e.what()).rfind("config.json: ", 0) == 0, std::string("message without the file: ") + e.what());
+    require(config_to_json(c) == config_to_json(defaults), "a rejected configuration changed the config");
+    return;
+  } catch (const std::exception& e) {
+    bug(std::string("apply_config_json threw ") + e.what());
+  }
+  try {
+    validate_config(c);
+  } catch (const ConfigError& e) {
+    require(std::string(e.what()).find("config item '") != std::string::npos, e.what());
+    return;
+  } catch (const std::exception& e) {
+    bug(std::string("validate_config threw ") + e.what());
+  }
+  // The written configuration reads back to the same configuration.
+  const std::string written = config_to_json(c);
+  Config again;
+  try {
+    apply_config_json(again, written, "written");
+    validate_config(again);
+  } catch (const std::exception& e) {
+    bug(std::string("the written configuration does not read back: ") + e.what() + "\n" + written);
+  }
+  require(config_to_json(again) == written, "configuration round trip differs:\n" + written);
+}
+
+void fuzz_config_set(const std::uint8_t* data, std::size_t size) {
+  // One --set ITEM=VALUE per line, applied in order like repeated --set options.
+  const std::string text = text_of(data, size);
+  Config c;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string assignment = text.substr(start, end - start);
+    start = end + 1;
+    const std::string before = config_to_json(c);
+    const auto eq = assignment.find('=');
+    try {
+      apply_config_assignment(c, assignment);
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      const bool names_it = eq == std::string::npos || eq == 0
+                                ? msg.rfind("--set '", 0) == 0
+                                : msg.find("'" + assignment.substr(0, eq) + "'") != std::string::npos;
+      require(names_it, "--set error does not name the item: " + msg);
+      require(config_to_json(c) == before, "a rejected --set changed the config");
+      continue;
+    } catch (const std::exception& e) {
+      bug(std::string("apply_config_assignment threw ") + e.what());
+    }
+    // The value reads back: get_config_item gives JSON that sets the same value.
+    const std::string item = assignment.substr(0, eq);
+    const std::string value = get_config_item(c, item);
+    Config again = c;
+    try {
+      apply_config_json(again, "{\"" + item + "\": " + value + "}", "readback");
+    } catch (const std::exception& e) {
+      bug("value of " + item + " does not read back: " + value + ": " + e.what());
+    }
+    require(get_config_item(again, item) == value, "value of " + item + " changes on read back: " + value);
+  }
+}
+
+void fuzz_camera_json(const std::uint8_t* data, std::size_t size) {
+  CameraIntrinsics c;
+  try {
+    c = parse_camera_json(text_of(data, size), "camera.json");
+  } catch (const InputError& e) {
+    check_input_error(e, "camera.json");
+    return;
+  } catch (const std::exception& e) {
+    bug(std::string("parse_camera_json threw ") + e.what());
+  }
+  for (double v : {c.fx, c.fy, c.cx, c.cy, c.depth_scale}) require(std::isfinite(v), "camera value not finite");
+  require(c.fx > 0 && c.fy > 0 && c.depth_scale > 0, "camera focal length or scale not positive");
+}
+
+void fuzz_image(const std::uint8_t* data, std::size_t size) {
+  const Bytes bytes(data, data + size);
+  const std::string file = "frame.png";
+  std::optional<ImageHeader> header;
+  try {
+    header = read_image_header(bytes, file);
+  } catch (const InputError& e) {
+    check_input_error(e, file);
+  }
+  auto check = [&](const char* what, auto decode) {
+    try {
+      const auto img = decode();
+      require(header.has_value(), std::string(what) + " decoded an image whose header was rejected");
+      require(img.width() == header->width && img.height() == header->height,
+              std::string(what) + ": size differs from the header");
+      require(img.width() > 0 && img.height() > 0 && img.width() <= kMaxImageSide && img.height() <= kMaxImageSide,
+              std::string(what) + ": size out of the limits");
+    } catch (const InputError& e) {
+      check_input_error(e, file);
+    } catch (const FuzzBug&) {
+      throw;
+    } catch (const std::exception& e) {
+      bug(std::string(what) + " threw " + e.what());
+    }
+  };
+  check("decode_depth_png", [&] { return decode_depth_png(bytes, 0.001, file); });
+  check("decode_rgb", [&] { return decode_rgb(bytes, file); });
+  check("decode_label_png", [&] { return decode_label_png(bytes, file); });
+  check("decode_cluster_png", [&] { return decode_cluster_png(bytes, file); });
+}
+
+void fuzz_pcd(const std::uint8_t* data, std::size_t size) {
+  const fs::path file = scratch() / "frame.pcd";
+  write_bytes(file, data, size);
+  try {
+    const PcdFrame f = read_organized_pcd(file);
+    require(f.depth.width() > 0 && f.depth.height() > 1 && f.depth.width() <= kMaxImageSide &&
+                f.depth.height() <= kMaxImageSide,
+            "PCD frame size out of the limits");
+    require(f.rgb.empty() || f.rgb.same_size(f.depth), "PCD colour size differs from its depth");
+    for (std::size_t i = 0; i < f.depth.size(); ++i)
+      require(std::isfinite(f.depth[i]) && f.depth[i] >= 0.0f, "PCD depth not finite or negative");
+    if (f.fitted) f.fitted->validate();
+  } catch (const InputError& e) {
+    check_input_error(e, file.string());
+  } catch (const FuzzBug&) {
+    throw;
+  } catch (const std::exception& e) {
+    bug(std::string("read_organized_pcd threw ") + e.what());
+  }
+}
+
+void fuzz_stats_json(const std::uint8_t* data, std::size_t size) {
+  SequenceResult r;
+  try {
+    r = parse_sequence_stats(text_of(data, size), "stats.json");
+  } catch (const InputError& e) {
+    check_input_error(e, "stats.json");
+    return;
+  } catch (const std::exception& e) {
+    bug(std::string("parse_sequence_stats threw ") + e.what());
+  }
+  for (const FrameRecord& f : r.frames)
+    require(f.label_pixels.size() == static_cast<std::size_t>(f.index) + 1, "label histogram size");
+  // What a build aggregates from it must not fail either.
+  try {
+    (void)sequence_stats_json(r, Config{});
+    BuildResult b;
+    b.sequences.push_back(r);
+    (void)frames_csv(b);
+    BuildOptions o;
+    (void)dataset_stats_json(b, o);
+  } catch (const std::exception& e) {
+    bug(std::string("statistics of a parsed stats.json threw ") + e.what());
+  }
+}
+
+void fuzz_manifest(const std::uint8_t* data, std::size_t size) {
+  const fs::path file = scratch() / "manifest.json";
+  write_bytes(file, data, size);
+  Manifest m;
+  try {
+    m = load_manifest(file);
+  } catch (const InputError& e) {
+    check_input_error(e, file.string());
+    return;
+  } catch (const std::exception& e) {
+    bug(std::string("load_manifest threw ") + e.what());
+  }
+  // What a build writes back reads back to the same manifest.
+  const std::string written = manifest_json(m);
+  const fs::path again = scratch() / "manifest-again.json";
+  write_file_atomic(again, written);
+  try {
+    require(manifest_json(load_manifest(again)) == written, "manifest round trip differs");
+  } catch (const InputError& e) {
+    bug(std::string("a written manifest does not read back: ") + e.what());
+  }
+}
+
+void fuzz_shard(const std::uint8_t* data, std::size_t size) {
+  // Line 1: the --shard text; then NAME=VALUE lines for the environment of --shard auto.
+  static const char* const kVars[] = {"JOB_COMPLETION_INDEX", "GTBUILD_SHARDS", "SLURM_ARRAY_TASK_ID",
+                                      "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_COUNT"};
+  for (const char* v : kVars) ::unsetenv(v);
+  const std::string text = text_of(data, size);
+  if (text.find('\0') != std::string::npos) return;  // not expressible in argv or the environment
+  std::size_t nl = text.find('\n');
+  const std::string shard = text.substr(0, nl);
+  while (nl != std::string::npos) {
+    const std::size_t start = nl + 1;
+    nl = text.find('\n', start);
+    const std::string line = text.substr(start, nl == std::string::npos ? std::string::npos : nl - start);
+    const auto eq = line.find('=');
+    if (eq == std::string::npos) continue;
+    for (const char* v : kVars)
+      if (line.compare(0, eq, v) == 0 && std::strlen(v) == eq) ::setenv(v, line.c_str() + eq + 1, 1);
+  }
+  std::optional<Shard> s;
+  try {
+    s = cli::parse_shard(shard);
+  } catch (const ConfigError& e) {
+    require(std::string(e.what()).rfind("--shard ", 0) == 0, std::string("shard error: ") + e.what());
+    return;
+  } catch (const std::exception& e) {
+    bug(std::string("parse_shard threw ") + e.what());
+  }
+  require(s.has_value() == !shard.empty(), "parse_shard: no shard for a non-empty text");
+  if (!s) return;
+  require(s->count >= 1 && s->index >= 0 && s->index < s->count, "shard out of range");
+  if (shard != "auto") {
+    // The numbers are the ones written, not a wrapped-around int.
+    const auto slash = shard.find('/');
+    errno = 0;
+    const long i = std::strtol(shard.substr(0, slash).c_str(), nullptr, 10);
+    const long n = std::strtol(shard.substr(slash + 1).c_str(), nullptr, 10);
+    require(i == s->index && n == s->count,
+            "--shard " + shard + " read as " + std::to_string(s->index) + "/" + std::to_string(s->count));
+  }
+}
+
+void fuzz_eval(const std::uint8_t* data, std::size_t size) {
+  // The first byte chooses which file of the evaluation gets the rest.
+  if (size == 0) return;
+  const EvalTree& t = eval_tree();
+  const auto& [file, valid] = t.files[data[0] % t.files.size()];
+  write_bytes(file, data + 1, size - 1);
+  try {
+    EvalOptions o;
+    o.reference = t.ref;
+    o.labels = t.out;
+    const EvalResult r = run_eval(o);
+    for (const SequenceFailure& f : r.failures) require(!f.message.empty(), "eval failure without a message");
+    (void)eval_json(r, 10);
+    (void)eval_table(r, 10);
+  } catch (const InputError& e) {
+    require(!e.reason().empty(), std::string("eval InputError without reason: ") + e.what());
+  } catch (const ConfigError& e) {
+    require(std::string(e.what()).find(".json") != std::string::npos, std::string("eval ConfigError: ") + e.what());
+  } catch (const FuzzBug&) {
+    write_bytes(file, valid.data(), valid.size());
+    throw;
+  } catch (const std::exception& e) {
+    write_bytes(file, valid.data(), valid.size());
+    bug(std::string("run_eval threw ") + e.what());
+  }
+  write_bytes(file, valid.data(), valid.size());
+}
+
+std::vector<TargetInfo> all_targets() {
+  return {
+      {"edits", fuzz_edits, "parse_edit_file, validate_edit_frames/pixels, then apply_edits (src/io/edits_io.cpp)"},
+      {"config_json", fuzz_config_json, "apply_config_json + validate_config (src/config/config_io.cpp)"},
+      {"config_set", fuzz_config_set, "--set ITEM=VALUE: apply_config_assignment (src/config/config_io.cpp)"},
+      {"camera_json", fuzz_camera_json, "parse_camera_json (src/io/dataset.cpp)"},
+      {"image", fuzz_image, "read_image_header, decode_depth_png/rgb/label_png/cluster_png (src/io/image_io.cpp)"},
+      {"pcd", fuzz_pcd, "read_organized_pcd, PCL's PCD reader (src/io/pcd_io.cpp)"},
+      {"stats_json", fuzz_stats_json, "parse_sequence_stats (src/pipeline/stats_json.cpp)"},
+      {"manifest", fuzz_manifest, "load_manifest (src/pipeline/manifest.cpp)"},
+      {"shard", fuzz_shard, "--shard I/N|auto: parse_shard (src/app/cmd_build.cpp)"},
+      {"eval", fuzz_eval, "run_eval on a reference + labels tree (src/pipeline/evaluate.cpp)"},
+  };
+}
+
+}  // namespace gtbuild::fuzz
