@@ -1,8 +1,8 @@
 // libFuzzer entry point of one target (GTBUILD_FUZZ_TARGET, set per executable
 // by fuzz/CMakeLists.txt). A FuzzBug or any other escaping exception aborts, so
 // that libFuzzer keeps the input as a crash.
-#include <opencv2/core.hpp>
 #include <tbb/global_control.h>
+#include <opencv2/core.hpp>
 
 #include <cstdio>
 #include <cstdlib>

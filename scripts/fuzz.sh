@@ -61,7 +61,8 @@ for t in "${targets[@]}"; do
   else
     status=1
     echo "fuzz $t: FOUND A PROBLEM (log $BUILD_DIR/fuzz-$t.log, input in $findings/):"
-    grep -E 'ERROR|SUMMARY|broken promise|escaping exception|runtime error' "$BUILD_DIR/fuzz-$t.log" | head -5
+    grep -E 'ERROR|SUMMARY|broken promise|escaping exception|runtime error|ParseDictionary' "$BUILD_DIR/fuzz-$t.log" \
+      | head -5 || true
   fi
 done
 exit $status

@@ -10,7 +10,8 @@
 //   args        gtbuild's arguments; @DATA = the case's data/ (copied to a scratch
 //               directory first), @OUT = a fresh output directory, @CASE = the case directory
 //   setup       what git cannot hold, made in the copy before the run:
-//               {"op": "fifo" | "mkdir" | "symlink" | "remove", "path": ..., "target": ...}
+//               {"op": "fifo" | "mkdir" | "symlink" | "remove", "path": ..., "target": ...},
+//               {"op": "rename_latin1", "path": ..., "target": name whose code points < 256 become single bytes}
 //   before      "build": build once successfully before the run, then apply out_setup to @OUT
 //   exit        the exit status (docs/errors.md)
 //   errors      [{"sequence", "file", "reason"}]: each an "gtbuild: error:" line naming
@@ -114,8 +115,7 @@ Bytes depth_png(const DepthImage& d) { return gtbuild::encode_depth_png(d, 0.001
 RgbImage colour(int w = kW, int h = kH) {
   RgbImage c(w, h);
   for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u)
-      c(u, v) = {static_cast<std::uint8_t>(16 * u), static_cast<std::uint8_t>(20 * v), 128};
+    for (int u = 0; u < w; ++u) c(u, v) = {static_cast<std::uint8_t>(16 * u), static_cast<std::uint8_t>(20 * v), 128};
   return c;
 }
 
@@ -135,10 +135,11 @@ void good_sequence(const fs::path& dir, int frames = 3, bool rgb = false) {
 
 /// An organized ASCII PCD of a scene frame (metres, x y z).
 std::string pcd_ascii(const DepthImage& d, int height_field) {
-  std::string s = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
-                  "COUNT 1 1 1\nWIDTH " +
-                  std::to_string(d.width() * d.height() / height_field) + "\nHEIGHT " + std::to_string(height_field) +
-                  "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(d.size()) + "\nDATA ascii\n";
+  std::string s =
+      "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+      "COUNT 1 1 1\nWIDTH " +
+      std::to_string(d.width() * d.height() / height_field) + "\nHEIGHT " + std::to_string(height_field) +
+      "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(d.size()) + "\nDATA ascii\n";
   for (int v = 0; v < d.height(); ++v)
     for (int u = 0; u < d.width(); ++u) {
       const float z = d(u, v);
@@ -157,8 +158,7 @@ struct Corpus {
   /// Start case `name`: returns its data/ directory; `e` is its expected.json.
   fs::path data(const std::string& name) const { return root / name / "data"; }
   void expect(const std::string& name, json e) const {
-    if (!e.contains("args"))
-      e["args"] = {"build", "@DATA", "--out", "@OUT", "--set", "GT.minConnectedComponentSize=4"};
+    if (!e.contains("args")) e["args"] = {"build", "@DATA", "--out", "@OUT", "--set", "GT.minConnectedComponentSize=4"};
     // Fixed key order in the file: what, args, setup, before, out_setup, exit, errors, warnings, built, failed.
     json out;
     for (const char* k : {"what", "args", "setup", "before", "out_setup", "exit", "errors", "warnings", "built",
@@ -193,8 +193,8 @@ void truncated_png(const Corpus& c) {
 void wrong_format(const Corpus& c) {
   const fs::path d = c.data("wrong-format");
   good_sequence(d / "good");
-  const char* seqs[] = {"depth-8bit", "depth-3-channels", "depth-jpeg", "depth-not-an-image", "depth-empty",
-                        "rgb-16bit"};
+  const char* seqs[] = {"depth-8bit",         "depth-3-channels", "depth-jpeg",
+                        "depth-not-an-image", "depth-empty",      "rgb-16bit"};
   for (const char* s : seqs) good_sequence(d / s);
   cv::Mat grey8(kH, kW, CV_8UC1, cv::Scalar(100));
   cv::Mat rgb16(kH, kW, CV_16UC3, cv::Scalar(1000, 1000, 1000));
@@ -205,19 +205,20 @@ void wrong_format(const Corpus& c) {
   put(d / "depth-empty" / "depth" / "0001.png", std::string());
   good_sequence(d / "rgb-16bit", 3, true);
   put(d / "rgb-16bit" / "rgb" / "0002.png", imencode(rgb16, ".png"));
-  c.expect("wrong-format",
-           {{"what", "depth PNGs of the wrong bit depth, channel count or format; a 16-bit colour image"},
-            {"exit", 1},
-            {"errors",
-             {err("depth-8bit", "@DATA/depth-8bit/depth/0001.png", "depth must be 16-bit, got 8-bit"),
-              err("depth-3-channels", "@DATA/depth-3-channels/depth/0001.png",
-                  "depth must have one channel, got 3 channels"),
-              err("depth-jpeg", "@DATA/depth-jpeg/depth/0001.png", "depth must be a PNG, got jpeg"),
-              err("depth-not-an-image", "@DATA/depth-not-an-image/depth/0001.png", "not a PNG or JPEG file"),
-              err("depth-empty", "@DATA/depth-empty/depth/0001.png", "empty file"),
-              err("rgb-16bit", "@DATA/rgb-16bit/rgb/0002.png", "colour image must be 8-bit, got 16-bit")}},
-            {"built", {"good"}},
-            {"failed", {"depth-8bit", "depth-3-channels", "depth-jpeg", "depth-not-an-image", "depth-empty", "rgb-16bit"}}});
+  c.expect(
+      "wrong-format",
+      {{"what", "depth PNGs of the wrong bit depth, channel count or format; a 16-bit colour image"},
+       {"exit", 1},
+       {"errors",
+        {err("depth-8bit", "@DATA/depth-8bit/depth/0001.png", "depth must be 16-bit, got 8-bit"),
+         err("depth-3-channels", "@DATA/depth-3-channels/depth/0001.png",
+             "depth must have one channel, got 3 channels"),
+         err("depth-jpeg", "@DATA/depth-jpeg/depth/0001.png", "depth must be a PNG, got jpeg"),
+         err("depth-not-an-image", "@DATA/depth-not-an-image/depth/0001.png", "not a PNG or JPEG file"),
+         err("depth-empty", "@DATA/depth-empty/depth/0001.png", "empty file"),
+         err("rgb-16bit", "@DATA/rgb-16bit/rgb/0002.png", "colour image must be 8-bit, got 16-bit")}},
+       {"built", {"good"}},
+       {"failed", {"depth-8bit", "depth-3-channels", "depth-jpeg", "depth-not-an-image", "depth-empty", "rgb-16bit"}}});
 }
 
 void header_size(const Corpus& c) {
@@ -229,17 +230,17 @@ void header_size(const Corpus& c) {
   put(d / "zero" / "depth" / "0001.png", png_header_only(0, 0, 16, 0));
   put(d / "huge" / "depth" / "0001.png", png_header_only(100000, 100000, 16, 0));
   put(d / "huge-rgb" / "rgb" / "0001.png", png_header_only(100000, 100000, 8, 2));
-  c.expect("header-size",
-           {{"what", "PNG headers of 0x0 and 100000x100000 pixels: refused before any allocation (kMaxImageSide)"},
-            {"exit", 1},
-            {"errors",
-             {err("zero", "@DATA/zero/depth/0001.png", "image has no pixels (0x0)"),
-              err("huge", "@DATA/huge/depth/0001.png",
-                  "image of 100000x100000 pixels exceeds the limit of 16384 per side"),
-              err("huge-rgb", "@DATA/huge-rgb/rgb/0001.png",
-                  "image of 100000x100000 pixels exceeds the limit of 16384 per side")}},
-            {"built", {"good"}},
-            {"failed", {"zero", "huge", "huge-rgb"}}});
+  c.expect(
+      "header-size",
+      {{"what", "PNG headers of 0x0 and 100000x100000 pixels: refused before any allocation (kMaxImageSide)"},
+       {"exit", 1},
+       {"errors",
+        {err("zero", "@DATA/zero/depth/0001.png", "image has no pixels (0x0)"),
+         err("huge", "@DATA/huge/depth/0001.png", "image of 100000x100000 pixels exceeds the limit of 16384 per side"),
+         err("huge-rgb", "@DATA/huge-rgb/rgb/0001.png",
+             "image of 100000x100000 pixels exceeds the limit of 16384 per side")}},
+       {"built", {"good"}},
+       {"failed", {"zero", "huge", "huge-rgb"}}});
 }
 
 void frame_sizes(const Corpus& c) {
@@ -284,18 +285,19 @@ void missing_frames(const Corpus& c) {
   good_sequence(d / "rgb-missing", 3, true);
   fs::remove(d / "rgb-missing" / "rgb" / "0001.png");
   // depth/ holds no frame at all (an empty directory: made by setup, git keeps no empty directories).
-  c.expect("missing-frames",
-           {{"what", "a frame missing from filtered/, raw/ or rgb/, a filtered frame without depth, an empty depth/"},
-            {"setup", {{{"op", "mkdir"}, {"path", "empty-depth/depth"}}}},
-            {"exit", 1},
-            {"errors",
-             {err("filtered-missing", "@DATA/filtered-missing/filtered/0001.png", "missing (filtered/ lacks this frame)"),
-              err("depth-missing", "@DATA/depth-missing/filtered/0003.png", "has no depth frame depth/0003.png"),
-              err("raw-missing", "@DATA/raw-missing/raw/0002", "missing burst (raw/ lacks this frame)"),
-              err("rgb-missing", "@DATA/rgb-missing/rgb/0001.png", "missing (rgb/ lacks this frame)"),
-              err("empty-depth", "@DATA/empty-depth/depth", "no depth frames (depth/<stem>.png)")}},
-            {"built", {"good"}},
-            {"failed", {"filtered-missing", "depth-missing", "raw-missing", "rgb-missing", "empty-depth"}}});
+  c.expect(
+      "missing-frames",
+      {{"what", "a frame missing from filtered/, raw/ or rgb/, a filtered frame without depth, an empty depth/"},
+       {"setup", {{{"op", "mkdir"}, {"path", "empty-depth/depth"}}}},
+       {"exit", 1},
+       {"errors",
+        {err("filtered-missing", "@DATA/filtered-missing/filtered/0001.png", "missing (filtered/ lacks this frame)"),
+         err("depth-missing", "@DATA/depth-missing/filtered/0003.png", "has no depth frame depth/0003.png"),
+         err("raw-missing", "@DATA/raw-missing/raw/0002", "missing burst (raw/ lacks this frame)"),
+         err("rgb-missing", "@DATA/rgb-missing/rgb/0001.png", "missing (rgb/ lacks this frame)"),
+         err("empty-depth", "@DATA/empty-depth/depth", "no depth frames (depth/<stem>.png)")}},
+       {"built", {"good"}},
+       {"failed", {"filtered-missing", "depth-missing", "raw-missing", "rgb-missing", "empty-depth"}}});
 }
 
 void rgb_without_depth(const Corpus& c) {
@@ -316,13 +318,14 @@ void symlink_loop(const Corpus& c) {
     const fs::path d = c.data("symlink-loop-dir");
     good_sequence(d / "good");
     good_sequence(d / "group" / "seq");
-    c.expect("symlink-loop-dir",
-             {{"what", "a directory symbolic link back to its parent: walked once, the loop is a warning"},
-              {"setup", {{{"op", "symlink"}, {"path", "group/loop"}, {"target", ".."}}}},
-              {"exit", 0},
-              {"warnings",
-               {{{"file", "@DATA/group/loop"}, {"reason", "directory already visited (symbolic link loop?), skipped"}}}},
-              {"built", {"good", "group/seq"}}});
+    c.expect(
+        "symlink-loop-dir",
+        {{"what", "a directory symbolic link back to its parent: walked once, the loop is a warning"},
+         {"setup", {{{"op", "symlink"}, {"path", "group/loop"}, {"target", ".."}}}},
+         {"exit", 0},
+         {"warnings",
+          {{{"file", "@DATA/group/loop"}, {"reason", "directory already visited (symbolic link loop?), skipped"}}}},
+         {"built", {"good", "group/seq"}}});
   }
   {
     const fs::path d = c.data("symlink-loop-frame");
@@ -385,7 +388,8 @@ void camera(const Corpus& c) {
   const Bad bad[] = {
       {"fx-zero", R"({"fx": 0, "fy": 525, "cx": 7.5, "cy": 5.5})", "fx must be a positive finite number, got 0"},
       {"fx-nan", R"({"fx": NaN, "fy": 525, "cx": 7.5, "cy": 5.5})", "invalid JSON at line 1, column 8"},
-      {"fx-huge", R"({"fx": 1e999, "fy": 525, "cx": 7.5, "cy": 5.5})", "invalid JSON: [json.exception.out_of_range.406] number overflow parsing '1e999'"},
+      {"fx-huge", R"({"fx": 1e999, "fy": 525, "cx": 7.5, "cy": 5.5})",
+       "invalid JSON: [json.exception.out_of_range.406] number overflow parsing '1e999'"},
       {"fy-missing", R"({"fx": 525, "cx": 7.5, "cy": 5.5})", "missing field 'fy'"},
       {"cx-string", R"({"fx": 525, "fy": 525, "cx": "7.5", "cy": 5.5})", "field 'cx' must be a number"},
       {"scale-negative", R"({"fx": 525, "fy": 525, "cx": 7.5, "cy": 5.5, "depth_scale": -0.001})",
@@ -407,8 +411,9 @@ void camera(const Corpus& c) {
     errors.push_back(err(s, "@DATA/group/camera.json", "fx must be a positive finite number, got 0"));
     failed.push_back(s);
   }
-  c.expect("camera", {{"what", "camera.json with fx = 0, NaN (not JSON), 1e999 (beyond a double), a missing or mistyped "
-                               "field, a negative depth scale; a bad camera.json of a whole group"},
+  c.expect("camera", {{"what",
+                       "camera.json with fx = 0, NaN (not JSON), 1e999 (beyond a double), a missing or mistyped "
+                       "field, a negative depth scale; a bad camera.json of a whole group"},
                       {"exit", 1},
                       {"errors", errors},
                       {"built", {"good"}},
@@ -419,7 +424,8 @@ void edits(const Corpus& c) {
   const fs::path d = c.data("edits");
   good_sequence(d / "good");
   put(d / "good" / "edits.json",
-      std::string(R"({"edits": [{"frame": "0002", "op": "fill_polygon", "points": [[0, 0], [3, 0], [3, 3]], "label": 1}]})") +
+      std::string(
+          R"({"edits": [{"frame": "0002", "op": "fill_polygon", "points": [[0, 0], [3, 0], [3, 3]], "label": 1}]})") +
           "\n");
   struct Bad {
     const char* seq;
@@ -428,7 +434,8 @@ void edits(const Corpus& c) {
   };
   // Frames 0000 0001 0002 (k = 1, 2, 3), 16x12 pixels.
   const Bad bad[] = {
-      {"syntax", R"({"edits": [{"frame": "0001", "op": "reassign",)", "invalid JSON at line 2, column 1: syntax error while parsing object key"},
+      {"syntax", R"({"edits": [{"frame": "0001", "op": "reassign",)",
+       "invalid JSON at line 2, column 1: syntax error while parsing object key"},
       {"not-an-object", R"([{"frame": "0001", "op": "filter_components", "min_size": 4}])",
        "an edit file must be a JSON object"},
       {"no-edits", R"({"comment": "nothing yet"})", "edits: missing"},
@@ -452,7 +459,8 @@ void edits(const Corpus& c) {
       {"both-labels",
        R"({"edits": [{"frame": "0001", "op": "reassign", "cluster_at": [3, 4], "label": 1, "label_at": [5, 5]}]})",
        "edits[0].label_at: give either label or label_at, not both"},
-      {"short-polygon", R"({"edits": [{"frame": "0001", "op": "fill_polygon", "points": [[0, 0], [3, 0]], "label": 1}]})",
+      {"short-polygon",
+       R"({"edits": [{"frame": "0001", "op": "fill_polygon", "points": [[0, 0], [3, 0]], "label": 1}]})",
        "edits[0].points: a polygon needs at least 3 points, got 2"},
       {"filter-first-frame", R"({"edits": [{"frame": "0000", "op": "filter_components", "min_size": 4}]})",
        "edits[0].frame: frame 0000 is the first frame"},
@@ -476,7 +484,8 @@ void edits(const Corpus& c) {
   for (int i = 0; i < 3; ++i) put(absent / "depth" / (stem(i) + ".png"), depth_png(scene(0)));
   put(absent / "edits.json",
       std::string(R"({"edits": [{"frame": "0002", "op": "reassign", "cluster_at": [3, 4], "label": 2}]})") + "\n");
-  errors.push_back(err("label-absent", "@DATA/label-absent/edits.json", "edits[0].label: label 2 does not exist in frame 0002"));
+  errors.push_back(
+      err("label-absent", "@DATA/label-absent/edits.json", "edits[0].label: label 2 does not exist in frame 0002"));
   failed.push_back("label-absent");
   c.expect("edits", {{"what", "edit files with each kind of mistake (SPEC §4, docs/edits.md)"},
                      {"exit", 1},
@@ -517,20 +526,20 @@ void paths(const Corpus& c) {
   }
   {
     good_sequence(c.data("dataset-is-a-file") / "good");
-    c.expect("dataset-is-a-file", {{"what", "a dataset path that is a file"},
-                                   {"args", {"build", "@DATA/good/depth/0000.png", "--out", "@OUT"}},
-                                   {"exit", 2},
-                                   {"errors", {err("", "@DATA/good/depth/0000.png", "dataset path is not a directory")}},
-                                   {"nothing_done", true}});
+    c.expect("dataset-is-a-file",
+             {{"what", "a dataset path that is a file"},
+              {"args", {"build", "@DATA/good/depth/0000.png", "--out", "@OUT"}},
+              {"exit", 2},
+              {"errors", {err("", "@DATA/good/depth/0000.png", "dataset path is not a directory")}},
+              {"nothing_done", true}});
   }
   {
     good_sequence(c.data("out-inside-input") / "good");
-    c.expect("out-inside-input",
-             {{"what", "an output directory inside the dataset (the recordings stay read-only)"},
-              {"args", {"build", "@DATA", "--out", "@DATA/labels"}},
-              {"exit", 2},
-              {"errors", {err("", "@DATA/labels", "the output directory is inside the dataset")}},
-              {"nothing_done", true}});
+    c.expect("out-inside-input", {{"what", "an output directory inside the dataset (the recordings stay read-only)"},
+                                  {"args", {"build", "@DATA", "--out", "@DATA/labels"}},
+                                  {"exit", 2},
+                                  {"errors", {err("", "@DATA/labels", "the output directory is inside the dataset")}},
+                                  {"nothing_done", true}});
   }
   {
     put(c.data("no-sequences") / "README.txt", std::string("recordings go here\n"));
@@ -591,6 +600,25 @@ void incremental_state(const Corpus& c) {
   }
 }
 
+void not_utf8(const Corpus& c) {
+  const fs::path d = c.data("not-utf8");
+  good_sequence(d / "good");
+  good_sequence(d / "latin1");  // renamed to "caf\xe9" (Latin-1) by setup: JSON cannot name it
+  good_sequence(d / "camera-bytes");
+  put(d / "camera-bytes" / "camera.json", std::string("{\"fx\xff\": 525}\n"));  // the parser's message quotes the byte
+  c.expect("not-utf8",
+           {{"what",
+             "a sequence directory whose name is not UTF-8 (Latin-1 'caf\u00e9'), a camera.json with a byte "
+             "that is not UTF-8: clear errors, and the JSON outputs are still written"},
+            {"setup", {{{"op", "rename_latin1"}, {"path", "latin1"}, {"target", "caf\u00e9"}}}},
+            {"exit", 1},
+            {"errors",
+             {err("camera-bytes", "@DATA/camera-bytes/camera.json", "invalid JSON at line 1, column 5"),
+              err("caf\u00e9", "@DATA/caf\u00e9", "name is not valid UTF-8 (the outputs are JSON): rename it")}},
+            {"built", {"good"}},
+            {"failed", {"camera-bytes"}}});
+}
+
 void write_bad_corpus(const fs::path& root) {
   const Corpus c{root};
   truncated_png(c);
@@ -607,14 +635,13 @@ void write_bad_corpus(const fs::path& root) {
   paths(c);
   command_line(c);
   incremental_state(c);
+  not_utf8(c);
 }
 
 // ------------------------------------------------------------------ fuzz seeds
 
 void write_seeds(const fs::path& root) {
-  auto seed = [&](const std::string& target, const std::string& name, const Bytes& b) {
-    put(root / target / name, b);
-  };
+  auto seed = [&](const std::string& target, const std::string& name, const Bytes& b) { put(root / target / name, b); };
   auto text = [&](const std::string& target, const std::string& name, const std::string& s) {
     seed(target, name, to_bytes(s));
   };
@@ -634,8 +661,9 @@ void write_seeds(const fs::path& root) {
 })");
   text("edits", "label-at.json",
        R"({"edits": [{"frame": "0001", "op": "reassign", "cluster_at": [1, 1], "label_at": [9, 0]}]})");
-  text("edits", "bad-fields.json",
-       R"({"edits": [{"frame": "0009", "op": "fill_polygon", "points": [[0, 0], [99999, 0]], "label": 70000, "x": 1}, 3, {"op": "paint"}]})");
+  text(
+      "edits", "bad-fields.json",
+      R"({"edits": [{"frame": "0009", "op": "fill_polygon", "points": [[0, 0], [99999, 0]], "label": 70000, "x": 1}, 3, {"op": "paint"}]})");
   text("edits", "empty.json", R"({"edits": []})");
   // config: the shipped configurations and nested / commented forms.
   text("config_json", "flat.json", R"({"GT.DifferenceThreshold": 0.01, "GT.PercThreshold": 0.8, "GT.MaxDist": 2.0,
@@ -667,8 +695,9 @@ void write_seeds(const fs::path& root) {
   text("pcd", "organized.pcd", pcd_ascii(scene(1, 8, 6), 6));
   text("pcd", "unorganized.pcd", pcd_ascii(scene(1, 8, 6), 1));
   {
-    std::string rgb = "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\nWIDTH 4\nHEIGHT 2\n"
-                      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 8\nDATA binary\n";
+    std::string rgb =
+        "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\nWIDTH 4\nHEIGHT 2\n"
+        "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 8\nDATA binary\n";
     for (int i = 0; i < 8; ++i) {
       const float p[3] = {0.01f * i, 0.02f, 1.0f};
       const std::uint32_t c = 0x00FF8040u + static_cast<std::uint32_t>(i);

@@ -98,8 +98,8 @@ void apply_like_a_build(const EditFile& file, const std::vector<std::string>& st
     }
     for (int v = 0; v < kEditHeight; ++v)
       for (int u = 0; u < kEditWidth; ++u) {
-        require(labels(u, v) <= k, "an edit left label " + std::to_string(labels(u, v)) + " in frame k = " +
-                                       std::to_string(k));
+        require(labels(u, v) <= k,
+                "an edit left label " + std::to_string(labels(u, v)) + " in frame k = " + std::to_string(k));
         require(valid(u, v) || labels(u, v) == 0, "an edit labelled an invalid pixel");
         ++pixels_ever[labels(u, v)];
       }
@@ -232,6 +232,7 @@ void fuzz_config_set(const std::uint8_t* data, std::size_t size) {
     if (end == std::string::npos) end = text.size();
     const std::string assignment = text.substr(start, end - start);
     start = end + 1;
+    if (assignment.find('\0') != std::string::npos) continue;  // not expressible as a command-line argument
     const std::string before = config_to_json(c);
     const auto eq = assignment.find('=');
     try {

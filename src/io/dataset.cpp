@@ -27,6 +27,33 @@ bool has_ext(const fs::path& p, std::initializer_list<const char*> exts) {
   return false;
 }
 
+/// Well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF).
+bool valid_utf8(const std::string& s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (n == 0 || i + n > s.size()) return false;
+    std::uint32_t cp = n == 1 ? c : n == 2 ? (c & 0x1Fu) : n == 3 ? (c & 0x0Fu) : (c & 0x07u);
+    for (std::size_t k = 1; k < n; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      if ((d >> 6) != 0x2) return false;
+      cp = (cp << 6) | (d & 0x3Fu);
+    }
+    const std::uint32_t min[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < min[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += n;
+  }
+  return true;
+}
+
+/// Sequence ids and frame stems go into the JSON outputs (and their names into
+/// OUT): they must be UTF-8 to be written as they are.
+void require_utf8_name(const std::string& name, const fs::path& file) {
+  if (!valid_utf8(name))
+    throw InputError(file.string(), "name is not valid UTF-8 (the outputs are JSON): rename it");
+}
+
 bool hidden(const fs::path& p) {
   const std::string n = p.filename().string();
   return !n.empty() && n[0] == '.';
@@ -164,6 +191,8 @@ class Walker {
         collect_png(s);
       else
         collect_pcd(s);
+      require_utf8_name(s.id, dir);
+      for (const FrameFiles& f : s.frames) require_utf8_name(f.stem, f.depth);
       if (s.frames.size() > kMaxFrames)
         throw InputError(dir.string(), std::to_string(s.frames.size()) + " frames: at most " +
                                            std::to_string(kMaxFrames) + " fit the 16-bit label encoding");

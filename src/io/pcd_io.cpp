@@ -69,8 +69,13 @@ PcdFrame read_organized_pcd(const std::filesystem::path& file) {
     Eigen::Quaternionf orientation;
     int version = 0, type = 0;
     unsigned int offset = 0;
-    if (reader.readHeader(name, header, origin, orientation, version, type, offset) != 0)
-      throw InputError(name, "not a readable PCD file (bad header)");
+    int read = -1;
+    try {
+      read = reader.readHeader(name, header, origin, orientation, version, type, offset);
+    } catch (const std::exception& e) {  // PCL's parser throws std::out_of_range on a short header line
+      throw InputError(name, std::string("not a readable PCD file (bad header): ") + e.what());
+    }
+    if (read != 0) throw InputError(name, "not a readable PCD file (bad header)");
     if (header.height <= 1)
       throw InputError(name, "PCD cloud is not organized (height " + std::to_string(header.height) + ")");
     if (header.width > static_cast<std::uint32_t>(kMaxImageSide) ||
@@ -84,6 +89,8 @@ PcdFrame read_organized_pcd(const std::filesystem::path& file) {
   try {
     if (reader.read(name, blob) != 0) throw InputError(name, "cannot read PCD data (corrupt or truncated)");
   } catch (const pcl::PCLException& e) {
+    throw InputError(name, std::string("cannot read PCD data: ") + e.what());
+  } catch (const std::exception& e) {
     throw InputError(name, std::string("cannot read PCD data: ") + e.what());
   }
   if (blob.width * static_cast<std::size_t>(blob.height) * blob.point_step > blob.data.size())

@@ -643,7 +643,7 @@ std::string eval_json(const EvalResult& r, std::size_t worst) {
     seqs.push_back(q);
   }
   j["sequences"] = seqs;
-  return j.dump(1) + "\n";
+  return j.dump(1, ' ', false, json::error_handler_t::replace) + "\n";  // messages may quote invalid UTF-8
 }
 
 std::string eval_table(const EvalResult& r, std::size_t worst) {

@@ -99,7 +99,7 @@ std::string manifest_json(const Manifest& m) {
   for (const auto& f : m.failures) failures.push_back(json{{"sequence", f.id}, {"reason", f.message}});
   j["failures"] = failures;
   j["warnings"] = m.warnings;
-  return j.dump(1) + "\n";
+  return j.dump(1, ' ', false, json::error_handler_t::replace) + "\n";  // messages may quote invalid UTF-8
 }
 
 Manifest load_manifest(const fs::path& file) {

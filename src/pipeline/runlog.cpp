@@ -65,13 +65,13 @@ void RunLog::start(const BuildOptions& o, const std::string& interrupted_holder)
   j["force"] = o.force;
   if (!interrupted_holder.empty()) j["resumes_interrupted_run"] = interrupted_holder;
   j["config"] = json::parse(config_to_json(o.config, -1));
-  line(j.dump());
+  line(j.dump(-1, ' ', false, json::error_handler_t::replace));  // paths need not be UTF-8
 }
 
 void RunLog::sequence(const std::string& id, const std::string& status, double seconds, const std::string& reason) {
   json j{{"time", iso_time()}, {"event", status}, {"sequence", id}, {"seconds", seconds}};
   if (!reason.empty()) j["reason"] = reason;
-  line(j.dump());
+  line(j.dump(-1, ' ', false, json::error_handler_t::replace));  // reasons may quote invalid UTF-8
 }
 
 void RunLog::end(const BuildResult& r) {

@@ -155,7 +155,7 @@ std::string sequence_stats_json(const SequenceResult& r, const Config& config) {
   json frames = json::array();
   for (const FrameRecord& f : r.frames) frames.push_back(frame_json(f));
   j["frame_stats"] = frames;
-  return j.dump(1) + "\n";
+  return j.dump(1, ' ', false, json::error_handler_t::replace) + "\n";  // messages may quote invalid UTF-8
 }
 
 SequenceResult parse_sequence_stats(const std::string& text, const std::string& file) {
@@ -359,7 +359,7 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   j["failures"] = failures;
   j["warnings"] = r.warnings;
   j["per_sequence"] = per_sequence;
-  return j.dump(1) + "\n";
+  return j.dump(1, ' ', false, json::error_handler_t::replace) + "\n";  // messages may quote invalid UTF-8
 }
 
 std::string frames_csv(const BuildResult& r) {

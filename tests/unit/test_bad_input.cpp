@@ -53,9 +53,9 @@ RunResult run_args(const std::vector<std::string>& args) {
 }
 
 std::string substitute(std::string s, const fs::path& data, const fs::path& out, const fs::path& case_dir) {
-  for (const auto& [key, value] :
-       {std::pair<std::string, std::string>{"@DATA", data.string()}, {"@OUT", out.string()},
-        {"@CASE", case_dir.string()}}) {
+  for (const auto& [key, value] : {std::pair<std::string, std::string>{"@DATA", data.string()},
+                                   {"@OUT", out.string()},
+                                   {"@CASE", case_dir.string()}}) {
     for (std::size_t p = s.find(key); p != std::string::npos; p = s.find(key, p + value.size()))
       s.replace(p, key.size(), value);
   }
@@ -91,6 +91,31 @@ std::vector<std::string> lines_starting(const std::string& text, const std::stri
   return out;
 }
 
+/// UTF-8 text whose code points are all below 256 -> one byte per code point (Latin-1).
+std::string latin1(const std::string& utf8) {
+  std::string out;
+  for (std::size_t i = 0; i < utf8.size(); ++i) {
+    const auto c = static_cast<unsigned char>(utf8[i]);
+    if (c >= 0xC2 && c <= 0xC3 && i + 1 < utf8.size()) {
+      out += static_cast<char>(((c & 0x03) << 6) | (static_cast<unsigned char>(utf8[++i]) & 0x3F));
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
+/// Expected strings name Latin-1 files in UTF-8 (expected.json is JSON): the bytes on disk.
+std::string on_disk(std::string s, const json& setup) {
+  for (const json& step : setup)
+    if (step.at("op") == "rename_latin1") {
+      const std::string from = step.at("target"), to = latin1(from);
+      for (std::size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
+        s.replace(p, from.size(), to);
+    }
+  return s;
+}
+
 void apply_setup(const json& steps, const fs::path& base) {
   for (const json& s : steps) {
     const std::string op = s.at("op");
@@ -103,6 +128,8 @@ void apply_setup(const json& steps, const fs::path& base) {
       fs::create_symlink(s.at("target").get<std::string>(), p);
     } else if (op == "remove") {
       ASSERT_TRUE(fs::remove(p)) << p;
+    } else if (op == "rename_latin1") {
+      fs::rename(p, base / latin1(s.at("target").get<std::string>()));
     } else if (op == "write") {
       write_text(p, s.at("text").get<std::string>());
     } else {
@@ -148,8 +175,9 @@ TEST_P(BadInput, ClearErrorAndNothingHalfWritten) {
   const json expected_errors = expected.value("errors", json::array());
   EXPECT_EQ(errors.size(), expected_errors.size());
   for (const json& e : expected_errors) {
-    const std::string seq = e.at("sequence"), file = substitute(e.at("file"), data, out, case_dir),
-                      reason = e.at("reason");
+    const json& setup = expected.value("setup", json::array());
+    const std::string seq = on_disk(e.at("sequence"), setup),
+                      file = on_disk(substitute(e.at("file"), data, out, case_dir), setup), reason = e.at("reason");
     const std::string head = "gtbuild: error: " + (seq.empty() ? "" : seq + ": ");
     const bool found = std::any_of(errors.begin(), errors.end(), [&](const std::string& l) {
       return l.rfind(head, 0) == 0 && l.find(file) != std::string::npos && l.find(reason) != std::string::npos;
@@ -159,9 +187,10 @@ TEST_P(BadInput, ClearErrorAndNothingHalfWritten) {
   for (const json& w : expected.value("warnings", json::array())) {
     const std::string file = substitute(w.at("file"), data, out, case_dir), reason = w.at("reason");
     const auto warnings = lines_starting(r.output, "gtbuild: warning: ");
-    EXPECT_TRUE(std::any_of(warnings.begin(), warnings.end(), [&](const std::string& l) {
-      return l.find(file) != std::string::npos && l.find(reason) != std::string::npos;
-    })) << "no warning naming " << file << " with '" << reason << "'";
+    EXPECT_TRUE(std::any_of(
+        warnings.begin(), warnings.end(),
+        [&](const std::string& l) { return l.find(file) != std::string::npos && l.find(reason) != std::string::npos; }))
+        << "no warning naming " << file << " with '" << reason << "'";
   }
 
   // The recordings are read-only for gtbuild.
@@ -205,8 +234,8 @@ TEST_P(BadInput, ClearErrorAndNothingHalfWritten) {
     bool reason_found = false;
     for (const json& e : expected_errors)
       if (e.at("sequence") == s)
-        reason_found |= rows[s].at("reason").get<std::string>().find(e.at("reason").get<std::string>()) !=
-                        std::string::npos;
+        reason_found |=
+            rows[s].at("reason").get<std::string>().find(e.at("reason").get<std::string>()) != std::string::npos;
     EXPECT_TRUE(reason_found) << s << ": dataset_stats.json reason " << rows[s].at("reason");
   }
   std::set<std::string> failed_sequences;
