@@ -51,6 +51,12 @@ add_library(gtbuild_core STATIC
   src/core/clustering/clustering.cpp
   src/core/clustering/pixel.cpp
   src/core/clustering/vccs.cpp
+  src/core/clustering/growing.cpp
+  src/core/clustering/planar.cpp
+  src/core/clustering/multimodal.cpp
+  src/core/clustering/roi.cpp
+  src/core/normals.cpp
+  src/core/descriptor.cpp
   src/core/camera.cpp
   src/core/metrics.cpp
   src/core/edits.cpp
@@ -75,6 +81,7 @@ add_library(gtbuild_io STATIC
   src/io/frame_loader.cpp
   src/io/lock.cpp
   src/io/edits_io.cpp
+  src/io/ply_io.cpp
 )
 target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 target_link_libraries(gtbuild_io PRIVATE pcl_io)
@@ -92,11 +99,15 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/merge.cpp
   src/pipeline/evaluate.cpp
   src/pipeline/edit_stage.cpp
+  src/pipeline/coco.cpp
+  src/pipeline/report.cpp
+  src/pipeline/report_svg.cpp
+  src/pipeline/report_sweep.cpp
 )
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
-  PRIVATE nlohmann_json::nlohmann_json TBB::tbb ${XXHASH_LIBRARY})
+  PRIVATE nlohmann_json::nlohmann_json TBB::tbb ${XXHASH_LIBRARY} opencv_core opencv_imgproc)
 target_include_directories(gtbuild_pipeline PRIVATE ${XXHASH_INCLUDE_DIR})
 target_compile_definitions(gtbuild_pipeline PRIVATE
   GTBUILD_VERSION="${GTBUILD_VERSION_STRING}" GTBUILD_GIT_COMMIT="${GTBUILD_GIT_COMMIT}"

@@ -1,5 +1,5 @@
 // gtbuild build DATASET --out OUT [--config FILE] [--set ITEM=VALUE]... [--edits DIR]
-//               [--force] [--rehash] [--shard I/N|auto]
+//               [--force] [--rehash] [--shard I/N|auto] [--reference REFDIR]
 // gtbuild merge OUT
 #include <cerrno>
 #include <cstdio>
@@ -14,7 +14,7 @@ namespace gtbuild::cli {
 
 namespace {
 struct BuildArgs {
-  std::string dataset, out, edits, shard;
+  std::string dataset, out, edits, shard, reference;
   bool force = false, rehash = false;
   ConfigArgs config;
 };
@@ -93,18 +93,29 @@ Command add_build_command(CLI::App& app, GlobalArgs& global) {
   cmd->add_option("--shard", args->shard,
                   "build shard I of N (I/N, 0-based), or 'auto' from JOB_COMPLETION_INDEX + GTBUILD_SHARDS "
                   "(Kubernetes) or SLURM_ARRAY_TASK_ID/COUNT (Slurm); then run 'gtbuild merge OUT'");
+  cmd->add_option("--reference", args->reference,
+                  "reference labels (as for gtbuild eval): evaluate the build, figures in dataset_stats.json and "
+                  "the report");
   return {cmd, [args, &global]() -> int {
             BuildOptions o;
             o.dataset = args->dataset;
             o.out = args->out;
             o.config = args->config.load();
             if (!args->edits.empty()) o.edits_root = args->edits;
+            if (!args->reference.empty()) o.reference = args->reference;
             o.progress = !global.quiet;
             o.force = args->force;
             o.rehash = args->rehash;
             o.shard = parse_shard(args->shard);
             const BuildResult r = run_build(o);
             report(r, global, args->out, o.shard ? ("shard " + args->shard).c_str() : "build");
+            if (r.quality && (!global.quiet || !r.failures.empty())) {
+              const auto miou = r.quality->quality.all.mean_iou();
+              std::fprintf(stderr, "gtbuild: against %s: mean IoU %s over %lld objects, %lld missed\n",
+                           args->reference.c_str(), miou ? std::to_string(*miou).c_str() : "n/a",
+                           static_cast<long long>(r.quality->quality.all.instances),
+                           static_cast<long long>(r.quality->quality.all.missed));
+            }
             return r.exit_code();
           }};
 }

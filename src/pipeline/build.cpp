@@ -14,6 +14,7 @@
 #include "gtbuild/build.hpp"
 #include "gtbuild/changes.hpp"
 #include "gtbuild/clustering.hpp"
+#include "gtbuild/coco.hpp"
 #include "gtbuild/config_io.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/frame_loader.hpp"
@@ -21,6 +22,9 @@
 #include "gtbuild/lock.hpp"
 #include "gtbuild/manifest.hpp"
 #include "gtbuild/files.hpp"
+#include "gtbuild/pcd_io.hpp"
+#include "gtbuild/ply_io.hpp"
+#include "gtbuild/report.hpp"
 #include "pipeline_internal.hpp"
 
 namespace gtbuild {
@@ -112,16 +116,28 @@ struct Staging {
   }
 };
 
-void write_frame_outputs(const FrameWork& w, const Staging& staging, const SequenceResult& seq, const Config& config) {
-  const std::string name = w.frame.stem + ".png";
-  write_file_atomic(staging.dir / "labels" / name, encode_label_png(w.labels, config.output.png_compression));
-  if (config.output.overlay) {
+/// Writes the frame's files; returns its object masks for coco.json (Output.Coco).
+std::vector<ObjectMask> write_frame_outputs(const FrameWork& w, const Staging& staging, const SequenceResult& seq,
+                                            const Config& config) {
+  const OutputConfig& out = config.output;
+  const std::string& stem = w.frame.stem;
+  write_file_atomic(staging.dir / "labels" / (stem + ".png"), encode_label_png(w.labels, out.png_compression));
+  if (out.overlay || out.report) {
     const RgbImage overlay = make_overlay(w.labels, w.frame.rgb, w.frame.depth);
-    write_file_atomic(staging.dir / "overlay" / name, encode_rgb_png(overlay, config.output.png_compression));
+    if (out.overlay)
+      write_file_atomic(staging.dir / "overlay" / (stem + ".png"), encode_rgb_png(overlay, out.png_compression));
+    if (out.report) write_file_atomic(staging.dir / "thumbs" / (stem + ".jpg"), make_thumbnail(overlay));
   }
-  if (config.output.clusters && !w.clusters.ids.empty())
-    write_file_atomic(staging.dir / "clusters" / name, encode_cluster_png(w.clusters.ids, config.output.png_compression));
-  (void)seq;
+  if (out.clusters && !w.clusters.ids.empty())
+    write_file_atomic(staging.dir / "clusters" / (stem + ".png"),
+                      encode_cluster_png(w.clusters.ids, out.png_compression));
+  // seq.camera is final once frame 1 is labelled (the serial stage ran before this frame's writing).
+  if (out.clouds)
+    write_labelled_pcd(staging.dir / "clouds" / (stem + ".pcd"), w.frame.depth, w.frame.rgb, w.labels, seq.camera);
+  if (out.meshes)
+    write_labelled_ply(staging.dir / "meshes" / (stem + ".ply"), w.frame.depth, w.frame.rgb, w.labels, seq.camera,
+                       out.mesh_max_depth_jump);
+  return out.coco ? object_masks(w.labels) : std::vector<ObjectMask>{};
 }
 
 std::string frame_file(const SequenceSource& s, std::size_t index) {
@@ -149,6 +165,7 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
     WorkPtr previous;  // frame k-1 after labelling (owned by the serial label stage)
     std::vector<FrameRecord> records;
     records.reserve(n);
+    std::vector<std::vector<ObjectMask>> masks(n);  // by frame index, filled by the (parallel) writing stage
 
     const std::size_t tokens = 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()) + 1;
     tbb::parallel_pipeline(
@@ -243,7 +260,7 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
             // Encode and write: independent per frame.
             tbb::make_filter<WorkPtr, void>(tbb::filter_mode::parallel, [&](WorkPtr w) {
               const auto t0 = Clock::now();
-              write_frame_outputs(*w, staging, result, config);
+              masks[w->index] = write_frame_outputs(*w, staging, result, config);
               w->t_write = seconds_since(t0);
               times.add(*w);
               // Free the big buffers now; `previous` may still hold depth/labels.
@@ -257,6 +274,16 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
     result.frames = std::move(records);
     result.ok = true;
     write_file_atomic(staging.dir / "stats.json", sequence_stats_json(result, config));
+    if (config.output.coco) {
+      std::vector<CocoFrame> coco(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        coco[i].stem = result.frames[i].stem;
+        coco[i].index = result.frames[i].index;
+        if (sequence.frames[i].rgb) coco[i].rgb_file = relative_id(*sequence.frames[i].rgb, sequence.dir);
+        coco[i].masks = std::move(masks[i]);
+      }
+      write_file_atomic(staging.dir / "coco.json", sequence_coco_json(result, coco, config.output));
+    }
     staging.commit();
   } catch (const InputError& e) {
     result.ok = false;
@@ -343,6 +370,10 @@ void check_paths(const BuildOptions& options) {
                       options.dataset.string() + " (write it elsewhere: the recordings stay read-only)");
   if (options.edits_root && !fs::is_directory(*options.edits_root, ec))
     throw ConfigError("--edits " + options.edits_root->string() + ": not a directory (no edit would be applied)");
+  if (options.reference && options.shard)
+    throw ConfigError("--reference: a shard holds part of the corpus; evaluate after gtbuild merge (gtbuild eval)");
+  if (options.reference && !fs::is_directory(*options.reference, ec))
+    throw ConfigError("--reference " + options.reference->string() + ": not a directory (nothing to evaluate against)");
   if (options.shard && (options.shard->count < 1 || options.shard->index < 0 ||
                         options.shard->index >= options.shard->count))
     throw ConfigError("--shard " + std::to_string(options.shard->index) + "/" +
@@ -362,6 +393,8 @@ void write_corpus_outputs(BuildResult& result, const BuildOptions& options, cons
   result.finished_utc = utc_now();
   write_file_atomic(dir / "frames.csv", frames_csv(result));
   write_file_atomic(dir / "dataset_stats.json", dataset_stats_json(result, options));
+  if (options.config.output.coco) write_file_atomic(dir / "coco.json", corpus_coco_json(result, options));
+  if (options.config.output.report) write_build_report(dir, result, options);
 }
 
 BuildResult run_build(const BuildOptions& options) {
@@ -518,6 +551,19 @@ BuildResult run_build(const BuildOptions& options) {
   next.failures = out.failures;
   std::sort(next.failures.begin(), next.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
 
+  if (options.reference && !options.shard) {
+    // gtbuild eval of what was just written, with this build's d_max.
+    EvalOptions eval;
+    eval.reference = *options.reference;
+    eval.labels = options.out;
+    eval.max_dist = options.config.label.max_dist;
+    try {
+      out.quality = run_eval(eval);
+    } catch (const std::exception& e) {
+      out.quality_error = e.what();
+      out.warnings.push_back(std::string("--reference: not evaluated: ") + e.what());
+    }
+  }
   out.wall_seconds = seconds_since(t_start);
   write_corpus_outputs(out, options, state_dir);
   write_file_atomic(state_dir / "manifest.json", manifest_json(next));

@@ -1,0 +1,266 @@
+#include "gtbuild/coco.hpp"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "gtbuild/build.hpp"
+#include "gtbuild/errors.hpp"
+#include "gtbuild/files.hpp"
+
+namespace gtbuild {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+/// Run bookkeeping of one label during the column-major scan.
+struct RunState {
+  ObjectMask mask;
+  std::int64_t end = 0;    ///< position after its last run of 1s
+  std::int64_t start = 0;  ///< position where its current run of 1s began
+  int umin = 0, umax = -1, vmin = 0, vmax = -1;
+};
+
+}  // namespace
+
+std::vector<ObjectMask> object_masks(const LabelImage& labels) {
+  const int w = labels.width(), h = labels.height();
+  if (labels.empty()) return {};
+  std::uint16_t max_label = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) max_label = std::max(max_label, labels[i]);
+  if (max_label < 2) return {};
+
+  // Column-major order = the rows of the transposed image.
+  const cv::Mat src(h, w, CV_16UC1, const_cast<std::uint16_t*>(labels.data()));
+  cv::Mat t;
+  cv::transpose(src, t);  // w rows of h
+  const std::int64_t n = static_cast<std::int64_t>(w) * h;
+
+  std::vector<std::int32_t> slot(static_cast<std::size_t>(max_label) + 1, -1);
+  std::vector<RunState> runs;
+  auto state = [&](std::uint16_t l) -> RunState& {
+    if (slot[l] < 0) {
+      slot[l] = static_cast<std::int32_t>(runs.size());
+      runs.emplace_back();
+      runs.back().mask.label = l;
+    }
+    return runs[static_cast<std::size_t>(slot[l])];
+  };
+  auto open = [&](std::uint16_t l, std::int64_t p) {
+    RunState& s = state(l);
+    s.mask.counts.push_back(static_cast<std::uint32_t>(p - s.end));
+    s.start = p;
+  };
+  auto close = [&](std::uint16_t l, std::int64_t p) {
+    RunState& s = runs[static_cast<std::size_t>(slot[l])];
+    s.mask.counts.push_back(static_cast<std::uint32_t>(p - s.start));
+    s.mask.area += p - s.start;
+    s.end = p;
+    const int u0 = static_cast<int>(s.start / h), u1 = static_cast<int>((p - 1) / h);
+    int v0 = static_cast<int>(s.start % h), v1 = static_cast<int>((p - 1) % h);
+    if (u1 != u0) v0 = 0, v1 = h - 1;  // a run over a column end covers the bottom and the top row
+    if (s.umax < 0) {
+      s.umin = u0, s.umax = u1, s.vmin = v0, s.vmax = v1;
+    } else {
+      s.umin = std::min(s.umin, u0), s.umax = std::max(s.umax, u1);
+      s.vmin = std::min(s.vmin, v0), s.vmax = std::max(s.vmax, v1);
+    }
+  };
+
+  std::uint16_t prev = 0;
+  std::int64_t p = 0;
+  for (int u = 0; u < w; ++u) {
+    const std::uint16_t* col = t.ptr<std::uint16_t>(u);
+    for (int v = 0; v < h; ++v, ++p) {
+      const std::uint16_t x = col[v] >= 2 ? col[v] : 0;
+      if (x == prev) continue;
+      if (prev != 0) close(prev, p);
+      if (x != 0) open(x, p);
+      prev = x;
+    }
+  }
+  if (prev != 0) close(prev, n);
+
+  std::vector<ObjectMask> out;
+  out.reserve(runs.size());
+  for (std::uint32_t l = 2; l <= max_label; ++l) {
+    if (slot[l] < 0) continue;
+    RunState& s = runs[static_cast<std::size_t>(slot[l])];
+    if (s.end < n) s.mask.counts.push_back(static_cast<std::uint32_t>(n - s.end));
+    s.mask.bbox = {s.umin, s.vmin, s.umax - s.umin + 1, s.vmax - s.vmin + 1};
+    out.push_back(std::move(s.mask));
+  }
+  return out;
+}
+
+std::string rle_to_string(const std::vector<std::uint32_t>& counts) {
+  std::string s;
+  s.reserve(counts.size() * 2);
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    std::int64_t x = counts[i];
+    if (i > 2) x -= static_cast<std::int64_t>(counts[i - 2]);
+    bool more = true;
+    while (more) {
+      int c = static_cast<int>(x & 0x1f);
+      x >>= 5;  // arithmetic: the sign is carried by bit 0x10 of the last group
+      more = (c & 0x10) ? x != -1 : x != 0;
+      if (more) c |= 0x20;
+      s.push_back(static_cast<char>(c + 48));
+    }
+  }
+  return s;
+}
+
+namespace {
+
+/// One element per line: readable diffs between nightly builds, compact enough.
+std::string document(const json& info, const std::vector<std::string>& images,
+                     const std::vector<std::string>& annotations, const json& categories) {
+  std::string out = "{\n\"info\": " + info.dump() + ",\n\"licenses\": [],\n\"images\": [";
+  auto list = [&out](const std::vector<std::string>& items) {
+    for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ",\n" : "\n") + items[i];
+    out += items.empty() ? "]" : "\n]";
+  };
+  list(images);
+  out += ",\n\"annotations\": [";
+  list(annotations);
+  out += ",\n\"categories\": " + categories.dump() + "\n}\n";
+  return out;
+}
+
+json info_json(const std::string& scope) {
+  return json{{"description", "gtbuild ground truth (differential depth, ARP3D.TR4 Algorithm 1): " + scope},
+              {"version", provenance().version},
+              {"file_roots", json{{"dataset", "the dataset directory given to gtbuild build"},
+                                  {"sequence", "the sequence's directory in the dataset"},
+                                  {"output", "the directory of this file"}}}};
+}
+
+json categories_json(const std::set<std::string>& names, std::map<std::string, int>& ids) {
+  json categories = json::array();
+  for (const std::string& n : names) {
+    const int id = static_cast<int>(ids.size()) + 1;
+    ids[n] = id;
+    categories.push_back(json{{"id", id}, {"name", n}, {"supercategory", "object"}});
+  }
+  return categories;
+}
+
+}  // namespace
+
+std::string sequence_coco_json(const SequenceResult& s, const std::vector<CocoFrame>& frames,
+                               const OutputConfig& output) {
+  const std::string kObject = "object";
+  auto class_of = [&](std::uint16_t label) -> const std::string& {
+    const auto c = s.edits.classes.find(label);
+    return c == s.edits.classes.end() ? kObject : c->second;
+  };
+  std::set<std::string> names;
+  for (const CocoFrame& f : frames)
+    for (const ObjectMask& m : f.masks) names.insert(class_of(m.label));
+  for (const auto& [label, name] : s.edits.classes) names.insert(name);
+  if (names.empty()) names.insert(kObject);
+  std::map<std::string, int> category_id;
+  const json categories = categories_json(names, category_id);
+
+  std::vector<std::string> images, annotations;
+  std::int64_t image_id = 0, annotation_id = 0;
+  for (const CocoFrame& f : frames) {
+    ++image_id;
+    json im;
+    im["id"] = image_id;
+    if (!f.rgb_file.empty()) {
+      im["file_name"] = f.rgb_file;
+      im["file_root"] = "sequence";
+    } else {
+      im["file_name"] = (output.overlay ? "overlay/" : "labels/") + f.stem + ".png";
+      im["file_root"] = "output";
+    }
+    im["width"] = s.width;
+    im["height"] = s.height;
+    im["sequence"] = s.id;
+    im["frame"] = f.stem;
+    im["frame_index"] = f.index;
+    im["labels_file"] = "labels/" + f.stem + ".png";
+    images.push_back(im.dump());
+    for (const ObjectMask& m : f.masks) {
+      json a;
+      a["id"] = ++annotation_id;
+      a["image_id"] = image_id;
+      a["category_id"] = category_id.at(class_of(m.label));
+      a["segmentation"] = json{{"size", {s.height, s.width}}, {"counts", rle_to_string(m.counts)}};
+      a["area"] = m.area;
+      a["bbox"] = {m.bbox[0], m.bbox[1], m.bbox[2], m.bbox[3]};
+      a["iscrowd"] = 0;
+      a["object_label"] = m.label;
+      annotations.push_back(a.dump());
+    }
+  }
+  return document(info_json("sequence " + s.id), images, annotations, categories);
+}
+
+std::string corpus_coco_json(const BuildResult& result, const BuildOptions& options) {
+  namespace fs = std::filesystem;
+  // rgb paths are relative to each sequence's input directory: below the
+  // dataset root at the sequence's id, unless the root is the sequence itself.
+  std::error_code ec;
+  const bool root_is_sequence = fs::is_directory(options.dataset / "depth", ec);
+  struct Part {
+    std::string id;
+    json doc;
+  };
+  std::vector<Part> parts;
+  std::set<std::string> names;
+  for (const SequenceResult& s : result.sequences) {
+    if (!s.ok) continue;
+    const fs::path file = options.out / s.id / "coco.json";
+    Part p{s.id, {}};
+    try {
+      p.doc = json::parse(read_text_file(file));
+      for (const json& c : p.doc.at("categories")) names.insert(c.at("name").get<std::string>());
+    } catch (const json::exception& e) {
+      throw InputError(file.string(), std::string("unreadable COCO annotations: ") + e.what());
+    }
+    parts.push_back(std::move(p));
+  }
+  if (names.empty()) names.insert("object");
+  std::map<std::string, int> category_id;
+  const json categories = categories_json(names, category_id);
+
+  std::vector<std::string> images, annotations;
+  std::int64_t image_id = 0, annotation_id = 0;
+  for (Part& p : parts) {
+    const std::string out_prefix = p.id + "/";
+    const std::string data_prefix = root_is_sequence ? "" : p.id + "/";
+    std::map<std::int64_t, std::int64_t> image_ids;
+    std::map<std::int64_t, int> categories_of;
+    try {
+      for (const json& c : p.doc.at("categories"))
+        categories_of[c.at("id").get<std::int64_t>()] = category_id.at(c.at("name").get<std::string>());
+      for (json im : p.doc.at("images")) {
+        image_ids[im.at("id").get<std::int64_t>()] = ++image_id;
+        im["id"] = image_id;
+        const bool in_dataset = im.at("file_root") == "sequence";
+        im["file_name"] = (in_dataset ? data_prefix : out_prefix) + im.at("file_name").get<std::string>();
+        im["file_root"] = in_dataset ? "dataset" : "output";
+        im["labels_file"] = out_prefix + im.at("labels_file").get<std::string>();
+        images.push_back(im.dump());
+      }
+      for (json a : p.doc.at("annotations")) {
+        a["id"] = ++annotation_id;
+        a["image_id"] = image_ids.at(a.at("image_id").get<std::int64_t>());
+        a["category_id"] = categories_of.at(a.at("category_id").get<std::int64_t>());
+        annotations.push_back(a.dump());
+      }
+    } catch (const std::exception& e) {
+      throw InputError((options.out / p.id / "coco.json").string(),
+                       std::string("inconsistent COCO annotations: ") + e.what());
+    }
+  }
+  return document(info_json("corpus"), images, annotations, categories);
+}
+
+}  // namespace gtbuild
