@@ -3,7 +3,7 @@
 # for a bounded time on its committed seed corpus (docs/fuzzing.md).
 #
 #   scripts/fuzz.sh                 every target, 60 s each
-#   scripts/fuzz.sh --ci            every target, 6 s each (about a minute in all)
+#   scripts/fuzz.sh --ci            every target, 5 s each (about a minute in all)
 #   scripts/fuzz.sh --time 600 edits pcd   chosen targets, 10 min each
 #
 # New coverage goes to build-fuzz/corpus/<target>/ (the committed fuzz/corpus
@@ -18,14 +18,14 @@ time_per_target=60
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --ci) time_per_target=6 ;;
+    --ci) time_per_target=5 ;;
     --time) time_per_target=$2; shift ;;
     -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     *) targets+=("$1") ;;
   esac
   shift
 done
-all=(edits config_json config_set camera_json image pcd stats_json manifest shard eval)
+all=(edits config_json config_set camera_json image frame pcd stats_json manifest coco shard shard_stats eval)
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 
 BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}

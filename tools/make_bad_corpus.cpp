@@ -760,6 +760,48 @@ void write_seeds(const fs::path& root) {
   eval_seed("labels.bin", 6, gtbuild::encode_label_png(r1, 1));
   eval_seed("clusters.bin", 7, gtbuild::encode_rgb_png(colour(), 1));
   eval_seed("stats.bin", 8, to_bytes(R"({"config": {"GT.MaxDist": 1.2}})"));
+  // frame: layout byte (fuzz_targets.cpp, fuzz_frame), then the files separated by "--next-file--".
+  auto frame_seed = [&](const std::string& name, std::uint8_t layout, const std::vector<Bytes>& files) {
+    Bytes s = {layout};
+    const std::string sep = "--next-file--";
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      if (i) s.insert(s.end(), sep.begin(), sep.end());
+      s.insert(s.end(), files[i].begin(), files[i].end());
+    }
+    seed("frame", name, s);
+  };
+  const Bytes d1 = depth_png(scene(1)), d2 = depth_png(scene(2));
+  frame_seed("depth.bin", 0x00, {d1});
+  frame_seed("depth-rgb.bin", 0x04, {d1, gtbuild::encode_rgb_png(colour(), 1)});
+  frame_seed("filtered-jpeg.bin", 0x0D, {d2, gtbuild::encode_rgb_jpeg(colour(), 80)});
+  frame_seed("raw-burst.bin", 0x22, {d1, d2, d1});
+  frame_seed("raw-sizes.bin", 0x12, {d1, depth_png(scene(1, kW / 2, kH))});
+  frame_seed("rgb-size.bin", 0x04, {d1, gtbuild::encode_rgb_png(colour(kW, kH / 2), 1)});
+  frame_seed("pcd.bin", 0x03, {to_bytes(pcd_ascii(scene(1, 8, 6), 6))});
+  // coco: a sequence's coco.json (the shape of sequence_coco_json), and an inconsistent one.
+  text("coco", "coco.json", R"J({
+"info": {"description": "gtbuild ground truth: sequence seq", "version": "0.1.0"},
+"licenses": [],
+"images": [
+{"id":1,"file_name":"rgb/0000.png","file_root":"sequence","width":16,"height":12,"sequence":"seq","frame":"0000","frame_index":1,"labels_file":"labels/0000.png"},
+{"id":2,"file_name":"overlay/0001.png","file_root":"output","width":16,"height":12,"sequence":"seq","frame":"0001","frame_index":2,"labels_file":"labels/0001.png"}
+],
+"annotations": [
+{"id":1,"image_id":2,"category_id":1,"segmentation":{"size":[12,16],"counts":"b04;3O1N2"},"area":30,"bbox":[3,2,6,5],"iscrowd":0,"object_label":2}
+],
+"categories": [{"id":1,"name":"cup","supercategory":"object"},{"id":2,"name":"object","supercategory":"object"}]
+}
+)J");
+  text("coco", "dangling.json", R"({"images": [{"id": 1, "file_name": "labels/0000.png", "file_root": "output",
+ "labels_file": "labels/0000.png"}], "annotations": [{"id": 1, "image_id": 7, "category_id": 3}],
+ "categories": [{"id": 1, "name": "object"}]})");
+  // shard_stats: shard 0's dataset_stats.json (the parts merge reads).
+  text("shard_stats", "dataset_stats.json", R"J({
+ "run": {"dataset": "/recordings/2026-12-12", "out": "/labels", "threads": 2},
+ "config": {"GT.DifferenceThreshold": 0.01, "GT.MaxDist": 2.0, "Cluster.Method": "vccs", "Output.Overlay": true},
+ "sequences": 2, "failures": []
+})J");
+  text("shard_stats", "bad-config.json", R"({"run": {"dataset": 3}, "config": {"GT.MaxDist": "far"}})");
 }
 
 }  // namespace

@@ -6,8 +6,10 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "app/cli_common.hpp"
@@ -17,7 +19,9 @@
 #include "gtbuild/edits_io.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/evaluate.hpp"
+#include "gtbuild/coco.hpp"
 #include "gtbuild/files.hpp"
+#include "gtbuild/frame_loader.hpp"
 #include "gtbuild/image_io.hpp"
 #include "gtbuild/manifest.hpp"
 #include "gtbuild/pcd_io.hpp"
@@ -444,6 +448,124 @@ void fuzz_eval(const std::uint8_t* data, std::size_t size) {
   write_bytes(file, valid.data(), valid.size());
 }
 
+void fuzz_frame(const std::uint8_t* data, std::size_t size) {
+  // Byte 0 = the layout of the frame: bits 0-1 its depth (0 depth/, 1 filtered/,
+  // 2 a raw/ burst of 1 + bits 4-5 images, 3 the PCD form), bit 2 a colour
+  // image, bit 3 that image a JPEG. The files follow, separated by
+  // kFrameFileSeparator, in the order depth (or each raw image), colour; a
+  // file the input does not reach is empty.
+  if (size == 0) return;
+  const int layout = data[0] & 3, burst = 1 + ((data[0] >> 4) & 3);
+  const bool colour = (data[0] & 4) != 0 && layout != 3, jpeg = (data[0] & 8) != 0;
+  const std::string rest = text_of(data + 1, size - 1), sep = kFrameFileSeparator;
+  std::vector<std::string> parts;
+  for (std::size_t start = 0;;) {
+    const std::size_t at = rest.find(sep, start);
+    parts.push_back(rest.substr(start, at == std::string::npos ? std::string::npos : at - start));
+    if (at == std::string::npos) break;
+    start = at + sep.size();
+  }
+  std::size_t next = 0;
+  auto put = [&](const fs::path& file) {
+    const std::string b = next < parts.size() ? parts[next] : std::string();
+    ++next;
+    write_bytes(file, reinterpret_cast<const std::uint8_t*>(b.data()), b.size());
+    return file;
+  };
+  const fs::path dir = scratch() / "frame";
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  SequenceSource s;
+  s.dir = dir;
+  s.id = "seq";
+  FrameFiles f;
+  f.stem = "0000";
+  if (layout == 3) {
+    s.form = SequenceForm::kPcd;
+    f.depth = put(dir / "0000.pcd");
+  } else {
+    f.depth = dir / "depth" / "0000.png";
+    if (layout == 0) put(f.depth);
+    if (layout == 1) f.filtered = put(dir / "filtered" / "0000.png");
+    if (layout == 2)
+      for (int i = 0; i < burst; ++i) f.raw.push_back(put(dir / "raw" / "0000" / (std::to_string(i) + ".png")));
+    if (colour) f.rgb = put(dir / "rgb" / (jpeg ? "0000.jpg" : "0000.png"));
+  }
+  s.frames.push_back(f);
+  std::vector<fs::path> files = f.raw;
+  if (layout != 2) files.push_back(f.filtered ? *f.filtered : f.depth);
+  if (f.rgb) files.push_back(*f.rgb);
+  try {
+    const Frame frame = load_frame(s, 0, FilterConfig{});
+    const char* sources[] = {"depth", "filtered", "raw", "pcd"};
+    require(frame.depth_source == sources[layout], "depth source " + frame.depth_source);
+    require(frame.depth.width() > 0 && frame.depth.height() > 0 && frame.depth.width() <= kMaxImageSide &&
+                frame.depth.height() <= kMaxImageSide,
+            "frame size out of the limits");
+    require(colour || layout == 3 || frame.rgb.empty(), "a colour image without a colour file");
+    require(!colour || !frame.rgb.empty(), "the colour image was lost");
+    require(frame.rgb.empty() || frame.rgb.same_size(frame.depth), "colour size differs from the depth's");
+    for (std::size_t i = 0; i < frame.depth.size(); ++i)
+      require(std::isfinite(frame.depth[i]) && frame.depth[i] >= 0.0f, "depth not finite or negative");
+  } catch (const InputError& e) {
+    require(std::find(files.begin(), files.end(), fs::path(e.file())) != files.end(),
+            "InputError names '" + e.file() + "', not a file of the frame: " + e.what());
+    require(!e.reason().empty(), "InputError without a reason");
+  } catch (const FuzzBug&) {
+    throw;
+  } catch (const std::exception& e) {
+    bug(std::string("load_frame threw ") + e.what());
+  }
+}
+
+void fuzz_coco(const std::uint8_t* data, std::size_t size) {
+  // A sequence's coco.json as the corpus annotations (build and merge) read it back.
+  const fs::path out = scratch() / "coco" / "out", file = out / "seq" / "coco.json";
+  write_bytes(file, data, size);
+  BuildResult r;
+  SequenceResult s;
+  s.id = "seq";
+  s.ok = true;
+  r.sequences.push_back(s);
+  BuildOptions o;
+  o.dataset = scratch() / "coco" / "data";
+  o.out = out;
+  std::string written;
+  try {
+    written = corpus_coco_json(r, o);
+  } catch (const InputError& e) {
+    check_input_error(e, file.string());
+    return;
+  } catch (const std::exception& e) {
+    bug(std::string("corpus_coco_json threw ") + e.what());
+  }
+  try {
+    const nlohmann::json j = nlohmann::json::parse(written);
+    require(j.at("images").is_array() && j.at("annotations").is_array() && j.at("categories").is_array(),
+            "corpus coco.json lacks images, annotations or categories");
+  } catch (const nlohmann::json::exception& e) {
+    bug(std::string("corpus coco.json is not JSON: ") + e.what());
+  }
+}
+
+void fuzz_shard_stats(const std::uint8_t* data, std::size_t size) {
+  // Shard 0's dataset_stats.json, from which gtbuild merge takes the build's options.
+  const fs::path file = scratch() / "shard-stats" / "dataset_stats.json";
+  write_bytes(file, data, size);
+  try {
+    const BuildOptions o = shard_build_options(file, scratch() / "shard-stats");
+    validate_config(o.config);
+  } catch (const InputError& e) {
+    check_input_error(e, file.string());
+  } catch (const ConfigError& e) {
+    require(std::string(e.what()).find(file.string()) != std::string::npos ||
+                std::string(e.what()).find("config item '") != std::string::npos,
+            std::string("ConfigError names neither the file nor the item: ") + e.what());
+  } catch (const std::exception& e) {
+    bug(std::string("shard_build_options threw ") + e.what());
+  }
+}
+
 std::vector<TargetInfo> all_targets() {
   return {
       {"edits", fuzz_edits, "parse_edit_file, validate_edit_frames/pixels, then apply_edits (src/io/edits_io.cpp)"},
@@ -456,6 +578,9 @@ std::vector<TargetInfo> all_targets() {
       {"manifest", fuzz_manifest, "load_manifest (src/pipeline/manifest.cpp)"},
       {"shard", fuzz_shard, "--shard I/N|auto: parse_shard (src/app/cmd_build.cpp)"},
       {"eval", fuzz_eval, "run_eval on a reference + labels tree (src/pipeline/evaluate.cpp)"},
+      {"frame", fuzz_frame, "load_frame: depth/, filtered/, a raw/ burst or a PCD, with rgb (src/io/frame_loader.cpp)"},
+      {"coco", fuzz_coco, "a sequence's coco.json read back by corpus_coco_json (src/pipeline/coco.cpp)"},
+      {"shard_stats", fuzz_shard_stats, "shard 0's dataset_stats.json read by merge: shard_build_options (merge.cpp)"},
   };
 }
 

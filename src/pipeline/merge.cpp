@@ -1,6 +1,7 @@
 // gtbuild merge OUT: the corpus statistics of a sharded build.
 #include <tbb/parallel_for.h>
 
+#include <charconv>
 #include <chrono>
 #include <ctime>
 #include <map>
@@ -19,6 +20,21 @@
 namespace gtbuild {
 namespace fs = std::filesystem;
 
+BuildOptions shard_build_options(const fs::path& stats, const fs::path& out) {
+  BuildOptions options;
+  options.out = out;
+  std::string config;
+  try {
+    const auto j = nlohmann::json::parse(read_text_file(stats));
+    config = j.at("config").dump();
+    options.dataset = j.at("run").at("dataset").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(stats.string(), std::string("unreadable shard statistics: ") + e.what());
+  }
+  apply_config_json(options.config, config, stats.string());
+  return options;
+}
+
 BuildResult run_merge(const fs::path& out, bool progress) {
   (void)progress;
   const auto t_start = std::chrono::steady_clock::now();
@@ -36,7 +52,11 @@ BuildResult run_merge(const fs::path& out, bool progress) {
     std::smatch m;
     const std::string n = e.path().filename().string();
     if (!e.is_directory() || !std::regex_match(n, m, name)) continue;
-    const int i = std::stoi(m[1]), c = std::stoi(m[2]);
+    int i = -1, c = -1;
+    const std::string si = m[1], sc = m[2];
+    if (std::from_chars(si.data(), si.data() + si.size(), i).ec != std::errc() ||
+        std::from_chars(sc.data(), sc.data() + sc.size(), c).ec != std::errc() || c < 1 || i >= c)
+      throw InputError(e.path().string(), "not a shard I-of-N with 0 <= I < N (remove it)");
     if (count >= 0 && c != count)
       throw InputError(e.path().string(), "shards of different counts (" + std::to_string(c) + " and " +
                                               std::to_string(count) + "): remove the stale ones");
@@ -57,14 +77,8 @@ BuildResult run_merge(const fs::path& out, bool progress) {
                        "shard built by another program or configuration than shard 0");
 
   // The options of the shards' build (configuration, dataset) from shard 0's statistics.
-  BuildOptions options;
-  options.out = out;
-  {
-    const fs::path stats = out / "shards" / ("0-of-" + std::to_string(count)) / "dataset_stats.json";
-    const auto j = nlohmann::json::parse(read_text_file(stats));
-    apply_config_json(options.config, j.at("config").dump(), stats.string());
-    options.dataset = j.at("run").at("dataset").get<std::string>();
-  }
+  BuildOptions options =
+      shard_build_options(out / "shards" / ("0-of-" + std::to_string(count)) / "dataset_stats.json", out);
 
   BuildResult r;
   {

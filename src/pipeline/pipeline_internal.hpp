@@ -27,6 +27,11 @@ SequenceResult parse_sequence_stats(const std::string& text, const std::string& 
 std::string dataset_stats_json(const BuildResult& result, const BuildOptions& options);
 std::string frames_csv(const BuildResult& result);
 
+/// gtbuild merge: the options of the shards' build (configuration, dataset)
+/// from shard 0's dataset_stats.json `stats`. Throws InputError(stats) when it
+/// is not such a file, ConfigError naming it for a bad configuration.
+BuildOptions shard_build_options(const std::filesystem::path& stats, const std::filesystem::path& out);
+
 /// Step 6 of one sequence's build (edit_stage.cpp): its edit file, validated
 /// before any output, replayed frame by frame in the serial labelling stage.
 /// Every problem is an InputError naming the edit file, the edit and the field.
