@@ -19,6 +19,7 @@ build_pkgs=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   libxxhash-dev         # content hashes of the manifest (incremental builds)
+  clang-14 libclang-rt-14-dev  # CI only: the libFuzzer harnesses of fuzz/ (scripts/fuzz.sh)
   chromium              # tests only: the HTML report is opened in headless chromium
                         # (~290 MB installed with its libraries; without it that test is skipped)
 )

@@ -18,9 +18,11 @@ cd "$(dirname "$0")/.."
 BUILD_DIR=${SANITIZE_BUILD_DIR:-build-asan}
 JOBS=${JOBS:-2}
 start=$(date +%s)
-# -O1 -g1: line numbers in the reports, a third of the compile time of -O2 -g.
+# -O1 -g1: line numbers in the reports, a third of the compile time of -O2 -g. No -Werror:
+# gcc 12 gives false -Wmaybe-uninitialized in libstdc++ (std::regex) under ASan;
+# the normal build (scripts/test.sh) is the one that keeps the code free of warnings.
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-  -DGTBUILD_SANITIZE=ON -DGTBUILD_BUILD_TESTS=ON -DGTBUILD_BUILD_BENCHMARKS=OFF -DGTBUILD_WERROR=ON >/dev/null
+  -DGTBUILD_SANITIZE=ON -DGTBUILD_BUILD_TESTS=ON -DGTBUILD_BUILD_BENCHMARKS=OFF -DGTBUILD_WERROR=OFF >/dev/null
 cmake --build "$BUILD_DIR" -j"$JOBS"
 built=$(date +%s)
 

@@ -342,7 +342,9 @@ void fuzz_stats_json(const std::uint8_t* data, std::size_t size) {
     bug(std::string("parse_sequence_stats threw ") + e.what());
   }
   for (const FrameRecord& f : r.frames)
-    require(f.label_pixels.size() == static_cast<std::size_t>(f.index) + 1, "label histogram size");
+    require(f.label_pixels.size() >= 2 && f.label_pixels.size() <= static_cast<std::size_t>(f.index) + 1 &&
+                (f.label_pixels.size() == 2 || f.label_pixels.back() != 0),
+            "label histogram size");
   // What a build aggregates from it must not fail either.
   try {
     (void)sequence_stats_json(r, Config{});

@@ -35,7 +35,7 @@ struct FrameRecord {
   std::uint16_t index = 0;                  ///< k (1 = empty scene)
   std::string depth_source;                 ///< filtered | raw | depth | pcd
   FrameCounters counters;                   ///< zero for k = 1 except changes.defined / valid
-  std::vector<std::int64_t> label_pixels;   ///< pixels per label value 0..k in S_k
+  std::vector<std::int64_t> label_pixels;   ///< pixels per label value 0..(largest label in S_k, at least 1)
   std::int64_t total_pixels = 0;
   std::int64_t filter_outliers = 0;         ///< raw/ bursts: samples rejected
   std::int32_t edits_applied = 0;           ///< edits of this frame that changed pixels (step 6)

@@ -8,6 +8,8 @@
 #include <cstring>
 #include <ctime>
 
+#include "gtbuild/errors.hpp"
+
 namespace gtbuild {
 
 namespace {
@@ -24,7 +26,8 @@ std::string read_all(int fd) {
 
 OutputLock::OutputLock(const std::filesystem::path& dir, const std::string& name) : file_(dir / name) {
   fd_ = ::open(file_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error(file_.string() + ": cannot create lock file: " + std::strerror(errno));
+  // The output directory exists but is not writable: a wrong --out, not a bug (exit 2).
+  if (fd_ < 0) throw ConfigError(file_.string() + ": cannot create lock file: " + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const std::string holder = read_all(fd_);
     ::close(fd_);

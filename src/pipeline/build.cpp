@@ -250,6 +250,10 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                                              config.label.connectivity};
                   edits.apply(w->index, w->labels, edit_frame, rec);
                   rec.label_pixels = label_histogram(w->labels, k);
+                  // Labels above the largest one present have no pixel: dropped, so that a long
+                  // sequence keeps no histogram of k entries per frame (memory ~ frames^2).
+                  while (rec.label_pixels.size() > 2 && rec.label_pixels.back() == 0) rec.label_pixels.pop_back();
+                  rec.label_pixels.shrink_to_fit();
                   rec.total_pixels = static_cast<std::int64_t>(w->labels.size());
                   records.push_back(rec);
                   // Frame k-1 is no longer needed once k is labelled.

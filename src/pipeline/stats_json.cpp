@@ -61,8 +61,10 @@ json frame_json(const FrameRecord& f) {
   j["labelled_pixels"] = labelled_pixels(f);
   j["objects_visible"] = objects_visible(f);
   json per = json::object();
+  // The labels present: a frame of a 10,000-frame sequence lists its visible
+  // objects, not every object so far (the file would grow with frames^2).
   for (std::size_t l = 0; l < f.label_pixels.size(); ++l)
-    if (f.label_pixels[l] > 0 || l >= 2) per[std::to_string(l)] = f.label_pixels[l];
+    if (f.label_pixels[l] > 0) per[std::to_string(l)] = f.label_pixels[l];
   j["pixels_per_label"] = per;
   return j;
 }
@@ -218,12 +220,14 @@ SequenceResult parse_sequence_stats(const std::string& text, const std::string& 
       rec.edits_applied = f.at("edits_applied").get<std::int32_t>();
       rec.edits_stale = f.at("edits_stale").get<std::int32_t>();
       rec.edit_pixels_changed = f.at("edit_pixels_changed").get<std::int64_t>();
-      rec.label_pixels.assign(static_cast<std::size_t>(rec.index) + 1, 0);
+      rec.label_pixels.assign(2, 0);  // as the build keeps it: up to the largest label present
       for (const auto& [label, n] : f.at("pixels_per_label").items()) {
         const std::size_t l = std::stoul(label);
-        if (l >= rec.label_pixels.size()) throw InputError(file, "label " + label + " above the frame index");
+        if (l > rec.index) throw InputError(file, "label " + label + " above the frame index");
+        if (l >= rec.label_pixels.size()) rec.label_pixels.resize(l + 1, 0);
         rec.label_pixels[l] = n.get<std::int64_t>();
       }
+      while (rec.label_pixels.size() > 2 && rec.label_pixels.back() == 0) rec.label_pixels.pop_back();
       rec.total_pixels = static_cast<std::int64_t>(r.width) * r.height;
       r.frames.push_back(std::move(rec));
     }

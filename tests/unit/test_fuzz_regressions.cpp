@@ -53,10 +53,39 @@ INSTANTIATE_TEST_SUITE_P(Targets, FuzzInputs, ::testing::ValuesIn(fuzz::all_targ
 
 TEST(FuzzTargets, EveryTargetHasAHarnessAndACorpus) {
   const std::string cmake = slurp(kFuzzRoot / "CMakeLists.txt");
+  const std::string script = slurp(fs::path(GTBUILD_SOURCE_DIR) / "scripts" / "fuzz.sh");
+  const std::string doc = slurp(fs::path(GTBUILD_SOURCE_DIR) / "docs" / "fuzzing.md");
+  // `name` as a word of a list: "( name " ... " name)".
+  const auto listed = [](const std::string& text, const std::string& name) {
+    for (std::size_t p = text.find(name); p != std::string::npos; p = text.find(name, p + 1)) {
+      const char before = p ? text[p - 1] : ' ', after = p + name.size() < text.size() ? text[p + name.size()] : ' ';
+      if ((before == ' ' || before == '(') && (after == ' ' || after == ')' || after == '\n')) return true;
+    }
+    return false;
+  };
   for (const fuzz::TargetInfo& t : fuzz::all_targets()) {
-    EXPECT_NE(cmake.find(std::string(" ") + t.name), std::string::npos) << t.name << " not built as fuzz_" << t.name;
+    const std::string name = t.name;
+    EXPECT_TRUE(listed(cmake, name)) << name << " not built as fuzz_" << name;
+    EXPECT_TRUE(listed(script, name)) << name << " not run by scripts/fuzz.sh";
+    EXPECT_NE(doc.find("| `" + name + "` |"), std::string::npos) << name << " not in docs/fuzzing.md";
     EXPECT_TRUE(fs::is_directory(kFuzzRoot / "corpus" / t.name)) << t.name;
   }
+}
+
+TEST(FuzzTargets, CommittedSeedsAreWhatTheGeneratorWrites) {
+  // Inputs added to fuzz/corpus by hand may stay; every generated seed must be committed as generated.
+  TempDir tmp;
+  const std::string cmd = std::string("'") + GTBUILD_MAKE_BAD_CORPUS + "' --seeds '" + (tmp / "seeds").string() + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::size_t n = 0;
+  for (const auto& e : fs::recursive_directory_iterator(tmp / "seeds")) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), tmp / "seeds");
+    ++n;
+    EXPECT_TRUE(fs::exists(kFuzzRoot / "corpus" / rel) && read_file(kFuzzRoot / "corpus" / rel) == read_file(e.path()))
+        << "fuzz/corpus/" << rel.string() << " differs from the generator (run scripts/make-bad-corpus.sh)";
+  }
+  EXPECT_GE(n, fuzz::all_targets().size());
 }
 
 }  // namespace
