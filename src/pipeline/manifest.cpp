@@ -100,7 +100,7 @@ std::string manifest_json(const Manifest& m) {
   for (const auto& f : m.failures) failures.push_back(json{{"sequence", f.id}, {"reason", f.message}});
   j["failures"] = failures;
   j["warnings"] = m.warnings;
-  return j.dump(1) + "\n";
+  return j.dump(1, ' ', false, json::error_handler_t::replace) + "\n";  // messages may quote invalid UTF-8
 }
 
 Manifest load_manifest(const fs::path& file) {
@@ -130,7 +130,8 @@ Manifest load_manifest(const fs::path& file) {
       m.failures.push_back({f.at("sequence").get<std::string>(), f.at("reason").get<std::string>()});
     m.warnings = j.at("warnings").get<std::vector<std::string>>();
   } catch (const json::exception& e) {
-    throw InputError(file.string(), std::string("corrupt manifest: ") + e.what());
+    throw InputError(file.string(),
+                     std::string("corrupt manifest (delete it to build every sequence again): ") + e.what());
   }
   return m;
 }
