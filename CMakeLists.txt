@@ -86,6 +86,9 @@ gtbuild_set_warnings(gtbuild_io)
 # ---------------------------------------------------------------- pipeline
 add_library(gtbuild_pipeline STATIC
   src/pipeline/build.cpp
+  src/pipeline/sequence_labeler.cpp
+  src/pipeline/sweep.cpp
+  src/pipeline/sweep_summary.cpp
   src/pipeline/overlay.cpp
   src/pipeline/stats_json.cpp
   src/pipeline/progress.cpp
@@ -133,6 +136,7 @@ add_executable(gtbuild
   src/app/cmd_eval.cpp
   src/app/cmd_edits.cpp
   src/app/cmd_synth.cpp
+  src/app/cmd_sweep.cpp
 )
 target_link_libraries(gtbuild PRIVATE gtbuild_pipeline gtbuild_synth CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core TBB::tbb)
 gtbuild_set_warnings(gtbuild)

@@ -61,6 +61,16 @@ void check_cluster_map(const ClusterMap& map, const Mask& valid, const std::stri
 ClusterMap cluster_frame(const Clusterer& clusterer, const DepthImage& depth, const RgbImage& rgb,
                          const CameraIntrinsics& camera, const ClusterConfig& cluster_config, double max_dist);
 
+/// The two steps of cluster_frame, for a sweep that shares step 1 between
+/// points with different d_max. The depth the clustering covers: max(Cluster.MaxDepth, d_max).
+double cluster_domain_depth(const ClusterConfig& cluster_config, double max_dist);
+/// Step 1: cluster the defined pixels within `domain_depth` (the map is checked).
+ClusterMap cluster_domain(const Clusterer& clusterer, const DepthImage& depth, const RgbImage& rgb,
+                          const CameraIntrinsics& camera, double domain_depth);
+/// Step 2: each cluster's part within `max_dist`, canonical ids; `map` as it is
+/// when domain_depth <= max_dist (cluster_frame = step 2 of step 1).
+ClusterMap restrict_clusters(ClusterMap map, const DepthImage& depth, double domain_depth, double max_dist);
+
 /// Renumber ids in first-appearance (row-major) order and drop unused ones,
 /// so that any method's output is canonical. Pixels outside `valid` get kNoCluster.
 void canonicalize(ClusterMap& map, const Mask& valid);

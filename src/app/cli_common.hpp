@@ -48,5 +48,6 @@ Command add_config_command(CLI::App& app, GlobalArgs& global);
 Command add_eval_command(CLI::App& app, GlobalArgs& global);
 Command add_edits_command(CLI::App& app, GlobalArgs& global);
 Command add_synth_command(CLI::App& app, GlobalArgs& global);
+Command add_sweep_command(CLI::App& app, GlobalArgs& global);
 
 }  // namespace gtbuild::cli

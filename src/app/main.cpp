@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   commands.push_back(add_eval_command(app, global));
   commands.push_back(add_edits_command(app, global));
   commands.push_back(add_synth_command(app, global));
+  commands.push_back(add_sweep_command(app, global));
 
   try {
     app.parse(argc, argv);

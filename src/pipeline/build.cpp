@@ -45,6 +45,12 @@ Provenance provenance() {
   return {GTBUILD_VERSION, GTBUILD_GIT_COMMIT, GTBUILD_PCL_VERSION, GTBUILD_OPENCV_VERSION, GTBUILD_TBB_VERSION};
 }
 
+std::string manifest_key_prefix(const Config& config) {
+  const Provenance p = provenance();
+  return "gtbuild output format 1\nprogram " + p.version + " " + p.git_commit + "\nconfig " +
+         config_to_json(config, -1);
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -62,236 +68,82 @@ std::string utc_now() {
   return buf;
 }
 
-/// Everything one frame carries through the pipeline stages.
-struct FrameWork {
-  std::size_t index = 0;
-  Frame frame;
-  Mask valid;  ///< for the edits of the frame
-  ClusterMap clusters;
-  LabelImage labels;
-  FrameRecord record;
-  double t_load = 0, t_cluster = 0, t_label = 0, t_write = 0;
-};
-using WorkPtr = std::shared_ptr<FrameWork>;
-
-/// Thread-safe accumulation of per-stage times of one sequence.
+/// Thread-safe sum of the load and cluster times of one sequence.
 struct TimeSink {
   std::mutex m;
   StageTimes t;
-  void add(const FrameWork& w) {
+  void add(double load, double cluster) {
     std::lock_guard<std::mutex> lock(m);
-    t.load += w.t_load;
-    t.cluster += w.t_cluster;
-    t.label += w.t_label;
-    t.write += w.t_write;
+    t.load += load;
+    t.cluster += cluster;
   }
 };
-
-/// The staging directory of a sequence's output: built there, renamed into
-/// place when complete, so a failed or interrupted build leaves the previous
-/// output as it was.
-struct Staging {
-  fs::path final_dir, dir;
-  explicit Staging(const fs::path& out_dir) : final_dir(out_dir) {
-    dir = out_dir.parent_path() / ("." + out_dir.filename().string() + ".staging." + std::to_string(::getpid()));
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-    fs::create_directories(dir / "labels");
-  }
-  void commit() {
-    std::error_code ec;
-    const fs::path old = final_dir.parent_path() / ("." + final_dir.filename().string() + ".old." +
-                                                    std::to_string(::getpid()));
-    fs::remove_all(old, ec);
-    if (fs::exists(final_dir, ec)) fs::rename(final_dir, old);
-    fs::rename(dir, final_dir);
-    fs::remove_all(old, ec);
-    dir.clear();
-  }
-  ~Staging() {
-    if (!dir.empty()) {
-      std::error_code ec;
-      fs::remove_all(dir, ec);
-    }
-  }
-};
-
-/// Writes the frame's files; returns its object masks for coco.json (Output.Coco).
-std::vector<ObjectMask> write_frame_outputs(const FrameWork& w, const Staging& staging, const SequenceResult& seq,
-                                            const Config& config) {
-  const OutputConfig& out = config.output;
-  const std::string& stem = w.frame.stem;
-  write_file_atomic(staging.dir / "labels" / (stem + ".png"), encode_label_png(w.labels, out.png_compression));
-  if (out.overlay || out.report) {
-    const RgbImage overlay = make_overlay(w.labels, w.frame.rgb, w.frame.depth);
-    if (out.overlay)
-      write_file_atomic(staging.dir / "overlay" / (stem + ".png"), encode_rgb_png(overlay, out.png_compression));
-    if (out.report) write_file_atomic(staging.dir / "thumbs" / (stem + ".jpg"), make_thumbnail(overlay));
-  }
-  if (out.clusters && !w.clusters.ids.empty())
-    write_file_atomic(staging.dir / "clusters" / (stem + ".png"),
-                      encode_cluster_png(w.clusters.ids, out.png_compression));
-  // seq.camera is final once frame 1 is labelled (the serial stage ran before this frame's writing).
-  if (out.clouds)
-    write_labelled_pcd(staging.dir / "clouds" / (stem + ".pcd"), w.frame.depth, w.frame.rgb, w.labels, seq.camera);
-  if (out.meshes)
-    write_labelled_ply(staging.dir / "meshes" / (stem + ".ply"), w.frame.depth, w.frame.rgb, w.labels, seq.camera,
-                       out.mesh_max_depth_jump);
-  return out.coco ? object_masks(w.labels) : std::vector<ObjectMask>{};
-}
-
-std::string frame_file(const SequenceSource& s, std::size_t index) {
-  const FrameFiles& f = s.frames[index];
-  if (f.filtered) return f.filtered->string();
-  if (!f.raw.empty()) return (f.raw.front().parent_path()).string();
-  return f.depth.string();
-}
 
 }  // namespace
 
 SequenceResult build_sequence(const SequenceSource& sequence, const Config& config, const fs::path& out_dir,
                               const std::function<void()>& on_frame) {
-  SequenceResult result;
-  result.id = sequence.id;
-  result.camera = sequence.camera;
-  result.camera_source = sequence.camera_file.empty() ? "default (Kinect v1)" : sequence.camera_file;
+  SequenceResult result = start_sequence_result(sequence);
   TimeSink times;
+  std::optional<SequenceLabeler> labeler;
   try {
     const std::unique_ptr<Clusterer> clusterer = make_clusterer(config.cluster);
-    EditStage edits(sequence);  // step 6: the edit file, validated before anything is written
-    Staging staging(out_dir);
+    labeler.emplace(sequence, config, out_dir, result);
     const std::size_t n = sequence.frames.size();
     std::size_t next = 0;
-    WorkPtr previous;  // frame k-1 after labelling (owned by the serial label stage)
-    std::vector<FrameRecord> records;
-    records.reserve(n);
-    std::vector<std::vector<ObjectMask>> masks(n);  // by frame index, filled by the (parallel) writing stage
-
     const std::size_t tokens = 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()) + 1;
     tbb::parallel_pipeline(
         tokens,
-        tbb::make_filter<void, WorkPtr>(tbb::filter_mode::serial_in_order,
-                                        [&](tbb::flow_control& fc) -> WorkPtr {
-                                          if (next >= n) {
-                                            fc.stop();
-                                            return nullptr;
-                                          }
-                                          auto w = std::make_shared<FrameWork>();
-                                          w->index = next++;
-                                          return w;
-                                        }) &
+        tbb::make_filter<void, std::shared_ptr<FrameInput>>(
+            tbb::filter_mode::serial_in_order,
+            [&](tbb::flow_control& fc) -> std::shared_ptr<FrameInput> {
+              if (next >= n) {
+                fc.stop();
+                return nullptr;
+              }
+              auto w = std::make_shared<FrameInput>();
+              w->index = next++;
+              return w;
+            }) &
             // Load and cluster: independent per frame.
-            tbb::make_filter<WorkPtr, WorkPtr>(
+            tbb::make_filter<std::shared_ptr<FrameInput>, std::shared_ptr<FrameInput>>(
                 tbb::filter_mode::parallel,
-                [&](WorkPtr w) {
+                [&](std::shared_ptr<FrameInput> w) {
                   auto t0 = Clock::now();
-                  w->frame = load_frame(sequence, w->index, config.filter);
-                  w->t_load = seconds_since(t0);
+                  auto frame = std::make_shared<Frame>(load_frame(sequence, w->index, config.filter));
+                  const double t_load = seconds_since(t0);
+                  t0 = Clock::now();
                   // Frame 1 needs no clustering, unless its edits address clusters.
-                  if (w->index > 0 || edits.frame_has_edits(0)) {
-                    t0 = Clock::now();
-                    w->valid = valid_mask(w->frame.depth, config.label.max_dist);
-                  }
-                  if (w->index > 0 || edits.frame_needs_clusters(0)) {
+                  if (labeler->frame_needs_valid(w->index))
+                    w->valid = std::make_shared<const Mask>(valid_mask(frame->depth, config.label.max_dist));
+                  if (labeler->frame_needs_clusters(w->index)) {
                     const CameraIntrinsics camera =
-                        (sequence.camera_file.empty() && w->frame.fitted_camera) ? *w->frame.fitted_camera
-                                                                                 : sequence.camera;
-                    w->clusters = cluster_frame(*clusterer, w->frame.depth, w->frame.rgb, camera, config.cluster,
-                                                config.label.max_dist);
-                    w->t_cluster = seconds_since(t0);
+                        (sequence.camera_file.empty() && frame->fitted_camera) ? *frame->fitted_camera
+                                                                               : sequence.camera;
+                    w->clusters = std::make_shared<const ClusterMap>(cluster_frame(
+                        *clusterer, frame->depth, frame->rgb, camera, config.cluster, config.label.max_dist));
                   }
+                  times.add(t_load, w->clusters ? seconds_since(t0) : 0.0);
+                  w->frame = std::move(frame);
                   return w;
                 }) &
             // Algorithm 1: strictly in frame order.
-            tbb::make_filter<WorkPtr, WorkPtr>(
+            tbb::make_filter<std::shared_ptr<FrameInput>, std::shared_ptr<LabelledFrame>>(
                 tbb::filter_mode::serial_in_order,
-                [&](WorkPtr w) {
-                  const auto t0 = Clock::now();
-                  const std::uint16_t k = static_cast<std::uint16_t>(w->index + 1);
-                  FrameRecord& rec = w->record;
-                  rec.stem = w->frame.stem;
-                  rec.index = k;
-                  rec.depth_source = w->frame.depth_source;
-                  rec.filter_outliers = w->frame.filter.outliers_rejected;
-                  if (k == 1) {
-                    result.width = w->frame.depth.width();
-                    result.height = w->frame.depth.height();
-                    if (sequence.camera_file.empty() && w->frame.fitted_camera) {
-                      result.camera = *w->frame.fitted_camera;
-                      result.camera_source = "fitted to the points of " + sequence.frames[0].depth.filename().string();
-                    }
-                    const Changes first = classify_first(w->frame.depth, config.label);
-                    w->labels = first_labels(first);
-                    rec.counters.changes = first.counts;
-                  } else {
-                    if (!w->frame.depth.same_size(previous->frame.depth))
-                      throw InputError(frame_file(sequence, w->index),
-                                       "size " + std::to_string(w->frame.depth.width()) + "x" +
-                                           std::to_string(w->frame.depth.height()) + " differs from frame " +
-                                           previous->frame.stem + "'s " + std::to_string(result.width) + "x" +
-                                           std::to_string(result.height));
-                    LabelStep step = label_step(previous->labels, previous->frame.depth, w->frame.depth, w->clusters,
-                                                config.label, config.motion, k);
-                    w->labels = std::move(step.labels);
-                    rec.counters = step.counters;
-                    if (rec.counters.motion.moved) {
-                      const std::string msg = "frame " + w->frame.stem + ": " + rec.counters.motion.reason;
-                      if (config.motion.action == "fail")
-                        throw InputError(frame_file(sequence, w->index), rec.counters.motion.reason);
-                      result.warnings.push_back(msg);
-                    }
-                  }
-                  // Step 6: the frame's edits; S_{k+1} starts from the edited S_k.
-                  const EditFrame edit_frame{k,
-                                             w->frame.stem,
-                                             &w->valid,
-                                             w->clusters.ids.empty() ? nullptr : &w->clusters,
-                                             previous ? &previous->labels : nullptr,
-                                             config.label.connectivity};
-                  edits.apply(w->index, w->labels, edit_frame, rec);
-                  rec.label_pixels = label_histogram(w->labels, k);
-                  rec.total_pixels = static_cast<std::int64_t>(w->labels.size());
-                  records.push_back(rec);
-                  // Frame k-1 is no longer needed once k is labelled.
-                  previous = w;
-                  w->t_label = seconds_since(t0);
-                  return w;
-                }) &
+                [&](std::shared_ptr<FrameInput> w) { return labeler->label(*w); }) &
             // Encode and write: independent per frame.
-            tbb::make_filter<WorkPtr, void>(tbb::filter_mode::parallel, [&](WorkPtr w) {
-              const auto t0 = Clock::now();
-              masks[w->index] = write_frame_outputs(*w, staging, result, config);
-              w->t_write = seconds_since(t0);
-              times.add(*w);
-              // Free the big buffers now; `previous` may still hold depth/labels.
-              w->clusters = ClusterMap{};
-              w->valid = Mask{};
-              w->frame.rgb = RgbImage{};
-              if (on_frame) on_frame();
-            }));
-    previous.reset();
-    result.edits = edits.finish(records);
-    result.frames = std::move(records);
-    result.ok = true;
-    write_file_atomic(staging.dir / "stats.json", sequence_stats_json(result, config));
-    if (config.output.coco) {
-      std::vector<CocoFrame> coco(n);
-      for (std::size_t i = 0; i < n; ++i) {
-        coco[i].stem = result.frames[i].stem;
-        coco[i].index = result.frames[i].index;
-        if (sequence.frames[i].rgb) coco[i].rgb_file = relative_id(*sequence.frames[i].rgb, sequence.dir);
-        coco[i].masks = std::move(masks[i]);
-      }
-      write_file_atomic(staging.dir / "coco.json", sequence_coco_json(result, coco, config.output));
-    }
-    staging.commit();
-  } catch (const InputError& e) {
-    result.ok = false;
-    result.error = e.what();
+            tbb::make_filter<std::shared_ptr<LabelledFrame>, void>(tbb::filter_mode::parallel,
+                                                                   [&](std::shared_ptr<LabelledFrame> w) {
+                                                                     labeler->write(*w);
+                                                                     if (on_frame) on_frame();
+                                                                   }));
+    labeler->finish();
   } catch (const std::exception& e) {
     result.ok = false;
-    result.error = sequence.id + ": " + e.what();
+    result.error = sequence_failure_message(sequence, e);
   }
+  if (labeler) times.t += labeler->times();
+  labeler.reset();  // a failed sequence's staging directory goes now
   result.times = times.t;
   if (!result.ok) result.frames.clear();
   return result;
@@ -346,12 +198,6 @@ bool failure_is_mine(const std::string& id, const Shard& shard) {
 
 std::string shard_dir_name(const Shard& s) {
   return std::to_string(s.index) + "-of-" + std::to_string(s.count);
-}
-
-std::string key_prefix(const Config& config) {
-  const Provenance p = provenance();
-  return "gtbuild output format 1\nprogram " + p.version + " " + p.git_commit + "\nconfig " +
-         config_to_json(config, -1);
 }
 
 void check_paths(const BuildOptions& options) {
@@ -441,7 +287,7 @@ BuildResult run_build(const BuildOptions& options) {
   for (const auto& f : out.failures) log.sequence(f.id, "failed", 0.0, f.message);
 
   const Manifest previous = load_manifest(state_dir / "manifest.json");
-  const std::string prefix = key_prefix(options.config);
+  const std::string prefix = manifest_key_prefix(options.config);
   Manifest next;
   const Provenance p = provenance();
   next.program = p.version + " " + p.git_commit;

@@ -1,10 +1,17 @@
 // Pieces of the pipeline shared by its translation units (not installed).
 #pragma once
 
+#include <atomic>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "gtbuild/build.hpp"
+#include "gtbuild/clustering.hpp"
+#include "gtbuild/coco.hpp"
+#include "gtbuild/frame_loader.hpp"
 #include "gtbuild/edits.hpp"
 #include "gtbuild/edits_io.hpp"
 #include "gtbuild/files.hpp"
@@ -47,6 +54,77 @@ class EditStage {
   EditPlan plan_;
   SequenceEdits done_;
 };
+
+/// What Algorithm 1 needs of frame `index` of a sequence: shared (read-only)
+/// by every configuration that labels the same loaded frame (a sweep's points).
+struct FrameInput {
+  std::size_t index = 0;
+  std::shared_ptr<const Frame> frame;
+  std::shared_ptr<const Mask> valid;          ///< valid pixels (for the edits); null when the frame needs none
+  std::shared_ptr<const ClusterMap> clusters; ///< clustering within d_max; null when the frame needs none
+};
+
+/// A frame of one configuration after the serial stage.
+struct LabelledFrame {
+  FrameInput input;
+  LabelImage labels;  ///< S_k after the frame's edits
+};
+
+/// A new SequenceResult of `sequence` before any frame: id and camera.
+SequenceResult start_sequence_result(const SequenceSource& sequence);
+
+/// InputError: its message; anything else: "<sequence>: <what>" (a sequence's failure reason).
+std::string sequence_failure_message(const SequenceSource& sequence, const std::exception& e);
+
+struct StagingDir;
+
+/// One sequence labelled with one configuration into one output directory:
+/// the Algorithm 1 stage (serial, in frame order) and the writing stage
+/// (parallel over frames) of build_sequence - and of each point of a sweep,
+/// which is what makes a point byte-identical to a build. The output is
+/// staged and replaced as a whole by finish(); a labeler destroyed before
+/// finish() leaves the previous output untouched.
+class SequenceLabeler {
+ public:
+  /// Validates the edit file (throws InputError). `result` (from
+  /// start_sequence_result) receives the frames, warnings and sizes.
+  /// `write_labels` false: nothing per frame is written (a sweep's --write stats).
+  SequenceLabeler(const SequenceSource& sequence, const Config& config, const std::filesystem::path& out_dir,
+                  SequenceResult& result, bool write_labels = true);
+  ~SequenceLabeler();
+  SequenceLabeler(const SequenceLabeler&) = delete;
+  SequenceLabeler& operator=(const SequenceLabeler&) = delete;
+  /// Frame 1 needs valid pixels / clusters only for its edits.
+  bool frame_needs_valid(std::size_t index) const;
+  bool frame_needs_clusters(std::size_t index) const;
+  /// Algorithm 1 for one frame (steps 1-6). Serial, in frame order. Throws
+  /// InputError for a size mismatch or a camera motion that fails the sequence.
+  std::shared_ptr<LabelledFrame> label(const FrameInput& input);
+  /// Encode and write the frame's files. Thread-safe between frames.
+  void write(LabelledFrame& frame);
+  /// After the last frame: stats.json, coco.json, output committed; result.ok.
+  void finish();
+  /// Seconds of the label / write stages so far (the caller adds load and cluster).
+  StageTimes times() const;
+  void add_times(const StageTimes& t);
+
+ private:
+  const SequenceSource& sequence_;
+  const Config& config_;
+  SequenceResult& result_;
+  bool write_labels_;
+  EditStage edits_;
+  std::unique_ptr<StagingDir> staging_;
+  std::shared_ptr<LabelledFrame> previous_;  ///< frame k-1 after labelling
+  const Mask no_valid_;                      ///< the valid mask of a frame that needs none
+  std::vector<FrameRecord> records_;
+  std::vector<std::vector<ObjectMask>> masks_;  ///< by frame index (coco.json), filled by write()
+  mutable std::mutex times_mutex_;
+  StageTimes times_;
+};
+
+/// The first line of a manifest key: output format, program and configuration.
+std::string manifest_key_prefix(const Config& config);
 
 /// The run log OUT/logs/<time>-<pid>-<what>.jsonl: one JSON object per line
 /// (start, one event per sequence: built / skipped / failed / removed, end),

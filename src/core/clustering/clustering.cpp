@@ -45,14 +45,27 @@ void check_cluster_map(const ClusterMap& map, const Mask& valid, const std::stri
     if (!used[c]) throw std::logic_error("clustering '" + method + "' has empty cluster " + std::to_string(c));
 }
 
-ClusterMap cluster_frame(const Clusterer& clusterer, const DepthImage& depth, const RgbImage& rgb,
-                         const CameraIntrinsics& camera, const ClusterConfig& cluster_config, double max_dist) {
-  const double domain_depth = std::max(cluster_config.max_depth, max_dist);
+double cluster_domain_depth(const ClusterConfig& cluster_config, double max_dist) {
+  return std::max(cluster_config.max_depth, max_dist);
+}
+
+ClusterMap cluster_domain(const Clusterer& clusterer, const DepthImage& depth, const RgbImage& rgb,
+                          const CameraIntrinsics& camera, double domain_depth) {
   const Mask domain = valid_mask(depth, domain_depth);
   ClusterMap map = clusterer.cluster(FrameView{depth, rgb, camera, domain});
   check_cluster_map(map, domain, clusterer.name());
+  return map;
+}
+
+ClusterMap restrict_clusters(ClusterMap map, const DepthImage& depth, double domain_depth, double max_dist) {
   if (domain_depth > max_dist) canonicalize(map, valid_mask(depth, max_dist));
   return map;
+}
+
+ClusterMap cluster_frame(const Clusterer& clusterer, const DepthImage& depth, const RgbImage& rgb,
+                         const CameraIntrinsics& camera, const ClusterConfig& cluster_config, double max_dist) {
+  const double domain_depth = cluster_domain_depth(cluster_config, max_dist);
+  return restrict_clusters(cluster_domain(clusterer, depth, rgb, camera, domain_depth), depth, domain_depth, max_dist);
 }
 
 void canonicalize(ClusterMap& map, const Mask& valid) {

@@ -1,0 +1,711 @@
+// gtbuild sweep: the grid, the shared work per sequence, one build result per point.
+#include "gtbuild/sweep.hpp"
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <ctime>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "gtbuild/changes.hpp"
+#include "gtbuild/clustering.hpp"
+#include "gtbuild/config_io.hpp"
+#include "gtbuild/errors.hpp"
+#include "gtbuild/files.hpp"
+#include "gtbuild/frame_loader.hpp"
+#include "gtbuild/lock.hpp"
+#include "gtbuild/manifest.hpp"
+#include "pipeline_internal.hpp"
+
+namespace gtbuild {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using json = nlohmann::ordered_json;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string_view trim(std::string_view s) {
+  const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
+  while (!s.empty() && space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+/// Printable form of user text in messages (control bytes escaped).
+std::string shown(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      static constexpr char hex[] = "0123456789abcdef";
+      out += "\\x";
+      out += hex[u >> 4];
+      out += hex[u & 15];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+bool is_item(const std::string& name) {
+  for (const ConfigItemInfo& i : config_items())
+    if (i.name == name) return true;
+  return false;
+}
+
+/// A value in a directory name: characters other than [A-Za-z0-9._+-] become '-'.
+std::string name_part(const std::string& v) {
+  std::string s = v;
+  for (char& c : s) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+                    c == '_' || c == '+' || c == '-';
+    if (!ok) c = '-';
+  }
+  return s;
+}
+
+/// The values of the items whose name starts with one of `prefixes` (except `skip`), in registry order.
+std::string items_key(const Config& c, const std::vector<std::string>& prefixes, const std::string& skip = "") {
+  std::string key;
+  for (const ConfigItemInfo& i : config_items()) {
+    if (i.name == skip) continue;
+    for (const std::string& p : prefixes)
+      if (i.name.compare(0, p.size(), p) == 0) {
+        key += i.name + "=" + get_config_item(c, i.name) + "\n";
+        break;
+      }
+  }
+  return key;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- the grid
+
+GridAxis parse_grid_axis(std::string_view text) {
+  const auto eq = text.find('=');
+  if (eq == std::string_view::npos)
+    throw ConfigError("--grid '" + shown(text) + "': expected ITEM=V1,V2,... (e.g. GT.DifferenceThreshold=0.005,0.010)");
+  GridAxis axis;
+  axis.item = std::string(trim(text.substr(0, eq)));
+  if (axis.item.empty()) throw ConfigError("--grid '" + shown(text) + "': no item before '='");
+  if (!is_item(axis.item))
+    throw ConfigError(shown(axis.item) + ": unknown configuration item (gtbuild config --list shows them)");
+  const std::string_view list = text.substr(eq + 1);
+  if (trim(list).empty()) throw ConfigError(axis.item + ": empty axis (--grid " + axis.item + "=V1,V2,...)");
+  std::map<std::string, std::string> canonical;  // value as the item reads it -> as written
+  std::size_t start = 0;
+  for (std::size_t n = 1;; ++n) {
+    const std::size_t comma = list.find(',', start);
+    const std::string value(trim(list.substr(start, comma == std::string_view::npos ? std::string_view::npos
+                                                                                    : comma - start)));
+    if (value.empty())
+      throw ConfigError(axis.item + ": value " + std::to_string(n) + " of the axis is empty (--grid '" + shown(text) +
+                        "')");
+    Config scratch;
+    try {
+      set_config_item(scratch, axis.item, value);
+    } catch (const ConfigError& e) {
+      throw ConfigError(std::string(e.what()) + " (--grid value '" + shown(value) + "')");
+    }
+    const std::string c = get_config_item(scratch, axis.item);
+    const auto [it, fresh] = canonical.emplace(c, value);
+    if (!fresh)
+      throw ConfigError(axis.item + ": value " + c + " is on the axis twice ('" + shown(it->second) + "' and '" +
+                        shown(value) + "')");
+    axis.values.push_back(value);
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return axis;
+}
+
+std::string grid_item_alias(const std::string& item) {
+  static const std::map<std::string, std::string> kAliases = {{"GT.DifferenceThreshold", "tau"},
+                                                              {"GT.MaxDist", "dmax"},
+                                                              {"GT.PercThreshold", "alpha"},
+                                                              {"GT.minConnectedComponentSize", "ncc"},
+                                                              {"Cluster.Method", "method"}};
+  const auto it = kAliases.find(item);
+  return it == kAliases.end() ? item : it->second;
+}
+
+std::vector<SweepPoint> expand_grid(const Config& base, const std::vector<GridAxis>& axes, bool share_cluster_depth) {
+  if (axes.empty()) throw ConfigError("--grid: at least one axis is required (--grid ITEM=V1,V2,...)");
+  std::set<std::string> items;
+  for (const GridAxis& a : axes) {
+    if (a.values.empty()) throw ConfigError(a.item + ": empty axis");
+    if (!items.insert(a.item).second)
+      throw ConfigError(a.item + ": on two --grid axes (give all its values on one: --grid " + a.item + "=V1,V2,...)");
+  }
+  // One clustering for every d_max: cluster up to the largest.
+  std::optional<std::string> pinned_depth;
+  if (share_cluster_depth && items.count("GT.MaxDist") && !items.count("Cluster.MaxDepth") &&
+      base.cluster.max_depth == 0.0) {
+    const GridAxis& d = *std::find_if(axes.begin(), axes.end(), [](const GridAxis& a) { return a.item == "GT.MaxDist"; });
+    if (d.values.size() > 1) {
+      double largest = 0.0;
+      std::string written;
+      for (const std::string& v : d.values) {
+        Config c;
+        set_config_item(c, "GT.MaxDist", v);
+        if (c.label.max_dist > largest) largest = c.label.max_dist, written = v;
+      }
+      pinned_depth = written;
+    }
+  }
+  std::size_t total = 1;
+  for (const GridAxis& a : axes) total *= a.values.size();
+  std::vector<SweepPoint> points;
+  points.reserve(total);
+  std::map<std::string, std::size_t> names;
+  for (std::size_t n = 0; n < total; ++n) {
+    SweepPoint p;
+    p.config = base;
+    std::size_t rest = n;
+    std::vector<std::size_t> pick(axes.size());
+    for (std::size_t a = axes.size(); a-- > 0;) {
+      pick[a] = rest % axes[a].values.size();
+      rest /= axes[a].values.size();
+    }
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      const std::string& v = axes[a].values[pick[a]];
+      set_config_item(p.config, axes[a].item, v);
+      p.values.push_back(v);
+      p.sets.push_back(axes[a].item + "=" + v);
+      p.name += (a ? "_" : "") + grid_item_alias(axes[a].item) + "=" + name_part(v);
+    }
+    if (pinned_depth) {
+      set_config_item(p.config, "Cluster.MaxDepth", *pinned_depth);
+      p.sets.push_back("Cluster.MaxDepth=" + *pinned_depth);
+    }
+    try {
+      validate_config(p.config);
+    } catch (const ConfigError& e) {
+      throw ConfigError("--grid point " + p.name + ": " + e.what());
+    }
+    const auto [it, fresh] = names.emplace(p.name, n);
+    if (!fresh)
+      throw ConfigError("--grid: points " + std::to_string(it->second + 1) + " and " + std::to_string(n + 1) +
+                        " would both be named " + p.name + " (values that differ only in characters a directory "
+                        "name cannot hold)");
+    points.push_back(std::move(p));
+  }
+  return points;
+}
+
+SweepWrite parse_sweep_write(const std::string& text) {
+  if (text == "all") return SweepWrite::all;
+  if (text == "labels") return SweepWrite::labels;
+  if (text == "stats") return SweepWrite::stats;
+  throw ConfigError("--write " + text + ": expected all, labels or stats");
+}
+
+int SweepResult::exit_code() const {
+  if (points.empty()) return 1;
+  for (const SweepPointResult& p : points)
+    if (p.build.exit_code() != 0 || !p.build.quality_error.empty()) return 1;
+  return 0;
+}
+
+std::vector<std::size_t> rank_sweep(const std::vector<SweepPointResult>& points, bool by_reference) {
+  std::vector<std::size_t> order(points.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const SweepPointResult& x = points[a];
+    const SweepPointResult& y = points[b];
+    if (by_reference) {
+      if (x.mean_iou.has_value() != y.mean_iou.has_value()) return x.mean_iou.has_value();
+      if (x.mean_iou && *x.mean_iou != *y.mean_iou) return *x.mean_iou > *y.mean_iou;
+      const std::int64_t mx = x.missed.value_or(0), my = y.missed.value_or(0);
+      return mx < my;
+    }
+    if (x.sequences_complete != y.sequences_complete) return x.sequences_complete > y.sequences_complete;
+    return x.objects_found > y.objects_found;
+  });
+  return order;
+}
+
+// ---------------------------------------------------------------- shared work
+
+namespace {
+
+/// Which shared product each point uses: loaded frames (by Filter.*), domain
+/// clusterings (by the clustering items and the depth they cover), clusterings
+/// restricted to a d_max, valid masks per d_max.
+struct WorkGroups {
+  struct Clustering {
+    std::size_t load = 0;
+    double domain_depth = 0.0;
+    std::unique_ptr<Clusterer> clusterer;
+  };
+  struct Restricted {
+    std::size_t clustering = 0;
+    double max_dist = 0.0;
+  };
+  struct Valid {
+    std::size_t load = 0;
+    double max_dist = 0.0;
+  };
+  struct OfPoint {
+    std::size_t load = 0, restricted = 0, valid = 0;
+  };
+  std::vector<FilterConfig> loads;
+  std::vector<Clustering> clusterings;
+  std::vector<Restricted> restricted;
+  std::vector<Valid> valids;
+  std::vector<OfPoint> of_point;
+};
+
+template <class Key>
+std::size_t group_of(std::map<Key, std::size_t>& index, const Key& key, bool& fresh) {
+  const auto [it, inserted] = index.emplace(key, index.size());
+  fresh = inserted;
+  return it->second;
+}
+
+WorkGroups make_groups(const std::vector<SweepPoint>& points) {
+  WorkGroups g;
+  std::map<std::string, std::size_t> loads, clusterings;
+  std::map<std::pair<std::size_t, double>, std::size_t> restricted, valids;
+  for (const SweepPoint& p : points) {
+    const Config& c = p.config;
+    WorkGroups::OfPoint o;
+    bool fresh = false;
+    const std::string load_key = items_key(c, {"Filter."});
+    o.load = group_of(loads, load_key, fresh);
+    if (fresh) g.loads.push_back(c.filter);
+    const double domain = cluster_domain_depth(c.cluster, c.label.max_dist);
+    char depth[40];
+    std::snprintf(depth, sizeof depth, "%a", domain);  // exact
+    const std::string cluster_key = load_key + items_key(c, {"Cluster.", "VCCS.", "Planar.", "Multimodal."},
+                                                         "Cluster.MaxDepth") + "domain=" + depth;
+    const std::size_t cl = group_of(clusterings, cluster_key, fresh);
+    if (fresh) g.clusterings.push_back({o.load, domain, make_clusterer(c.cluster)});
+    o.restricted = group_of(restricted, std::make_pair(cl, c.label.max_dist), fresh);
+    if (fresh) g.restricted.push_back({cl, c.label.max_dist});
+    o.valid = group_of(valids, std::make_pair(o.load, c.label.max_dist), fresh);
+    if (fresh) g.valids.push_back({o.load, c.label.max_dist});
+    g.of_point.push_back(o);
+  }
+  return g;
+}
+
+/// One frame of one sequence with everything the points share.
+struct SweepFrame {
+  std::size_t index = 0;
+  std::vector<std::shared_ptr<const Frame>> frames;         ///< per load group
+  std::vector<std::shared_ptr<const Mask>> valid;           ///< per valid group
+  std::vector<std::shared_ptr<const ClusterMap>> clusters;  ///< per restricted group
+  std::vector<std::shared_ptr<LabelledFrame>> labelled;     ///< per point
+};
+using SweepFramePtr = std::shared_ptr<SweepFrame>;
+
+/// The first failure of each point (later ones, e.g. of frames still being written, are dropped).
+class PointFailures {
+ public:
+  explicit PointFailures(std::vector<SequenceResult>& results) : results_(results), failed_(new std::atomic<bool>[results.size()]) {
+    for (std::size_t p = 0; p < results.size(); ++p) failed_[p] = false;
+  }
+  bool failed(std::size_t p) const { return failed_[p].load(); }
+  bool all_failed() const {
+    for (std::size_t p = 0; p < results_.size(); ++p)
+      if (!failed(p)) return false;
+    return true;
+  }
+  void fail(std::size_t p, const std::string& message) {
+    bool expected = false;
+    if (!failed_[p].compare_exchange_strong(expected, true)) return;
+    results_[p].ok = false;
+    results_[p].error = message;
+  }
+
+ private:
+  std::vector<SequenceResult>& results_;
+  std::unique_ptr<std::atomic<bool>[]> failed_;
+};
+
+/// One sequence at every point: the pipeline of build_sequence with the load
+/// and clustering done once per group and Algorithm 1 + writing per point.
+std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const WorkGroups& groups,
+                                           const std::vector<SweepPoint>& points,
+                                           const std::vector<fs::path>& point_dirs, bool write_labels,
+                                           StageTimes& shared, const std::function<void()>& on_frame) {
+  const std::size_t n_points = points.size();
+  std::vector<SequenceResult> results(n_points, start_sequence_result(sequence));
+  PointFailures failures(results);
+  std::vector<std::optional<SequenceLabeler>> labelers(n_points);
+  for (std::size_t p = 0; p < n_points; ++p) {
+    try {
+      labelers[p].emplace(sequence, points[p].config, point_dirs[p] / sequence.id, results[p], write_labels);
+    } catch (const std::exception& e) {
+      failures.fail(p, sequence_failure_message(sequence, e));
+    }
+  }
+  std::mutex times_mutex;
+  StageTimes times;  // load + cluster of this sequence, shared by every point
+  const SequenceLabeler* any = nullptr;  // the edit file (hence what frame 1 needs) is the same for every point
+  for (std::size_t p = 0; p < n_points && !any; ++p)
+    if (!failures.failed(p)) any = &*labelers[p];
+
+  if (any) {
+    try {
+      const std::size_t n = sequence.frames.size();
+      std::size_t next = 0;
+      const std::size_t tokens = 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()) + 1;
+      tbb::parallel_pipeline(
+          tokens,
+          tbb::make_filter<void, SweepFramePtr>(tbb::filter_mode::serial_in_order,
+                                                [&](tbb::flow_control& fc) -> SweepFramePtr {
+                                                  if (next >= n || failures.all_failed()) {
+                                                    fc.stop();
+                                                    return nullptr;
+                                                  }
+                                                  auto w = std::make_shared<SweepFrame>();
+                                                  w->index = next++;
+                                                  return w;
+                                                }) &
+              // Load and cluster once per group.
+              tbb::make_filter<SweepFramePtr, SweepFramePtr>(
+                  tbb::filter_mode::parallel,
+                  [&](SweepFramePtr w) {
+                    auto t0 = Clock::now();
+                    for (const FilterConfig& f : groups.loads)
+                      w->frames.push_back(std::make_shared<const Frame>(load_frame(sequence, w->index, f)));
+                    const double t_load = seconds_since(t0);
+                    t0 = Clock::now();
+                    w->valid.resize(groups.valids.size());
+                    if (any->frame_needs_valid(w->index))
+                      for (std::size_t v = 0; v < groups.valids.size(); ++v)
+                        w->valid[v] = std::make_shared<const Mask>(
+                            valid_mask(w->frames[groups.valids[v].load]->depth, groups.valids[v].max_dist));
+                    w->clusters.resize(groups.restricted.size());
+                    if (any->frame_needs_clusters(w->index)) {
+                      std::vector<std::shared_ptr<const ClusterMap>> domain(groups.clusterings.size());
+                      tbb::parallel_for(std::size_t{0}, domain.size(), [&](std::size_t c) {
+                        const WorkGroups::Clustering& g = groups.clusterings[c];
+                        const Frame& f = *w->frames[g.load];
+                        const CameraIntrinsics camera =
+                            (sequence.camera_file.empty() && f.fitted_camera) ? *f.fitted_camera : sequence.camera;
+                        domain[c] = std::make_shared<const ClusterMap>(
+                            cluster_domain(*g.clusterer, f.depth, f.rgb, camera, g.domain_depth));
+                      });
+                      tbb::parallel_for(std::size_t{0}, groups.restricted.size(), [&](std::size_t r) {
+                        const WorkGroups::Restricted& g = groups.restricted[r];
+                        const WorkGroups::Clustering& c = groups.clusterings[g.clustering];
+                        if (c.domain_depth > g.max_dist)
+                          w->clusters[r] = std::make_shared<const ClusterMap>(restrict_clusters(
+                              *domain[g.clustering], w->frames[c.load]->depth, c.domain_depth, g.max_dist));
+                        else
+                          w->clusters[r] = domain[g.clustering];
+                      });
+                    }
+                    std::lock_guard<std::mutex> lock(times_mutex);
+                    times.load += t_load;
+                    times.cluster += seconds_since(t0);
+                    return w;
+                  }) &
+              // Algorithm 1 per point, in frame order (the points in parallel).
+              tbb::make_filter<SweepFramePtr, SweepFramePtr>(
+                  tbb::filter_mode::serial_in_order,
+                  [&](SweepFramePtr w) {
+                    w->labelled.resize(n_points);
+                    tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
+                      if (failures.failed(p)) return;
+                      const WorkGroups::OfPoint& g = groups.of_point[p];
+                      try {
+                        w->labelled[p] = labelers[p]->label(
+                            FrameInput{w->index, w->frames[g.load], w->valid[g.valid], w->clusters[g.restricted]});
+                      } catch (const std::exception& e) {
+                        failures.fail(p, sequence_failure_message(sequence, e));
+                      }
+                    });
+                    // What the points took is theirs now; the token keeps only their labels.
+                    w->frames.clear();
+                    w->valid.clear();
+                    w->clusters.clear();
+                    return w;
+                  }) &
+              // Writing per point.
+              tbb::make_filter<SweepFramePtr, void>(tbb::filter_mode::parallel, [&](SweepFramePtr w) {
+                tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
+                  if (failures.failed(p) || !w->labelled[p]) return;
+                  try {
+                    labelers[p]->write(*w->labelled[p]);
+                  } catch (const std::exception& e) {
+                    failures.fail(p, sequence_failure_message(sequence, e));
+                  }
+                });
+                w->labelled.clear();
+                if (on_frame) on_frame();
+              }));
+    } catch (const std::exception& e) {
+      // A frame that cannot be loaded fails the sequence at every point.
+      for (std::size_t p = 0; p < n_points; ++p) failures.fail(p, sequence_failure_message(sequence, e));
+    }
+  }
+  for (std::size_t p = 0; p < n_points; ++p) {
+    if (!failures.failed(p)) {
+      try {
+        labelers[p]->finish();
+      } catch (const std::exception& e) {
+        failures.fail(p, sequence_failure_message(sequence, e));
+      }
+    }
+    results[p].times = times;
+    if (labelers[p]) results[p].times += labelers[p]->times();
+    labelers[p].reset();  // a failed point's staging directory goes now
+    if (!results[p].ok) results[p].frames.clear();
+  }
+  shared = times;
+  return results;
+}
+
+void check_sweep_paths(const SweepOptions& o) {
+  std::error_code ec;
+  if (o.out.empty()) throw ConfigError("--out: an output directory is required");
+  if (!fs::exists(o.dataset, ec)) throw InputError(o.dataset.string(), "dataset directory does not exist");
+  if (!fs::is_directory(o.dataset, ec)) throw InputError(o.dataset.string(), "dataset path is not a directory");
+  const std::string d = fs::weakly_canonical(o.dataset, ec).string() + "/";
+  const std::string out = fs::weakly_canonical(o.out, ec).string() + "/";
+  if (out.compare(0, d.size(), d) == 0)
+    throw ConfigError("--out " + o.out.string() + ": the output directory is inside the dataset " +
+                      o.dataset.string() + " (write it elsewhere: the recordings stay read-only)");
+  if (o.edits_root && !fs::is_directory(*o.edits_root, ec))
+    throw ConfigError("--edits " + o.edits_root->string() + ": not a directory (no edit would be applied)");
+  if (o.reference && !fs::is_directory(*o.reference, ec))
+    throw ConfigError("--reference " + o.reference->string() + ": not a directory (nothing to evaluate against)");
+}
+
+/// The figures of the summary, from what the point's dataset_stats.json says.
+void read_figures(SweepPointResult& p) {
+  const BuildResult& b = p.build;
+  p.sequences_failed = static_cast<std::int64_t>(b.failures.size());
+  p.seconds = 0.0;
+  for (const SequenceResult& s : b.sequences) {
+    if (s.ok) ++p.sequences_complete;
+    p.seconds += s.times.label + s.times.write;
+  }
+  const fs::path file = p.dir / "dataset_stats.json";
+  const json j = json::parse(read_text_file(file));
+  p.objects_placed = j.at("objects_placed").get<std::int64_t>();
+  p.objects_found = j.at("objects_found").get<std::int64_t>();
+  p.labelled_share = j.at("labelled_share").get<double>();
+  p.disturbed_pixels = j.at("disturbed_pixels").get<std::int64_t>();
+  p.cc_removed_pixels = j.at("cc_removed_pixels").get<std::int64_t>();
+  if (b.quality) {
+    p.mean_iou = b.quality->quality.all.mean_iou();
+    p.missed = b.quality->quality.all.missed;
+    p.reference_objects = b.quality->quality.all.instances;
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- the run
+
+SweepResult run_sweep(const SweepOptions& options) {
+  validate_config(options.base);
+  std::vector<SweepPoint> points = expand_grid(options.base, options.axes, options.share_cluster_depth);
+  if (options.write != SweepWrite::all)
+    for (SweepPoint& p : points) {
+      for (const char* item : {"Output.Overlay", "Output.Clusters", "Output.Clouds", "Output.Meshes", "Output.Coco",
+                               "Output.Report"}) {
+        set_config_item(p.config, item, "false");
+        p.sets.push_back(std::string(item) + "=false");
+      }
+    }
+  check_sweep_paths(options);
+
+  SweepResult result;
+  result.started_utc = utc_now();
+  result.threads = tbb::this_task_arena::max_concurrency();
+  const auto t_start = Clock::now();
+  std::error_code ec;
+  fs::create_directories(options.out, ec);
+  if (ec) throw ConfigError("--out " + options.out.string() + ": cannot create: " + ec.message());
+  OutputLock lock(options.out, ".gtbuild-sweep.lock");
+
+  auto t0 = Clock::now();
+  DiscoveryOptions dopt;
+  dopt.exclude.push_back(options.out);
+  dopt.edits_root = options.edits_root;
+  const Discovery found = discover_dataset(options.dataset, dopt);
+  const double t_discover = seconds_since(t0);
+  std::vector<std::string> discovery_warnings = found.warnings;
+  if (options.edits_root)
+    for (const fs::path& f : orphan_edit_files(*options.edits_root, found.sequences))
+      discovery_warnings.push_back(f.string() + ": edit file of no sequence in " + options.dataset.string() +
+                                   " (renamed or removed?): not applied");
+  result.sequences_found = found.sequences.size() + found.failures.size();
+
+  // Fresh point directories (a sweep is not incremental) and the points' configurations.
+  std::vector<fs::path> dirs;
+  for (const SweepPoint& p : points) {
+    dirs.push_back(options.out / p.name);
+    fs::remove_all(dirs.back(), ec);
+    fs::create_directories(dirs.back(), ec);
+    if (ec) throw ConfigError("--out " + options.out.string() + ": cannot create " + dirs.back().string() + ": " +
+                              ec.message());
+    write_file_atomic(options.out / "configs" / (p.name + ".json"), config_to_json(p.config) + "\n");
+  }
+  const WorkGroups groups = make_groups(points);
+  result.loads = groups.loads.size();
+  result.clusterings = groups.clusterings.size();
+  const bool manifests = options.write != SweepWrite::stats;
+  const bool write_labels = options.write != SweepWrite::stats || options.reference.has_value();
+  std::vector<std::string> prefixes;
+  for (const SweepPoint& p : points) prefixes.push_back(manifest_key_prefix(p.config));
+
+  std::int64_t total_frames = 0;
+  for (const auto& s : found.sequences) total_frames += static_cast<std::int64_t>(s.frames.size());
+  Progress progress(total_frames, options.progress);
+
+  const std::size_t n_seq = found.sequences.size(), n_points = points.size();
+  std::vector<std::vector<SequenceResult>> built(n_seq);                         // [sequence][point]
+  std::vector<std::vector<std::optional<SequenceEntry>>> entries(n_seq);         // [sequence][point]
+  std::vector<StageTimes> shared(n_seq);                                         // load + cluster per sequence
+  tbb::parallel_for(std::size_t{0}, n_seq, [&](std::size_t i) {
+    const SequenceSource& s = found.sequences[i];
+    entries[i].resize(n_points);
+    std::vector<SequenceEntry> described;
+    std::string describe_error;
+    if (manifests) {
+      try {
+        described.push_back(describe_sequence(s, options.dataset, prefixes[0], nullptr, false));
+        for (std::size_t p = 1; p < n_points; ++p)  // the hashes of the first: only stat() again
+          described.push_back(describe_sequence(s, options.dataset, prefixes[p], &described[0], false));
+      } catch (const std::exception& e) {
+        describe_error = e.what();
+      }
+    }
+    if (!describe_error.empty()) {
+      built[i].assign(n_points, start_sequence_result(s));
+      for (SequenceResult& r : built[i]) r.error = describe_error;
+      return;
+    }
+    built[i] = sweep_sequence(s, groups, points, dirs, write_labels, shared[i], [&] { progress.frame_done(); });
+    for (std::size_t p = 0; p < n_points; ++p) {
+      SequenceResult& r = built[i][p];
+      if (!r.ok) continue;
+      try {  // aggregate what was written, as run_build does
+        const fs::path f = dirs[p] / s.id / "stats.json";
+        const StageTimes times = r.times;
+        r = parse_sequence_stats(read_text_file(f), f.string());
+        r.times = times;
+        if (manifests) {
+          described[p].outputs = list_outputs(dirs[p] / s.id);
+          entries[i][p] = std::move(described[p]);
+        }
+      } catch (const std::exception& e) {
+        r = start_sequence_result(s);
+        r.error = e.what();
+      }
+    }
+  });
+  progress.finish();
+  for (const StageTimes& t : shared) result.shared += t;
+
+  // One build result per point, as run_build assembles it.
+  const Provenance prov = provenance();
+  for (std::size_t p = 0; p < n_points; ++p) {
+    SweepPointResult pr;
+    pr.point = points[p];
+    pr.dir = dirs[p];
+    BuildResult& out = pr.build;
+    out.started_utc = result.started_utc;
+    out.threads = result.threads;
+    out.times.discover = t_discover;
+    out.warnings = discovery_warnings;
+    out.discovery_warnings = discovery_warnings;
+    out.sequences_found = result.sequences_found;
+    out.failures = found.failures;
+    Manifest manifest;
+    manifest.program = prov.version + " " + prov.git_commit;
+    manifest.config_hash = content_hash(config_to_json(points[p].config, -1));
+    manifest.warnings = discovery_warnings;
+    for (std::size_t i = 0; i < n_seq; ++i) {
+      SequenceResult& s = built[i][p];
+      out.times += s.times;
+      if (!s.ok) {
+        out.failures.push_back({s.id, s.error});
+        ++out.failed;
+      } else {
+        ++out.built;
+        if (entries[i][p]) manifest.sequences.emplace(s.id, std::move(*entries[i][p]));
+      }
+      for (const auto& w : s.warnings) out.warnings.push_back(s.id + ": " + w);
+      out.sequences.push_back(std::move(s));
+    }
+    if (found.sequences.empty() && found.failures.empty())
+      out.failures.push_back({".", options.dataset.string() + ": no sequences found (a sequence is a directory with "
+                                                             "depth/ or organized .pcd files)"});
+    manifest.found = result.sequences_found;
+    manifest.failures = out.failures;
+    std::sort(manifest.failures.begin(), manifest.failures.end(),
+              [](const auto& a, const auto& b) { return a.id < b.id; });
+
+    BuildOptions bo;
+    bo.dataset = options.dataset;
+    bo.out = dirs[p];
+    bo.config = points[p].config;
+    bo.edits_root = options.edits_root;
+    bo.reference = options.reference;
+    bo.progress = false;
+    if (options.reference) {
+      EvalOptions eval;
+      eval.reference = *options.reference;
+      eval.labels = dirs[p];
+      eval.max_dist = points[p].config.label.max_dist;
+      try {
+        out.quality = run_eval(eval);
+      } catch (const std::exception& e) {
+        out.quality_error = e.what();
+        out.warnings.push_back(std::string("--reference: not evaluated: ") + e.what());
+      }
+    }
+    out.wall_seconds = seconds_since(t_start);
+    write_corpus_outputs(out, bo, dirs[p]);
+    if (manifests) write_file_atomic(dirs[p] / "manifest.json", manifest_json(manifest));
+    if (options.write == SweepWrite::stats)
+      for (const SequenceResult& s : out.sequences) fs::remove_all(dirs[p] / s.id / "labels", ec);
+    read_figures(pr);
+    result.points.push_back(std::move(pr));
+  }
+  result.ranking = rank_sweep(result.points, options.reference.has_value());
+  result.ranked_by = options.reference ? "mean IoU against the reference (higher first), then fewer missed objects"
+                                       : "no reference: more complete sequences, then more objects found (a proxy; "
+                                         "give --reference to rank by quality)";
+  result.shared.discover = t_discover;
+  result.wall_seconds = seconds_since(t_start);
+  result.finished_utc = utc_now();
+  write_file_atomic(options.out / "summary.csv", sweep_summary_csv(result, options));
+  write_file_atomic(options.out / "summary.json", sweep_summary_json(result, options));
+  write_file_atomic(options.out / "summary.md", sweep_summary_md(result, options));
+  write_file_atomic(options.out / "summary.html", sweep_summary_html(result, options));
+  lock.release_cleanly();
+  return result;
+}
+
+}  // namespace gtbuild
