@@ -89,9 +89,11 @@ struct SweepPointResult {
   double labelled_share = 0.0;
   std::int64_t disturbed_pixels = 0, cc_removed_pixels = 0;
   double seconds = 0.0;  ///< this point's own work (Algorithm 1 + writing), summed over frames
-  std::optional<double> mean_iou;       ///< --reference
-  std::optional<std::int64_t> missed;   ///< --reference: objects with IoU < 0.5
-  std::optional<std::int64_t> reference_objects;
+  // --reference, evaluated within SweepResult::eval_max_dist (the point's own
+  // d_max is in its dataset_stats.json "quality", as gtbuild build --reference writes it).
+  std::optional<double> mean_iou;
+  std::optional<std::int64_t> missed;             ///< object instances with IoU < 0.5
+  std::optional<std::int64_t> reference_objects;  ///< object instances (objects x frames) of the reference
 };
 
 struct SweepResult {
@@ -102,6 +104,7 @@ struct SweepResult {
   std::size_t clusterings = 0;           ///< distinct clusterings per frame
   StageTimes shared;                     ///< load + cluster seconds (summed over frames), done once for all points
   std::size_t sequences_found = 0;
+  double eval_max_dist = 0.0;  ///< --reference: the largest d_max of the grid, applied to every point's evaluation
   double wall_seconds = 0.0;
   std::string started_utc, finished_utc;
   int threads = 0;

@@ -67,9 +67,10 @@ Command add_sweep_command(CLI::App& app, GlobalArgs& global) {
                            args->out.c_str());
               if (!r.ranking.empty()) {
                 const SweepPointResult& b = r.points[r.ranking.front()];
-                if (b.mean_iou)
-                  std::fprintf(stderr, "gtbuild: best point: %s (mean IoU %.4f, %lld missed)\n", b.point.name.c_str(),
-                               *b.mean_iou, static_cast<long long>(b.missed.value_or(0)));
+                if (o.reference)
+                  std::fprintf(stderr, "gtbuild: best point: %s (mean IoU %s, %lld missed)\n", b.point.name.c_str(),
+                               b.mean_iou ? std::to_string(*b.mean_iou).c_str() : "n/a",
+                               static_cast<long long>(b.missed.value_or(0)));
                 else
                   std::fprintf(stderr, "gtbuild: best point: %s (%lld of %lld objects found; no reference)\n",
                                b.point.name.c_str(), static_cast<long long>(b.objects_found),

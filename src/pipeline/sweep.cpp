@@ -514,11 +514,6 @@ void read_figures(SweepPointResult& p) {
   p.labelled_share = j.at("labelled_share").get<double>();
   p.disturbed_pixels = j.at("disturbed_pixels").get<std::int64_t>();
   p.cc_removed_pixels = j.at("cc_removed_pixels").get<std::int64_t>();
-  if (b.quality) {
-    p.mean_iou = b.quality->quality.all.mean_iou();
-    p.missed = b.quality->quality.all.missed;
-    p.reference_objects = b.quality->quality.all.instances;
-  }
 }
 
 }  // namespace
@@ -571,6 +566,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     write_file_atomic(options.out / "configs" / (p.name + ".json"), config_to_json(p.config) + "\n");
   }
   const WorkGroups groups = make_groups(points);
+  for (const SweepPoint& p : points) result.eval_max_dist = std::max(result.eval_max_dist, p.config.label.max_dist);
   result.loads = groups.loads.size();
   result.clusterings = groups.clusterings.size();
   const bool manifests = options.write != SweepWrite::stats;
@@ -688,13 +684,40 @@ SweepResult run_sweep(const SweepOptions& options) {
     out.wall_seconds = seconds_since(t_start);
     write_corpus_outputs(out, bo, dirs[p]);
     if (manifests) write_file_atomic(dirs[p] / "manifest.json", manifest_json(manifest));
+    read_figures(pr);
+    if (options.reference) {
+      // The ranking compares every point on the same objects: the reference
+      // within the largest d_max (a point with a smaller one misses the objects
+      // beyond it instead of not being asked about them).
+      std::optional<EvalResult> common;
+      if (points[p].config.label.max_dist == result.eval_max_dist) {
+        common = out.quality;
+      } else {
+        EvalOptions eval;
+        eval.reference = *options.reference;
+        eval.labels = dirs[p];
+        eval.max_dist = result.eval_max_dist;
+        try {
+          common = run_eval(eval);
+        } catch (const std::exception&) {
+          // out.quality_error says why (same reference, same labels)
+        }
+      }
+      if (common) {
+        pr.mean_iou = common->quality.all.mean_iou();
+        pr.missed = common->quality.all.missed;
+        pr.reference_objects = common->quality.all.instances;
+      }
+    }
     if (options.write == SweepWrite::stats)
       for (const SequenceResult& s : out.sequences) fs::remove_all(dirs[p] / s.id / "labels", ec);
-    read_figures(pr);
     result.points.push_back(std::move(pr));
   }
   result.ranking = rank_sweep(result.points, options.reference.has_value());
-  result.ranked_by = options.reference ? "mean IoU against the reference (higher first), then fewer missed objects"
+  char eval_depth[32];
+  std::snprintf(eval_depth, sizeof eval_depth, "%g", result.eval_max_dist);
+  result.ranked_by = options.reference ? std::string("mean IoU against the reference within d_max = ") + eval_depth +
+                                             " m for every point (higher first), then fewer missed objects"
                                        : "no reference: more complete sequences, then more objects found (a proxy; "
                                          "give --reference to rank by quality)";
   result.shared.discover = t_discover;

@@ -97,6 +97,7 @@ std::string sweep_summary_json(const SweepResult& r, const SweepOptions& o) {
   for (const GridAxis& a : o.axes) axes.push_back(json{{"item", a.item}, {"values", a.values}});
   j["axes"] = axes;
   j["ranked_by"] = r.ranked_by;
+  j["evaluated_within_dmax"] = o.reference ? json(r.eval_max_dist) : json();
   j["best"] = r.ranking.empty() ? json() : json(best_name(r));
   j["shared_work"] = json{{"decodes_per_frame", r.loads},
                           {"clusterings_per_frame", r.clusterings},

@@ -161,11 +161,11 @@ std::vector<DepthImage> table_and_wall() {
 /// The background's right half moves 10 mm away with the first object: camera
 /// motion at τ = 5 mm (the sequence fails), nothing at τ = 20 mm.
 std::vector<DepthImage> bumped() {
-  DepthImage f0 = test::flat(W, H, 1.5f), f1 = f0;
-  paint(f1, 40, 0, W, H, 1.51f);
-  paint(f1, 5, 5, 30, 40, 1.45f);
+  DepthImage f0 = test::flat(W, H, 1.2f), f1 = f0;
+  paint(f1, 40, 0, W, H, 1.21f);
+  paint(f1, 5, 5, 30, 40, 1.15f);
   DepthImage f2 = f1;
-  paint(f2, 10, 42, 30, 58, 1.44f);
+  paint(f2, 10, 42, 30, 58, 1.14f);
   return {f0, f1, f2};
 }
 
@@ -305,8 +305,9 @@ TEST(Sweep, WriteLabelsAndStatsKeepTheFigures) {
 
 // ---------------------------------------------------------------- ranking
 
-/// The exact labels of table_and_wall() as a reference: only τ = 5 mm with
-/// d_max = 3.0 finds every object (A needs τ < 8 mm, B needs d_max > 2.5 m).
+/// The exact labels of table_and_wall() as a reference, with its depth: only
+/// τ = 5 mm with d_max = 3.0 finds every object (A needs τ < 8 mm, B needs
+/// d_max > 2.5 m).
 void write_reference(const fs::path& ref) {
   const std::vector<DepthImage> f = table_and_wall();
   LabelImage s(W, H, 1);
@@ -315,9 +316,10 @@ void write_reference(const fs::path& ref) {
       for (int v = 0; v < H; ++v)
         for (int u = 0; u < W; ++u)
           if (f[k](u, v) < f[k - 1](u, v) - 0.005f) s(u, v) = static_cast<std::uint16_t>(k + 1);
-    char stem[8];
+    char stem[24];
     std::snprintf(stem, sizeof stem, "%04zu", k);
     write_file_atomic(ref / "lab/a" / (std::string(stem) + ".png"), encode_label_png(s, 1));
+    test::write_depth(ref / "lab/a/depth" / (std::string(stem) + ".png"), f[k]);  // true depth: d_max applies
   }
 }
 
@@ -359,10 +361,15 @@ TEST(Sweep, RanksByMeanIouAgainstTheReferenceAndNamesTheBest) {
   EXPECT_LT(md.find("| 1 | [tau=0.005_dmax=3.0]"), md.find("| 4 | [tau=0.020_dmax=1.4]")) << md;
   const std::string html = test::slurp(t / "sw/summary.html");
   EXPECT_TRUE(has(html, "data-best=\"GT.DifferenceThreshold=0.005, GT.MaxDist=3.0\"")) << html.substr(0, 2000);
-  EXPECT_TRUE(has(html, "tau=0.005_dmax=3.0/report/index.html"));
-  // The point's own evaluation is in its dataset_stats.json, as for gtbuild build --reference.
+  EXPECT_TRUE(has(html, "href=\"tau%3D0.005_dmax%3D3.0/report/index.html\""));  // '=' URL-encoded
+  // The ranking evaluates every point within the largest d_max (B counts as
+  // missed at d_max = 1.4); the point's own dataset_stats.json has the
+  // evaluation within its d_max, as gtbuild build --reference writes it: B is
+  // beyond 1.4 m, so of A (3 frames) and C (1 frame) only C is found.
+  EXPECT_TRUE(has(s["ranked_by"].get<std::string>(), "within d_max = 3 m")) << s["ranked_by"];
   const json ds = json::parse(test::slurp(t / "sw/tau=0.020_dmax=1.4/dataset_stats.json"));
-  EXPECT_NEAR(ds["quality"]["corpus"]["summary"]["mean_iou"].get<double>(), 1.0 / 6.0, 1e-9) << ds["quality"].dump();
+  EXPECT_EQ(ds["quality"]["corpus"]["summary"]["instances"], 4) << ds["quality"].dump();
+  EXPECT_NEAR(ds["quality"]["corpus"]["summary"]["mean_iou"].get<double>(), 1.0 / 4.0, 1e-9) << ds["quality"].dump();
 }
 
 TEST(Sweep, WithoutAReferenceTheDocumentedOrder) {
