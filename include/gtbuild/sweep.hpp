@@ -70,8 +70,8 @@ SweepWrite parse_sweep_write(const std::string& text);
 struct SweepOptions {
   std::filesystem::path dataset;
   std::filesystem::path out;
-  Config base;                   ///< defaults <- --config <- --set
-  std::vector<GridAxis> axes;    ///< --grid, in order
+  Config base;                 ///< defaults <- --config <- --set
+  std::vector<GridAxis> axes;  ///< --grid, in order
   std::optional<std::filesystem::path> edits_root;
   std::optional<std::filesystem::path> reference;  ///< evaluate every point (gtbuild eval) and rank by mean IoU
   SweepWrite write = SweepWrite::all;

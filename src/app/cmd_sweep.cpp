@@ -39,46 +39,45 @@ Command add_sweep_command(CLI::App& app, GlobalArgs& global) {
   cmd->add_flag("--separate-dmax-clustering", args->separate_dmax,
                 "with a GT.MaxDist axis: cluster each point only up to its own d_max (Cluster.MaxDepth stays 0, as "
                 "in a plain build) instead of once up to the largest d_max");
-  return {cmd, [args, &global]() -> int {
-            SweepOptions o;
-            o.dataset = args->dataset;
-            o.out = args->out;
-            o.base = args->config.load();
-            for (const std::string& g : args->grid) o.axes.push_back(parse_grid_axis(g));
-            if (!args->edits.empty()) o.edits_root = args->edits;
-            if (!args->reference.empty()) o.reference = args->reference;
-            o.write = parse_sweep_write(args->write);
-            o.share_cluster_depth = !args->separate_dmax;
-            o.progress = !global.quiet;
-            const SweepResult r = run_sweep(o);
-            for (const SweepPointResult& p : r.points) {
-              if (!global.quiet)
-                for (const auto& w : p.build.warnings)
-                  std::fprintf(stderr, "gtbuild: warning: %s: %s\n", p.point.name.c_str(), w.c_str());
-              for (const auto& f : p.build.failures)
-                std::fprintf(stderr, "gtbuild: error: %s: %s: %s\n", p.point.name.c_str(), f.id.c_str(),
-                             f.message.c_str());
-            }
-            if (!global.quiet || r.exit_code() != 0) {
-              std::fprintf(stderr,
-                           "gtbuild: sweep: %zu points, %zu sequences, %zu decode(s) and %zu clustering(s) per "
-                           "frame, %.1f s; summary in %s/summary.md\n",
-                           r.points.size(), r.sequences_found, r.loads, r.clusterings, r.wall_seconds,
-                           args->out.c_str());
-              if (!r.ranking.empty()) {
-                const SweepPointResult& b = r.points[r.ranking.front()];
-                if (o.reference)
-                  std::fprintf(stderr, "gtbuild: best point: %s (mean IoU %s, %lld missed)\n", b.point.name.c_str(),
-                               b.mean_iou ? std::to_string(*b.mean_iou).c_str() : "n/a",
-                               static_cast<long long>(b.missed.value_or(0)));
-                else
-                  std::fprintf(stderr, "gtbuild: best point: %s (%lld of %lld objects found; no reference)\n",
-                               b.point.name.c_str(), static_cast<long long>(b.objects_found),
-                               static_cast<long long>(b.objects_placed));
-              }
-            }
-            return r.exit_code();
-          }};
+  return {
+      cmd, [args, &global]() -> int {
+        SweepOptions o;
+        o.dataset = args->dataset;
+        o.out = args->out;
+        o.base = args->config.load();
+        for (const std::string& g : args->grid) o.axes.push_back(parse_grid_axis(g));
+        if (!args->edits.empty()) o.edits_root = args->edits;
+        if (!args->reference.empty()) o.reference = args->reference;
+        o.write = parse_sweep_write(args->write);
+        o.share_cluster_depth = !args->separate_dmax;
+        o.progress = !global.quiet;
+        const SweepResult r = run_sweep(o);
+        for (const SweepPointResult& p : r.points) {
+          if (!global.quiet)
+            for (const auto& w : p.build.warnings)
+              std::fprintf(stderr, "gtbuild: warning: %s: %s\n", p.point.name.c_str(), w.c_str());
+          for (const auto& f : p.build.failures)
+            std::fprintf(stderr, "gtbuild: error: %s: %s: %s\n", p.point.name.c_str(), f.id.c_str(), f.message.c_str());
+        }
+        if (!global.quiet || r.exit_code() != 0) {
+          std::fprintf(stderr,
+                       "gtbuild: sweep: %zu points, %zu sequences, %zu decode(s) and %zu clustering(s) per "
+                       "frame, %.1f s; summary in %s/summary.md\n",
+                       r.points.size(), r.sequences_found, r.loads, r.clusterings, r.wall_seconds, args->out.c_str());
+          if (!r.ranking.empty()) {
+            const SweepPointResult& b = r.points[r.ranking.front()];
+            if (o.reference)
+              std::fprintf(stderr, "gtbuild: best point: %s (mean IoU %s, %lld missed)\n", b.point.name.c_str(),
+                           b.mean_iou ? std::to_string(*b.mean_iou).c_str() : "n/a",
+                           static_cast<long long>(b.missed.value_or(0)));
+            else
+              std::fprintf(stderr, "gtbuild: best point: %s (%lld of %lld objects found; no reference)\n",
+                           b.point.name.c_str(), static_cast<long long>(b.objects_found),
+                           static_cast<long long>(b.objects_placed));
+          }
+        }
+        return r.exit_code();
+      }};
 }
 
 }  // namespace gtbuild::cli

@@ -11,10 +11,10 @@
 #include "gtbuild/build.hpp"
 #include "gtbuild/clustering.hpp"
 #include "gtbuild/coco.hpp"
-#include "gtbuild/frame_loader.hpp"
 #include "gtbuild/edits.hpp"
 #include "gtbuild/edits_io.hpp"
 #include "gtbuild/files.hpp"
+#include "gtbuild/frame_loader.hpp"
 #include "gtbuild/image.hpp"
 
 namespace gtbuild {
@@ -60,8 +60,8 @@ class EditStage {
 struct FrameInput {
   std::size_t index = 0;
   std::shared_ptr<const Frame> frame;
-  std::shared_ptr<const Mask> valid;          ///< valid pixels (for the edits); null when the frame needs none
-  std::shared_ptr<const ClusterMap> clusters; ///< clustering within d_max; null when the frame needs none
+  std::shared_ptr<const Mask> valid;           ///< valid pixels (for the edits); null when the frame needs none
+  std::shared_ptr<const ClusterMap> clusters;  ///< clustering within d_max; null when the frame needs none
 };
 
 /// A frame of one configuration after the serial stage.

@@ -166,11 +166,13 @@ void SequenceLabeler::write(LabelledFrame& w) {
     write_file_atomic(dir / "labels" / (stem + ".png"), encode_label_png(w.labels, out.png_compression));
     if (out.overlay || out.report) {
       const RgbImage overlay = make_overlay(w.labels, frame.rgb, frame.depth);
-      if (out.overlay) write_file_atomic(dir / "overlay" / (stem + ".png"), encode_rgb_png(overlay, out.png_compression));
+      if (out.overlay)
+        write_file_atomic(dir / "overlay" / (stem + ".png"), encode_rgb_png(overlay, out.png_compression));
       if (out.report) write_file_atomic(dir / "thumbs" / (stem + ".jpg"), make_thumbnail(overlay));
     }
     if (out.clusters && w.input.clusters && !w.input.clusters->ids.empty())
-      write_file_atomic(dir / "clusters" / (stem + ".png"), encode_cluster_png(w.input.clusters->ids, out.png_compression));
+      write_file_atomic(dir / "clusters" / (stem + ".png"),
+                        encode_cluster_png(w.input.clusters->ids, out.png_compression));
     // result_.camera is final once frame 1 is labelled (the serial stage ran before this frame's writing).
     if (out.clouds)
       write_labelled_pcd(dir / "clouds" / (stem + ".pcd"), frame.depth, frame.rgb, w.labels, result_.camera);

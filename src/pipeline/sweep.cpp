@@ -106,7 +106,8 @@ std::string items_key(const Config& c, const std::vector<std::string>& prefixes,
 GridAxis parse_grid_axis(std::string_view text) {
   const auto eq = text.find('=');
   if (eq == std::string_view::npos)
-    throw ConfigError("--grid '" + shown(text) + "': expected ITEM=V1,V2,... (e.g. GT.DifferenceThreshold=0.005,0.010)");
+    throw ConfigError("--grid '" + shown(text) +
+                      "': expected ITEM=V1,V2,... (e.g. GT.DifferenceThreshold=0.005,0.010)");
   GridAxis axis;
   axis.item = std::string(trim(text.substr(0, eq)));
   if (axis.item.empty()) throw ConfigError("--grid '" + shown(text) + "': no item before '='");
@@ -118,18 +119,21 @@ GridAxis parse_grid_axis(std::string_view text) {
   std::size_t start = 0;
   for (std::size_t n = 1;; ++n) {
     const std::size_t comma = list.find(',', start);
-    const std::string value(trim(list.substr(start, comma == std::string_view::npos ? std::string_view::npos
-                                                                                    : comma - start)));
+    const std::string value(
+        trim(list.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (value.empty())
       throw ConfigError(axis.item + ": value " + std::to_string(n) + " of the axis is empty (--grid '" + shown(text) +
                         "')");
     Config scratch;
+    std::string c;
     try {
       set_config_item(scratch, axis.item, value);
+      c = get_config_item(scratch, axis.item);
     } catch (const ConfigError& e) {
       throw ConfigError(std::string(e.what()) + " (--grid value '" + shown(value) + "')");
+    } catch (const std::exception& e) {  // e.g. a number beyond double: still the item's error
+      throw ConfigError(axis.item + ": cannot use '" + shown(value) + "': " + e.what());
     }
-    const std::string c = get_config_item(scratch, axis.item);
     const auto [it, fresh] = canonical.emplace(c, value);
     if (!fresh)
       throw ConfigError(axis.item + ": value " + c + " is on the axis twice ('" + shown(it->second) + "' and '" +
@@ -163,7 +167,8 @@ std::vector<SweepPoint> expand_grid(const Config& base, const std::vector<GridAx
   std::optional<std::string> pinned_depth;
   if (share_cluster_depth && items.count("GT.MaxDist") && !items.count("Cluster.MaxDepth") &&
       base.cluster.max_depth == 0.0) {
-    const GridAxis& d = *std::find_if(axes.begin(), axes.end(), [](const GridAxis& a) { return a.item == "GT.MaxDist"; });
+    const GridAxis& d =
+        *std::find_if(axes.begin(), axes.end(), [](const GridAxis& a) { return a.item == "GT.MaxDist"; });
     if (d.values.size() > 1) {
       double largest = 0.0;
       std::string written;
@@ -208,7 +213,8 @@ std::vector<SweepPoint> expand_grid(const Config& base, const std::vector<GridAx
     const auto [it, fresh] = names.emplace(p.name, n);
     if (!fresh)
       throw ConfigError("--grid: points " + std::to_string(it->second + 1) + " and " + std::to_string(n + 1) +
-                        " would both be named " + p.name + " (values that differ only in characters a directory "
+                        " would both be named " + p.name +
+                        " (values that differ only in characters a directory "
                         "name cannot hold)");
     points.push_back(std::move(p));
   }
@@ -299,8 +305,9 @@ WorkGroups make_groups(const std::vector<SweepPoint>& points) {
     const double domain = cluster_domain_depth(c.cluster, c.label.max_dist);
     char depth[40];
     std::snprintf(depth, sizeof depth, "%a", domain);  // exact
-    const std::string cluster_key = load_key + items_key(c, {"Cluster.", "VCCS.", "Planar.", "Multimodal."},
-                                                         "Cluster.MaxDepth") + "domain=" + depth;
+    const std::string cluster_key = load_key +
+                                    items_key(c, {"Cluster.", "VCCS.", "Planar.", "Multimodal."}, "Cluster.MaxDepth") +
+                                    "domain=" + depth;
     const std::size_t cl = group_of(clusterings, cluster_key, fresh);
     if (fresh) g.clusterings.push_back({o.load, domain, make_clusterer(c.cluster)});
     o.restricted = group_of(restricted, std::make_pair(cl, c.label.max_dist), fresh);
@@ -325,7 +332,8 @@ using SweepFramePtr = std::shared_ptr<SweepFrame>;
 /// The first failure of each point (later ones, e.g. of frames still being written, are dropped).
 class PointFailures {
  public:
-  explicit PointFailures(std::vector<SequenceResult>& results) : results_(results), failed_(new std::atomic<bool>[results.size()]) {
+  explicit PointFailures(std::vector<SequenceResult>& results)
+      : results_(results), failed_(new std::atomic<bool>[results.size()]) {
     for (std::size_t p = 0; p < results.size(); ++p) failed_[p] = false;
   }
   bool failed(std::size_t p) const { return failed_[p].load(); }
@@ -364,7 +372,7 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
     }
   }
   std::mutex times_mutex;
-  StageTimes times;  // load + cluster of this sequence, shared by every point
+  StageTimes times;                      // load + cluster of this sequence, shared by every point
   const SequenceLabeler* any = nullptr;  // the edit file (hence what frame 1 needs) is the same for every point
   for (std::size_t p = 0; p < n_points && !any; ++p)
     if (!failures.failed(p)) any = &*labelers[p];
@@ -375,91 +383,91 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
       std::size_t next = 0;
       const std::size_t tokens = 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()) + 1;
       tbb::parallel_pipeline(
-          tokens,
-          tbb::make_filter<void, SweepFramePtr>(tbb::filter_mode::serial_in_order,
-                                                [&](tbb::flow_control& fc) -> SweepFramePtr {
-                                                  if (next >= n || failures.all_failed()) {
-                                                    fc.stop();
-                                                    return nullptr;
-                                                  }
-                                                  auto w = std::make_shared<SweepFrame>();
-                                                  w->index = next++;
-                                                  return w;
-                                                }) &
-              // Load and cluster once per group.
-              tbb::make_filter<SweepFramePtr, SweepFramePtr>(
-                  tbb::filter_mode::parallel,
-                  [&](SweepFramePtr w) {
-                    auto t0 = Clock::now();
-                    for (const FilterConfig& f : groups.loads)
-                      w->frames.push_back(std::make_shared<const Frame>(load_frame(sequence, w->index, f)));
-                    const double t_load = seconds_since(t0);
-                    t0 = Clock::now();
-                    w->valid.resize(groups.valids.size());
-                    if (any->frame_needs_valid(w->index))
-                      for (std::size_t v = 0; v < groups.valids.size(); ++v)
-                        w->valid[v] = std::make_shared<const Mask>(
-                            valid_mask(w->frames[groups.valids[v].load]->depth, groups.valids[v].max_dist));
-                    w->clusters.resize(groups.restricted.size());
-                    if (any->frame_needs_clusters(w->index)) {
-                      std::vector<std::shared_ptr<const ClusterMap>> domain(groups.clusterings.size());
-                      tbb::parallel_for(std::size_t{0}, domain.size(), [&](std::size_t c) {
-                        const WorkGroups::Clustering& g = groups.clusterings[c];
-                        const Frame& f = *w->frames[g.load];
-                        const CameraIntrinsics camera =
-                            (sequence.camera_file.empty() && f.fitted_camera) ? *f.fitted_camera : sequence.camera;
-                        domain[c] = std::make_shared<const ClusterMap>(
-                            cluster_domain(*g.clusterer, f.depth, f.rgb, camera, g.domain_depth));
-                      });
-                      tbb::parallel_for(std::size_t{0}, groups.restricted.size(), [&](std::size_t r) {
-                        const WorkGroups::Restricted& g = groups.restricted[r];
-                        const WorkGroups::Clustering& c = groups.clusterings[g.clustering];
-                        if (c.domain_depth > g.max_dist)
-                          w->clusters[r] = std::make_shared<const ClusterMap>(restrict_clusters(
-                              *domain[g.clustering], w->frames[c.load]->depth, c.domain_depth, g.max_dist));
-                        else
-                          w->clusters[r] = domain[g.clustering];
-                      });
-                    }
-                    std::lock_guard<std::mutex> lock(times_mutex);
-                    times.load += t_load;
-                    times.cluster += seconds_since(t0);
-                    return w;
-                  }) &
-              // Algorithm 1 per point, in frame order (the points in parallel).
-              tbb::make_filter<SweepFramePtr, SweepFramePtr>(
-                  tbb::filter_mode::serial_in_order,
-                  [&](SweepFramePtr w) {
-                    w->labelled.resize(n_points);
-                    tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
-                      if (failures.failed(p)) return;
-                      const WorkGroups::OfPoint& g = groups.of_point[p];
-                      try {
-                        w->labelled[p] = labelers[p]->label(
-                            FrameInput{w->index, w->frames[g.load], w->valid[g.valid], w->clusters[g.restricted]});
-                      } catch (const std::exception& e) {
-                        failures.fail(p, sequence_failure_message(sequence, e));
-                      }
-                    });
-                    // What the points took is theirs now; the token keeps only their labels.
-                    w->frames.clear();
-                    w->valid.clear();
-                    w->clusters.clear();
-                    return w;
-                  }) &
-              // Writing per point.
-              tbb::make_filter<SweepFramePtr, void>(tbb::filter_mode::parallel, [&](SweepFramePtr w) {
-                tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
-                  if (failures.failed(p) || !w->labelled[p]) return;
-                  try {
-                    labelers[p]->write(*w->labelled[p]);
-                  } catch (const std::exception& e) {
-                    failures.fail(p, sequence_failure_message(sequence, e));
-                  }
-                });
-                w->labelled.clear();
-                if (on_frame) on_frame();
-              }));
+          tokens, tbb::make_filter<void, SweepFramePtr>(tbb::filter_mode::serial_in_order,
+                                                        [&](tbb::flow_control& fc) -> SweepFramePtr {
+                                                          if (next >= n || failures.all_failed()) {
+                                                            fc.stop();
+                                                            return nullptr;
+                                                          }
+                                                          auto w = std::make_shared<SweepFrame>();
+                                                          w->index = next++;
+                                                          return w;
+                                                        }) &
+                      // Load and cluster once per group.
+                      tbb::make_filter<SweepFramePtr, SweepFramePtr>(
+                          tbb::filter_mode::parallel,
+                          [&](SweepFramePtr w) {
+                            auto t0 = Clock::now();
+                            for (const FilterConfig& f : groups.loads)
+                              w->frames.push_back(std::make_shared<const Frame>(load_frame(sequence, w->index, f)));
+                            const double t_load = seconds_since(t0);
+                            t0 = Clock::now();
+                            w->valid.resize(groups.valids.size());
+                            if (any->frame_needs_valid(w->index))
+                              for (std::size_t v = 0; v < groups.valids.size(); ++v)
+                                w->valid[v] = std::make_shared<const Mask>(
+                                    valid_mask(w->frames[groups.valids[v].load]->depth, groups.valids[v].max_dist));
+                            w->clusters.resize(groups.restricted.size());
+                            if (any->frame_needs_clusters(w->index)) {
+                              std::vector<std::shared_ptr<const ClusterMap>> domain(groups.clusterings.size());
+                              tbb::parallel_for(std::size_t{0}, domain.size(), [&](std::size_t c) {
+                                const WorkGroups::Clustering& g = groups.clusterings[c];
+                                const Frame& f = *w->frames[g.load];
+                                const CameraIntrinsics camera = (sequence.camera_file.empty() && f.fitted_camera)
+                                                                    ? *f.fitted_camera
+                                                                    : sequence.camera;
+                                domain[c] = std::make_shared<const ClusterMap>(
+                                    cluster_domain(*g.clusterer, f.depth, f.rgb, camera, g.domain_depth));
+                              });
+                              tbb::parallel_for(std::size_t{0}, groups.restricted.size(), [&](std::size_t r) {
+                                const WorkGroups::Restricted& g = groups.restricted[r];
+                                const WorkGroups::Clustering& c = groups.clusterings[g.clustering];
+                                if (c.domain_depth > g.max_dist)
+                                  w->clusters[r] = std::make_shared<const ClusterMap>(restrict_clusters(
+                                      *domain[g.clustering], w->frames[c.load]->depth, c.domain_depth, g.max_dist));
+                                else
+                                  w->clusters[r] = domain[g.clustering];
+                              });
+                            }
+                            std::lock_guard<std::mutex> lock(times_mutex);
+                            times.load += t_load;
+                            times.cluster += seconds_since(t0);
+                            return w;
+                          }) &
+                      // Algorithm 1 per point, in frame order (the points in parallel).
+                      tbb::make_filter<SweepFramePtr, SweepFramePtr>(
+                          tbb::filter_mode::serial_in_order,
+                          [&](SweepFramePtr w) {
+                            w->labelled.resize(n_points);
+                            tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
+                              if (failures.failed(p)) return;
+                              const WorkGroups::OfPoint& g = groups.of_point[p];
+                              try {
+                                w->labelled[p] = labelers[p]->label(FrameInput{
+                                    w->index, w->frames[g.load], w->valid[g.valid], w->clusters[g.restricted]});
+                              } catch (const std::exception& e) {
+                                failures.fail(p, sequence_failure_message(sequence, e));
+                              }
+                            });
+                            // What the points took is theirs now; the token keeps only their labels.
+                            w->frames.clear();
+                            w->valid.clear();
+                            w->clusters.clear();
+                            return w;
+                          }) &
+                      // Writing per point.
+                      tbb::make_filter<SweepFramePtr, void>(tbb::filter_mode::parallel, [&](SweepFramePtr w) {
+                        tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
+                          if (failures.failed(p) || !w->labelled[p]) return;
+                          try {
+                            labelers[p]->write(*w->labelled[p]);
+                          } catch (const std::exception& e) {
+                            failures.fail(p, sequence_failure_message(sequence, e));
+                          }
+                        });
+                        w->labelled.clear();
+                        if (on_frame) on_frame();
+                      }));
     } catch (const std::exception& e) {
       // A frame that cannot be loaded fails the sequence at every point.
       for (std::size_t p = 0; p < n_points; ++p) failures.fail(p, sequence_failure_message(sequence, e));
@@ -490,8 +498,8 @@ void check_sweep_paths(const SweepOptions& o) {
   const std::string d = fs::weakly_canonical(o.dataset, ec).string() + "/";
   const std::string out = fs::weakly_canonical(o.out, ec).string() + "/";
   if (out.compare(0, d.size(), d) == 0)
-    throw ConfigError("--out " + o.out.string() + ": the output directory is inside the dataset " +
-                      o.dataset.string() + " (write it elsewhere: the recordings stay read-only)");
+    throw ConfigError("--out " + o.out.string() + ": the output directory is inside the dataset " + o.dataset.string() +
+                      " (write it elsewhere: the recordings stay read-only)");
   if (o.edits_root && !fs::is_directory(*o.edits_root, ec))
     throw ConfigError("--edits " + o.edits_root->string() + ": not a directory (no edit would be applied)");
   if (o.reference && !fs::is_directory(*o.reference, ec))
@@ -525,8 +533,8 @@ SweepResult run_sweep(const SweepOptions& options) {
   std::vector<SweepPoint> points = expand_grid(options.base, options.axes, options.share_cluster_depth);
   if (options.write != SweepWrite::all)
     for (SweepPoint& p : points) {
-      for (const char* item : {"Output.Overlay", "Output.Clusters", "Output.Clouds", "Output.Meshes", "Output.Coco",
-                               "Output.Report"}) {
+      for (const char* item :
+           {"Output.Overlay", "Output.Clusters", "Output.Clouds", "Output.Meshes", "Output.Coco", "Output.Report"}) {
         set_config_item(p.config, item, "false");
         p.sets.push_back(std::string(item) + "=false");
       }
@@ -561,8 +569,9 @@ SweepResult run_sweep(const SweepOptions& options) {
     dirs.push_back(options.out / p.name);
     fs::remove_all(dirs.back(), ec);
     fs::create_directories(dirs.back(), ec);
-    if (ec) throw ConfigError("--out " + options.out.string() + ": cannot create " + dirs.back().string() + ": " +
-                              ec.message());
+    if (ec)
+      throw ConfigError("--out " + options.out.string() + ": cannot create " + dirs.back().string() + ": " +
+                        ec.message());
     write_file_atomic(options.out / "configs" / (p.name + ".json"), config_to_json(p.config) + "\n");
   }
   const WorkGroups groups = make_groups(points);
@@ -579,9 +588,9 @@ SweepResult run_sweep(const SweepOptions& options) {
   Progress progress(total_frames, options.progress);
 
   const std::size_t n_seq = found.sequences.size(), n_points = points.size();
-  std::vector<std::vector<SequenceResult>> built(n_seq);                         // [sequence][point]
-  std::vector<std::vector<std::optional<SequenceEntry>>> entries(n_seq);         // [sequence][point]
-  std::vector<StageTimes> shared(n_seq);                                         // load + cluster per sequence
+  std::vector<std::vector<SequenceResult>> built(n_seq);                  // [sequence][point]
+  std::vector<std::vector<std::optional<SequenceEntry>>> entries(n_seq);  // [sequence][point]
+  std::vector<StageTimes> shared(n_seq);                                  // load + cluster per sequence
   tbb::parallel_for(std::size_t{0}, n_seq, [&](std::size_t i) {
     const SequenceSource& s = found.sequences[i];
     entries[i].resize(n_points);
@@ -656,7 +665,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     }
     if (found.sequences.empty() && found.failures.empty())
       out.failures.push_back({".", options.dataset.string() + ": no sequences found (a sequence is a directory with "
-                                                             "depth/ or organized .pcd files)"});
+                                                              "depth/ or organized .pcd files)"});
     manifest.found = result.sequences_found;
     manifest.failures = out.failures;
     std::sort(manifest.failures.begin(), manifest.failures.end(),

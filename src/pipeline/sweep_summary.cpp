@@ -77,10 +77,9 @@ std::string sweep_summary_csv(const SweepResult& r, const SweepOptions& o) {
     const SweepPointResult& p = r.points[r.ranking[rank]];
     s << rank + 1 << ',' << csv_field(p.point.name);
     for (const std::string& v : p.point.values) s << ',' << csv_field(v);
-    s << ',' << p.sequences_complete << ',' << p.sequences_failed << ',' << p.objects_placed << ','
-      << p.objects_found << ',' << fixed(p.labelled_share, 6) << ',' << p.disturbed_pixels << ','
-      << p.cc_removed_pixels << ',' << iou_text(p.mean_iou) << ','
-      << (p.missed ? std::to_string(*p.missed) : "") << ','
+    s << ',' << p.sequences_complete << ',' << p.sequences_failed << ',' << p.objects_placed << ',' << p.objects_found
+      << ',' << fixed(p.labelled_share, 6) << ',' << p.disturbed_pixels << ',' << p.cc_removed_pixels << ','
+      << iou_text(p.mean_iou) << ',' << (p.missed ? std::to_string(*p.missed) : "") << ','
       << (p.reference_objects ? std::to_string(*p.reference_objects) : "") << ',' << fixed(p.seconds, 3) << ','
       << csv_field(p.point.name + "/") << '\n';
   }
@@ -99,12 +98,9 @@ std::string sweep_summary_json(const SweepResult& r, const SweepOptions& o) {
   j["ranked_by"] = r.ranked_by;
   j["evaluated_within_dmax"] = o.reference ? json(r.eval_max_dist) : json();
   j["best"] = r.ranking.empty() ? json() : json(best_name(r));
-  j["shared_work"] = json{{"decodes_per_frame", r.loads},
-                          {"clusterings_per_frame", r.clusterings},
-                          {"points", r.points.size()},
-                          {"discover_seconds", r.shared.discover},
-                          {"load_seconds", r.shared.load},
-                          {"cluster_seconds", r.shared.cluster}};
+  j["shared_work"] = json{{"decodes_per_frame", r.loads},  {"clusterings_per_frame", r.clusterings},
+                          {"points", r.points.size()},     {"discover_seconds", r.shared.discover},
+                          {"load_seconds", r.shared.load}, {"cluster_seconds", r.shared.cluster}};
   j["run"] = json{{"started", r.started_utc},
                   {"finished", r.finished_utc},
                   {"wall_seconds", r.wall_seconds},
@@ -158,8 +154,9 @@ std::string sweep_summary_md(const SweepResult& r, const SweepOptions& o) {
   if (!r.ranking.empty()) {
     const SweepPointResult& b = r.points[r.ranking.front()];
     s << "**Best point: " << b.point.name << "**";
-    if (b.mean_iou) s << " (mean IoU " << fixed(*b.mean_iou, 4) << ", " << b.missed.value_or(0) << " of "
-                      << b.reference_objects.value_or(0) << " objects missed)";
+    if (b.mean_iou)
+      s << " (mean IoU " << fixed(*b.mean_iou, 4) << ", " << b.missed.value_or(0) << " of "
+        << b.reference_objects.value_or(0) << " objects missed)";
     else
       s << " (" << b.objects_found << " of " << b.objects_placed << " objects found, " << b.sequences_complete
         << " sequences complete)";

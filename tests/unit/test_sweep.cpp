@@ -73,7 +73,14 @@ TEST(SweepGrid, ErrorsNameTheItemAndTheValue) {
   EXPECT_TRUE(has(e, "expected ITEM=V1,V2")) << e;
   e = config_error([] { parse_grid_axis("=1,2"); });
   EXPECT_TRUE(has(e, "no item")) << e;
-  e = config_error([] { parse_grid_axis(std::string("GT.Max\x01" "Dist=1", 14)); });
+  e = config_error([] { parse_grid_axis("GT.MaxDist=1e999"); });
+  EXPECT_TRUE(has(e, "GT.MaxDist") && has(e, "1e999")) << e;
+  e = config_error([] {
+    parse_grid_axis(
+        std::string("GT.Max\x01"
+                    "Dist=1",
+                    14));
+  });
   EXPECT_TRUE(has(e, "\\x01")) << e;
 }
 
@@ -92,8 +99,8 @@ TEST(SweepGrid, CartesianProductFirstAxisSlowestWithReadableNames) {
     EXPECT_DOUBLE_EQ(x.config.cluster.max_depth, 3.0) << x.name;
     EXPECT_EQ(x.sets.back(), "Cluster.MaxDepth=3.0") << x.name;
   }
-  EXPECT_EQ(p[0].sets, (std::vector<std::string>{"GT.DifferenceThreshold=0.005", "GT.MaxDist=1.4",
-                                                 "Cluster.MaxDepth=3.0"}));
+  EXPECT_EQ(p[0].sets,
+            (std::vector<std::string>{"GT.DifferenceThreshold=0.005", "GT.MaxDist=1.4", "Cluster.MaxDepth=3.0"}));
   // Not when asked, not when the user chose Cluster.MaxDepth, not for one d_max.
   for (const SweepPoint& x : expand_grid(Config{}, axes, false)) EXPECT_EQ(x.config.cluster.max_depth, 0.0);
   Config chosen;
@@ -233,7 +240,8 @@ Bytes labels_of(const fs::path& dir, const std::string& seq, const std::string& 
 TEST(Sweep, EveryPointIsByteIdenticalToASeparateBuild) {
   TempDir t;
   make_dataset(t / "data");
-  const std::string sets = " --set GT.minConnectedComponentSize=50 --set Cluster.Method=planar --set Output.Clusters=true";
+  const std::string sets =
+      " --set GT.minConnectedComponentSize=50 --set Cluster.Method=planar --set Output.Clusters=true";
   const RunResult sweep = run_gtbuild("--threads 2 sweep " + q(t / "data") + " --out " + q(t / "sw") + sets +
                                       " --grid GT.DifferenceThreshold=0.005,0.020 --grid GT.MaxDist=1.4,3.0 -q");
   EXPECT_EQ(sweep.status, 1) << sweep.output;  // the bumped sequence fails at τ = 5 mm
@@ -241,8 +249,8 @@ TEST(Sweep, EveryPointIsByteIdenticalToASeparateBuild) {
   EXPECT_EQ(s["shared_work"]["decodes_per_frame"], 1);
   EXPECT_EQ(s["shared_work"]["clusterings_per_frame"], 1);  // Cluster.MaxDepth = 3.0 for every point
   ASSERT_EQ(s["points"].size(), 4u);
-  for (const std::string name : {"tau=0.005_dmax=1.4", "tau=0.005_dmax=3.0", "tau=0.020_dmax=1.4",
-                                 "tau=0.020_dmax=3.0"}) {
+  for (const std::string name :
+       {"tau=0.005_dmax=1.4", "tau=0.005_dmax=3.0", "tau=0.020_dmax=1.4", "tau=0.020_dmax=3.0"}) {
     SCOPED_TRACE(name);
     const fs::path build = t / ("build-" + name);
     const RunResult r = run_gtbuild("--threads 1 build " + q(t / "data") + " --out " + q(build) + " --config " +
@@ -268,7 +276,8 @@ TEST(Sweep, EveryPointIsByteIdenticalToASeparateBuild) {
 TEST(Sweep, SeparateDmaxClusteringEqualsPlainBuilds) {
   TempDir t;
   make_dataset(t / "data");
-  const std::string sets = " --set GT.minConnectedComponentSize=50 --set Cluster.Method=planar --set Output.Clusters=true";
+  const std::string sets =
+      " --set GT.minConnectedComponentSize=50 --set Cluster.Method=planar --set Output.Clusters=true";
   const RunResult sweep = run_gtbuild("sweep " + q(t / "data") + " --out " + q(t / "sw") + sets +
                                       " --grid GT.MaxDist=1.4,3.0 --grid GT.DifferenceThreshold=0.020 "
                                       "--separate-dmax-clustering -q");
@@ -277,8 +286,8 @@ TEST(Sweep, SeparateDmaxClusteringEqualsPlainBuilds) {
   for (const std::string d : {"1.4", "3.0"}) {
     const std::string name = "dmax=" + d + "_tau=0.020";
     const fs::path build = t / ("build-" + d);
-    const RunResult r = run_gtbuild("build " + q(t / "data") + " --out " + q(build) + sets +
-                                    " --set GT.MaxDist=" + d + " --set GT.DifferenceThreshold=0.020 -q");
+    const RunResult r = run_gtbuild("build " + q(t / "data") + " --out " + q(build) + sets + " --set GT.MaxDist=" + d +
+                                    " --set GT.DifferenceThreshold=0.020 -q");
     EXPECT_EQ(r.status, 0) << r.output;
     expect_same_outputs(t / "sw" / name, build);
   }
@@ -327,8 +336,8 @@ TEST(Sweep, RanksByMeanIouAgainstTheReferenceAndNamesTheBest) {
   TempDir t;
   test::write_sequence(t / "data/lab/a", table_and_wall());
   write_reference(t / "ref");
-  const RunResult r = run_gtbuild("sweep " + q(t / "data") + " --out " + q(t / "sw") + " --reference " +
-                                  q(t / "ref") + " --set GT.minConnectedComponentSize=50" +
+  const RunResult r = run_gtbuild("sweep " + q(t / "data") + " --out " + q(t / "sw") + " --reference " + q(t / "ref") +
+                                  " --set GT.minConnectedComponentSize=50" +
                                   " --grid GT.DifferenceThreshold=0.020,0.005 --grid GT.MaxDist=1.4,3.0");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(has(r.output, "best point: tau=0.005_dmax=3.0")) << r.output;
