@@ -15,6 +15,7 @@
 #include "gtbuild/edits_io.hpp"
 #include "gtbuild/files.hpp"
 #include "gtbuild/frame_loader.hpp"
+#include "gtbuild/labeler.hpp"
 #include "gtbuild/image.hpp"
 
 namespace gtbuild {
@@ -117,6 +118,8 @@ class SequenceLabeler {
   std::unique_ptr<StagingDir> staging_;
   std::shared_ptr<LabelledFrame> previous_;  ///< frame k-1 after labelling
   const Mask no_valid_;                      ///< the valid mask of a frame that needs none
+  DepthImage background_;  ///< the background's last observed depth (Bump.Recover)
+  LastObservation last_;   ///< each pixel's last defined depth and label (GT.FillDropouts)
   std::vector<FrameRecord> records_;
   std::vector<std::vector<ObjectMask>> masks_;  ///< by frame index (coco.json), filled by write()
   mutable std::mutex times_mutex_;

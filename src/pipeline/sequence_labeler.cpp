@@ -4,6 +4,7 @@
 
 #include <chrono>
 
+#include "gtbuild/bump.hpp"
 #include "gtbuild/changes.hpp"
 #include "gtbuild/coco.hpp"
 #include "gtbuild/config_io.hpp"
@@ -126,8 +127,9 @@ std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
                        "size " + std::to_string(frame.depth.width()) + "x" + std::to_string(frame.depth.height()) +
                            " differs from frame " + prev.stem + "'s " + std::to_string(result_.width) + "x" +
                            std::to_string(result_.height));
-    LabelStep step =
-        label_step(previous_->labels, prev.depth, frame.depth, *input.clusters, config_.label, config_.motion, k);
+    const bool fill = config_.label.fill_dropouts;
+    LabelStep step = label_step(fill ? last_.labels : previous_->labels, fill ? last_.depth : prev.depth, frame.depth,
+                                *input.clusters, config_.label, config_.motion, k, result_.camera, background_);
     w->labels = std::move(step.labels);
     rec.counters = step.counters;
     if (rec.counters.motion.moved) {
@@ -146,6 +148,8 @@ std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
                              previous_ ? &previous_->labels : nullptr,
                              config_.label.connectivity};
   edits_.apply(input.index, w->labels, edit_frame, rec);
+  if (config_.label.bump.recover) update_background_depth(background_, w->labels, frame.depth);
+  if (config_.label.fill_dropouts) last_.update(w->labels, frame.depth);
   rec.label_pixels = label_histogram(w->labels, k);
   rec.total_pixels = static_cast<std::int64_t>(w->labels.size());
   records_.push_back(std::move(rec));
