@@ -21,6 +21,7 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 constexpr int W = 80, H = 60;
+const Config kBase{};  // the defaults (a named object: see the report of the sweep branch)
 
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
@@ -87,7 +88,7 @@ TEST(SweepGrid, ErrorsNameTheItemAndTheValue) {
 TEST(SweepGrid, CartesianProductFirstAxisSlowestWithReadableNames) {
   const std::vector<GridAxis> axes{parse_grid_axis("GT.DifferenceThreshold=0.005,0.010"),
                                    parse_grid_axis("GT.MaxDist=1.4,3.0,2.0")};
-  const std::vector<SweepPoint> p = expand_grid(Config{}, axes, true);
+  const std::vector<SweepPoint> p = expand_grid(kBase, axes, true);
   ASSERT_EQ(p.size(), 6u);
   const std::vector<std::string> names{"tau=0.005_dmax=1.4", "tau=0.005_dmax=3.0", "tau=0.005_dmax=2.0",
                                        "tau=0.010_dmax=1.4", "tau=0.010_dmax=3.0", "tau=0.010_dmax=2.0"};
@@ -102,26 +103,26 @@ TEST(SweepGrid, CartesianProductFirstAxisSlowestWithReadableNames) {
   EXPECT_EQ(p[0].sets,
             (std::vector<std::string>{"GT.DifferenceThreshold=0.005", "GT.MaxDist=1.4", "Cluster.MaxDepth=3.0"}));
   // Not when asked, not when the user chose Cluster.MaxDepth, not for one d_max.
-  for (const SweepPoint& x : expand_grid(Config{}, axes, false)) EXPECT_EQ(x.config.cluster.max_depth, 0.0);
+  for (const SweepPoint& x : expand_grid(kBase, axes, false)) EXPECT_EQ(x.config.cluster.max_depth, 0.0);
   Config chosen;
   chosen.cluster.max_depth = 2.5;
   for (const SweepPoint& x : expand_grid(chosen, axes, true)) EXPECT_EQ(x.config.cluster.max_depth, 2.5);
-  for (const SweepPoint& x : expand_grid(Config{}, {axes[0], parse_grid_axis("GT.MaxDist=1.4")}, true))
+  for (const SweepPoint& x : expand_grid(kBase, {axes[0], parse_grid_axis("GT.MaxDist=1.4")}, true))
     EXPECT_EQ(x.config.cluster.max_depth, 0.0);
   // Items without a short name keep theirs; characters a file name cannot hold become '-'.
-  const auto other = expand_grid(Config{}, {parse_grid_axis("Motion.Action=warn,fail")}, true);
+  const auto other = expand_grid(kBase, {parse_grid_axis("Motion.Action=warn,fail")}, true);
   EXPECT_EQ(other[0].name, "Motion.Action=warn");
 }
 
 TEST(SweepGrid, DuplicateAxisNoAxisAndInvalidPointsAreErrors) {
   std::string e = config_error([] {
-    expand_grid(Config{}, {parse_grid_axis("GT.MaxDist=1.4,2.0"), parse_grid_axis("GT.MaxDist=3.0")}, true);
+    expand_grid(kBase, {parse_grid_axis("GT.MaxDist=1.4,2.0"), parse_grid_axis("GT.MaxDist=3.0")}, true);
   });
   EXPECT_TRUE(has(e, "GT.MaxDist") && has(e, "two --grid axes")) << e;
-  e = config_error([] { expand_grid(Config{}, {}, true); });
+  e = config_error([] { expand_grid(kBase, {}, true); });
   EXPECT_TRUE(has(e, "at least one axis")) << e;
   // Each value is valid alone; the point breaks a cross-item rule: the point is named.
-  e = config_error([] { expand_grid(Config{}, {parse_grid_axis("VCCS.SeedResolution=0.05,0.004")}, true); });
+  e = config_error([] { expand_grid(kBase, {parse_grid_axis("VCCS.SeedResolution=0.05,0.004")}, true); });
   EXPECT_TRUE(has(e, "VCCS.SeedResolution=0.004") && has(e, "VCCS.VoxelResolution")) << e;
   e = config_error([] { parse_sweep_write("images"); });
   EXPECT_TRUE(has(e, "--write images")) << e;
