@@ -2,12 +2,14 @@
 #include "gtbuild/pcd_io.hpp"
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/common/io.h>
 #include <pcl/console/print.h>
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -93,8 +95,16 @@ PcdFrame read_organized_pcd(const std::filesystem::path& file) {
   } catch (const std::exception& e) {
     throw InputError(name, std::string("cannot read PCD data: ") + e.what());
   }
+  if (blob.width == 0 || blob.height <= 1)
+    throw InputError(name, "PCD cloud of " + std::to_string(blob.width) + "x" + std::to_string(blob.height) +
+                               " points is empty or not organized (WIDTH and HEIGHT)");
   if (blob.width * static_cast<std::size_t>(blob.height) * blob.point_step > blob.data.size())
     throw InputError(name, "PCD data shorter than its header says");
+  for (const pcl::PCLPointField& f : blob.fields) {
+    const std::size_t size = pcl::getFieldSize(f.datatype) * static_cast<std::size_t>(std::max<std::uint32_t>(f.count, 1));
+    if (size == 0 || f.offset + size > blob.point_step)
+      throw InputError(name, "PCD field '" + f.name + "' does not fit in a point (SIZE, TYPE, COUNT)");
+  }
 
   PcdFrame out;
   pcl::PointCloud<pcl::PointXYZ> xyz;

@@ -55,6 +55,17 @@ inline Config report_config() {
 }
 inline LabelConfig report_rules() { return report_config().label; }
 
+/// tests/data/handmade.json: the configuration of the hand-made scenes (the
+/// report's rules with per-pixel clusters; toy objects of a few pixels).
+inline std::string handmade_config_file() { return std::string(GTBUILD_SOURCE_DIR) + "/tests/data/handmade.json"; }
+inline Config handmade_config() {
+  Config c;
+  apply_config_file(c, handmade_config_file());
+  return c;
+}
+/// The same as command-line options.
+inline std::string handmade() { return " --config '" + handmade_config_file() + "'"; }
+
 /// Set the depth of the rectangle [u0, u1) x [v0, v1).
 inline void paint(DepthImage& d, int u0, int v0, int u1, int v1, float z) {
   for (int v = v0; v < v1; ++v)

@@ -160,6 +160,9 @@ TEST_P(BadInput, ClearErrorAndNothingHalfWritten) {
 
   std::vector<std::string> args;
   for (const auto& a : expected.at("args")) args.push_back(substitute(a.get<std::string>(), data, out, case_dir));
+  // Hand-made toy scenes of a few pixels: the report's rules with per-pixel clusters.
+  if (!args.empty() && args[0] == "build" && std::find(args.begin(), args.end(), "--config") == args.end())
+    args.insert(args.begin() + 1, {"--config", test::handmade_config_file()});
   if (expected.value("before", "") == "build") {
     const RunResult first = run_args(args);  // same configuration: the second run finds it up to date
     ASSERT_EQ(first.status, 0) << first.output;

@@ -46,6 +46,7 @@ BuildOptions options(const fs::path& data, const fs::path& out) {
   BuildOptions o;
   o.dataset = data;
   o.out = out;
+  o.config = test::handmade_config();
   o.config.label.min_component_size = 50;
   o.progress = false;
   return o;
@@ -83,7 +84,7 @@ TEST(Build, LabelsAreExact) {
 TEST(Build, BrokenSequencesFailAloneWithTheFileNamed) {
   TempDir t;
   make_dataset(t / "data");
-  const RunResult run = run_gtbuild("build " + q(t / "data") + " --out " + q(t / "out") +
+  const RunResult run = run_gtbuild("build " + q(t / "data") + test::handmade() + " --out " + q(t / "out") +
                                     " --set GT.minConnectedComponentSize=50 -q");
   EXPECT_EQ(run.status, 1) << run.output;
   EXPECT_NE(run.output.find("indoor/corrupt/depth/0002.png"), std::string::npos) << run.output;
@@ -142,7 +143,7 @@ namespace {
 TEST(Build, IdenticalBytesForOneAndTwoThreads) {
   TempDir t;
   for (int i = 0; i < 4; ++i) test::write_sequence(t / ("data/s" + std::to_string(i)), two_boxes());
-  const std::string common = "build " + q(t / "data") + " --set GT.minConnectedComponentSize=50 -q --out ";
+  const std::string common = "build " + q(t / "data") + test::handmade() + " --set GT.minConnectedComponentSize=50 -q --out ";
   ASSERT_EQ(run_gtbuild("--threads 1 " + common + q(t / "o1")).status, 0);
   ASSERT_EQ(run_gtbuild("--threads 2 " + common + q(t / "o2")).status, 0);
   const auto a = output_files(t / "o1"), b = output_files(t / "o2");
@@ -154,7 +155,7 @@ TEST(Build, IdenticalBytesForOneAndTwoThreads) {
 TEST(Build, BadConfigurationFailsBeforeAnyWork) {
   TempDir t;
   test::write_sequence(t / "data/seq", two_boxes());
-  RunResult r = run_gtbuild("build " + q(t / "data") + " --out " + q(t / "out") + " --set GT.PercThreshold=2");
+  RunResult r = run_gtbuild("build " + q(t / "data") + test::handmade() + " --out " + q(t / "out") + " --set GT.PercThreshold=2");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("GT.PercThreshold"), std::string::npos);
   EXPECT_FALSE(fs::exists(t / "out"));
@@ -186,7 +187,7 @@ TEST(Build, RealKinectCameraMotionFailsInBothInputForms) {
     const DepthImage d = decode_depth_png(read_file(png), 0.001, png.string());
     write_labelled_pcd(t / "data/pcd" / (std::string(stem) + ".pcd"), d, RgbImage{}, LabelImage{}, cam);
   }
-  const RunResult r = run_gtbuild("build " + q(t / "data") + " --out " + q(t / "out") + " -q");
+  const RunResult r = run_gtbuild("build " + q(t / "data") + test::handmade() + " --out " + q(t / "out") + " -q");
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("png: "), std::string::npos);
   EXPECT_NE(r.output.find("pcd: "), std::string::npos);
@@ -199,7 +200,7 @@ TEST(Build, RealKinectCameraMotionFailsInBothInputForms) {
   }
   EXPECT_FALSE(fs::exists(t / "out/png/labels"));
   // Flagged instead of failed when configured so; the bogus object is still reported in the warnings.
-  const RunResult w = run_gtbuild("build " + q(t / "data") + " --out " + q(t / "out2") + " --set Motion.Action=warn -q");
+  const RunResult w = run_gtbuild("build " + q(t / "data") + test::handmade() + " --out " + q(t / "out2") + " --set Motion.Action=warn -q");
   EXPECT_EQ(w.status, 0) << w.output;
   const json ws = json::parse(test::slurp(t / "out2/dataset_stats.json"));
   // Frame 0001 of both forms is flagged (0002 is then relative to the published bogus object).

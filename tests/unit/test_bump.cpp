@@ -39,7 +39,7 @@ ClusterMap pixel_clusters(const DepthImage& d, double dmax) {
   const Mask valid = valid_mask(d, dmax);
   const CameraIntrinsics cam = small_camera();
   const RgbImage no_rgb;
-  return make_clusterer(ClusterConfig{})->cluster(FrameView{d, no_rgb, cam, valid});
+  return make_clusterer(test::handmade_config().cluster)->cluster(FrameView{d, no_rgb, cam, valid});
 }
 
 struct BumpRun {

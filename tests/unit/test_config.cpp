@@ -16,12 +16,17 @@ std::string error_of(const std::function<void()>& f) {
   return "";
 }
 
-TEST(Config, DefaultsAreTheReportValues) {
+TEST(Config, DefaultsKeepTheReportsThresholdsAndAddTheMeasuredExtensions) {
+  // docs/quality.md: τ_GT, α_GT and d_max stay the report's; the rest was chosen by measurement.
   const Config c;
   EXPECT_DOUBLE_EQ(c.label.difference_threshold, 0.010);
   EXPECT_DOUBLE_EQ(c.label.perc_threshold, 0.80);
   EXPECT_DOUBLE_EQ(c.label.max_dist, 2.0);
-  EXPECT_EQ(c.label.min_component_size, 1000);
+  EXPECT_EQ(c.label.min_component_size, 30);
+  EXPECT_DOUBLE_EQ(c.label.min_component_area, 3.0);
+  EXPECT_TRUE(c.label.newly_defined_changed);
+  EXPECT_TRUE(c.label.bump.recover);
+  EXPECT_EQ(c.cluster.method, "multimodal");
 }
 
 TEST(Config, ShippedConfigsParseAndValidate) {

@@ -68,7 +68,7 @@ const char* kSceneEdits = R"({"edits": [
 ]})";
 
 Config scene_config(double tau) {
-  Config c;
+  Config c = test::handmade_config();
   c.label.difference_threshold = tau;
   c.label.min_component_size = 10;
   c.output.overlay = false;
@@ -288,8 +288,8 @@ struct FailedRebuild {
   explicit FailedRebuild(const std::string& bad_edits) {
     write_scene(t / "data" / "bad");
     write_scene(t / "data" / "good");
-    const std::string args = "-q build '" + (t / "data").string() + "' --out '" + (t / "out").string() +
-                             "' --set GT.minConnectedComponentSize=10 --set Output.Overlay=false";
+    const std::string args = "-q build '" + (t / "data").string() + "' --out '" + (t / "out").string() + "'" +
+                             test::handmade() + " --set GT.minConnectedComponentSize=10 --set Output.Overlay=false";
     const test::RunResult first = test::run_gtbuild(args);
     if (first.status != 0) throw std::runtime_error("first build failed: " + first.output);
     bad_before = tree(t / "out" / "bad");
@@ -380,7 +380,7 @@ TEST(EditsBuild, OutputIsTheSameWhateverTheThreadCount) {
   test::write_text(t / "data" / "a" / "edits.json", kSceneEdits);
   test::write_text(t / "data" / "b" / "edits.json", R"({"edits": [{"frame": "0002", "op": "merge", "from": 3,
       "into": 2}, {"frame": "0003", "op": "erase", "cluster_at": [0, 0]}]})");
-  const std::string set = " --set GT.minConnectedComponentSize=10";
+  const std::string set = test::handmade() + " --set GT.minConnectedComponentSize=10";
   for (const char* threads : {"1", "2"}) {
     const test::RunResult r =
         test::run_gtbuild(std::string("-q --threads ") + threads + " build '" + (t / "data").string() + "' --out '" +

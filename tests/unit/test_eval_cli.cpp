@@ -107,7 +107,7 @@ TEST(EvalCli, RealBuildAgainstHandMadeReference) {
   test::write_text(ref / "objects.json",
                    R"({"objects": [{"label": 2, "kind": "box"}, {"label": 3, "kind": "cylinder"}]})");
 
-  auto b = run_gtbuild("-q build " + q(dir / "data") + " --out " + q(out) + " --set Output.Clusters=true");
+  auto b = run_gtbuild("-q build " + q(dir / "data") + " --out " + q(out) + test::handmade() + " --set Output.Clusters=true");
   ASSERT_EQ(b.status, 0) << b.output;
   const fs::path js = dir / "eval.json";
   auto r = run_gtbuild("eval --reference " + q(dir / "ref") + " --labels " + q(out) + " --json " + q(js));

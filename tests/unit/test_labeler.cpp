@@ -26,7 +26,7 @@ ClusterMap pixel_clusters(const DepthImage& d, double dmax) {
   const Mask valid = valid_mask(d, dmax);
   const CameraIntrinsics cam;
   const RgbImage no_rgb;
-  return make_clusterer(ClusterConfig{})->cluster(FrameView{d, no_rgb, cam, valid});
+  return make_clusterer(test::handmade_config().cluster)->cluster(FrameView{d, no_rgb, cam, valid});
 }
 
 /// Run Algorithm 1 with the pixel method over `frames`; returns S_K.

@@ -30,7 +30,7 @@ TEST(LongSequence, FrameStatisticsListOnlyTheLabelsPresent) {
     fs::create_hard_link(depth / "00001.png", depth / name);
   }
   const RunResult r = run_gtbuild("build " + (t / "data").string() + " --out " + (t / "out").string() +
-                                  " -q --threads 2 --set Cluster.Method=pixel --set Motion.Action=ignore"
+                                  " -q --threads 2" + test::handmade() + " --set Motion.Action=ignore"
                                   " --set GT.minConnectedComponentSize=4");
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string text = slurp(t / "out" / "seq" / "stats.json");
@@ -48,7 +48,7 @@ TEST(LongSequence, FrameStatisticsListOnlyTheLabelsPresent) {
   // An incremental run reads it back and writes the corpus statistics as the first run did.
   const std::string csv = slurp(t / "out" / "frames.csv");
   const RunResult again = run_gtbuild("build " + (t / "data").string() + " --out " + (t / "out").string() +
-                                      " --threads 2 --set Cluster.Method=pixel --set Motion.Action=ignore"
+                                      " --threads 2" + test::handmade() + " --set Motion.Action=ignore"
                                       " --set GT.minConnectedComponentSize=4");
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_EQ(slurp(t / "out" / "seq" / "stats.json"), text);

@@ -337,7 +337,7 @@ TEST(Sweep, RanksByMeanIouAgainstTheReferenceAndNamesTheBest) {
   TempDir t;
   test::write_sequence(t / "data/lab/a", table_and_wall());
   write_reference(t / "ref");
-  const RunResult r = run_gtbuild("sweep " + q(t / "data") + " --out " + q(t / "sw") + " --reference " + q(t / "ref") +
+  const RunResult r = run_gtbuild("sweep " + q(t / "data") + " --out " + q(t / "sw") + " --reference " + q(t / "ref") + test::handmade() +
                                   " --set GT.minConnectedComponentSize=50" +
                                   " --grid GT.DifferenceThreshold=0.020,0.005 --grid GT.MaxDist=1.4,3.0");
   EXPECT_EQ(r.status, 0) << r.output;
