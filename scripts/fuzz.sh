@@ -3,7 +3,7 @@
 # for a bounded time on its committed seed corpus (docs/fuzzing.md).
 #
 #   scripts/fuzz.sh                 every target, 60 s each
-#   scripts/fuzz.sh --ci            every target, 5 s each (about a minute in all)
+#   scripts/fuzz.sh --ci            every target, 3000 inputs from a fixed seed (at most 5 s each): reproducible in CI
 #   scripts/fuzz.sh --time 600 edits pcd   chosen targets, 10 min each
 #
 # New coverage goes to build-fuzz/corpus/<target>/ (the committed fuzz/corpus
@@ -15,10 +15,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 time_per_target=60
+ci_runs=()
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --ci) time_per_target=5 ;;
+    --ci) time_per_target=5; ci_runs=(-seed=1 -runs=3000) ;;  # CI: the same mutations on every run
     --time) time_per_target=$2; shift ;;
     -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     *) targets+=("$1") ;;
@@ -52,7 +53,7 @@ for t in "${targets[@]}"; do
   [ -f "fuzz/dict/$t.dict" ] && dict=(-dict="fuzz/dict/$t.dict")
   start=$(date +%s)
   # -timeout: an input that takes longer is a hang; -rss_limit_mb: a huge allocation is a finding too.
-  if "$exe" "$work" "${seeds[@]}" "${dict[@]}" -max_total_time="$time_per_target" -timeout=10 \
+  if "$exe" "$work" "${seeds[@]}" "${dict[@]}" -max_total_time="$time_per_target" "${ci_runs[@]}" -timeout=10 \
       -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -artifact_prefix="$findings/" \
       >"$BUILD_DIR/fuzz-$t.log" 2>&1; then
     execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$BUILD_DIR/fuzz-$t.log" | grep -o '[0-9]*$' || echo '?')

@@ -21,24 +21,24 @@ namespace gtbuild {
 
 /// One earlier object examined for a bump in frame k.
 struct BumpedObject {
-  std::uint16_t label = 0;              ///< the earlier object's label j
-  std::int64_t object_pixels = 0;       ///< pixels labelled j in S_{k-1}
-  std::int64_t disturbed_pixels = 0;    ///< of those, disturbed in frame k
-  std::int64_t source_points = 0;       ///< points of j used for the fit (defined in k-1)
-  std::int64_t inliers = 0;             ///< of those, on the frame-k surface after the motion
-  std::int64_t identity_inliers = 0;    ///< on the frame-k surface without motion
-  double fit = 0.0;                     ///< inliers / source_points
-  double shift_m = 0.0;                 ///< length of the translation of j's centroid [m]
-  double rotation_deg = 0.0;            ///< rotation about the support's normal [deg]
-  bool accepted = false;                ///< the motion explains the new depth (Bump.MinFit)
-  std::int64_t moved_pixels = 0;        ///< frame-k pixels given back to j
-  std::int64_t restored_background = 0; ///< vacated pixels given the background label
+  std::uint16_t label = 0;               ///< the earlier object's label j
+  std::int64_t object_pixels = 0;        ///< pixels labelled j in S_{k-1}
+  std::int64_t disturbed_pixels = 0;     ///< of those, disturbed in frame k
+  std::int64_t source_points = 0;        ///< points of j used for the fit (defined in k-1)
+  std::int64_t inliers = 0;              ///< of those, on the frame-k surface after the motion
+  std::int64_t identity_inliers = 0;     ///< on the frame-k surface without motion
+  double fit = 0.0;                      ///< inliers / source_points
+  double shift_m = 0.0;                  ///< length of the translation of j's centroid [m]
+  double rotation_deg = 0.0;             ///< rotation about the support's normal [deg]
+  bool accepted = false;                 ///< the motion explains the new depth (Bump.MinFit)
+  std::int64_t moved_pixels = 0;         ///< frame-k pixels given back to j
+  std::int64_t restored_background = 0;  ///< vacated pixels given the background label
 };
 
 struct BumpResult {
   std::vector<BumpedObject> objects;  ///< every examined object, by label
-  LabelImage moved;                   ///< frame-k pixels that belong to a moved object j (value j), 0 elsewhere; empty if none
-  std::int64_t moved_pixels = 0;      ///< non-zero pixels of `moved`
+  LabelImage moved;  ///< frame-k pixels that belong to a moved object j (value j), 0 elsewhere; empty if none
+  std::int64_t moved_pixels = 0;  ///< non-zero pixels of `moved`
 };
 
 /// The inputs of one frame k (all images of one size).

@@ -9,8 +9,8 @@
 namespace gtbuild {
 
 struct Components {
-  Image<std::int32_t> ids;            ///< component id per pixel, -1 outside the mask; ids in row-major first-pixel order
-  std::vector<std::int64_t> sizes;    ///< pixel count per component
+  Image<std::int32_t> ids;          ///< component id per pixel, -1 outside the mask; ids in row-major first-pixel order
+  std::vector<std::int64_t> sizes;  ///< pixel count per component
 };
 
 /// Components of the non-zero pixels of `mask` (connectivity 4 or 8).

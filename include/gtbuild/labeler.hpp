@@ -17,13 +17,13 @@ namespace gtbuild {
 
 /// Step 3: the cluster vote.
 struct VoteResult {
-  Mask object;                         ///< pixels of the clusters that voted for the new object
-  std::int32_t clusters = 0;           ///< clusters in the frame
-  std::int32_t candidate_clusters = 0; ///< clusters with at least one changed pixel
-  std::int32_t voting_clusters = 0;    ///< clusters that voted
-  std::int64_t voted_pixels = 0;       ///< pixels of the voting clusters
-  std::int64_t voted_unchanged = 0;    ///< of those, pixels that had not changed (taken along by the vote)
-  std::int64_t rejected_changed = 0;   ///< changed pixels in clusters that did not vote
+  Mask object;                          ///< pixels of the clusters that voted for the new object
+  std::int32_t clusters = 0;            ///< clusters in the frame
+  std::int32_t candidate_clusters = 0;  ///< clusters with at least one changed pixel
+  std::int32_t voting_clusters = 0;     ///< clusters that voted
+  std::int64_t voted_pixels = 0;        ///< pixels of the voting clusters
+  std::int64_t voted_unchanged = 0;     ///< of those, pixels that had not changed (taken along by the vote)
+  std::int64_t rejected_changed = 0;    ///< changed pixels in clusters that did not vote
 };
 
 VoteResult vote(const ClusterMap& clusters, const Changes& changes, const LabelConfig& config);
@@ -56,7 +56,7 @@ struct MotionCheck {
   double disturbed_share = 0.0;    ///< disturbed background / comparable
   double unexplained_share = 0.0;  ///< changed outside the new object (after CC filtering) / comparable
   bool moved = false;
-  std::string reason;              ///< empty unless moved
+  std::string reason;  ///< empty unless moved
 };
 
 /// `moved`: pixels of earlier objects found at a new place (BumpResult::moved;
@@ -89,18 +89,18 @@ struct FrameCounters {
   std::int64_t voted_pixels = 0;
   std::int64_t voted_unchanged = 0;
   std::int64_t rejected_changed = 0;
-  ComponentFilterResult cc;        ///< step 4
+  ComponentFilterResult cc;             ///< step 4
   ComponentFilterResult insignificant;  ///< step 4, GT.MinSignificance
-  std::int64_t grown_pixels = 0;   ///< added by grow_object (GT.GrowThreshold)
-  std::vector<BumpedObject> bumps; ///< earlier objects examined for a bump (Bump.Recover)
-  std::int64_t object_pixels = 0;  ///< pixels labelled k in S_k before edits
+  std::int64_t grown_pixels = 0;        ///< added by grow_object (GT.GrowThreshold)
+  std::vector<BumpedObject> bumps;      ///< earlier objects examined for a bump (Bump.Recover)
+  std::int64_t object_pixels = 0;       ///< pixels labelled k in S_k before edits
   MotionCheck motion;
 };
 
 /// The result of labelling one frame k >= 2 (before its edits).
 struct LabelStep {
-  LabelImage labels;       ///< S_k
-  Changes changes;         ///< per-pixel classes (kept for edits and statistics)
+  LabelImage labels;  ///< S_k
+  Changes changes;    ///< per-pixel classes (kept for edits and statistics)
   FrameCounters counters;
 };
 
@@ -109,10 +109,9 @@ struct LabelStep {
 /// `camera` gives the pixel's surface (GT.MinComponentArea) and the points of
 /// moved objects; `background_depth` is the background's last observed depth
 /// (update_background_depth; empty: vacated pixels stay 0).
-LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth,
-                     const DepthImage& depth, const ClusterMap& clusters, const LabelConfig& label_config,
-                     const MotionConfig& motion_config, std::uint16_t k,
-                     const CameraIntrinsics& camera = CameraIntrinsics::kinect_v1(),
+LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth, const DepthImage& depth,
+                     const ClusterMap& clusters, const LabelConfig& label_config, const MotionConfig& motion_config,
+                     std::uint16_t k, const CameraIntrinsics& camera = CameraIntrinsics::kinect_v1(),
                      const DepthImage& background_depth = DepthImage());
 
 /// Pixel count per label value 0..max_label of `labels`.

@@ -94,8 +94,7 @@ Item choice(const std::string& name, std::vector<std::string> choices, const std
   it.set = [=](Config& c, const json& v) {
     if (!v.is_string()) fail(name, "expected one of " + range + ", got " + show(v));
     const std::string s = v.get<std::string>();
-    if (std::find(choices.begin(), choices.end(), s) == choices.end())
-      fail(name, "'" + s + "' is not one of " + range);
+    if (std::find(choices.begin(), choices.end(), s) == choices.end()) fail(name, "'" + s + "' is not one of " + range);
     ref(c) = s;
   };
   it.get = [=](const Config& c) { return json(ref(const_cast<Config&>(c))); };
@@ -110,9 +109,10 @@ std::vector<Item> items() {
     t.push_back(number("GT.DifferenceThreshold", "m", 0.0, 1.0, false,
                        "τ_GT: a depth decrease larger than this is a change",
                        [](Config& c) -> double& { return c.label.difference_threshold; }));
-    t.push_back(number("GT.PercThreshold", "fraction", 0.0, 1.0, false,
-                       "α_GT: a cluster goes to the new object when at least this share of its comparable pixels changed",
-                       [](Config& c) -> double& { return c.label.perc_threshold; }));
+    t.push_back(
+        number("GT.PercThreshold", "fraction", 0.0, 1.0, false,
+               "α_GT: a cluster goes to the new object when at least this share of its comparable pixels changed",
+               [](Config& c) -> double& { return c.label.perc_threshold; }));
     t.push_back(number("GT.MaxDist", "m", 0.0, 100.0, true, "d_max: only points with depth <= d_max are considered",
                        [](Config& c) -> double& { return c.label.max_dist; }));
     t.push_back(integer("GT.minConnectedComponentSize", "px", 0, 100000000,
@@ -158,9 +158,10 @@ std::vector<Item> items() {
     t.push_back(number("Bump.MaxRotation", "deg", 0.0, 90.0, false,
                        "largest rotation of a bumped object about the support's normal searched",
                        [](Config& c) -> double& { return c.label.bump.max_rotation_deg; }));
-    t.push_back(number("Bump.MinFit", "fraction", 0.0, 1.0, true,
-                       "share of the moved object's visible points (not hidden by a nearer surface) that must lie on the new surface",
-                       [](Config& c) -> double& { return c.label.bump.min_fit; }));
+    t.push_back(number(
+        "Bump.MinFit", "fraction", 0.0, 1.0, true,
+        "share of the moved object's visible points (not hidden by a nearer surface) that must lie on the new surface",
+        [](Config& c) -> double& { return c.label.bump.min_fit; }));
     t.push_back(number("Filter.OutlierDistance", "m", 0.0, 10.0, true,
                        "burst filter: samples farther than this from the pixel's median are rejected",
                        [](Config& c) -> double& { return c.filter.outlier_distance; }));
@@ -220,7 +221,8 @@ std::vector<Item> items() {
     t.push_back(number("Multimodal.MaxCurvatureRadius", "m", 0.0, 10.0, true,
                        "multimodal: curvature radii are clamped to this (flat surfaces get it)",
                        [](Config& c) -> double& { return c.cluster.multimodal.max_curvature_radius; }));
-    t.push_back(choice("Multimodal.Combine", {"max", "sum"}, "multimodal FUN: how the four normalized distances combine",
+    t.push_back(choice("Multimodal.Combine", {"max", "sum"},
+                       "multimodal FUN: how the four normalized distances combine",
                        [](Config& c) -> std::string& { return c.cluster.multimodal.combine; }));
     t.push_back(choice("Multimodal.Compare", {"mean", "border"},
                        "multimodal: compare colour, normal and curvature with the segment's mean or with the pixel "
@@ -235,8 +237,8 @@ std::vector<Item> items() {
     t.push_back(choice("Motion.Action", {"fail", "warn", "ignore"},
                        "what a detected camera motion does to the sequence",
                        [](Config& c) -> std::string& { return c.motion.action; }));
-    t.push_back(boolean("Output.Overlay", "write overlay/<stem>.png",
-                        [](Config& c) -> bool& { return c.output.overlay; }));
+    t.push_back(
+        boolean("Output.Overlay", "write overlay/<stem>.png", [](Config& c) -> bool& { return c.output.overlay; }));
     t.push_back(boolean("Output.Clusters", "write clusters/<stem>.png: the frame's clustering (id + 1 as 24-bit RGB)",
                         [](Config& c) -> bool& { return c.output.clusters; }));
     t.push_back(integer("Output.PngCompression", "", 0, 9, "zlib level of written PNGs (0 fastest, 9 smallest)",
@@ -244,7 +246,8 @@ std::vector<Item> items() {
     t.push_back(boolean("Output.Clouds",
                         "write clouds/<stem>.pcd: organized PointXYZRGBL cloud with the labels (binary compressed PCD)",
                         [](Config& c) -> bool& { return c.output.clouds; }));
-    t.push_back(boolean("Output.Meshes", "write meshes/<stem>.ply: triangle mesh of the depth with vertex colour and label",
+    t.push_back(boolean("Output.Meshes",
+                        "write meshes/<stem>.ply: triangle mesh of the depth with vertex colour and label",
                         [](Config& c) -> bool& { return c.output.meshes; }));
     t.push_back(number("Output.MeshMaxDepthJump", "m", 0.0, 100.0, true,
                        "meshes: no triangle whose three vertex depths differ by more than this",
@@ -354,8 +357,7 @@ void set_config_item(Config& config, const std::string& item, const std::string&
 
 void apply_config_assignment(Config& config, const std::string& assignment) {
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw ConfigError("--set '" + assignment + "': expected ITEM=VALUE");
+  if (eq == std::string::npos || eq == 0) throw ConfigError("--set '" + assignment + "': expected ITEM=VALUE");
   set_config_item(config, assignment.substr(0, eq), assignment.substr(eq + 1));
 }
 
@@ -365,8 +367,8 @@ std::string get_config_item(const Config& config, const std::string& item) {
 
 void validate_config(const Config& config) {
   if (config.cluster.vccs.seed_resolution < config.cluster.vccs.voxel_resolution)
-    fail("VCCS.SeedResolution", "must be >= VCCS.VoxelResolution (" +
-                                    std::to_string(config.cluster.vccs.voxel_resolution) + ")");
+    fail("VCCS.SeedResolution",
+         "must be >= VCCS.VoxelResolution (" + std::to_string(config.cluster.vccs.voxel_resolution) + ")");
   // Re-check every item through its setter: a struct filled by code (not by
   // JSON) gets the same validation.
   Config scratch = config;

@@ -50,8 +50,8 @@ class ObjectFit {
     Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
     const Eigen::Matrix3f r = Eigen::AngleAxisf(static_cast<float>(m.theta), n_).toRotationMatrix();
     t.linear() = r;
-    t.translation() = c_ - r * c_ + static_cast<float>(m.a) * e1_ + static_cast<float>(m.b) * e2_ +
-                      static_cast<float>(m.h) * n_;
+    t.translation() =
+        c_ - r * c_ + static_cast<float>(m.a) * e1_ + static_cast<float>(m.b) * e2_ + static_cast<float>(m.h) * n_;
     return t;
   }
 
@@ -109,7 +109,8 @@ class ObjectFit {
     const Best best = tbb::parallel_reduce(
         tbb::blocked_range<std::int64_t>(0, total, 64), Best{std::numeric_limits<std::int64_t>::min(), 0},
         [&](const tbb::blocked_range<std::int64_t>& r, Best acc) {
-          for (std::int64_t i = r.begin(); i != r.end(); ++i) acc = std::max(acc, Best{score(motion_at(i), stride), -i});
+          for (std::int64_t i = r.begin(); i != r.end(); ++i)
+            acc = std::max(acc, Best{score(motion_at(i), stride), -i});
           return acc;
         },
         [](const Best& x, const Best& y) { return std::max(x, y); });

@@ -209,16 +209,15 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
   return m;
 }
 
-LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth,
-                     const DepthImage& depth, const ClusterMap& clusters, const LabelConfig& label_config,
-                     const MotionConfig& motion_config, std::uint16_t k, const CameraIntrinsics& camera,
-                     const DepthImage& background_depth) {
+LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth, const DepthImage& depth,
+                     const ClusterMap& clusters, const LabelConfig& label_config, const MotionConfig& motion_config,
+                     std::uint16_t k, const CameraIntrinsics& camera, const DepthImage& background_depth) {
   if (k < 2) throw std::invalid_argument("label_step: frame index must be >= 2");
   require_same_size(previous_labels, depth, "label_step");
   LabelStep step;
-  step.changes = detect_changes(previous_depth, depth, label_config);                      // steps 1, 2
-  VoteResult votes = vote(clusters, step.changes, label_config);                           // step 3
-  BumpResult bumps;                                                                        // bumped objects
+  step.changes = detect_changes(previous_depth, depth, label_config);  // steps 1, 2
+  VoteResult votes = vote(clusters, step.changes, label_config);       // step 3
+  BumpResult bumps;                                                    // bumped objects
   if (label_config.bump.recover) {
     bumps = find_bumped_objects({previous_labels, previous_depth, depth, step.changes, camera}, label_config,
                                 label_config.bump);
@@ -229,7 +228,7 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
                                              label_config.connectivity);
   step.counters.insignificant = remove_insignificant_components(votes.object, previous_depth, depth, label_config);
   step.counters.grown_pixels = grow_object(votes.object, step.changes, previous_depth, depth, label_config);
-  step.labels = previous_labels;                                                           // step 5
+  step.labels = previous_labels;  // step 5
   update_labels(step.labels, votes.object, step.changes, k);
   apply_bumps(step.labels, bumps, previous_labels, depth, background_depth, label_config);
   step.counters.motion = check_motion(step.changes, votes.object, previous_labels, motion_config, bumps.moved);

@@ -53,8 +53,7 @@ std::optional<CameraIntrinsics> fit_intrinsics(const pcl::PointCloud<pcl::PointX
   c.fy = 1.0 / sv[0];
   c.cy = -sv[1] * c.fy;
   c.depth_scale = 0.001;
-  if (!std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) || !std::isfinite(c.cy))
-    return std::nullopt;
+  if (!std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) || !std::isfinite(c.cy)) return std::nullopt;
   return c;
 }
 
@@ -101,7 +100,8 @@ PcdFrame read_organized_pcd(const std::filesystem::path& file) {
   if (blob.width * static_cast<std::size_t>(blob.height) * blob.point_step > blob.data.size())
     throw InputError(name, "PCD data shorter than its header says");
   for (const pcl::PCLPointField& f : blob.fields) {
-    const std::size_t size = pcl::getFieldSize(f.datatype) * static_cast<std::size_t>(std::max<std::uint32_t>(f.count, 1));
+    const std::size_t size =
+        pcl::getFieldSize(f.datatype) * static_cast<std::size_t>(std::max<std::uint32_t>(f.count, 1));
     if (size == 0 || f.offset + size > blob.point_step)
       throw InputError(name, "PCD field '" + f.name + "' does not fit in a point (SIZE, TYPE, COUNT)");
   }

@@ -89,7 +89,7 @@ json frame_json(const FrameRecord& f) {
 }
 
 json camera_json(const CameraIntrinsics& c, const std::string& source) {
-  return json{{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"depth_scale", c.depth_scale},
+  return json{{"fx", c.fx},      {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"depth_scale", c.depth_scale},
               {"source", source}};
 }
 
@@ -167,10 +167,8 @@ std::string sequence_stats_json(const SequenceResult& r, const Config& config) {
     objects.push_back(o);
   }
   j["objects"] = objects;
-  j["totals"] = json{{"changed", changed},
-                     {"disturbed", disturbed},
-                     {"newly_defined", newly},
-                     {"cc_removed_pixels", cc_removed}};
+  j["totals"] =
+      json{{"changed", changed}, {"disturbed", disturbed}, {"newly_defined", newly}, {"cc_removed_pixels", cc_removed}};
   j["edits"] = edits_json(r.edits);
   j["warnings"] = r.warnings;
   json frames = json::array();
@@ -280,11 +278,8 @@ SequenceResult parse_sequence_stats(const std::string& text, const std::string& 
 std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options) {
   json j;
   const Provenance p = provenance();
-  j["gtbuild"] = json{{"version", p.version},
-                      {"git_commit", p.git_commit},
-                      {"pcl", p.pcl},
-                      {"opencv", p.opencv},
-                      {"tbb", p.tbb}};
+  j["gtbuild"] =
+      json{{"version", p.version}, {"git_commit", p.git_commit}, {"pcl", p.pcl}, {"opencv", p.opencv}, {"tbb", p.tbb}};
   json run;
   run["dataset"] = options.dataset.string();
   run["out"] = options.out.string();
@@ -294,7 +289,8 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   run["threads"] = r.threads;
   if (options.reference) run["reference"] = options.reference->string();
   if (options.shard) run["shard"] = std::to_string(options.shard->index) + "/" + std::to_string(options.shard->count);
-  run["sequences"] = json{{"built", r.built}, {"skipped", r.skipped}, {"removed", r.removed}, {"failed", r.failures.size()}};
+  run["sequences"] =
+      json{{"built", r.built}, {"skipped", r.skipped}, {"removed", r.removed}, {"failed", r.failures.size()}};
   run["notes"] = r.run_notes;
   run["time_per_stage_seconds"] = json{{"discover", r.times.discover},
                                        {"load", r.times.load},
@@ -363,9 +359,7 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   }
   json per_sequence = json::array();
   for (auto& [id, row] : per_sequence_rows) per_sequence.push_back(std::move(row));
-  j["sequences"] = json{{"found", r.sequences_found},
-                        {"complete", built},
-                        {"failed", r.failures.size()}};
+  j["sequences"] = json{{"found", r.sequences_found}, {"complete", built}, {"failed", r.failures.size()}};
   j["frames"] = frames;
   j["images_with_objects"] = images;
   j["objects_placed"] = objects_placed;
@@ -375,28 +369,23 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   j["objects_per_image"] = hist;
   std::int64_t b[5] = {0, 0, 0, 0, 0};
   for (std::int64_t s : sizes) b[s < 500 ? 0 : s < 1000 ? 1 : s < 5000 ? 2 : s < 20000 ? 3 : 4]++;
-  j["object_size_px"] = json{{"min", sizes.empty() ? 0 : *std::min_element(sizes.begin(), sizes.end())},
-                             {"p10", quantile(sizes, 0.1)},
-                             {"median", quantile(sizes, 0.5)},
-                             {"p90", quantile(sizes, 0.9)},
-                             {"max", sizes.empty() ? 0 : *std::max_element(sizes.begin(), sizes.end())},
-                             {"histogram", json{{"<500", b[0]},
-                                                {"500-1000", b[1]},
-                                                {"1000-5000", b[2]},
-                                                {"5000-20000", b[3]},
-                                                {">=20000", b[4]}}}};
+  j["object_size_px"] =
+      json{{"min", sizes.empty() ? 0 : *std::min_element(sizes.begin(), sizes.end())},
+           {"p10", quantile(sizes, 0.1)},
+           {"median", quantile(sizes, 0.5)},
+           {"p90", quantile(sizes, 0.9)},
+           {"max", sizes.empty() ? 0 : *std::max_element(sizes.begin(), sizes.end())},
+           {"histogram",
+            json{{"<500", b[0]}, {"500-1000", b[1]}, {"1000-5000", b[2]}, {"5000-20000", b[3]}, {">=20000", b[4]}}}};
   const double tp = total_px > 0 ? static_cast<double>(total_px) : 1.0;
   j["labelled_share"] = static_cast<double>(labelled_px) / tp;
   j["object_share"] = static_cast<double>(object_px) / tp;
   j["changed_pixels"] = changed;
   j["disturbed_pixels"] = disturbed;
   j["cc_removed_pixels"] = cc_removed;
-  j["edits"] = json{{"files", edit_files},
-                    {"edits", edits},
-                    {"applied", edits_applied},
-                    {"stale", edits_stale},
-                    {"pixels_changed", edit_pixels},
-                    {"stale_edits", stale_edits}};
+  j["edits"] = json{{"files", edit_files},           {"edits", edits},
+                    {"applied", edits_applied},      {"stale", edits_stale},
+                    {"pixels_changed", edit_pixels}, {"stale_edits", stale_edits}};
   json failures = json::array();
   for (const auto& f : r.failures) failures.push_back(json{{"sequence", f.id}, {"reason", f.message}});
   j["failures"] = failures;
@@ -423,13 +412,13 @@ std::string frames_csv(const BuildResult& r) {
     for (const FrameRecord& f : q.frames) {
       const FrameCounters& c = f.counters;
       char share[32];
-      std::snprintf(share, sizeof share, "%.6f",
-                    f.total_pixels > 0 ? static_cast<double>(labelled_pixels(f)) / static_cast<double>(f.total_pixels)
-                                       : 0.0);
+      std::snprintf(
+          share, sizeof share, "%.6f",
+          f.total_pixels > 0 ? static_cast<double>(labelled_pixels(f)) / static_cast<double>(f.total_pixels) : 0.0);
       s << csv_field(q.id) << ',' << csv_field(f.stem) << ',' << f.index << ',' << f.depth_source << ','
-        << c.changes.valid << ',' << c.changes.changed << ',' << c.changes.disturbed << ','
-        << c.changes.newly_defined << ',' << c.clusters << ',' << c.voting_clusters << ',' << c.cc.removed_pixels
-        << ',' << placed_pixels(f) << ',' << objects_visible(f) << ',' << share << '\n';
+        << c.changes.valid << ',' << c.changes.changed << ',' << c.changes.disturbed << ',' << c.changes.newly_defined
+        << ',' << c.clusters << ',' << c.voting_clusters << ',' << c.cc.removed_pixels << ',' << placed_pixels(f) << ','
+        << objects_visible(f) << ',' << share << '\n';
     }
   }
   return s.str();

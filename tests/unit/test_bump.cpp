@@ -77,8 +77,8 @@ TEST(Bump, ShiftedBoxKeepsItsLabelAndItsOldPlaceIsBackgroundAgain) {
   const DepthImage f1 = flat(W, H, kSupport);
   DepthImage f2 = f1, f3 = f1;
   paint(f2, 40, 40, 70, 70, kBox);
-  paint(f3, 46, 40, 76, 70, kBox);   // shifted by 6 px: 6 * 1.4 m / 131.25 px = 6.4 cm
-  paint(f3, 110, 40, 140, 70, kNew); // the new object
+  paint(f3, 46, 40, 76, 70, kBox);    // shifted by 6 px: 6 * 1.4 m / 131.25 px = 6.4 cm
+  paint(f3, 110, 40, 140, 70, kNew);  // the new object
   const BumpRun r = run(f1, f2, f3, config(true));
   ASSERT_EQ(count(r.s2, 2), 900);
   ASSERT_EQ(r.c3.bumps.size(), 1u);

@@ -84,8 +84,8 @@ struct Board {
 
 /// Small deterministic noise: a hash of the pixel and frame, uniform in [-1, 1].
 double noise(int u, int v, int frame) {
-  std::uint64_t x = (static_cast<std::uint64_t>(v) << 32) ^ static_cast<std::uint64_t>(u) ^
-                    (static_cast<std::uint64_t>(frame) << 52);
+  std::uint64_t x =
+      (static_cast<std::uint64_t>(v) << 32) ^ static_cast<std::uint64_t>(u) ^ (static_cast<std::uint64_t>(frame) << 52);
   x ^= x >> 33;
   x *= 0xff51afd7ed558ccdULL;
   x ^= x >> 33;
@@ -121,7 +121,7 @@ void render(const Scene& scene, const Object* object, int frame, DepthImage& dep
 
 struct Outcome {
   LabelImage labels;
-  double iou = 0.0;             ///< of label 2 against the truth
+  double iou = 0.0;  ///< of label 2 against the truth
   std::int64_t truth_pixels = 0;
 };
 
