@@ -22,6 +22,29 @@ struct ComponentFilterResult {
   std::int64_t removed_pixels = 0;
 };
 
+/// Clear from `mask` the components of `cc` (its components) for which
+/// `drop(c)` is true, in one pass; counts the kept and removed ones.
+template <class Drop>
+ComponentFilterResult remove_components_if(Mask& mask, const Components& cc, Drop&& drop) {
+  ComponentFilterResult r;
+  std::vector<char> gone(cc.sizes.size(), 0);
+  for (std::size_t c = 0; c < cc.sizes.size(); ++c) {
+    if (drop(c)) {
+      gone[c] = 1;
+      ++r.removed_components;
+      r.removed_pixels += cc.sizes[c];
+    } else {
+      ++r.kept_components;
+    }
+  }
+  if (r.removed_components == 0) return r;
+  std::uint8_t* m = mask.data();
+  const std::int32_t* id = cc.ids.data();
+  for (std::size_t i = 0; i < mask.size(); ++i)
+    if (id[i] >= 0 && gone[static_cast<std::size_t>(id[i])]) m[i] = 0;
+  return r;
+}
+
 /// Clear the components of `mask` smaller than `min_size` pixels.
 ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, int connectivity);
 

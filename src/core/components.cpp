@@ -54,21 +54,8 @@ ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size,
     for (std::size_t i = 0; i < mask.size(); ++i)
       if (id[i] >= 0 && z[i] > 0.0f) area[static_cast<std::size_t>(id[i])] += static_cast<double>(z[i]) * z[i] * inv;
   }
-  std::vector<char> drop(cc.sizes.size(), 0);
-  for (std::size_t c = 0; c < cc.sizes.size(); ++c) {
-    if (cc.sizes[c] < min_size || (by_area && area[c] < min_area)) {
-      drop[c] = 1;
-      ++r.removed_components;
-      r.removed_pixels += cc.sizes[c];
-    } else {
-      ++r.kept_components;
-    }
-  }
-  if (r.removed_components == 0) return r;
-  std::uint8_t* m = mask.data();
-  for (std::size_t i = 0; i < mask.size(); ++i)
-    if (id[i] >= 0 && drop[static_cast<std::size_t>(id[i])]) m[i] = 0;
-  return r;
+  return remove_components_if(mask, cc,
+                              [&](std::size_t c) { return cc.sizes[c] < min_size || (by_area && area[c] < min_area); });
 }
 
 }  // namespace gtbuild

@@ -84,25 +84,11 @@ ComponentFilterResult remove_insignificant_components(Mask& object, const DepthI
     std::nth_element(v.begin(), mid, v.end());
     return static_cast<double>(*mid);
   };
-  std::vector<char> drop(n, 0);
-  for (std::size_t c = 0; c < n; ++c) {
-    if (decrease[c].empty()) {
-      ++r.kept_components;
-      continue;
-    }
+  return remove_components_if(object, cc, [&](std::size_t c) {
+    if (decrease[c].empty()) return false;  // all newly defined: no evidence either way
     const double zc = median(z[c]);
-    if (median(decrease[c]) < config.min_significance * depth_noise_sigma(zc)) {
-      drop[c] = 1;
-      ++r.removed_components;
-      r.removed_pixels += cc.sizes[c];
-    } else {
-      ++r.kept_components;
-    }
-  }
-  if (r.removed_components == 0) return r;
-  for (std::size_t i = 0; i < object.size(); ++i)
-    if (cc.ids[i] >= 0 && drop[static_cast<std::size_t>(cc.ids[i])]) object[i] = 0;
-  return r;
+    return median(decrease[c]) < config.min_significance * depth_noise_sigma(zc);
+  });
 }
 
 std::int64_t grow_object(Mask& object, const Changes& changes, const DepthImage& previous_depth,
