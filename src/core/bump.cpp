@@ -139,7 +139,7 @@ class ObjectFit {
 /// Normal of the support under object j: a plane fitted to the background
 /// pixels around j's bounding box (iteratively re-fitted to the points near
 /// the plane), oriented towards the camera. Falls back to the camera's up.
-Eigen::Vector3f support_normal(const BumpInputs& in, std::uint16_t j, int u0, int v0, int u1, int v1) {
+Eigen::Vector3f support_normal(const BumpInputs& in, int u0, int v0, int u1, int v1) {
   const int margin = std::max(10, std::max(u1 - u0, v1 - v0) / 3);
   const int ua = std::max(0, u0 - margin), ub = std::min(in.depth.width() - 1, u1 + margin);
   // The lower half of the box and below it: the support the object rests on
@@ -151,7 +151,6 @@ Eigen::Vector3f support_normal(const BumpInputs& in, std::uint16_t j, int u0, in
       const float z = in.previous_depth(u, v);
       if (z > 0.0f && in.previous_labels(u, v) == kLabelBackground) pts.push_back(in.camera.unproject(u, v, z));
     }
-  (void)j;
   const Eigen::Vector3f fallback(0.0f, -1.0f, 0.0f);
   if (pts.size() < 30) return fallback;
   std::vector<char> use(pts.size(), 1);
@@ -224,7 +223,7 @@ BumpResult find_bumped_objects(const BumpInputs& in, const LabelConfig& label_co
       continue;
     }
     const Eigen::Vector3f centroid = (sum / static_cast<double>(pts.size())).cast<float>();
-    const Eigen::Vector3f normal = support_normal(in, j, u0, v0, u1, v1);
+    const Eigen::Vector3f normal = support_normal(in, u0, v0, u1, v1);
     const ObjectFit fit(pts, centroid, normal, in.depth, in.camera, label_config);
 
     // Coarse to fine: 1 cm and 3° steps on a subsample, then 2.5 mm and 1° on all points.

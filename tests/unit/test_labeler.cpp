@@ -30,7 +30,8 @@ ClusterMap pixel_clusters(const DepthImage& d, double dmax) {
 }
 
 /// Run Algorithm 1 with the pixel method over `frames`; returns S_K.
-LabelImage run(const std::vector<DepthImage>& frames, const LabelConfig& cfg, std::vector<FrameCounters>* out = nullptr) {
+LabelImage run(const std::vector<DepthImage>& frames, const LabelConfig& cfg,
+               std::vector<FrameCounters>* out = nullptr) {
   MotionConfig motion;
   motion.action = "ignore";
   LabelImage s = first_labels(classify_first(frames[0], cfg));
@@ -45,8 +46,8 @@ LabelImage run(const std::vector<DepthImage>& frames, const LabelConfig& cfg, st
 
 TEST(Labeler, FirstFrameIsBackgroundOnValidPixels) {
   DepthImage d = flat(W, H, 1.5f);
-  paint(d, 0, 0, 5, 5, 0.0f);   // undefined
-  paint(d, 10, 0, 15, 5, 2.5f); // beyond d_max
+  paint(d, 0, 0, 5, 5, 0.0f);    // undefined
+  paint(d, 10, 0, 15, 5, 2.5f);  // beyond d_max
   const LabelImage s = first_labels(classify_first(d, test::report_rules()));
   EXPECT_EQ(count(s, 0), 50);
   EXPECT_EQ(count(s, 1), W * H - 50);
@@ -74,9 +75,9 @@ TEST(Labeler, LaterObjectOccludesEarlierOne) {
   DepthImage f3 = f2;
   paint(f3, 20, 15, 40, 35, 1.0f);  // in front of object 2 and of the background
   const LabelImage s = run({f1, f2, f3}, small_cc());
-  EXPECT_EQ(s(15, 12), 2);          // object 2 where not occluded
-  EXPECT_EQ(s(25, 20), 3);          // occluded part of object 2 is object 3 now
-  EXPECT_EQ(s(35, 30), 3);          // object 3 over background
+  EXPECT_EQ(s(15, 12), 2);  // object 2 where not occluded
+  EXPECT_EQ(s(25, 20), 3);  // occluded part of object 2 is object 3 now
+  EXPECT_EQ(s(35, 30), 3);  // object 3 over background
   EXPECT_EQ(count(s, 3), 20 * 20);
   EXPECT_EQ(count(s, 2), 20 * 15 - 10 * 10);
 }
@@ -84,8 +85,8 @@ TEST(Labeler, LaterObjectOccludesEarlierOne) {
 TEST(Labeler, UndefinedPixelsAreNone) {
   DepthImage f1 = flat(W, H, 1.5f), f2 = f1;
   paint(f2, 10, 10, 30, 25, 1.2f);
-  paint(f2, 0, 40, 64, 48, 0.0f);   // a band that became undefined
-  paint(f1, 40, 0, 50, 5, 0.0f);    // undefined before, defined (unchanged background) now
+  paint(f2, 0, 40, 64, 48, 0.0f);  // a band that became undefined
+  paint(f1, 40, 0, 50, 5, 0.0f);   // undefined before, defined (unchanged background) now
   const LabelImage s = run({f1, f2}, small_cc());
   EXPECT_EQ(s(5, 45), 0);
   // Newly defined pixels: not changed under the report's rule, S_{k-1} was 0 there.
@@ -121,8 +122,8 @@ TEST(Labeler, MaxDistanceCut) {
 TEST(Labeler, DisturbedPixelsGetNone) {
   DepthImage f1 = flat(W, H, 1.5f), f2 = f1;
   paint(f2, 10, 10, 30, 25, 1.2f);
-  DepthImage f3 = f1;              // object 2 removed again: depth increases there
-  paint(f3, 40, 30, 50, 40, 1.3f); // and object 3 placed elsewhere
+  DepthImage f3 = f1;               // object 2 removed again: depth increases there
+  paint(f3, 40, 30, 50, 40, 1.3f);  // and object 3 placed elsewhere
   std::vector<FrameCounters> c;
   const LabelImage s = run({f1, f2, f3}, small_cc(), &c);
   EXPECT_EQ(count(s, 2), 0);
@@ -135,8 +136,8 @@ TEST(Labeler, DisturbedPixelsGetNone) {
 TEST(Labeler, ThresholdIsStrictAtExactlyTau) {
   // 16-bit mm depths: a change of exactly 10 mm is not larger than τ = 10 mm.
   DepthImage f1 = flat(W, H, 1.500f), f2 = f1;
-  paint(f2, 0, 0, 20, 20, 1.490f);  // -10 mm
-  paint(f2, 30, 0, 50, 20, 1.489f); // -11 mm
+  paint(f2, 0, 0, 20, 20, 1.490f);   // -10 mm
+  paint(f2, 30, 0, 50, 20, 1.489f);  // -11 mm
   LabelConfig cfg = small_cc();
   const LabelImage s = run({f1, f2}, cfg);
   EXPECT_EQ(s(5, 5), 1);
@@ -150,7 +151,7 @@ TEST(Labeler, DepthDependentThreshold) {
   paint(f2, 40, 0, 60, 20, 2.985f);  // 15 mm nearer at 3 m
   LabelConfig cfg = small_cc();
   cfg.max_dist = 4.0;
-  cfg.depth_quadratic = 0.001;       // τ(1 m) = 11 mm, τ(3 m) = 19 mm
+  cfg.depth_quadratic = 0.001;  // τ(1 m) = 11 mm, τ(3 m) = 19 mm
   const LabelImage s = run({f1, f2}, cfg);
   EXPECT_EQ(s(5, 5), 2);
   EXPECT_EQ(s(45, 5), 1);
@@ -174,8 +175,8 @@ TEST(Labeler, SmallComponentsAreRemoved) {
 
 TEST(Labeler, DiagonalNeighboursJoinOnlyWithEightConnectivity) {
   DepthImage f1 = flat(W, H, 1.5f), f2 = f1;
-  paint(f2, 0, 0, 6, 6, 1.2f);   // 36 px
-  paint(f2, 6, 6, 12, 12, 1.2f); // 36 px touching at a corner
+  paint(f2, 0, 0, 6, 6, 1.2f);    // 36 px
+  paint(f2, 6, 6, 12, 12, 1.2f);  // 36 px touching at a corner
   LabelConfig cfg = test::report_rules();
   cfg.min_component_size = 50;
   EXPECT_EQ(count(run({f1, f2}, cfg), 2), 72);
@@ -223,7 +224,7 @@ TEST(Labeler, VotingClusterTakesItsNewlyDefinedPixels) {
   // A cluster of 10 comparable pixels (9 changed) and 5 pixels undefined in k-1.
   DepthImage f1 = flat(W, H, 1.5f), f2 = f1;
   for (int u = 0; u < 15; ++u) f2(u, 0) = 1.2f;
-  f2(0, 0) = 1.5f;                              // one comparable pixel unchanged
+  f2(0, 0) = 1.5f;                                // one comparable pixel unchanged
   for (int u = 10; u < 15; ++u) f1(u, 0) = 0.0f;  // newly defined
   ClusterMap m;
   m.ids = Image<std::int32_t>(W, H, -1);
@@ -243,7 +244,7 @@ TEST(Labeler, CameraMotionIsDetected) {
   DepthImage f1(W, H), f2(W, H);
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
-      f1(u, v) = 1.0f + 0.02f * static_cast<float>(u % 8);  // a ridged surface
+      f1(u, v) = 1.0f + 0.02f * static_cast<float>(u % 8);        // a ridged surface
       f2(u, v) = 1.0f + 0.02f * static_cast<float>((u + 1) % 8);  // shifted by one pixel
     }
   LabelConfig cfg = small_cc();
@@ -297,5 +298,85 @@ TEST(Labeler, BumpedObjectIsNotCameraMotion) {
   const LabelStep m = label_step(b1, g1, g2, pixel_clusters(g2, 2.0), cfg, motion, 2);
   EXPECT_TRUE(m.counters.motion.moved);
 }
+}  // namespace
+}  // namespace gtbuild
+
+namespace gtbuild {
+namespace {
+
+TEST(Labeler, GrowthTakesTheRimBelowTauButNotDetachedShallowChanges) {
+  // A box 30 mm nearer with a rim 6 mm nearer around it (where it meets the
+  // support); elsewhere a patch 6 mm nearer that touches nothing changed.
+  DepthImage f1 = test::flat(W, H, 1.5f), f2 = f1;
+  test::paint(f2, 8, 8, 22, 22, 1.494f);    // rim: 6 mm, below τ = 10 mm
+  test::paint(f2, 10, 10, 20, 20, 1.47f);   // box: 30 mm
+  test::paint(f2, 40, 10, 50, 20, 1.494f);  // detached 6 mm patch
+  LabelConfig cfg = small_cc();
+  const LabelImage plain = run({f1, f2}, cfg);
+  EXPECT_EQ(count(plain, 2), 100);
+  cfg.grow_threshold = 0.004;
+  std::vector<FrameCounters> c;
+  const LabelImage grown = run({f1, f2}, cfg, &c);
+  EXPECT_EQ(count(grown, 2), 14 * 14);  // box and rim
+  EXPECT_EQ(c[0].grown_pixels, 14 * 14 - 100);
+  EXPECT_EQ(grown(45, 15), 1);  // the detached patch is not grown into
+  cfg.grow_threshold = 0.007;   // above the rim's change: nothing to grow into
+  EXPECT_EQ(count(run({f1, f2}, cfg), 2), 100);
+}
+
+TEST(Labeler, LastObservationKeepsTheLabelOfAPixelThatDroppedOut) {
+  // Object 2 placed in frame 2; in frame 3 a pixel block of it has no depth, in
+  // frame 4 it is back at the same depth, and object 4 is placed elsewhere.
+  DepthImage f1 = test::flat(W, H, 1.5f), f2 = f1;
+  test::paint(f2, 10, 10, 20, 20, 1.2f);
+  DepthImage f3 = f2;
+  test::paint(f3, 12, 12, 16, 16, 0.0f);  // dropout of 16 px
+  test::paint(f3, 40, 10, 50, 20, 1.3f);  // object 3
+  DepthImage f4 = f3;
+  test::paint(f4, 12, 12, 16, 16, 1.2f);  // back
+  test::paint(f4, 40, 30, 50, 40, 1.3f);  // object 4
+  LabelConfig cfg = small_cc();
+  cfg.newly_defined_changed = true;
+  MotionConfig motion;
+  motion.action = "ignore";
+  auto label_all = [&](bool fill) {
+    LabelImage s = first_labels(classify_first(f1, cfg));
+    LastObservation last;
+    last.update(s, f1);
+    const std::vector<const DepthImage*> frames{&f1, &f2, &f3, &f4};
+    for (std::size_t i = 1; i < frames.size(); ++i) {
+      const LabelStep step =
+          label_step(fill ? last.labels : s, fill ? last.depth : *frames[i - 1], *frames[i],
+                     pixel_clusters(*frames[i], cfg.max_dist), cfg, motion, static_cast<std::uint16_t>(i + 1));
+      s = step.labels;
+      last.update(s, *frames[i]);
+    }
+    return s;
+  };
+  // Without the last observation the returning block is "newly defined" and,
+  // counted as changed, goes to object 4.
+  EXPECT_EQ(label_all(false)(13, 13), 4);
+  const LabelImage filled = label_all(true);
+  EXPECT_EQ(filled(13, 13), 2);
+  EXPECT_EQ(count(filled, 2), 100);
+  EXPECT_EQ(count(filled, 4), 100);
+}
+
+TEST(Labeler, LastObservationRecordsOnlyDefinedPixels) {
+  LastObservation last;
+  LabelImage s1(3, 1, 1);
+  DepthImage d1 = test::flat(3, 1, 1.0f);
+  last.update(s1, d1);
+  LabelImage s2(3, 1, 2);
+  s2[1] = 0;
+  DepthImage d2 = test::flat(3, 1, 0.9f);
+  d2[1] = 0.0f;  // undefined: keeps frame 1's observation
+  last.update(s2, d2);
+  EXPECT_EQ(last.labels[0], 2);
+  EXPECT_FLOAT_EQ(last.depth[0], 0.9f);
+  EXPECT_EQ(last.labels[1], 1);
+  EXPECT_FLOAT_EQ(last.depth[1], 1.0f);
+}
+
 }  // namespace
 }  // namespace gtbuild
