@@ -10,8 +10,15 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <cmath>
+#include <fstream>
 #include <limits>
+#include <locale>
+#include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "gtbuild/errors.hpp"
 #include "gtbuild/image_io.hpp"
@@ -23,6 +30,102 @@ bool has_field(const pcl::PCLPointCloud2& c, const std::string& name) {
   for (const auto& f : c.fields)
     if (f.name == name) return true;
   return false;
+}
+
+/// Validates a PCD header before PCL sees the file. PCL 1.13's readHeader
+/// matches keywords by prefix, accepts them repeated and in any order, reads on
+/// past DATA, and allocates POINTS x point size bytes as soon as it meets
+/// POINTS; fuzzing found headers that make it allocate gigabytes, leave
+/// row_step inconsistent with point_step, or trip a heap error inside PCL's
+/// ASCII reader. So the header must be the one the PCD format defines: each
+/// keyword once, in the order FIELDS SIZE TYPE COUNT WIDTH HEIGHT VIEWPOINT
+/// POINTS DATA (VERSION first), and declare no more points than the file can
+/// hold.
+void check_header(const std::filesystem::path& file, const std::string& name) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(name, "cannot open PCD file");
+  std::error_code ec;
+  const auto file_size = std::filesystem::file_size(file, ec);
+  if (ec) throw InputError(name, "cannot stat PCD file: " + ec.message());
+  auto fail = [&](const std::string& why) { return InputError(name, "not a readable PCD file (bad header): " + why); };
+
+  static constexpr std::array<const char*, 10> kKeywords = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
+                                                            "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  auto rank_of = [](const std::string& word) -> int {
+    if (word == "COLUMNS") return 1;  // the old name of FIELDS
+    for (std::size_t i = 0; i < kKeywords.size(); ++i)
+      if (word == kKeywords[i]) return static_cast<int>(i);
+    return -1;
+  };
+  auto pcl_would_take = [](const std::string& word) {  // PCL's prefix match
+    for (const char* k : kKeywords)
+      if (word.rfind(k, 0) == 0) return true;
+    return word.rfind("COLUMNS", 0) == 0;
+  };
+  unsigned long long points = 0;
+  std::vector<unsigned long long> sizes, counts;
+  std::size_t fields = 0;
+  bool compressed = false;
+  int last_rank = -1;
+  std::string line;
+  for (std::size_t line_no = 1; std::getline(in, line); ++line_no) {
+    std::istringstream tokens(line);
+    tokens.imbue(std::locale::classic());
+    std::string keyword, token;
+    if (!(tokens >> keyword) || keyword[0] == '#') continue;  // empty line, comment
+    const int rank = rank_of(keyword);
+    const std::string where = "line " + std::to_string(line_no) + " ('" + keyword + "')";
+    if (rank < 0) {
+      if (pcl_would_take(keyword)) throw fail(where + ": not a PCD keyword");
+      break;  // the data
+    }
+    if (rank == last_rank) throw fail(where + ": keyword repeated");
+    if (rank < last_rank)
+      throw fail(where + ": out of order (VERSION FIELDS SIZE TYPE COUNT WIDTH HEIGHT VIEWPOINT POINTS DATA)");
+    last_rank = rank;
+    auto numbers = [&](std::vector<unsigned long long>& into) {
+      while (tokens >> token) {
+        unsigned long long v = 0;
+        const auto [end, err] = std::from_chars(token.data(), token.data() + token.size(), v);
+        if (err != std::errc() || end != token.data() + token.size())
+          throw fail(where + ": '" + token + "' is not a non-negative integer");
+        into.push_back(v);
+      }
+    };
+    const std::string_view word = kKeywords[static_cast<std::size_t>(rank)];
+    if (word == "FIELDS") {
+      while (tokens >> token) ++fields;
+    } else if (word == "SIZE") {
+      numbers(sizes);
+    } else if (word == "COUNT") {
+      numbers(counts);
+    } else if (word == "POINTS") {
+      std::vector<unsigned long long> n;
+      numbers(n);
+      if (n.size() != 1) throw fail(where + ": needs one number");
+      points = n[0];
+    } else if (word == "DATA") {
+      compressed = tokens >> token && token == "binary_compressed";
+    }
+  }
+  if (last_rank != static_cast<int>(kKeywords.size()) - 1) throw fail("no DATA line");
+  if ((!sizes.empty() && sizes.size() != fields) || (!counts.empty() && counts.size() != fields))
+    throw fail("SIZE and COUNT need one value per field of FIELDS (" + std::to_string(fields) + ")");
+  unsigned long long point_size = 0;
+  for (std::size_t i = 0; i < fields; ++i) {
+    const unsigned long long size = sizes.empty() ? 4 : sizes[i], count = counts.empty() ? 1 : counts[i];
+    if (size > 8 || count > 65536 || (point_size += size * count) > 65536)
+      throw fail("a point larger than 64 KiB (SIZE x COUNT)");
+  }
+  if (points > static_cast<unsigned long long>(kMaxImagePixels))
+    throw fail(std::to_string(points) + " POINTS, more than the size limit");
+  // Binary data holds the point bytes themselves, ASCII at least two
+  // characters per value of up to 8 bytes, and LZF (binary_compressed) expands
+  // by less than 100x.
+  const unsigned long long expansion = compressed ? 128 : 8;
+  if (points * point_size > expansion * file_size + 4096)
+    throw fail(std::to_string(points) + " POINTS of " + std::to_string(point_size) + " bytes, more than a file of " +
+               std::to_string(file_size) + " bytes can hold");
 }
 
 /// Fit x/z = (u - cx)/fx and y/z = (v - cy)/fy by least squares over the
@@ -64,6 +167,7 @@ PcdFrame read_organized_pcd(const std::filesystem::path& file) {
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
   // Check the header first: size limits before PCL allocates the points.
+  check_header(file, name);
   {
     pcl::PCLPointCloud2 header;
     Eigen::Vector4f origin;
@@ -97,7 +201,13 @@ PcdFrame read_organized_pcd(const std::filesystem::path& file) {
   if (blob.width == 0 || blob.height <= 1)
     throw InputError(name, "PCD cloud of " + std::to_string(blob.width) + "x" + std::to_string(blob.height) +
                                " points is empty or not organized (WIDTH and HEIGHT)");
-  if (blob.width * static_cast<std::size_t>(blob.height) * blob.point_step > blob.data.size())
+  // PCL addresses rows by row_step, which it computes at the WIDTH line: a
+  // header that redefined FIELDS or COUNT after WIDTH would leave it
+  // inconsistent with point_step (check_header rejects such headers; this is
+  // the second line of defence).
+  if (blob.width * static_cast<std::size_t>(blob.height) * blob.point_step > blob.data.size() ||
+      blob.row_step != blob.width * static_cast<std::size_t>(blob.point_step) ||
+      blob.row_step * static_cast<std::size_t>(blob.height) > blob.data.size())
     throw InputError(name, "PCD data shorter than its header says");
   for (const pcl::PCLPointField& f : blob.fields) {
     const std::size_t size =
