@@ -26,7 +26,7 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
-all=(edits config_json config_set camera_json image frame pcd stats_json manifest coco shard shard_stats eval)
+all=(edits config_json config_set camera_json image frame pcd stats_json manifest coco shard shard_stats eval sweep_grid)
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 
 BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}

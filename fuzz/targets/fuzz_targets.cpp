@@ -3,28 +3,30 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 
 #include "app/cli_common.hpp"
+#include "gtbuild/coco.hpp"
 #include "gtbuild/config_io.hpp"
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/edits.hpp"
 #include "gtbuild/edits_io.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/evaluate.hpp"
-#include "gtbuild/coco.hpp"
 #include "gtbuild/files.hpp"
 #include "gtbuild/frame_loader.hpp"
 #include "gtbuild/image_io.hpp"
 #include "gtbuild/manifest.hpp"
 #include "gtbuild/pcd_io.hpp"
+#include "gtbuild/sweep.hpp"
 #include "pipeline/pipeline_internal.hpp"
 
 namespace gtbuild::fuzz {
@@ -50,17 +52,27 @@ void check_input_error(const InputError& e, const std::string& file) {
 
 /// A scratch directory for the targets whose parser reads a path; removed at exit.
 /// (Test code: one per process is what a fuzzer run needs.)
-const fs::path& scratch() {
-  static const fs::path dir = [] {
+/// A temporary directory for the files a target writes, removed at exit.
+struct ScratchDir {
+  fs::path path;
+  ScratchDir() {
     std::string tmpl = (fs::temp_directory_path() / "gtbuild-fuzz-XXXXXX").string();
     if (!::mkdtemp(tmpl.data())) bug("mkdtemp failed");
-    std::atexit([] {
-      std::error_code ec;
-      fs::remove_all(scratch(), ec);
-    });
-    return fs::path(tmpl);
-  }();
-  return dir;
+    path = tmpl;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+};
+
+// (An atexit handler registered while the path was being initialised ran after
+// the path was destroyed: a use after free at exit that valgrind found.)
+const fs::path& scratch() {
+  static const ScratchDir dir;
+  return dir.path;
 }
 
 void write_bytes(const fs::path& file, const std::uint8_t* data, std::size_t size) {
@@ -568,6 +580,60 @@ void fuzz_shard_stats(const std::uint8_t* data, std::size_t size) {
   }
 }
 
+void fuzz_sweep_grid(const std::uint8_t* data, std::size_t size) {
+  // One --grid ITEM=V1,V2,... per line; the axes that parse are expanded over
+  // the defaults like `gtbuild sweep` does.
+  const std::string text = text_of(data, size);
+  std::vector<GridAxis> axes;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string arg = text.substr(start, end - start);
+    start = end + 1;
+    if (arg.find('\0') != std::string::npos) continue;  // not expressible as a command-line argument
+    try {
+      GridAxis axis = parse_grid_axis(arg);
+      require(!axis.item.empty() && !axis.values.empty(), "parse_grid_axis returned an empty axis for: " + arg);
+      for (const std::string& v : axis.values) {
+        require(!v.empty() && v.front() != ' ' && v.back() != ' ', "grid value not trimmed: '" + v + "'");
+        Config c;
+        set_config_item(c, axis.item, v);  // a value the parser accepted is one the item takes
+      }
+      axes.push_back(std::move(axis));
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      require(!msg.empty() && (msg.rfind("--grid '", 0) == 0 || msg.find(": ") != std::string::npos),
+              "grid error names neither the argument nor the item: " + msg);
+    } catch (const FuzzBug&) {
+      throw;
+    } catch (const std::exception& e) {
+      bug(std::string("parse_grid_axis threw ") + e.what());
+    }
+  }
+  if (axes.empty()) return;
+  std::size_t product = 1;
+  for (const GridAxis& a : axes) product = std::min<std::size_t>(product * a.values.size(), 1u << 20);
+  if (product > 256) return;  // expansion is linear in the points; keep each input fast
+  try {
+    const std::vector<SweepPoint> points = expand_grid(Config{}, axes, true);
+    require(points.size() == product, "expand_grid gave " + std::to_string(points.size()) +
+                                          " points for a product of " + std::to_string(product));
+    std::set<std::string> names;
+    for (const SweepPoint& p : points) {
+      require(names.insert(p.name).second, "two sweep points named " + p.name);
+      require(p.values.size() == axes.size(), "a sweep point without a value per axis");
+      validate_config(p.config);
+    }
+  } catch (const ConfigError& e) {
+    require(std::string(e.what()).size() > 0, "empty expand_grid error");
+  } catch (const FuzzBug&) {
+    throw;
+  } catch (const std::exception& e) {
+    bug(std::string("expand_grid threw ") + e.what());
+  }
+}
+
 std::vector<TargetInfo> all_targets() {
   return {
       {"edits", fuzz_edits, "parse_edit_file, validate_edit_frames/pixels, then apply_edits (src/io/edits_io.cpp)"},
@@ -582,6 +648,8 @@ std::vector<TargetInfo> all_targets() {
       {"eval", fuzz_eval, "run_eval on a reference + labels tree (src/pipeline/evaluate.cpp)"},
       {"frame", fuzz_frame, "load_frame: depth/, filtered/, a raw/ burst or a PCD, with rgb (src/io/frame_loader.cpp)"},
       {"coco", fuzz_coco, "a sequence's coco.json read back by corpus_coco_json (src/pipeline/coco.cpp)"},
+      {"sweep_grid", fuzz_sweep_grid,
+       "--grid ITEM=V1,V2,...: parse_grid_axis, then expand_grid (src/pipeline/sweep.cpp)"},
       {"shard_stats", fuzz_shard_stats, "shard 0's dataset_stats.json read by merge: shard_build_options (merge.cpp)"},
   };
 }

@@ -10,7 +10,7 @@ namespace gtbuild {
 
 struct Components {
   Image<std::int32_t> ids;          ///< component id per pixel, -1 outside the mask; ids in row-major first-pixel order
-  std::vector<std::int64_t> sizes;  ///< pixel count per component
+  std::vector<std::int64_t> sizes;  ///< pixel count per component; 0: removed by a filter (pixels cleared, id kept)
 };
 
 /// Components of the non-zero pixels of `mask` (connectivity 4 or 8).
@@ -23,16 +23,20 @@ struct ComponentFilterResult {
 };
 
 /// Clear from `mask` the components of `cc` (its components) for which
-/// `drop(c)` is true, in one pass; counts the kept and removed ones.
+/// `drop(c)` is true, in one pass; counts the kept and removed ones. A removed
+/// component gets size 0 in `cc`, so that the next filter can reuse the same
+/// labelling (removing whole components splits no other) and skips it.
 template <class Drop>
-ComponentFilterResult remove_components_if(Mask& mask, const Components& cc, Drop&& drop) {
+ComponentFilterResult remove_components_if(Mask& mask, Components& cc, Drop&& drop) {
   ComponentFilterResult r;
   std::vector<char> gone(cc.sizes.size(), 0);
   for (std::size_t c = 0; c < cc.sizes.size(); ++c) {
+    if (cc.sizes[c] == 0) continue;  // removed by an earlier filter
     if (drop(c)) {
       gone[c] = 1;
       ++r.removed_components;
       r.removed_pixels += cc.sizes[c];
+      cc.sizes[c] = 0;
     } else {
       ++r.kept_components;
     }
@@ -57,5 +61,10 @@ inline double pixel_area(double z, double fx, double fy) { return z * z / (fx * 
 /// depth count nothing). `min_area` <= 0: pixels only.
 ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, double min_area,
                                               const Image<float>& depth, double fx, double fy, int connectivity);
+
+/// The same on `cc`, the components of `mask` (connected_components, perhaps
+/// already filtered): removed components get size 0 in `cc`.
+ComponentFilterResult remove_small_components(Mask& mask, Components& cc, std::int64_t min_size, double min_area,
+                                              const Image<float>& depth, double fx, double fy);
 
 }  // namespace gtbuild

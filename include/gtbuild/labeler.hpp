@@ -42,6 +42,11 @@ std::int64_t grow_object(Mask& object, const Changes& changes, const DepthImage&
 ComponentFilterResult remove_insignificant_components(Mask& object, const DepthImage& previous_depth,
                                                       const DepthImage& depth, const LabelConfig& config);
 
+/// The same on `cc`, the components of `object` as left by the size filter
+/// (label_step labels the new object once for both filters).
+ComponentFilterResult remove_insignificant_components(Mask& object, Components& cc, const DepthImage& previous_depth,
+                                                      const DepthImage& depth, const LabelConfig& config);
+
 /// Step 5: S_k = S_{k-1}; new object <- k; disturbed <- 0; not valid <- 0.
 void update_labels(LabelImage& labels, const Mask& object, const Changes& changes, std::uint16_t k);
 

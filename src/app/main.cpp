@@ -1,8 +1,8 @@
 // gtbuild command line: subcommands parse arguments into config structs and
 // call the pipeline. No labelling logic lives here.
-#include <opencv2/core.hpp>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
+#include <opencv2/core.hpp>
 
 #include <cstdio>
 
@@ -19,8 +19,8 @@ using namespace gtbuild::cli;
 namespace {
 void print_version() {
   const Provenance p = provenance();
-  std::printf("gtbuild %s\ncommit %s\nbuilt with PCL %s, OpenCV %s, TBB %s\n", p.version.c_str(),
-              p.git_commit.c_str(), p.pcl.c_str(), p.opencv.c_str(), p.tbb.c_str());
+  std::printf("gtbuild %s\ncommit %s\nbuilt with PCL %s, OpenCV %s, TBB %s\n", p.version.c_str(), p.git_commit.c_str(),
+              p.pcl.c_str(), p.opencv.c_str(), p.tbb.c_str());
 }
 }  // namespace
 
@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   bool version = false;
   app.add_flag("--version", version, "print version, git commit and library versions");
   app.add_option("--threads", global.threads, "worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 4096, "0 (all cores) to 4096"));
   app.add_flag("--quiet,-q", global.quiet, "no progress line or summary on stderr");
   app.fallthrough();  // global options may also follow the subcommand
 

@@ -32,17 +32,17 @@ ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size,
 
 ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, double min_area,
                                               const Image<float>& depth, double fx, double fy, int connectivity) {
+  Components cc = connected_components(mask, connectivity);
+  return remove_small_components(mask, cc, min_size, min_area, depth, fx, fy);
+}
+
+ComponentFilterResult remove_small_components(Mask& mask, Components& cc, std::int64_t min_size, double min_area,
+                                              const Image<float>& depth, double fx, double fy) {
+  require_same_size(mask, cc.ids, "remove_small_components");
   const bool by_area = min_area > 0.0;
   if (by_area) {
     require_same_size(mask, depth, "remove_small_components");
     if (!(fx > 0.0 && fy > 0.0)) throw std::invalid_argument("remove_small_components: focal lengths must be > 0");
-  }
-  ComponentFilterResult r;
-  const Components cc = connected_components(mask, connectivity);
-  if (min_size <= 1 && !by_area) {
-    // Every component has at least one pixel: nothing to remove, but count them.
-    r.kept_components = static_cast<std::int32_t>(cc.sizes.size());
-    return r;
   }
   const std::int32_t* id = cc.ids.data();
   std::vector<double> area;
@@ -54,6 +54,7 @@ ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size,
     for (std::size_t i = 0; i < mask.size(); ++i)
       if (id[i] >= 0 && z[i] > 0.0f) area[static_cast<std::size_t>(id[i])] += static_cast<double>(z[i]) * z[i] * inv;
   }
+  // min_size <= 1 without an area: every component stays, counted.
   return remove_components_if(mask, cc,
                               [&](std::size_t c) { return cc.sizes[c] < min_size || (by_area && area[c] < min_area); });
 }

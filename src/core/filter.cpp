@@ -19,8 +19,8 @@ DepthImage filter_burst(const std::vector<DepthImage>& burst, const FilterConfig
   const int w = burst.front().width();
   const int h = burst.front().height();
   const std::size_t n = burst.size();
-  const std::size_t min_count =
-      std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(config.min_valid_fraction * static_cast<double>(n) - 1e-9)));
+  const std::size_t min_count = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::ceil(config.min_valid_fraction * static_cast<double>(n) - 1e-9)));
   const float max_dev = static_cast<float>(config.outlier_distance);
   DepthImage out(w, h, 0.0f);
 

@@ -66,16 +66,22 @@ VoteResult vote(const ClusterMap& clusters, const Changes& changes, const LabelC
 
 ComponentFilterResult remove_insignificant_components(Mask& object, const DepthImage& previous_depth,
                                                       const DepthImage& depth, const LabelConfig& config) {
-  ComponentFilterResult r;
-  if (!(config.min_significance > 0.0)) return r;
+  if (!(config.min_significance > 0.0)) return {};
+  Components cc = connected_components(object, config.connectivity);
+  return remove_insignificant_components(object, cc, previous_depth, depth, config);
+}
+
+ComponentFilterResult remove_insignificant_components(Mask& object, Components& cc, const DepthImage& previous_depth,
+                                                      const DepthImage& depth, const LabelConfig& config) {
+  if (!(config.min_significance > 0.0)) return {};
   require_same_size(object, depth, "remove_insignificant_components");
   require_same_size(previous_depth, depth, "remove_insignificant_components");
-  const Components cc = connected_components(object, config.connectivity);
+  require_same_size(cc.ids, depth, "remove_insignificant_components");
   const std::size_t n = cc.sizes.size();
   std::vector<std::vector<float>> decrease(n), z(n);
   for (std::size_t i = 0; i < object.size(); ++i) {
     const std::int32_t c = cc.ids[i];
-    if (c < 0 || !(previous_depth[i] > 0.0f && depth[i] > 0.0f)) continue;
+    if (c < 0 || !object[i] || !(previous_depth[i] > 0.0f && depth[i] > 0.0f)) continue;
     decrease[static_cast<std::size_t>(c)].push_back(previous_depth[i] - depth[i]);
     z[static_cast<std::size_t>(c)].push_back(depth[i]);
   }
@@ -209,10 +215,10 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
                                 label_config.bump);
     release_moved_pixels(votes.object, bumps);
   }
-  step.counters.cc = remove_small_components(votes.object, label_config.min_component_size,  // step 4
-                                             label_config.min_component_area * 1e-4, depth, camera.fx, camera.fy,
-                                             label_config.connectivity);
-  step.counters.insignificant = remove_insignificant_components(votes.object, previous_depth, depth, label_config);
+  Components cc = connected_components(votes.object, label_config.connectivity);  // step 4, one labelling
+  step.counters.cc = remove_small_components(votes.object, cc, label_config.min_component_size,
+                                             label_config.min_component_area * 1e-4, depth, camera.fx, camera.fy);
+  step.counters.insignificant = remove_insignificant_components(votes.object, cc, previous_depth, depth, label_config);
   step.counters.grown_pixels = grow_object(votes.object, step.changes, previous_depth, depth, label_config);
   step.labels = previous_labels;  // step 5
   update_labels(step.labels, votes.object, step.changes, k);

@@ -114,6 +114,8 @@ void check_header(const std::filesystem::path& file, const std::string& name) {
   unsigned long long point_size = 0;
   for (std::size_t i = 0; i < fields; ++i) {
     const unsigned long long size = sizes.empty() ? 4 : sizes[i], count = counts.empty() ? 1 : counts[i];
+    if (size == 0 || count == 0)  // PCL drops such a field but keeps the offsets of the others (fuzz finding)
+      throw fail("field " + std::to_string(i + 1) + " has SIZE or COUNT 0");
     if (size > 8 || count > 65536 || (point_size += size * count) > 65536)
       throw fail("a point larger than 64 KiB (SIZE x COUNT)");
   }

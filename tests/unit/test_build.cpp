@@ -143,7 +143,8 @@ namespace {
 TEST(Build, IdenticalBytesForOneAndTwoThreads) {
   TempDir t;
   for (int i = 0; i < 4; ++i) test::write_sequence(t / ("data/s" + std::to_string(i)), two_boxes());
-  const std::string common = "build " + q(t / "data") + test::handmade() + " --set GT.minConnectedComponentSize=50 -q --out ";
+  const std::string common =
+      "build " + q(t / "data") + test::handmade() + " --set GT.minConnectedComponentSize=50 -q --out ";
   ASSERT_EQ(run_gtbuild("--threads 1 " + common + q(t / "o1")).status, 0);
   ASSERT_EQ(run_gtbuild("--threads 2 " + common + q(t / "o2")).status, 0);
   const auto a = output_files(t / "o1"), b = output_files(t / "o2");
@@ -155,7 +156,8 @@ TEST(Build, IdenticalBytesForOneAndTwoThreads) {
 TEST(Build, BadConfigurationFailsBeforeAnyWork) {
   TempDir t;
   test::write_sequence(t / "data/seq", two_boxes());
-  RunResult r = run_gtbuild("build " + q(t / "data") + test::handmade() + " --out " + q(t / "out") + " --set GT.PercThreshold=2");
+  RunResult r =
+      run_gtbuild("build " + q(t / "data") + test::handmade() + " --out " + q(t / "out") + " --set GT.PercThreshold=2");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("GT.PercThreshold"), std::string::npos);
   EXPECT_FALSE(fs::exists(t / "out"));
@@ -171,6 +173,19 @@ TEST(Build, BadConfigurationFailsBeforeAnyWork) {
   r = run_gtbuild("build " + q(t / "data") + " --out " + q(t / "out") + " --config " + q(t / "bad.json"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("bad.json: invalid JSON at line 1"), std::string::npos) << r.output;
+}
+
+TEST(Build, ThreadCountOutOfRangeIsAShortUsageError) {
+  TempDir t;
+  for (const char* bad : {"-1", "5000", "two"}) {
+    const RunResult r =
+        run_gtbuild(std::string("--threads ") + bad + " build " + q(t / "data") + " --out " + q(t / "out"));
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_NE(r.output.find("--threads"), std::string::npos) << r.output;
+    // The range is readable (CLI11's NonNegativeNumber printed DBL_MAX in full, 300 digits).
+    EXPECT_LT(r.output.find('\n'), 120u) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(t / "out"));
 }
 
 TEST(Build, RealKinectCameraMotionFailsInBothInputForms) {
@@ -200,7 +215,8 @@ TEST(Build, RealKinectCameraMotionFailsInBothInputForms) {
   }
   EXPECT_FALSE(fs::exists(t / "out/png/labels"));
   // Flagged instead of failed when configured so; the bogus object is still reported in the warnings.
-  const RunResult w = run_gtbuild("build " + q(t / "data") + test::handmade() + " --out " + q(t / "out2") + " --set Motion.Action=warn -q");
+  const RunResult w = run_gtbuild("build " + q(t / "data") + test::handmade() + " --out " + q(t / "out2") +
+                                  " --set Motion.Action=warn -q");
   EXPECT_EQ(w.status, 0) << w.output;
   const json ws = json::parse(test::slurp(t / "out2/dataset_stats.json"));
   // Frame 0001 of both forms is flagged (0002 is then relative to the published bogus object).
