@@ -3,13 +3,13 @@
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
+#include <unistd.h>
 #include <atomic>
 #include <chrono>
 #include <ctime>
 #include <memory>
 #include <mutex>
 #include <set>
-#include <unistd.h>
 
 #include "gtbuild/build.hpp"
 #include "gtbuild/changes.hpp"
@@ -17,11 +17,11 @@
 #include "gtbuild/coco.hpp"
 #include "gtbuild/config_io.hpp"
 #include "gtbuild/errors.hpp"
+#include "gtbuild/files.hpp"
 #include "gtbuild/frame_loader.hpp"
 #include "gtbuild/image_io.hpp"
 #include "gtbuild/lock.hpp"
 #include "gtbuild/manifest.hpp"
-#include "gtbuild/files.hpp"
 #include "gtbuild/pcd_io.hpp"
 #include "gtbuild/ply_io.hpp"
 #include "gtbuild/report.hpp"
@@ -55,9 +55,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);
@@ -91,20 +89,19 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
     labeler.emplace(sequence, config, out_dir, result);
     const std::size_t n = sequence.frames.size();
     std::size_t next = 0;
-    const std::size_t tokens = 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()) + 1;
+    const std::size_t tokens = 2 * static_cast<std::size_t>(worker_threads()) + 1;
     tbb::parallel_pipeline(
         tokens,
-        tbb::make_filter<void, std::shared_ptr<FrameInput>>(
-            tbb::filter_mode::serial_in_order,
-            [&](tbb::flow_control& fc) -> std::shared_ptr<FrameInput> {
-              if (next >= n) {
-                fc.stop();
-                return nullptr;
-              }
-              auto w = std::make_shared<FrameInput>();
-              w->index = next++;
-              return w;
-            }) &
+        tbb::make_filter<void, std::shared_ptr<FrameInput>>(tbb::filter_mode::serial_in_order,
+                                                            [&](tbb::flow_control& fc) -> std::shared_ptr<FrameInput> {
+                                                              if (next >= n) {
+                                                                fc.stop();
+                                                                return nullptr;
+                                                              }
+                                                              auto w = std::make_shared<FrameInput>();
+                                                              w->index = next++;
+                                                              return w;
+                                                            }) &
             // Load and cluster: independent per frame.
             tbb::make_filter<std::shared_ptr<FrameInput>, std::shared_ptr<FrameInput>>(
                 tbb::filter_mode::parallel,
@@ -117,9 +114,9 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                   if (labeler->frame_needs_valid(w->index))
                     w->valid = std::make_shared<const Mask>(valid_mask(frame->depth, config.label.max_dist));
                   if (labeler->frame_needs_clusters(w->index)) {
-                    const CameraIntrinsics camera =
-                        (sequence.camera_file.empty() && frame->fitted_camera) ? *frame->fitted_camera
-                                                                               : sequence.camera;
+                    const CameraIntrinsics camera = (sequence.camera_file.empty() && frame->fitted_camera)
+                                                        ? *frame->fitted_camera
+                                                        : sequence.camera;
                     w->clusters = std::make_shared<const ClusterMap>(cluster_frame(
                         *clusterer, frame->depth, frame->rgb, camera, config.cluster, config.label.max_dist));
                   }
@@ -129,8 +126,7 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                 }) &
             // Algorithm 1: strictly in frame order.
             tbb::make_filter<std::shared_ptr<FrameInput>, std::shared_ptr<LabelledFrame>>(
-                tbb::filter_mode::serial_in_order,
-                [&](std::shared_ptr<FrameInput> w) { return labeler->label(*w); }) &
+                tbb::filter_mode::serial_in_order, [&](std::shared_ptr<FrameInput> w) { return labeler->label(*w); }) &
             // Encode and write: independent per frame.
             tbb::make_filter<std::shared_ptr<LabelledFrame>, void>(tbb::filter_mode::parallel,
                                                                    [&](std::shared_ptr<LabelledFrame> w) {
@@ -192,8 +188,7 @@ std::vector<bool> shard_share(const std::vector<SequenceSource>& seqs, const Sha
 /// Discovery failures have no frame count: spread them by a hash of the id.
 bool failure_is_mine(const std::string& id, const Shard& shard) {
   const std::string h = content_hash(id);
-  return static_cast<int>(std::stoull(h.substr(0, 8), nullptr, 16) % static_cast<unsigned>(shard.count)) ==
-         shard.index;
+  return static_cast<int>(std::stoull(h.substr(0, 8), nullptr, 16) % static_cast<unsigned>(shard.count)) == shard.index;
 }
 
 /// What a shard's share is computed from: every sequence id with its frame
@@ -208,16 +203,13 @@ std::string dataset_hash(const Discovery& found) {
   return content_hash(all);
 }
 
-std::string shard_dir_name(const Shard& s) {
-  return std::to_string(s.index) + "-of-" + std::to_string(s.count);
-}
+std::string shard_dir_name(const Shard& s) { return std::to_string(s.index) + "-of-" + std::to_string(s.count); }
 
 void check_paths(const BuildOptions& options) {
   std::error_code ec;
   if (options.out.empty()) throw ConfigError("--out: an output directory is required");
   // Before anything is created: a wrong dataset path must leave no output directory behind.
-  if (!fs::exists(options.dataset, ec))
-    throw InputError(options.dataset.string(), "dataset directory does not exist");
+  if (!fs::exists(options.dataset, ec)) throw InputError(options.dataset.string(), "dataset directory does not exist");
   if (!fs::is_directory(options.dataset, ec))
     throw InputError(options.dataset.string(), "dataset path is not a directory");
   const fs::path data_abs = fs::weakly_canonical(options.dataset, ec);
@@ -232,10 +224,10 @@ void check_paths(const BuildOptions& options) {
     throw ConfigError("--reference: a shard holds part of the corpus; evaluate after gtbuild merge (gtbuild eval)");
   if (options.reference && !fs::is_directory(*options.reference, ec))
     throw ConfigError("--reference " + options.reference->string() + ": not a directory (nothing to evaluate against)");
-  if (options.shard && (options.shard->count < 1 || options.shard->index < 0 ||
-                        options.shard->index >= options.shard->count))
-    throw ConfigError("--shard " + std::to_string(options.shard->index) + "/" +
-                      std::to_string(options.shard->count) + ": need 0 <= I < N");
+  if (options.shard &&
+      (options.shard->count < 1 || options.shard->index < 0 || options.shard->index >= options.shard->count))
+    throw ConfigError("--shard " + std::to_string(options.shard->index) + "/" + std::to_string(options.shard->count) +
+                      ": need 0 <= I < N");
 }
 
 /// Read back the stats.json of a complete sequence output.
@@ -255,12 +247,18 @@ void write_corpus_outputs(BuildResult& result, const BuildOptions& options, cons
   if (options.config.output.report) write_build_report(dir, result, options);
 }
 
+int worker_threads() {
+  const std::size_t allowed = tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+  return static_cast<int>(
+      std::min<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()), allowed));
+}
+
 BuildResult run_build(const BuildOptions& options) {
   validate_config(options.config);
   check_paths(options);
   BuildResult out;
   out.started_utc = utc_now();
-  out.threads = tbb::this_task_arena::max_concurrency();
+  out.threads = worker_threads();
   const auto t_start = Clock::now();
 
   std::error_code ec;
@@ -268,8 +266,8 @@ BuildResult run_build(const BuildOptions& options) {
   if (ec) throw ConfigError("--out " + options.out.string() + ": cannot create: " + ec.message());
   const fs::path state_dir = options.shard ? options.out / "shards" / shard_dir_name(*options.shard) : options.out;
   fs::create_directories(state_dir, ec);
-  OutputLock lock(options.out, options.shard ? ".gtbuild.shard-" + shard_dir_name(*options.shard) + ".lock"
-                                             : ".gtbuild.lock");
+  OutputLock lock(options.out,
+                  options.shard ? ".gtbuild.shard-" + shard_dir_name(*options.shard) + ".lock" : ".gtbuild.lock");
   // A corrupt manifest stops the run before it logs or builds anything (exit 2),
   // and is no interrupted run for the next one.
   Manifest previous;
@@ -405,7 +403,7 @@ BuildResult run_build(const BuildOptions& options) {
   }
   if (found.sequences.empty() && found.failures.empty())
     out.failures.push_back({".", options.dataset.string() + ": no sequences found (a sequence is a directory with "
-                                                           "depth/ or organized .pcd files)"});
+                                                            "depth/ or organized .pcd files)"});
   next.found = share.size() + discovery_failures;
   next.failures = out.failures;
   std::sort(next.failures.begin(), next.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });

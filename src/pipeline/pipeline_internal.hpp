@@ -15,8 +15,8 @@
 #include "gtbuild/edits_io.hpp"
 #include "gtbuild/files.hpp"
 #include "gtbuild/frame_loader.hpp"
-#include "gtbuild/labeler.hpp"
 #include "gtbuild/image.hpp"
+#include "gtbuild/labeler.hpp"
 
 namespace gtbuild {
 
@@ -34,6 +34,10 @@ std::string sequence_stats_json(const SequenceResult& result, const Config& conf
 SequenceResult parse_sequence_stats(const std::string& text, const std::string& file);
 std::string dataset_stats_json(const BuildResult& result, const BuildOptions& options);
 std::string frames_csv(const BuildResult& result);
+
+/// Worker threads this run may use: the task arena's concurrency, limited by
+/// the tbb::global_control of main (--threads).
+int worker_threads();
 
 /// gtbuild merge: the options of the shards' build (configuration, dataset)
 /// from shard 0's dataset_stats.json `stats`. Throws InputError(stats) when it
@@ -123,8 +127,8 @@ class SequenceLabeler {
   std::unique_ptr<StagingDir> staging_;
   std::shared_ptr<LabelledFrame> previous_;  ///< frame k-1 after labelling
   const Mask no_valid_;                      ///< the valid mask of a frame that needs none
-  DepthImage background_;  ///< the background's last observed depth (Bump.Recover)
-  LastObservation last_;   ///< each pixel's last defined depth and label (GT.FillDropouts)
+  DepthImage background_;                    ///< the background's last observed depth (Bump.Recover)
+  LastObservation last_;                     ///< each pixel's last defined depth and label (GT.FillDropouts)
   std::vector<FrameRecord> records_;
   std::vector<std::vector<ObjectMask>> masks_;  ///< by frame index (coco.json), filled by write()
   mutable std::mutex times_mutex_;

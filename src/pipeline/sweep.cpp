@@ -381,7 +381,7 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
     try {
       const std::size_t n = sequence.frames.size();
       std::size_t next = 0;
-      const std::size_t tokens = 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()) + 1;
+      const std::size_t tokens = 2 * static_cast<std::size_t>(worker_threads()) + 1;
       tbb::parallel_pipeline(
           tokens, tbb::make_filter<void, SweepFramePtr>(tbb::filter_mode::serial_in_order,
                                                         [&](tbb::flow_control& fc) -> SweepFramePtr {
@@ -543,7 +543,7 @@ SweepResult run_sweep(const SweepOptions& options) {
 
   SweepResult result;
   result.started_utc = utc_now();
-  result.threads = tbb::this_task_arena::max_concurrency();
+  result.threads = worker_threads();
   const auto t_start = Clock::now();
   std::error_code ec;
   fs::create_directories(options.out, ec);

@@ -115,6 +115,9 @@ inline RunResult run_gtbuild_env(const std::string& env, const std::string& args
   return r;
 }
 
+/// `p` quoted for the shell command lines of run_gtbuild.
+inline std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
 /// Run the gtbuild binary of this build with `args` (a shell word list).
 inline RunResult run_gtbuild(const std::string& args) { return run_gtbuild_env("", args); }
 

@@ -1,6 +1,8 @@
 // End-to-end builds through the pipeline and the real binary.
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <nlohmann/json.hpp>
 
 #include "gtbuild/build.hpp"
@@ -40,7 +42,7 @@ void make_dataset(const fs::path& root) {
   test::write_depth(root / "outdoor/mismatch/depth/0001.png", test::flat(W, H + 1, 1.5f));
 }
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+using test::q;
 
 BuildOptions options(const fs::path& data, const fs::path& out) {
   BuildOptions o;
@@ -151,6 +153,12 @@ TEST(Build, IdenticalBytesForOneAndTwoThreads) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_GE(a.size(), 4u * 7u);
   for (const auto& [name, content] : a) EXPECT_TRUE(b.count(name) && b.at(name) == content) << name;
+  // The run record says how many threads it was allowed (it once printed the core count whatever --threads said).
+  const auto threads = [&](const char* out) {
+    return nlohmann::json::parse(test::slurp(t / out / "dataset_stats.json"))["run"]["threads"].get<int>();
+  };
+  EXPECT_EQ(threads("o1"), 1);
+  EXPECT_EQ(threads("o2"), std::min(2, static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))));
 }
 
 TEST(Build, BadConfigurationFailsBeforeAnyWork) {

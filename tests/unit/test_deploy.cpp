@@ -22,7 +22,7 @@ using json = nlohmann::json;
 const fs::path kSource = GTBUILD_SOURCE_DIR;
 const std::string kSmall = " --set GT.minConnectedComponentSize=20";
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+using test::q;
 
 /// `sequences` sequences of 5 frames, each adding a box somewhere else.
 void make_dataset(const fs::path& root, int sequences) {

@@ -12,7 +12,7 @@ using test::TempDir;
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+using test::q;
 
 void write_labels(const fs::path& file, const LabelImage& l) { write_file_atomic(file, encode_label_png(l, 1)); }
 

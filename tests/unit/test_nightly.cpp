@@ -44,7 +44,7 @@ void make_dataset(const fs::path& root, int sequences, int frames = 4, int scale
                          scene(i, frames, scale));
 }
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+using test::q;
 
 // The test images are small: objects of a few hundred pixels.
 const std::string kSmall = " --set GT.minConnectedComponentSize=20";

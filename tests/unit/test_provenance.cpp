@@ -29,7 +29,7 @@ using test::RunResult;
 using test::TempDir;
 namespace fs = std::filesystem;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+using test::q;
 
 std::string env(const char* name) {
   const char* v = std::getenv(name);

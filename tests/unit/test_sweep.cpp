@@ -23,7 +23,7 @@ using json = nlohmann::json;
 constexpr int W = 80, H = 60;
 const Config kBase{};  // the defaults (a named object: see the report of the sweep branch)
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+using test::q;
 
 /// The ConfigError message of `f`, or "" when it does not throw one.
 template <class F>
