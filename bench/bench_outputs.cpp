@@ -65,6 +65,25 @@ void BM_OverlayPng(benchmark::State& st) {
 }
 BENCHMARK(BM_OverlayPng)->Unit(benchmark::kMillisecond);
 
+// Output.PngCompression: 1 (default) = zlib level 1 with the SUB row filter,
+// 2..9 = that level with libpng's adaptive filters (src/io/image_io.cpp).
+void BM_LabelsPngLevel(benchmark::State& st) {
+  Frame& f = frame();
+  std::size_t bytes = 0;
+  for (auto _ : st) bytes = encode_label_png(f.labels, static_cast<int>(st.range(0))).size();
+  st.counters["bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_LabelsPngLevel)->Arg(1)->Arg(2)->Arg(6)->Unit(benchmark::kMillisecond);
+
+void BM_OverlayPngLevel(benchmark::State& st) {
+  Frame& f = frame();
+  const RgbImage overlay = make_overlay(f.labels, f.rgb, f.depth);
+  std::size_t bytes = 0;
+  for (auto _ : st) bytes = encode_rgb_png(overlay, static_cast<int>(st.range(0))).size();
+  st.counters["bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_OverlayPngLevel)->Arg(1)->Arg(2)->Arg(6)->Unit(benchmark::kMillisecond);
+
 void BM_Thumbnail(benchmark::State& st) {
   Frame& f = frame();
   const RgbImage overlay = make_overlay(f.labels, f.rgb, f.depth);

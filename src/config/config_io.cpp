@@ -241,7 +241,7 @@ std::vector<Item> items() {
         boolean("Output.Overlay", "write overlay/<stem>.png", [](Config& c) -> bool& { return c.output.overlay; }));
     t.push_back(boolean("Output.Clusters", "write clusters/<stem>.png: the frame's clustering (id + 1 as 24-bit RGB)",
                         [](Config& c) -> bool& { return c.output.clusters; }));
-    t.push_back(integer("Output.PngCompression", "", 0, 9, "zlib level of written PNGs (0 fastest, 9 smallest)",
+    t.push_back(integer("Output.PngCompression", "", 0, 9, "zlib level of written PNGs (0 none, 1 fastest with the SUB row filter, 2-9 smaller with adaptive filters)",
                         [](Config& c) -> int& { return c.output.png_compression; }));
     t.push_back(boolean("Output.Clouds",
                         "write clouds/<stem>.pcd: organized PointXYZRGBL cloud with the labels (binary compressed PCD)",

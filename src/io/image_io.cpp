@@ -162,7 +162,13 @@ LabelImage decode_label_png(const Bytes& bytes, const std::string& file) {
 namespace {
 Bytes encode_png(const cv::Mat& m, int compression) {
   std::vector<uchar> buf;
-  const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, compression};
+  // Level 1 (the default) is OpenCV's speed setting, which it applies when no
+  // level is given: zlib's fastest level with the SUB row filter. An explicit
+  // level makes libpng try all five row filters on every row: for label and
+  // cluster images 4x the time for larger files, for overlays 1.6x the time
+  // for 25% smaller files (docs/performance.md, "PNG encoding").
+  std::vector<int> params;
+  if (compression != 1) params = {cv::IMWRITE_PNG_COMPRESSION, compression};
   if (!cv::imencode(".png", m, buf, params)) throw std::runtime_error("PNG encoding failed");
   return Bytes(buf.begin(), buf.end());
 }

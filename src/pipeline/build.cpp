@@ -90,11 +90,12 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
     const std::size_t n = sequence.frames.size();
     std::size_t next = 0;
     const std::size_t tokens = 2 * static_cast<std::size_t>(worker_threads()) + 1;
+    PipelineFailure failure;
     tbb::parallel_pipeline(
         tokens,
         tbb::make_filter<void, std::shared_ptr<FrameInput>>(tbb::filter_mode::serial_in_order,
                                                             [&](tbb::flow_control& fc) -> std::shared_ptr<FrameInput> {
-                                                              if (next >= n) {
+                                                              if (next >= n || failure.skip(next)) {
                                                                 fc.stop();
                                                                 return nullptr;
                                                               }
@@ -106,33 +107,43 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
             tbb::make_filter<std::shared_ptr<FrameInput>, std::shared_ptr<FrameInput>>(
                 tbb::filter_mode::parallel,
                 [&](std::shared_ptr<FrameInput> w) {
-                  auto t0 = Clock::now();
-                  auto frame = std::make_shared<Frame>(load_frame(sequence, w->index, config.filter));
-                  const double t_load = seconds_since(t0);
-                  t0 = Clock::now();
-                  // Frame 1 needs no clustering, unless its edits address clusters.
-                  if (labeler->frame_needs_valid(w->index))
-                    w->valid = std::make_shared<const Mask>(valid_mask(frame->depth, config.label.max_dist));
-                  if (labeler->frame_needs_clusters(w->index)) {
-                    const CameraIntrinsics camera = (sequence.camera_file.empty() && frame->fitted_camera)
-                                                        ? *frame->fitted_camera
-                                                        : sequence.camera;
-                    w->clusters = std::make_shared<const ClusterMap>(cluster_frame(
-                        *clusterer, frame->depth, frame->rgb, camera, config.cluster, config.label.max_dist));
-                  }
-                  times.add(t_load, w->clusters ? seconds_since(t0) : 0.0);
-                  w->frame = std::move(frame);
+                  failure.run(w->index, [&] {
+                    auto t0 = Clock::now();
+                    auto frame = std::make_shared<Frame>(load_frame(sequence, w->index, config.filter));
+                    const double t_load = seconds_since(t0);
+                    t0 = Clock::now();
+                    // Frame 1 needs no clustering, unless its edits address clusters.
+                    if (labeler->frame_needs_valid(w->index))
+                      w->valid = std::make_shared<const Mask>(valid_mask(frame->depth, config.label.max_dist));
+                    if (labeler->frame_needs_clusters(w->index)) {
+                      const CameraIntrinsics camera = (sequence.camera_file.empty() && frame->fitted_camera)
+                                                          ? *frame->fitted_camera
+                                                          : sequence.camera;
+                      w->clusters = std::make_shared<const ClusterMap>(cluster_frame(
+                          *clusterer, frame->depth, frame->rgb, camera, config.cluster, config.label.max_dist));
+                    }
+                    times.add(t_load, w->clusters ? seconds_since(t0) : 0.0);
+                    w->frame = std::move(frame);
+                  });
                   return w;
                 }) &
             // Algorithm 1: strictly in frame order.
-            tbb::make_filter<std::shared_ptr<FrameInput>, std::shared_ptr<LabelledFrame>>(
-                tbb::filter_mode::serial_in_order, [&](std::shared_ptr<FrameInput> w) { return labeler->label(*w); }) &
+            tbb::make_filter<std::shared_ptr<FrameInput>,
+                             std::shared_ptr<LabelledFrame>>(tbb::filter_mode::serial_in_order,
+                                                             [&](std::shared_ptr<FrameInput> w) {
+                                                               std::shared_ptr<LabelledFrame> out;
+                                                               failure.run(w->index, [&] { out = labeler->label(*w); });
+                                                               return out;  // null after a failure: the frame passes
+                                                                            // through
+                                                             }) &
             // Encode and write: independent per frame.
-            tbb::make_filter<std::shared_ptr<LabelledFrame>, void>(tbb::filter_mode::parallel,
-                                                                   [&](std::shared_ptr<LabelledFrame> w) {
-                                                                     labeler->write(*w);
-                                                                     if (on_frame) on_frame();
-                                                                   }));
+            tbb::make_filter<std::shared_ptr<LabelledFrame>, void>(
+                tbb::filter_mode::parallel, [&](std::shared_ptr<LabelledFrame> w) {
+                  if (!w) return;
+                  failure.run(w->input.index, [&] { labeler->write(*w); });
+                  if (on_frame) on_frame();
+                }));
+    failure.rethrow();
     labeler->finish();
   } catch (const std::exception& e) {
     result.ok = false;

@@ -2,7 +2,10 @@
 #pragma once
 
 #include <atomic>
+#include <cstddef>
+#include <exception>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -34,6 +37,45 @@ std::string sequence_stats_json(const SequenceResult& result, const Config& conf
 SequenceResult parse_sequence_stats(const std::string& text, const std::string& file);
 std::string dataset_stats_json(const BuildResult& result, const BuildOptions& options);
 std::string frames_csv(const BuildResult& result);
+
+/// The failure of the earliest frame of a tbb::parallel_pipeline, kept rather
+/// than thrown through TBB: oneTBB 2021.8 does not destroy the items in flight
+/// when a stage throws (LeakSanitizer found the frames of a failed sequence
+/// leaked), so each stage runs its work through `run`, the stages after a
+/// failure pass the frames through untouched, the input stage stops, and the
+/// caller rethrows once the pipeline has drained. Keeping the earliest frame's
+/// error (not the first in time) makes the message independent of threads.
+class PipelineFailure {
+ public:
+  /// Whether frame `index` is to be passed through: a frame at or after the failed one.
+  bool skip(std::size_t index) const { return index >= at_.load(std::memory_order_acquire); }
+  /// Run `work` for frame `index` unless skipped; an exception is recorded, not thrown.
+  template <class Work>
+  void run(std::size_t index, Work&& work) {
+    if (skip(index)) return;
+    try {
+      work();
+    } catch (...) {
+      record(index, std::current_exception());
+    }
+  }
+  /// After the pipeline: throw the earliest frame's exception, if any.
+  void rethrow() const {
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void record(std::size_t index, std::exception_ptr e) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (index < at_.load(std::memory_order_relaxed)) {
+      error_ = std::move(e);
+      at_.store(index, std::memory_order_release);
+    }
+  }
+  std::atomic<std::size_t> at_{std::numeric_limits<std::size_t>::max()};
+  std::mutex mutex_;
+  std::exception_ptr error_;
+};
 
 /// Worker threads this run may use: the task arena's concurrency, limited by
 /// the tbb::global_control of main (--threads).

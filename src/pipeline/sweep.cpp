@@ -382,92 +382,97 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
       const std::size_t n = sequence.frames.size();
       std::size_t next = 0;
       const std::size_t tokens = 2 * static_cast<std::size_t>(worker_threads()) + 1;
+      PipelineFailure failure;  // a frame that cannot be loaded or clustered
       tbb::parallel_pipeline(
-          tokens, tbb::make_filter<void, SweepFramePtr>(tbb::filter_mode::serial_in_order,
-                                                        [&](tbb::flow_control& fc) -> SweepFramePtr {
-                                                          if (next >= n || failures.all_failed()) {
-                                                            fc.stop();
-                                                            return nullptr;
-                                                          }
-                                                          auto w = std::make_shared<SweepFrame>();
-                                                          w->index = next++;
-                                                          return w;
-                                                        }) &
-                      // Load and cluster once per group.
-                      tbb::make_filter<SweepFramePtr, SweepFramePtr>(
-                          tbb::filter_mode::parallel,
-                          [&](SweepFramePtr w) {
-                            auto t0 = Clock::now();
-                            for (const FilterConfig& f : groups.loads)
-                              w->frames.push_back(std::make_shared<const Frame>(load_frame(sequence, w->index, f)));
-                            const double t_load = seconds_since(t0);
-                            t0 = Clock::now();
-                            w->valid.resize(groups.valids.size());
-                            if (any->frame_needs_valid(w->index))
-                              for (std::size_t v = 0; v < groups.valids.size(); ++v)
-                                w->valid[v] = std::make_shared<const Mask>(
-                                    valid_mask(w->frames[groups.valids[v].load]->depth, groups.valids[v].max_dist));
-                            w->clusters.resize(groups.restricted.size());
-                            if (any->frame_needs_clusters(w->index)) {
-                              std::vector<std::shared_ptr<const ClusterMap>> domain(groups.clusterings.size());
-                              tbb::parallel_for(std::size_t{0}, domain.size(), [&](std::size_t c) {
-                                const WorkGroups::Clustering& g = groups.clusterings[c];
-                                const Frame& f = *w->frames[g.load];
-                                const CameraIntrinsics camera = (sequence.camera_file.empty() && f.fitted_camera)
-                                                                    ? *f.fitted_camera
-                                                                    : sequence.camera;
-                                domain[c] = std::make_shared<const ClusterMap>(
-                                    cluster_domain(*g.clusterer, f.depth, f.rgb, camera, g.domain_depth));
-                              });
-                              tbb::parallel_for(std::size_t{0}, groups.restricted.size(), [&](std::size_t r) {
-                                const WorkGroups::Restricted& g = groups.restricted[r];
-                                const WorkGroups::Clustering& c = groups.clusterings[g.clustering];
-                                if (c.domain_depth > g.max_dist)
-                                  w->clusters[r] = std::make_shared<const ClusterMap>(restrict_clusters(
-                                      *domain[g.clustering], w->frames[c.load]->depth, c.domain_depth, g.max_dist));
-                                else
-                                  w->clusters[r] = domain[g.clustering];
-                              });
-                            }
-                            std::lock_guard<std::mutex> lock(times_mutex);
-                            times.load += t_load;
-                            times.cluster += seconds_since(t0);
-                            return w;
-                          }) &
-                      // Algorithm 1 per point, in frame order (the points in parallel).
-                      tbb::make_filter<SweepFramePtr, SweepFramePtr>(
-                          tbb::filter_mode::serial_in_order,
-                          [&](SweepFramePtr w) {
-                            w->labelled.resize(n_points);
-                            tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
-                              if (failures.failed(p)) return;
-                              const WorkGroups::OfPoint& g = groups.of_point[p];
-                              try {
-                                w->labelled[p] = labelers[p]->label(FrameInput{
-                                    w->index, w->frames[g.load], w->valid[g.valid], w->clusters[g.restricted]});
-                              } catch (const std::exception& e) {
-                                failures.fail(p, sequence_failure_message(sequence, e));
-                              }
-                            });
-                            // What the points took is theirs now; the token keeps only their labels.
-                            w->frames.clear();
-                            w->valid.clear();
-                            w->clusters.clear();
-                            return w;
-                          }) &
-                      // Writing per point.
-                      tbb::make_filter<SweepFramePtr, void>(tbb::filter_mode::parallel, [&](SweepFramePtr w) {
-                        tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
-                          if (failures.failed(p) || !w->labelled[p]) return;
-                          try {
-                            labelers[p]->write(*w->labelled[p]);
-                          } catch (const std::exception& e) {
-                            failures.fail(p, sequence_failure_message(sequence, e));
-                          }
+          tokens,
+          tbb::make_filter<void, SweepFramePtr>(tbb::filter_mode::serial_in_order,
+                                                [&](tbb::flow_control& fc) -> SweepFramePtr {
+                                                  if (next >= n || failures.all_failed() || failure.skip(next)) {
+                                                    fc.stop();
+                                                    return nullptr;
+                                                  }
+                                                  auto w = std::make_shared<SweepFrame>();
+                                                  w->index = next++;
+                                                  return w;
+                                                }) &
+              // Load and cluster once per group.
+              tbb::make_filter<SweepFramePtr, SweepFramePtr>(
+                  tbb::filter_mode::parallel,
+                  [&](SweepFramePtr w) {
+                    failure.run(w->index, [&] {
+                      auto t0 = Clock::now();
+                      for (const FilterConfig& f : groups.loads)
+                        w->frames.push_back(std::make_shared<const Frame>(load_frame(sequence, w->index, f)));
+                      const double t_load = seconds_since(t0);
+                      t0 = Clock::now();
+                      w->valid.resize(groups.valids.size());
+                      if (any->frame_needs_valid(w->index))
+                        for (std::size_t v = 0; v < groups.valids.size(); ++v)
+                          w->valid[v] = std::make_shared<const Mask>(
+                              valid_mask(w->frames[groups.valids[v].load]->depth, groups.valids[v].max_dist));
+                      w->clusters.resize(groups.restricted.size());
+                      if (any->frame_needs_clusters(w->index)) {
+                        std::vector<std::shared_ptr<const ClusterMap>> domain(groups.clusterings.size());
+                        tbb::parallel_for(std::size_t{0}, domain.size(), [&](std::size_t c) {
+                          const WorkGroups::Clustering& g = groups.clusterings[c];
+                          const Frame& f = *w->frames[g.load];
+                          const CameraIntrinsics camera =
+                              (sequence.camera_file.empty() && f.fitted_camera) ? *f.fitted_camera : sequence.camera;
+                          domain[c] = std::make_shared<const ClusterMap>(
+                              cluster_domain(*g.clusterer, f.depth, f.rgb, camera, g.domain_depth));
                         });
-                        w->labelled.clear();
-                        if (on_frame) on_frame();
-                      }));
+                        tbb::parallel_for(std::size_t{0}, groups.restricted.size(), [&](std::size_t r) {
+                          const WorkGroups::Restricted& g = groups.restricted[r];
+                          const WorkGroups::Clustering& c = groups.clusterings[g.clustering];
+                          if (c.domain_depth > g.max_dist)
+                            w->clusters[r] = std::make_shared<const ClusterMap>(restrict_clusters(
+                                *domain[g.clustering], w->frames[c.load]->depth, c.domain_depth, g.max_dist));
+                          else
+                            w->clusters[r] = domain[g.clustering];
+                        });
+                      }
+                      std::lock_guard<std::mutex> lock(times_mutex);
+                      times.load += t_load;
+                      times.cluster += seconds_since(t0);
+                    });
+                    return w;
+                  }) &
+              // Algorithm 1 per point, in frame order (the points in parallel).
+              tbb::make_filter<SweepFramePtr, SweepFramePtr>(
+                  tbb::filter_mode::serial_in_order,
+                  [&](SweepFramePtr w) {
+                    if (failure.skip(w->index)) return w;  // passes through after a failed frame
+                    w->labelled.resize(n_points);
+                    tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
+                      if (failures.failed(p)) return;
+                      const WorkGroups::OfPoint& g = groups.of_point[p];
+                      try {
+                        w->labelled[p] = labelers[p]->label(
+                            FrameInput{w->index, w->frames[g.load], w->valid[g.valid], w->clusters[g.restricted]});
+                      } catch (const std::exception& e) {
+                        failures.fail(p, sequence_failure_message(sequence, e));
+                      }
+                    });
+                    // What the points took is theirs now; the token keeps only their labels.
+                    w->frames.clear();
+                    w->valid.clear();
+                    w->clusters.clear();
+                    return w;
+                  }) &
+              // Writing per point.
+              tbb::make_filter<SweepFramePtr, void>(tbb::filter_mode::parallel, [&](SweepFramePtr w) {
+                tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
+                  if (failures.failed(p) || !w->labelled[p]) return;
+                  try {
+                    labelers[p]->write(*w->labelled[p]);
+                  } catch (const std::exception& e) {
+                    failures.fail(p, sequence_failure_message(sequence, e));
+                  }
+                });
+                w->labelled.clear();
+                if (on_frame) on_frame();
+              }));
+      failure.rethrow();
     } catch (const std::exception& e) {
       // A frame that cannot be loaded fails the sequence at every point.
       for (std::size_t p = 0; p < n_points; ++p) failures.fail(p, sequence_failure_message(sequence, e));
