@@ -9,3 +9,5 @@ foreach(src ${GTBUILD_BENCH_SOURCES})
   target_compile_definitions(${name} PRIVATE GTBUILD_BINARY="$<TARGET_FILE:gtbuild>" GTBUILD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtbuild_set_warnings(${name})
 endforeach()
+# BM_VccsPclExtractOnly calls PCL's SupervoxelClustering directly.
+target_link_libraries(bench_clustering PRIVATE pcl_segmentation)

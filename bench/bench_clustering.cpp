@@ -14,6 +14,8 @@
 // pages and pay their page faults).
 #include <benchmark/benchmark.h>
 #include <malloc.h>
+#include <pcl/point_types.h>
+#include <pcl/segmentation/supervoxel_clustering.h>
 #include <tbb/global_control.h>
 
 #include <cstdio>
@@ -178,6 +180,45 @@ void BM_PlanarRoi(benchmark::State& s) { run(s, "planar", true); }
 void BM_MultimodalRoi(benchmark::State& s) { run(s, "multimodal", true); }
 void BM_MultimodalBorderRoi(benchmark::State& s) { run(s, "multimodal_border", true); }
 
+/// PCL's own SupervoxelClustering::extract on the frame's valid points, with
+/// the parameters of Cluster.Method = vccs: what BM_Vccs costs without our
+/// conversion to a cloud and the mapping of the labels back to pixels.
+void BM_VccsPclExtractOnly(benchmark::State& state) {
+  Frame& f = const_cast<Frame&>(frame(static_cast<int>(state.range(0))));
+  if (f.depth.empty()) {
+    state.SkipWithError("no real frame (shared/data/kinect-moved)");
+    return;
+  }
+  prepare(f);
+  const VccsConfig v = ClusterConfig{}.vccs;
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGBA>>();
+  for (int y = 0; y < f.depth.height(); ++y)
+    for (int x = 0; x < f.depth.width(); ++x) {
+      if (!f.valid(x, y)) continue;
+      const Eigen::Vector3f p = f.camera.unproject(x, y, f.depth(x, y));
+      pcl::PointXYZRGBA q;
+      q.x = p.x(), q.y = p.y(), q.z = p.z();
+      q.r = q.g = q.b = 128, q.a = 255;
+      cloud->push_back(q);
+    }
+  cloud->width = static_cast<std::uint32_t>(cloud->size());
+  cloud->height = 1;
+  for (auto _ : state) {
+    pcl::SupervoxelClustering<pcl::PointXYZRGBA> vccs(static_cast<float>(v.voxel_resolution),
+                                                      static_cast<float>(v.seed_resolution));
+    vccs.setUseSingleCameraTransform(v.single_camera_transform);
+    vccs.setInputCloud(cloud);
+    vccs.setColorImportance(static_cast<float>(v.color_importance));
+    vccs.setSpatialImportance(static_cast<float>(v.spatial_importance));
+    vccs.setNormalImportance(static_cast<float>(v.normal_importance));
+    std::map<std::uint32_t, pcl::Supervoxel<pcl::PointXYZRGBA>::Ptr> supervoxels;
+    vccs.extract(supervoxels);
+    benchmark::DoNotOptimize(supervoxels.size());
+  }
+  state.SetLabel(frame_name(static_cast<int>(state.range(0))));
+  state.counters["points"] = static_cast<double>(cloud->size());
+}
+
 constexpr auto kMs = benchmark::kMillisecond;
 BENCHMARK(BM_Normals)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(kMs);
 BENCHMARK(BM_Pixel)->DenseRange(0, 2)->Unit(kMs);
@@ -188,6 +229,7 @@ BENCHMARK(BM_PlanarRoi)->DenseRange(0, 1)->Unit(kMs);
 BENCHMARK(BM_MultimodalRoi)->DenseRange(0, 1)->Unit(kMs);
 BENCHMARK(BM_MultimodalBorderRoi)->DenseRange(0, 1)->Unit(kMs);
 BENCHMARK(BM_Vccs)->DenseRange(0, 2)->Unit(kMs)->Iterations(2);
+BENCHMARK(BM_VccsPclExtractOnly)->DenseRange(0, 2)->Unit(kMs)->Iterations(2);
 
 }  // namespace
 

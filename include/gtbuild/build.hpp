@@ -22,47 +22,57 @@ namespace gtbuild {
 /// Wall-clock seconds spent per stage, summed over frames (threads overlap).
 struct StageTimes {
   double discover = 0.0;
-  double load = 0.0;     ///< read + decode + burst filter
+  double load = 0.0;  ///< read + decode + burst filter
   double cluster = 0.0;
-  double label = 0.0;    ///< Algorithm 1 step (+ edits)
-  double write = 0.0;    ///< encode + write
+  double label = 0.0;  ///< Algorithm 1 step (+ edits)
+  double write = 0.0;  ///< encode + write
   StageTimes& operator+=(const StageTimes& o);
 };
 
 /// One labelled frame.
+/// The segment descriptor (Stefańczyk & Kasprzak, describe_region) of the
+/// object a frame placed, over its pixels in that frame's labels.
+struct ObjectShape {
+  double mean_deg = 0.0;    ///< mean angle between a point's normal and the vector to the object's centroid [deg]
+  double std_deg = 0.0;     ///< its standard deviation [deg]
+  std::string surface;      ///< planar | convex | concave (planar: mean within 5° of 90°)
+  std::int64_t points = 0;  ///< points with a normal that entered the angles
+};
+
 struct FrameRecord {
   std::string stem;
-  std::uint16_t index = 0;                  ///< k (1 = empty scene)
-  std::string depth_source;                 ///< filtered | raw | depth | pcd
-  FrameCounters counters;                   ///< zero for k = 1 except changes.defined / valid
-  std::vector<std::int64_t> label_pixels;   ///< pixels per label value 0..(largest label in S_k, at least 1)
+  std::uint16_t index = 0;                 ///< k (1 = empty scene)
+  std::string depth_source;                ///< filtered | raw | depth | pcd
+  FrameCounters counters;                  ///< zero for k = 1 except changes.defined / valid
+  std::vector<std::int64_t> label_pixels;  ///< pixels per label value 0..(largest label in S_k, at least 1)
   std::int64_t total_pixels = 0;
-  std::int64_t filter_outliers = 0;         ///< raw/ bursts: samples rejected
-  std::int32_t edits_applied = 0;           ///< edits of this frame that changed pixels (step 6)
-  std::int32_t edits_stale = 0;             ///< edits of this frame that changed nothing
-  std::int64_t edit_pixels_changed = 0;     ///< pixels changed by this frame's edits
+  std::int64_t filter_outliers = 0;      ///< raw/ bursts: samples rejected
+  std::int32_t edits_applied = 0;        ///< edits of this frame that changed pixels (step 6)
+  std::int32_t edits_stale = 0;          ///< edits of this frame that changed nothing
+  std::int64_t edit_pixels_changed = 0;  ///< pixels changed by this frame's edits
+  std::optional<ObjectShape> shape;      ///< k >= 2: object k's descriptor; none when it has no pixel with a normal
 };
 
 /// The edits of one sequence as applied by its build (SPEC §4).
 struct SequenceEdits {
-  std::string file;                                   ///< the edit file; empty when the sequence has none
-  std::vector<EditOutcome> outcomes;                  ///< one per edit, by index
-  std::map<std::uint16_t, std::string> classes;       ///< object label -> class name (set_class)
-  std::map<std::uint16_t, std::uint16_t> merged_into; ///< object label -> the label it was merged into
+  std::string file;                                    ///< the edit file; empty when the sequence has none
+  std::vector<EditOutcome> outcomes;                   ///< one per edit, by index
+  std::map<std::uint16_t, std::string> classes;        ///< object label -> class name (set_class)
+  std::map<std::uint16_t, std::uint16_t> merged_into;  ///< object label -> the label it was merged into
 };
 
 struct SequenceResult {
   std::string id;
   bool ok = false;
-  std::string error;                 ///< names the file and the reason when !ok
+  std::string error;  ///< names the file and the reason when !ok
   std::vector<std::string> warnings;
-  std::vector<FrameRecord> frames;   ///< in frame order; complete only when ok
+  std::vector<FrameRecord> frames;  ///< in frame order; complete only when ok
   CameraIntrinsics camera;
-  std::string camera_source;         ///< camera.json path, "fitted to <file>" or "default (Kinect v1)"
+  std::string camera_source;  ///< camera.json path, "fitted to <file>" or "default (Kinect v1)"
   int width = 0, height = 0;
   StageTimes times;
   SequenceEdits edits;
-  bool skipped = false;              ///< its output was already up to date (incremental build)
+  bool skipped = false;  ///< its output was already up to date (incremental build)
 };
 
 /// Shard I of N (0 <= I < N) of a scale-out build.
@@ -76,17 +86,18 @@ struct BuildOptions {
   std::filesystem::path out;
   Config config;
   std::optional<std::filesystem::path> edits_root;
-  std::optional<std::filesystem::path> reference;  ///< --reference: evaluate the build (gtbuild eval) against it (not with a shard)
-  bool progress = true;  ///< progress line on stderr
-  bool force = false;    ///< rebuild every sequence, whatever the manifest says
-  bool rehash = false;   ///< hash every input again instead of trusting unchanged size and mtime
+  std::optional<std::filesystem::path>
+      reference;               ///< --reference: evaluate the build (gtbuild eval) against it (not with a shard)
+  bool progress = true;        ///< progress line on stderr
+  bool force = false;          ///< rebuild every sequence, whatever the manifest says
+  bool rehash = false;         ///< hash every input again instead of trusting unchanged size and mtime
   std::optional<Shard> shard;  ///< build only this shard's share (outputs in OUT, state in OUT/shards/I-of-N)
 };
 
 struct BuildResult {
-  std::vector<SequenceResult> sequences;   ///< built or failed while building, sorted by id
-  std::vector<SequenceFailure> failures;   ///< every failed sequence (discovery and build), sorted by id
-  std::size_t sequences_found = 0;         ///< sequences discovered (built + failed)
+  std::vector<SequenceResult> sequences;  ///< built or failed while building, sorted by id
+  std::vector<SequenceFailure> failures;  ///< every failed sequence (discovery and build), sorted by id
+  std::size_t sequences_found = 0;        ///< sequences discovered (built + failed)
   std::vector<std::string> warnings;
   std::vector<std::string> discovery_warnings;  ///< the part of `warnings` found while walking the dataset
   std::vector<std::string> run_notes;           ///< about this run only (e.g. resumed after a kill)
@@ -118,8 +129,7 @@ void write_corpus_outputs(BuildResult& result, const BuildOptions& options, cons
 /// Build one sequence into `out_dir` (replaced as a whole on success; left
 /// untouched on failure). Never throws for bad input: the result says why.
 SequenceResult build_sequence(const SequenceSource& sequence, const Config& config,
-                              const std::filesystem::path& out_dir,
-                              const std::function<void()>& on_frame = {});
+                              const std::filesystem::path& out_dir, const std::function<void()>& on_frame = {});
 
 /// Provenance strings compiled into the binary.
 struct Provenance {

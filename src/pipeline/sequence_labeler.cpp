@@ -8,10 +8,12 @@
 #include "gtbuild/changes.hpp"
 #include "gtbuild/coco.hpp"
 #include "gtbuild/config_io.hpp"
+#include "gtbuild/descriptor.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/files.hpp"
 #include "gtbuild/image_io.hpp"
 #include "gtbuild/manifest.hpp"
+#include "gtbuild/normals.hpp"
 #include "gtbuild/pcd_io.hpp"
 #include "gtbuild/ply_io.hpp"
 #include "gtbuild/report.hpp"
@@ -99,6 +101,31 @@ bool SequenceLabeler::frame_needs_clusters(std::size_t index) const {
   return index > 0 || edits_.frame_needs_clusters(0);
 }
 
+namespace {
+
+/// The descriptor of object k over its pixels in S_k: normals by local plane
+/// fits (radius 3 px) computed only there.
+std::optional<ObjectShape> object_shape(const LabelImage& labels, const DepthImage& depth,
+                                        const CameraIntrinsics& camera, std::uint16_t k) {
+  Mask object(labels.width(), labels.height(), 0), defined(labels.width(), labels.height(), 0);
+  std::int64_t n = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    defined[i] = depth[i] > 0.0f;
+    if (labels[i] == k && defined[i]) object[i] = 1, ++n;
+  }
+  if (n == 0) return std::nullopt;
+  const SurfaceMaps maps = estimate_surface(depth, camera, defined, NormalParams{}, &object);
+  RegionDescriptor d;
+  try {
+    d = describe_region(maps, object);
+  } catch (const std::invalid_argument&) {  // no pixel with a normal (e.g. a few isolated pixels)
+    return std::nullopt;
+  }
+  return ObjectShape{d.mean_deg, d.std_deg, to_string(d.surface), d.points};
+}
+
+}  // namespace
+
 std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
   const auto t0 = Clock::now();
   auto w = std::make_shared<LabelledFrame>();
@@ -148,6 +175,7 @@ std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
                              previous_ ? &previous_->labels : nullptr,
                              config_.label.connectivity};
   edits_.apply(input.index, w->labels, edit_frame, rec);
+  if (k >= 2) rec.shape = object_shape(w->labels, frame.depth, result_.camera, k);
   if (config_.label.bump.recover) update_background_depth(background_, w->labels, frame.depth);
   if (config_.label.fill_dropouts) last_.update(w->labels, frame.depth);
   rec.label_pixels = label_histogram(w->labels, k);

@@ -164,6 +164,11 @@ std::string sequence_stats_json(const SequenceResult& r, const Config& config) {
     o["class"] = cls == r.edits.classes.end() ? json() : json(cls->second);
     const auto merged = r.edits.merged_into.find(f.index);
     o["merged_into"] = merged == r.edits.merged_into.end() ? json() : json(merged->second);
+    o["descriptor"] = f.shape ? json{{"mean_deg", f.shape->mean_deg},
+                                     {"std_deg", f.shape->std_deg},
+                                     {"surface", f.shape->surface},
+                                     {"points", f.shape->points}}
+                              : json();
     objects.push_back(o);
   }
   j["objects"] = objects;
@@ -266,6 +271,15 @@ SequenceResult parse_sequence_stats(const std::string& text, const std::string& 
       while (rec.label_pixels.size() > 2 && rec.label_pixels.back() == 0) rec.label_pixels.pop_back();
       rec.total_pixels = static_cast<std::int64_t>(r.width) * r.height;
       r.frames.push_back(std::move(rec));
+    }
+    for (const json& o : j.at("objects")) {  // object k's descriptor belongs to frame k
+      if (!o.contains("descriptor") || o.at("descriptor").is_null()) continue;
+      const auto label = o.at("label").get<std::uint16_t>();
+      const json& d = o.at("descriptor");
+      for (FrameRecord& f : r.frames)
+        if (f.index == label)
+          f.shape = ObjectShape{d.at("mean_deg").get<double>(), d.at("std_deg").get<double>(),
+                                d.at("surface").get<std::string>(), d.at("points").get<std::int64_t>()};
     }
   } catch (const json::exception& e) {
     throw InputError(file, std::string("unreadable statistics: ") + e.what());

@@ -1,8 +1,9 @@
 // End to end, per clustering method: a small synthetic corpus with exact
 // references (gtbuild synth) built with the defaults and that method, then
 // scored by gtbuild eval. The floors are what each method measured on this
-// corpus (docs/quality.md has the large-corpus figures) less a margin for
-// harmless changes; a broken clustering, vote or filter falls far below them.
+// corpus (docs/quality.md has the large-corpus figures) less a small margin
+// (0.012 of IoU, one missed instance of 36, 0.05% of background): a regression
+// in labelling fails; the report's plain rules score 0.70 on the large corpus.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -61,8 +62,8 @@ TEST_P(QualityFloor, SmallSyntheticCorpus) {
 INSTANTIATE_TEST_SUITE_P(Methods, QualityFloor,
                          // Measured (2026-12-13): mean IoU 0.9669 / 0.9671 / 0.9670 / 0.9668, none
                          // missed, background as object 0.043% / 0.056% / 0.036% / 0.040%.
-                         ::testing::Values(Floor{"pixel", 0.94, 0.05, 0.002}, Floor{"planar", 0.94, 0.05, 0.002},
-                                           Floor{"multimodal", 0.94, 0.05, 0.002}, Floor{"vccs", 0.94, 0.05, 0.002}),
+                         ::testing::Values(Floor{"pixel", 0.955, 0.03, 0.001}, Floor{"planar", 0.955, 0.03, 0.001},
+                                           Floor{"multimodal", 0.955, 0.03, 0.001}, Floor{"vccs", 0.955, 0.03, 0.001}),
                          [](const ::testing::TestParamInfo<Floor>& p) { return std::string(p.param.method); });
 
 }  // namespace

@@ -1,0 +1,71 @@
+// The segment descriptor of each placed object in the sequence's statistics
+// (issue 4): a ball is convex, a slab lying flat is planar, and the figures
+// read back from stats.json.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "gtbuild/build.hpp"
+#include "pipeline/pipeline_internal.hpp"
+#include "test_support.hpp"
+
+namespace gtbuild {
+namespace {
+namespace fs = std::filesystem;
+using test::TempDir;
+
+constexpr int kW = 200, kH = 150;
+constexpr double kF = 250.0, kCx = 100.0, kCy = 75.0;
+
+/// A ball of radius r [m] whose centre is at depth zc on the optical axis
+/// through pixel (uc, vc): the nearer hemisphere, by ray casting.
+void paint_ball(DepthImage& d, double uc, double vc, double zc, double r) {
+  const double xc = (uc - kCx) / kF * zc, yc = (vc - kCy) / kF * zc;
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const double dx = (u - kCx) / kF, dy = (v - kCy) / kF;  // ray (dx, dy, 1)
+      // |t·ray − c|² = r²: t² |ray|² − 2 t ray·c + |c|² − r² = 0
+      const double a = dx * dx + dy * dy + 1.0, b = dx * xc + dy * yc + zc, c = xc * xc + yc * yc + zc * zc - r * r,
+                   disc = b * b - a * c;
+      if (disc < 0.0) continue;
+      const double t = (b - std::sqrt(disc)) / a;
+      if (t > 0.0 && t < d(u, v)) d(u, v) = static_cast<float>(t);
+    }
+}
+
+TEST(ObjectShape, BallIsConvexSlabIsPlanarAndBothReadBack) {
+  TempDir t;
+  const fs::path seq = t / "data/seq";
+  DepthImage empty = test::flat(kW, kH, 1.2f), ball = empty, slab = empty;
+  paint_ball(ball, 60, 75, 1.05, 0.08);
+  slab = ball;
+  test::paint(slab, 120, 50, 170, 100, 1.1f);  // 10 cm in front of the background, facing the camera
+  test::write_sequence(seq, {empty, ball, slab});
+  test::write_text(seq / "camera.json", R"({"fx": 250, "fy": 250, "cx": 100, "cy": 75, "depth_scale": 0.001})");
+  BuildOptions o;
+  o.dataset = t / "data";
+  o.out = t / "out";
+  o.progress = false;
+  const BuildResult r = run_build(o);
+  ASSERT_EQ(r.exit_code(), 0) << (r.failures.empty() ? "" : r.failures[0].message);
+  const SequenceResult parsed = parse_sequence_stats(test::slurp(t / "out/seq/stats.json"), "stats.json");
+  ASSERT_EQ(parsed.frames.size(), 3u);
+  EXPECT_FALSE(parsed.frames[0].shape.has_value());  // the empty scene places nothing
+  ASSERT_TRUE(parsed.frames[1].shape.has_value());
+  ASSERT_TRUE(parsed.frames[2].shape.has_value());
+  const ObjectShape& b = *parsed.frames[1].shape;
+  const ObjectShape& s = *parsed.frames[2].shape;
+  EXPECT_EQ(b.surface, "convex") << b.mean_deg;
+  EXPECT_GT(b.mean_deg, 95.0);
+  EXPECT_GT(b.points, 500);
+  EXPECT_EQ(s.surface, "planar") << s.mean_deg;
+  EXPECT_NEAR(s.mean_deg, 90.0, 5.0);
+  EXPECT_LT(s.std_deg, b.std_deg + 10.0);
+  // As in the build's own result.
+  ASSERT_EQ(r.sequences.size(), 1u);
+  ASSERT_TRUE(r.sequences[0].frames.at(1).shape.has_value());
+  EXPECT_DOUBLE_EQ(r.sequences[0].frames[1].shape->mean_deg, b.mean_deg);
+}
+
+}  // namespace
+}  // namespace gtbuild
