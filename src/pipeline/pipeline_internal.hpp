@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -172,7 +173,8 @@ class SequenceLabeler {
   DepthImage background_;                    ///< the background's last observed depth (Bump.Recover)
   LastObservation last_;                     ///< each pixel's last defined depth and label (GT.FillDropouts)
   std::vector<FrameRecord> records_;
-  std::vector<std::vector<ObjectMask>> masks_;  ///< by frame index (coco.json), filled by write()
+  std::vector<std::vector<ObjectMask>> masks_;      ///< by frame index (coco.json), filled by write()
+  std::vector<std::optional<ObjectShape>> shapes_;  ///< by frame index (stats.json descriptors), filled by write()
   mutable std::mutex times_mutex_;
   StageTimes times_;
 };

@@ -2,6 +2,7 @@
 // serial and the writing stage of build_sequence; a sweep runs one per point).
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "gtbuild/bump.hpp"
@@ -89,7 +90,8 @@ SequenceLabeler::SequenceLabeler(const SequenceSource& sequence, const Config& c
       write_labels_(write_labels),
       edits_(sequence),  // step 6: the edit file, validated before anything is written
       staging_(std::make_unique<StagingDir>(out_dir)),
-      masks_(sequence.frames.size()) {
+      masks_(sequence.frames.size()),
+      shapes_(sequence.frames.size()) {
   records_.reserve(sequence.frames.size());
 }
 
@@ -104,17 +106,35 @@ bool SequenceLabeler::frame_needs_clusters(std::size_t index) const {
 namespace {
 
 /// The descriptor of object k over its pixels in S_k: normals by local plane
-/// fits (radius 3 px) computed only there.
+/// fits (radius 3 px). Computed on the object's bounding box plus a margin
+/// wider than the plane-fit window, with the principal point moved with it: a
+/// normal depends only on the pixels within its window, and the points are
+/// the same 3D points, so the result is the whole frame's.
 std::optional<ObjectShape> object_shape(const LabelImage& labels, const DepthImage& depth,
                                         const CameraIntrinsics& camera, std::uint16_t k) {
-  Mask object(labels.width(), labels.height(), 0), defined(labels.width(), labels.height(), 0);
-  std::int64_t n = 0;
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    defined[i] = depth[i] > 0.0f;
-    if (labels[i] == k && defined[i]) object[i] = 1, ++n;
-  }
-  if (n == 0) return std::nullopt;
-  const SurfaceMaps maps = estimate_surface(depth, camera, defined, NormalParams{}, &object);
+  int u0 = labels.width(), v0 = labels.height(), u1 = -1, v1 = -1;
+  for (int v = 0; v < labels.height(); ++v)
+    for (int u = 0; u < labels.width(); ++u)
+      if (labels(u, v) == k && depth(u, v) > 0.0f)
+        u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  if (u1 < 0) return std::nullopt;
+  const NormalParams params;
+  const int margin = params.radius + 2;
+  u0 = std::max(0, u0 - margin), v0 = std::max(0, v0 - margin);
+  u1 = std::min(labels.width() - 1, u1 + margin), v1 = std::min(labels.height() - 1, v1 + margin);
+  const int w = u1 - u0 + 1, h = v1 - v0 + 1;
+  DepthImage box(w, h, 0.0f);
+  Mask object(w, h, 0), defined(w, h, 0);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      box(u, v) = depth(u0 + u, v0 + v);
+      defined(u, v) = box(u, v) > 0.0f;
+      object(u, v) = defined(u, v) && labels(u0 + u, v0 + v) == k;
+    }
+  CameraIntrinsics shifted = camera;
+  shifted.cx -= u0;
+  shifted.cy -= v0;
+  const SurfaceMaps maps = estimate_surface(box, shifted, defined, params, &object);
   RegionDescriptor d;
   try {
     d = describe_region(maps, object);
@@ -175,7 +195,6 @@ std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
                              previous_ ? &previous_->labels : nullptr,
                              config_.label.connectivity};
   edits_.apply(input.index, w->labels, edit_frame, rec);
-  if (k >= 2) rec.shape = object_shape(w->labels, frame.depth, result_.camera, k);
   if (config_.label.bump.recover) update_background_depth(background_, w->labels, frame.depth);
   if (config_.label.fill_dropouts) last_.update(w->labels, frame.depth);
   rec.label_pixels = label_histogram(w->labels, k);
@@ -217,6 +236,11 @@ void SequenceLabeler::write(LabelledFrame& w) {
                          out.mesh_max_depth_jump);
     if (out.coco) masks_[w.input.index] = object_masks(w.labels);
   }
+  // The descriptor of the object this frame placed (stats.json), here in the
+  // parallel stage rather than in the serial one.
+  if (w.input.index >= 1)
+    shapes_[w.input.index] =
+        object_shape(w.labels, frame.depth, result_.camera, static_cast<std::uint16_t>(w.input.index + 1));
   // Free the big buffers now; frame k-1 stays with the labeler until k is labelled.
   w.input.clusters.reset();
   w.input.valid.reset();
@@ -228,6 +252,7 @@ void SequenceLabeler::finish() {
   previous_.reset();
   result_.edits = edits_.finish(records_);
   result_.frames = std::move(records_);
+  for (std::size_t i = 0; i < result_.frames.size(); ++i) result_.frames[i].shape = std::move(shapes_[i]);
   result_.ok = true;
   write_file_atomic(staging_->dir / "stats.json", sequence_stats_json(result_, config_));
   if (config_.output.coco && write_labels_) {

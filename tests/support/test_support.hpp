@@ -101,9 +101,8 @@ struct RunResult {
   std::string output;  ///< stdout and stderr together
 };
 
-/// Run the gtbuild binary with extra environment assignments ("A=1 B=2").
-inline RunResult run_gtbuild_env(const std::string& env, const std::string& args) {
-  const std::string cmd = "env " + env + " '" + std::string(GTBUILD_BINARY) + "' " + args + " 2>&1";
+/// Run a shell command line; its stdout (add 2>&1 for stderr too) and exit status.
+inline RunResult run_command(const std::string& cmd) {
   RunResult r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -113,6 +112,11 @@ inline RunResult run_gtbuild_env(const std::string& env, const std::string& args
   const int st = ::pclose(p);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
+}
+
+/// Run the gtbuild binary with extra environment assignments ("A=1 B=2").
+inline RunResult run_gtbuild_env(const std::string& env, const std::string& args) {
+  return run_command("env " + env + " '" + std::string(GTBUILD_BINARY) + "' " + args + " 2>&1");
 }
 
 /// `p` quoted for the shell command lines of run_gtbuild.

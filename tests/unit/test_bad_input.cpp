@@ -40,16 +40,7 @@ std::string quote(const std::string& s) {
 RunResult run_args(const std::vector<std::string>& args) {
   std::string cmd = "timeout -k 5 60 " + quote(GTBUILD_BINARY);
   for (const auto& a : args) cmd += " " + quote(a);
-  cmd += " 2>&1";
-  RunResult r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  return test::run_command(cmd + " 2>&1");
 }
 
 std::string substitute(std::string s, const fs::path& data, const fs::path& out, const fs::path& case_dir) {

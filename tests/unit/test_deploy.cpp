@@ -64,15 +64,7 @@ RunResult run_shell(const std::string& env, const std::string& command) {
       "env -u JOB_COMPLETION_INDEX -u GTBUILD_SHARDS -u SLURM_ARRAY_TASK_ID -u "
       "SLURM_ARRAY_TASK_MIN -u SLURM_ARRAY_TASK_COUNT -u SLURM_ARRAY_TASK_STEP " +
       env + " " + command + " 2>&1";
-  RunResult r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  return test::run_command(cmd);
 }
 
 json run_section(const fs::path& out) { return json::parse(test::slurp(out / "dataset_stats.json"))["run"]; }
