@@ -1,12 +1,17 @@
 #include "gtbuild/bump.hpp"
 
+#include "bump_internal.hpp"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <limits>
+#include <numeric>
 #include <stdexcept>
 
 namespace gtbuild {
@@ -55,7 +60,8 @@ class ObjectFit {
     return t;
   }
 
-  /// Inliers minus free-space violations of the points (every `stride`-th) moved by `m`.
+  /// Inliers minus free-space violations of the points (every `stride`-th)
+  /// moved by `m`. The plain form: the reference of the pruned search below.
   std::int64_t score(const Motion& m, std::size_t stride, std::int64_t* inliers = nullptr,
                      std::int64_t* violated = nullptr) const {
     const Eigen::Isometry3f t = transform(m);
@@ -84,8 +90,14 @@ class ObjectFit {
   /// a fraction of a pixel score the same): with `plateau_centre` the result is
   /// the mean of the grid motions of the best score, else the lowest grid index
   /// of the best score. Deterministic either way.
+  ///
+  /// `exhaustive` scores every motion with score() (the reference). Otherwise a
+  /// motion's count stops as soon as it can no longer reach the best score
+  /// found so far (by any thread): such a motion is neither the best nor on
+  /// its plateau, so the result is the same motion, bit for bit, whatever the
+  /// order the threads found their scores in (tested against the reference).
   Motion search(const Motion& centre, double half_shift, double shift_step, double half_h, double h_step,
-                double half_theta, double theta_step, std::size_t stride, bool plateau_centre = false) const {
+                double half_theta, double theta_step, std::size_t stride, bool plateau_centre, bool exhaustive) const {
     const int na = static_cast<int>(std::lround(half_shift / shift_step));
     const int nh = static_cast<int>(std::lround(half_h / h_step));
     const int nt = theta_step > 0.0 ? static_cast<int>(std::lround(half_theta / theta_step)) : 0;
@@ -106,11 +118,27 @@ class ObjectFit {
       return m;
     };
     using Best = std::pair<std::int64_t, std::int64_t>;  // (score, -index): max keeps the lowest index on ties
+    constexpr std::int64_t kPruned = std::numeric_limits<std::int64_t>::min();
+    std::vector<std::int64_t> scores(static_cast<std::size_t>(total), kPruned);
+    const std::vector<Eigen::Vector3f> sample = exhaustive ? std::vector<Eigen::Vector3f>{} : spread_sample(stride);
+    // The grid's centre (the previous estimate) first: a real score to prune against.
+    const std::int64_t centre_index = ((static_cast<std::int64_t>(na) * sa + na) * sh + nh) * st + nt;
+    std::atomic<std::int64_t> floor{exhaustive ? kPruned : score_at_least(motion_at(centre_index), sample, kPruned)};
     const Best best = tbb::parallel_reduce(
-        tbb::blocked_range<std::int64_t>(0, total, 64), Best{std::numeric_limits<std::int64_t>::min(), 0},
+        tbb::blocked_range<std::int64_t>(0, total, 64), Best{kPruned, 0},
         [&](const tbb::blocked_range<std::int64_t>& r, Best acc) {
-          for (std::int64_t i = r.begin(); i != r.end(); ++i)
-            acc = std::max(acc, Best{score(motion_at(i), stride), -i});
+          for (std::int64_t i = r.begin(); i != r.end(); ++i) {
+            const std::int64_t s =
+                exhaustive
+                    ? score(motion_at(i), stride)
+                    : score_at_least(motion_at(i), sample, std::max(acc.first, floor.load(std::memory_order_relaxed)));
+            if (s == kPruned) continue;
+            scores[static_cast<std::size_t>(i)] = s;
+            acc = std::max(acc, Best{s, -i});
+            std::int64_t f = floor.load(std::memory_order_relaxed);
+            while (s > f && !floor.compare_exchange_weak(f, s, std::memory_order_relaxed)) {
+            }
+          }
           return acc;
         },
         [](const Best& x, const Best& y) { return std::max(x, y); });
@@ -119,7 +147,7 @@ class ObjectFit {
     mean.a = mean.b = mean.h = mean.theta = 0.0;
     std::int64_t n = 0;
     for (std::int64_t i = 0; i < total; ++i) {  // serial: a fixed order of the sums
-      if (score(motion_at(i), stride) != best.first) continue;
+      if (scores[static_cast<std::size_t>(i)] != best.first) continue;
       const Motion m = motion_at(i);
       mean.a += m.a, mean.b += m.b, mean.h += m.h, mean.theta += m.theta;
       ++n;
@@ -129,6 +157,58 @@ class ObjectFit {
   }
 
  private:
+  /// Every `stride`-th point (the set score() counts), ordered so that each
+  /// prefix is spread over the whole object: a partial count is then a fair
+  /// estimate, and a poor motion is pruned after few points.
+  std::vector<Eigen::Vector3f> spread_sample(std::size_t stride) const {
+    const std::size_t n = (points_.size() + stride - 1) / stride;
+    std::vector<Eigen::Vector3f> out;
+    out.reserve(n);
+    if (n == 0) return out;
+    std::size_t step = std::max<std::size_t>(1, static_cast<std::size_t>(0.618034 * static_cast<double>(n)));
+    while (std::gcd(step, n) != 1) ++step;  // a permutation of 0..n-1
+    for (std::size_t j = 0, k = 0; j < n; ++j, k = (k + step) % n) out.push_back(points_[k * stride]);
+    return out;
+  }
+
+  /// Pixel coordinate std::lround(x) of a projection if it lies in [0, size),
+  /// else -1. Exact: x - trunc(x) is exact, and a coordinate within the image
+  /// is >= -0.5, where truncation towards zero and lround's halfway rule agree.
+  static int pixel_index(double x, int size) {
+    if (!(x > -0.5 && x < static_cast<double>(size) - 0.5)) return -1;
+    int i = static_cast<int>(x);
+    if (x - static_cast<double>(i) >= 0.5) ++i;
+    return i;
+  }
+
+  /// score() of `m` over `sample`, or kPruned as soon as the score can no
+  /// longer reach `floor` (the count so far plus one per point left < floor).
+  std::int64_t score_at_least(const Motion& m, const std::vector<Eigen::Vector3f>& sample, std::int64_t floor) const {
+    const Eigen::Isometry3f t = transform(m);
+    const double a = label_.difference_threshold, q = label_.depth_quadratic;  // change_threshold()
+    const int w = depth_.width(), h = depth_.height();
+    const std::int64_t n = static_cast<std::int64_t>(sample.size());
+    std::int64_t score = 0;
+    for (std::int64_t i = 0; i < n; ++i) {
+      if ((i & 31) == 0 && score + (n - i) < floor) return std::numeric_limits<std::int64_t>::min();
+      const Eigen::Vector3f y = t * sample[static_cast<std::size_t>(i)];
+      if (y.z() <= 0.0f) continue;
+      const int u = pixel_index(cam_.fx * y.x() / y.z() + cam_.cx, w);
+      const int v = pixel_index(cam_.fy * y.y() / y.z() + cam_.cy, h);
+      if (u < 0 || v < 0) continue;
+      const float d = depth_(u, v);
+      if (d <= 0.0f) continue;
+      const double z = y.z();
+      const double tol = a + q * z * z;
+      const double diff = static_cast<double>(d) - z;
+      if (std::abs(diff) <= tol)
+        ++score;
+      else if (diff > tol)
+        --score;
+    }
+    return score < floor ? std::numeric_limits<std::int64_t>::min() : score;
+  }
+
   const std::vector<Eigen::Vector3f>& points_;
   Eigen::Vector3f c_, n_, e1_, e2_;
   const DepthImage& depth_;
@@ -178,9 +258,8 @@ Eigen::Vector3f support_normal(const BumpInputs& in, int u0, int v0, int u1, int
   return normal.normalized();
 }
 
-}  // namespace
-
-BumpResult find_bumped_objects(const BumpInputs& in, const LabelConfig& label_config, const BumpConfig& config) {
+BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, const BumpConfig& config,
+                       bool exhaustive) {
   validate(config);
   require_same_size(in.previous_labels, in.depth, "find_bumped_objects");
   require_same_size(in.previous_depth, in.depth, "find_bumped_objects");
@@ -230,8 +309,9 @@ BumpResult find_bumped_objects(const BumpInputs& in, const LabelConfig& label_co
     const double max_theta = config.max_rotation_deg * kPi / 180.0;
     const std::size_t coarse_stride = std::max<std::size_t>(1, pts.size() / 600);
     const std::size_t fine_stride = std::max<std::size_t>(1, pts.size() / 3000);
-    Motion m = fit.search(Motion{}, config.max_shift, 0.01, 0.01, 0.01, max_theta, 3.0 * kPi / 180.0, coarse_stride);
-    m = fit.search(m, 0.01, 0.0025, 0.005, 0.0025, 2.0 * kPi / 180.0, 1.0 * kPi / 180.0, fine_stride, true);
+    Motion m = fit.search(Motion{}, config.max_shift, 0.01, 0.01, 0.01, max_theta, 3.0 * kPi / 180.0, coarse_stride,
+                          false, exhaustive);
+    m = fit.search(m, 0.01, 0.0025, 0.005, 0.0025, 2.0 * kPi / 180.0, 1.0 * kPi / 180.0, fine_stride, true, exhaustive);
 
     std::int64_t in_fit = 0, in_identity = 0, viol_fit = 0;
     const std::int64_t score_fit = fit.score(m, 1, &in_fit, &viol_fit);
@@ -281,6 +361,17 @@ BumpResult find_bumped_objects(const BumpInputs& in, const LabelConfig& label_co
     result.objects.push_back(obj);
   }
   return result;
+}
+
+}  // namespace
+
+BumpResult find_bumped_objects(const BumpInputs& in, const LabelConfig& label_config, const BumpConfig& config) {
+  return find_bumped(in, label_config, config, false);
+}
+
+BumpResult find_bumped_objects_reference(const BumpInputs& in, const LabelConfig& label_config,
+                                         const BumpConfig& config) {
+  return find_bumped(in, label_config, config, true);
 }
 
 void apply_bumps(LabelImage& labels, BumpResult& bumps, const LabelImage& previous_labels, const DepthImage& depth,
