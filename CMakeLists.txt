@@ -41,6 +41,7 @@ endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
+find_package(PNG REQUIRED)  # overlays: libpng directly (encode_picture_png)
 include(cmake/OpenCVComponents.cmake)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -91,7 +92,7 @@ add_library(gtbuild_io STATIC
   src/io/edits_io.cpp
   src/io/ply_io.cpp
 )
-target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
+target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs PNG::PNG nlohmann_json::nlohmann_json)
 target_link_libraries(gtbuild_io PRIVATE pcl_io)
 gtbuild_set_warnings(gtbuild_io)
 

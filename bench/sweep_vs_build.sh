@@ -10,20 +10,24 @@
 #   all     gtbuild build (default outputs)            vs  gtbuild sweep --write all
 #   labels  gtbuild build with Output.* = false        vs  gtbuild sweep --write labels
 #   stats   (sweep only)                                   gtbuild sweep --write stats
-# Threads: GTBUILD_THREADS (default 2). Prints one Markdown table.
+# Threads: GTBUILD_THREADS (default 2). Repetitions: GTBUILD_REPEAT (default
+# 1): the build and the sweep run alternately that many times and the table
+# gives each one's fastest run (wall and CPU minimum, peak RSS maximum), which
+# on a shared VM is the least disturbed figure. Prints one Markdown table.
 set -euo pipefail
 dataset=${1:-/work/corpus/data}
 gtbuild=${2:-build/gtbuild}
 work=${3:-$(mktemp -d /tmp/gtbuild-sweep-bench-XXXXXX)}
 modes=${4:-all labels}
 threads=${GTBUILD_THREADS:-2}
+repeat=${GTBUILD_REPEAT:-1}
 grid=(--grid GT.DifferenceThreshold=0.005,0.010,0.020 --grid GT.MaxDist=1.4,2.0,3.0)
 labels_only=(--set Output.Overlay=false --set Output.Clusters=false --set Output.Clouds=false
              --set Output.Meshes=false --set Output.Coco=false --set Output.Report=false)
 mkdir -p "$work"
 
-# run NAME CMD...: time CMD, print "wall cpu peak_mb"
-run() {
+# once NAME CMD...: time CMD, print "wall cpu peak_mb"
+once() {
   local name=$1
   shift
   rm -rf "${work:?}/$name"
@@ -34,24 +38,37 @@ run() {
     END { printf "%.1f %.1f %.0f\n", w, u + s, m }' "$work/$name.time"
 }
 
+# best NAME: the fastest of the runs recorded for NAME
+best() { awk 'NR == 1 || $1 < w { w = $1 } NR == 1 || $2 < c { c = $2 } $3 > m { m = $3 } END { print w, c, m }' "$work/$1.runs"; }
+
+# run NAME CMD...: once, appended to NAME's runs
+run() {
+  local name=$1
+  once "$@" >>"$work/$name.runs"
+}
+
 echo "| run | wall [s] | CPU [s] | peak RSS [MB] | wall / build | CPU / build |"
 echo "|---|---:|---:|---:|---:|---:|"
 for mode in $modes; do
-  if [ "$mode" = stats ]; then
-    read -r w c m < <(run sweep-stats "$gtbuild" --threads "$threads" -q sweep "$dataset" --out "$work/sweep-stats" \
-                      "${grid[@]}" --write stats)
-    echo "| sweep 3x3 --write stats | $w | $c | $m | | |"
-    continue
-  fi
   extra=()
   [ "$mode" = labels ] && extra=("${labels_only[@]}")
-  read -r bw bc bm < <(run "build-$mode" "$gtbuild" --threads "$threads" -q build "$dataset" --out "$work/build-$mode" \
-                       --force "${extra[@]}")
-  read -r sw sc sm < <(run "sweep-$mode" "$gtbuild" --threads "$threads" -q sweep "$dataset" --out "$work/sweep-$mode" \
-                       "${grid[@]}" --write "$mode")
-  echo "| build ($mode outputs) | $bw | $bc | $bm | 1.00 | 1.00 |"
-  echo "| sweep 3x3 --write $mode | $sw | $sc | $sm | $(awk -v a="$sw" -v b="$bw" 'BEGIN{printf "%.2f", a/b}') |" \
-       "$(awk -v a="$sc" -v b="$bc" 'BEGIN{printf "%.2f", a/b}') |"
+  rm -f "$work/build-$mode.runs" "$work/sweep-$mode.runs"
+  for ((i = 0; i < repeat; i++)); do
+    if [ "$mode" != stats ]; then
+      run "build-$mode" "$gtbuild" --threads "$threads" -q build "$dataset" --out "$work/build-$mode" --force "${extra[@]}"
+    fi
+    run "sweep-$mode" "$gtbuild" --threads "$threads" -q sweep "$dataset" --out "$work/sweep-$mode" "${grid[@]}" \
+      --write "$mode"
+  done
+  read -r sw sc sm < <(best "sweep-$mode")
+  if [ "$mode" = stats ]; then
+    echo "| sweep 3x3 --write stats | $sw | $sc | $sm | | |"
+  else
+    read -r bw bc bm < <(best "build-$mode")
+    echo "| build ($mode outputs) | $bw | $bc | $bm | 1.00 | 1.00 |"
+    echo "| sweep 3x3 --write $mode | $sw | $sc | $sm | $(awk -v a="$sw" -v b="$bw" 'BEGIN{printf "%.2f", a/b}') |" \
+         "$(awk -v a="$sc" -v b="$bc" 'BEGIN{printf "%.2f", a/b}') |"
+  fi
   rm -rf "${work:?}/build-$mode" "${work:?}/sweep-$mode"
 done
 [ -z "${3:-}" ] && rm -rf "$work"

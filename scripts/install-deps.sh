@@ -29,6 +29,7 @@ build_pkgs=(
   libeigen3-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libtbb-dev
+  libpng-dev            # overlays written through libpng directly (the fast setting)
   nlohmann-json3-dev
   libcli11-dev
   libgtest-dev libgmock-dev
@@ -46,7 +47,7 @@ build_pkgs=(
 runtime_pkgs=(
   libpcl-io1.13 libpcl-segmentation1.13 libpcl-common1.13
   libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406
-  libtbb12 libxxhash0
+  libtbb12 libxxhash0 libpng16-16
 )
 
 # Pulled in by Depends of libvtk9.1 (via libpcl-io1.13) and of libgdal32 (via

@@ -15,10 +15,10 @@ constexpr int kMaxImageSide = 16384;
 constexpr long long kMaxImagePixels = 64LL * 1024 * 1024;
 
 struct ImageHeader {
-  std::string format;   ///< "png" | "jpeg"
+  std::string format;  ///< "png" | "jpeg"
   int width = 0;
   int height = 0;
-  int bit_depth = 0;    ///< bits per channel
+  int bit_depth = 0;  ///< bits per channel
   int channels = 0;
 };
 
@@ -46,6 +46,12 @@ Image<std::int32_t> decode_cluster_png(const Bytes& bytes, const std::string& fi
 Bytes encode_grey8_png(const Image<std::uint8_t>& grey, int compression);
 /// 8-bit RGB PNG.
 Bytes encode_rgb_png(const RgbImage& rgb, int compression);
+/// 8-bit RGB PNG of a picture (the overlays). Level 1 (the speed setting):
+/// libpng with no row filter and zlib's fastest level with its filtered
+/// strategy, which for these greyed photographs is 30% faster than
+/// encode_rgb_png's level 1 and makes files a third smaller (docs/performance.md,
+/// "PNG encoding"); other levels: encode_rgb_png.
+Bytes encode_picture_png(const RgbImage& rgb, int compression);
 /// 8-bit RGB JPEG.
 Bytes encode_rgb_jpeg(const RgbImage& rgb, int quality);
 

@@ -1,5 +1,7 @@
 #include "gtbuild/image_io.hpp"
 
+#include <png.h>
+#include <zlib.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -28,12 +30,24 @@ ImageHeader png_header(const Bytes& b, const std::string& file) {
   h.height = static_cast<int>(ht);
   h.bit_depth = b[24];
   switch (b[25]) {
-    case 0: h.channels = 1; break;
-    case 2: h.channels = 3; break;
-    case 3: h.channels = 3; h.bit_depth = 8; break;  // palette -> RGB
-    case 4: h.channels = 2; break;
-    case 6: h.channels = 4; break;
-    default: throw InputError(file, "corrupt PNG: colour type " + std::to_string(b[25]));
+    case 0:
+      h.channels = 1;
+      break;
+    case 2:
+      h.channels = 3;
+      break;
+    case 3:
+      h.channels = 3;
+      h.bit_depth = 8;
+      break;  // palette -> RGB
+    case 4:
+      h.channels = 2;
+      break;
+    case 6:
+      h.channels = 4;
+      break;
+    default:
+      throw InputError(file, "corrupt PNG: colour type " + std::to_string(b[25]));
   }
   return h;
 }
@@ -43,8 +57,14 @@ ImageHeader jpeg_header(const Bytes& b, const std::string& file) {
   while (i + 4 <= b.size()) {
     if (b[i] != 0xFF) throw InputError(file, "corrupt JPEG: bad marker");
     const std::uint8_t m = b[i + 1];
-    if (m == 0xFF) { ++i; continue; }  // fill byte
-    if (m == 0xD8 || (m >= 0xD0 && m <= 0xD7) || m == 0x01) { i += 2; continue; }
+    if (m == 0xFF) {
+      ++i;
+      continue;
+    }  // fill byte
+    if (m == 0xD8 || (m >= 0xD0 && m <= 0xD7) || m == 0x01) {
+      i += 2;
+      continue;
+    }
     if (m == 0xD9 || m == 0xDA) break;  // end of image / start of scan before any frame header
     const std::size_t len = be16(b.data() + i + 2);
     if (len < 2) throw InputError(file, "corrupt JPEG: bad segment length");
@@ -83,8 +103,7 @@ cv::Mat decode(const Bytes& bytes, const std::string& file, const ImageHeader& h
     throw InputError(file, "cannot decode " + h.format + ": " + e.msg);
   }
   if (out.empty()) throw InputError(file, "corrupt or truncated " + h.format + ": decoding failed");
-  if (out.cols != h.width || out.rows != h.height)
-    throw InputError(file, "decoded size differs from the header");
+  if (out.cols != h.width || out.rows != h.height) throw InputError(file, "decoded size differs from the header");
   return out;
 }
 
@@ -103,8 +122,7 @@ DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::s
   if (h.format != "png") throw InputError(file, "depth must be a PNG, got " + h.format);
   if (h.channels != 1)
     throw InputError(file, "depth must have one channel, got " + std::to_string(h.channels) + " channels");
-  if (h.bit_depth != 16)
-    throw InputError(file, "depth must be 16-bit, got " + std::to_string(h.bit_depth) + "-bit");
+  if (h.bit_depth != 16) throw InputError(file, "depth must be 16-bit, got " + std::to_string(h.bit_depth) + "-bit");
   const cv::Mat m = decode(bytes, file, h);
   if (m.type() != CV_16UC1) throw InputError(file, "depth did not decode to 16-bit single channel");
   DepthImage d(m.cols, m.rows, 0.0f);
@@ -118,7 +136,8 @@ DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::s
 
 RgbImage decode_rgb(const Bytes& bytes, const std::string& file) {
   const ImageHeader h = read_image_header(bytes, file);
-  if (h.bit_depth != 8) throw InputError(file, "colour image must be 8-bit, got " + std::to_string(h.bit_depth) + "-bit");
+  if (h.bit_depth != 8)
+    throw InputError(file, "colour image must be 8-bit, got " + std::to_string(h.bit_depth) + "-bit");
   const cv::Mat m = decode(bytes, file, h);
   if (m.depth() != CV_8U) throw InputError(file, "colour image must be 8-bit");
   RgbImage out(m.cols, m.rows);
@@ -214,6 +233,48 @@ cv::Mat to_bgr(const RgbImage& rgb) {
 }  // namespace
 
 Bytes encode_rgb_png(const RgbImage& rgb, int compression) { return encode_png(to_bgr(rgb), compression); }
+
+namespace {
+static_assert(sizeof(Rgb) == 3, "RgbImage rows are handed to libpng as packed RGB");
+
+void append_to_bytes(png_structp png, png_bytep data, png_size_t size) {
+  auto* out = static_cast<Bytes*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + size);
+}
+void no_flush(png_structp) {}
+
+/// libpng's error path is a longjmp back here: no object with a destructor
+/// lives in this function (the caller owns `out`). False on error.
+bool write_rgb_png_fast(const RgbImage& rgb, Bytes* out) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_set_write_fn(png, out, append_to_bytes, no_flush);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(rgb.width()), static_cast<png_uint_32>(rgb.height()), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+  png_set_compression_level(png, Z_BEST_SPEED);
+  png_set_compression_strategy(png, Z_FILTERED);
+  png_write_info(png, info);
+  for (int v = 0; v < rgb.height(); ++v) png_write_row(png, reinterpret_cast<png_const_bytep>(rgb.row(v)));
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+}  // namespace
+
+Bytes encode_picture_png(const RgbImage& rgb, int compression) {
+  if (compression != 1) return encode_rgb_png(rgb, compression);
+  if (rgb.empty()) throw std::runtime_error("PNG encoding failed: empty image");
+  Bytes out;
+  out.reserve(rgb.size());  // about 3x what an overlay takes
+  if (!write_rgb_png_fast(rgb, &out)) throw std::runtime_error("PNG encoding failed (libpng)");
+  return out;
+}
 
 Bytes encode_cluster_png(const Image<std::int32_t>& ids, int compression) {
   RgbImage rgb(ids.width(), ids.height());

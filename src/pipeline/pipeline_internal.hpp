@@ -123,6 +123,16 @@ struct LabelledFrame {
   LabelImage labels;  ///< S_k after the frame's edits
 };
 
+/// The images write() encodes from a labelled frame (empty where the output
+/// is off). A function of the labels, the frame's colour and depth and the
+/// output settings only: the points of a sweep whose labels of a frame are
+/// the same share one encoding (SequenceLabeler::encodes_like).
+struct EncodedFrame {
+  Bytes labels_png;     ///< labels/<stem>.png
+  Bytes overlay_png;    ///< overlay/<stem>.png
+  Bytes thumbnail_jpg;  ///< thumbs/<stem>.jpg (the report's gallery)
+};
+
 /// A new SequenceResult of `sequence` before any frame: id and camera.
 SequenceResult start_sequence_result(const SequenceSource& sequence);
 
@@ -153,8 +163,14 @@ class SequenceLabeler {
   /// Algorithm 1 for one frame (steps 1-6). Serial, in frame order. Throws
   /// InputError for a size mismatch or a camera motion that fails the sequence.
   std::shared_ptr<LabelledFrame> label(const FrameInput& input);
-  /// Encode and write the frame's files. Thread-safe between frames.
-  void write(LabelledFrame& frame);
+  /// The frame's images, encoded (its time counts as this labeler's writing). Thread-safe.
+  EncodedFrame encode(const LabelledFrame& frame);
+  /// Whether encode() of `other` gives the same bytes for the same labelled frame.
+  bool encodes_like(const SequenceLabeler& other) const;
+  /// Encode (unless `encoded` is given: encode() of this frame's labels, maybe
+  /// by another labeler that encodes_like this one) and write the frame's
+  /// files. Thread-safe between frames.
+  void write(LabelledFrame& frame, const EncodedFrame* encoded = nullptr);
   /// After the last frame: stats.json, coco.json, output committed; result.ok.
   void finish();
   /// Seconds of the label / write stages so far (the caller adds load and cluster).

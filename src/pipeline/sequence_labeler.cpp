@@ -211,20 +211,45 @@ std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
   return w;
 }
 
-void SequenceLabeler::write(LabelledFrame& w) {
+EncodedFrame SequenceLabeler::encode(const LabelledFrame& w) {
   const auto t0 = Clock::now();
+  const OutputConfig& out = config_.output;
+  EncodedFrame e;
+  if (!write_labels_) return e;
+  e.labels_png = encode_label_png(w.labels, out.png_compression);
+  if (out.overlay || out.report) {
+    const Frame& frame = *w.input.frame;
+    const RgbImage overlay = make_overlay(w.labels, frame.rgb, frame.depth);
+    if (out.overlay) e.overlay_png = encode_picture_png(overlay, out.png_compression);
+    if (out.report) e.thumbnail_jpg = make_thumbnail(overlay);
+  }
+  std::lock_guard<std::mutex> lock(times_mutex_);
+  times_.write += seconds_since(t0);
+  return e;
+}
+
+bool SequenceLabeler::encodes_like(const SequenceLabeler& other) const {
+  const OutputConfig &a = config_.output, &b = other.config_.output;
+  return write_labels_ == other.write_labels_ && a.png_compression == b.png_compression && a.overlay == b.overlay &&
+         a.report == b.report;
+}
+
+void SequenceLabeler::write(LabelledFrame& w, const EncodedFrame* encoded) {
+  auto t0 = Clock::now();
   const OutputConfig& out = config_.output;
   const Frame& frame = *w.input.frame;
   const std::string& stem = frame.stem;
   const fs::path& dir = staging_->dir;
   if (write_labels_) {
-    write_file_atomic(dir / "labels" / (stem + ".png"), encode_label_png(w.labels, out.png_compression));
-    if (out.overlay || out.report) {
-      const RgbImage overlay = make_overlay(w.labels, frame.rgb, frame.depth);
-      if (out.overlay)
-        write_file_atomic(dir / "overlay" / (stem + ".png"), encode_rgb_png(overlay, out.png_compression));
-      if (out.report) write_file_atomic(dir / "thumbs" / (stem + ".jpg"), make_thumbnail(overlay));
+    EncodedFrame own;
+    if (!encoded) {
+      own = encode(w);  // counts its own time
+      encoded = &own;
+      t0 = Clock::now();
     }
+    write_file_atomic(dir / "labels" / (stem + ".png"), encoded->labels_png);
+    if (out.overlay) write_file_atomic(dir / "overlay" / (stem + ".png"), encoded->overlay_png);
+    if (out.report) write_file_atomic(dir / "thumbs" / (stem + ".jpg"), encoded->thumbnail_jpg);
     if (out.clusters && w.input.clusters && !w.input.clusters->ids.empty())
       write_file_atomic(dir / "clusters" / (stem + ".png"),
                         encode_cluster_png(w.input.clusters->ids, out.png_compression));

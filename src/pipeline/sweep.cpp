@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
+#include <xxhash.h>
 
 #include <nlohmann/json.hpp>
 
@@ -354,6 +355,39 @@ class PointFailures {
   std::unique_ptr<std::atomic<bool>[]> failed_;
 };
 
+/// For each point, the first point that encodes frame `w` to the same bytes:
+/// same output settings, same loaded frame (colour and depth) and the same
+/// labels (64-bit hash, then compared). Itself when there is none.
+std::vector<std::size_t> encoding_leaders(const SweepFrame& w,
+                                          const std::vector<std::optional<SequenceLabeler>>& labelers,
+                                          const PointFailures& failures) {
+  const std::size_t n = w.labelled.size();
+  std::vector<std::uint64_t> hash(n, 0);
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t p) {
+    if (w.labelled[p] && !failures.failed(p)) {
+      const LabelImage& l = w.labelled[p]->labels;
+      hash[p] = XXH3_64bits(l.data(), l.size() * sizeof(std::uint16_t));
+    }
+  });
+  std::vector<std::size_t> leader(n);
+  for (std::size_t p = 0; p < n; ++p) {
+    leader[p] = p;
+    if (!w.labelled[p] || failures.failed(p)) continue;
+    const LabelledFrame& a = *w.labelled[p];
+    for (std::size_t q = 0; q < p; ++q) {
+      if (leader[q] != q || !w.labelled[q] || failures.failed(q) || hash[q] != hash[p]) continue;
+      const LabelledFrame& b = *w.labelled[q];
+      if (a.input.frame == b.input.frame && labelers[p]->encodes_like(*labelers[q]) &&
+          a.labels.width() == b.labels.width() && a.labels.height() == b.labels.height() &&
+          std::equal(a.labels.data(), a.labels.data() + a.labels.size(), b.labels.data())) {
+        leader[p] = q;
+        break;
+      }
+    }
+  }
+  return leader;
+}
+
 /// One sequence at every point: the pipeline of build_sequence with the load
 /// and clustering done once per group and Algorithm 1 + writing per point.
 std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const WorkGroups& groups,
@@ -461,12 +495,24 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
                   }) &
               // Writing per point.
               tbb::make_filter<SweepFramePtr, void>(tbb::filter_mode::parallel, [&](SweepFramePtr w) {
+                // Points whose labels of this frame are the same share one encoding.
+                const std::vector<std::size_t> leader = encoding_leaders(*w, labelers, failures);
+                std::vector<std::optional<EncodedFrame>> encoded(n_points);
                 tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
-                  if (failures.failed(p) || !w->labelled[p]) return;
+                  if (leader[p] != p || failures.failed(p) || !w->labelled[p]) return;
                   try {
-                    labelers[p]->write(*w->labelled[p]);
+                    encoded[p] = labelers[p]->encode(*w->labelled[p]);
                   } catch (const std::exception& e) {
                     failures.fail(p, sequence_failure_message(sequence, e));
+                  }
+                });
+                tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
+                  if (failures.failed(p) || !w->labelled[p]) return;
+                  const std::optional<EncodedFrame>& e = encoded[leader[p]];
+                  try {
+                    labelers[p]->write(*w->labelled[p], e ? &*e : nullptr);  // no leader's encoding: its own
+                  } catch (const std::exception& ex) {
+                    failures.fail(p, sequence_failure_message(sequence, ex));
                   }
                 });
                 w->labelled.clear();
