@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -13,16 +14,36 @@ Components connected_components(const Mask& mask, int connectivity) {
   Components out;
   out.ids = Image<std::int32_t>(mask.width(), mask.height(), -1);
   if (mask.empty()) return out;
+  // Only the box around the non-zero pixels is labelled (an object mask is a
+  // small part of the frame): the same components, in the same raster order.
+  const int w = mask.width(), h = mask.height();
+  int u0 = w, u1 = -1, v0 = h, v1 = -1;
+  for (int v = 0; v < h; ++v) {
+    const std::uint8_t* row = mask.row(v);
+    int first = 0;
+    while (first < w && !row[first]) ++first;
+    if (first == w) continue;
+    int last = w - 1;
+    while (!row[last]) --last;
+    v0 = std::min(v0, v), v1 = v;
+    u0 = std::min(u0, first), u1 = std::max(u1, last);
+  }
+  if (v1 < 0) return out;  // no component
   // Views on our buffers: no copies. OpenCV labels background 0, components 1..n
   // in raster order of their first pixel (sequential algorithm: CCL_WU).
-  const cv::Mat src(mask.height(), mask.width(), CV_8U, const_cast<std::uint8_t*>(mask.data()));
-  cv::Mat labels(mask.height(), mask.width(), CV_32S, out.ids.data());
+  const cv::Rect box(u0, v0, u1 - u0 + 1, v1 - v0 + 1);
+  const cv::Mat src = cv::Mat(h, w, CV_8U, const_cast<std::uint8_t*>(mask.data()))(box);
+  cv::Mat labels = cv::Mat(h, w, CV_32S, out.ids.data())(box);
   cv::Mat stats, centroids;
   const int n = cv::connectedComponentsWithStats(src, labels, stats, centroids, connectivity, CV_32S, cv::CCL_WU);
+  if (labels.data != reinterpret_cast<uchar*>(&out.ids(u0, v0)))
+    throw std::logic_error("connected_components: OpenCV did not label in place");
   out.sizes.resize(static_cast<std::size_t>(n > 0 ? n - 1 : 0));
   for (int i = 1; i < n; ++i) out.sizes[static_cast<std::size_t>(i - 1)] = stats.at<int>(i, cv::CC_STAT_AREA);
-  std::int32_t* id = out.ids.data();
-  for (std::size_t i = 0; i < out.ids.size(); ++i) id[i] -= 1;  // 0 -> -1, k -> k-1
+  for (int v = v0; v <= v1; ++v) {
+    std::int32_t* id = out.ids.row(v);
+    for (int u = u0; u <= u1; ++u) id[u] -= 1;  // 0 -> -1, k -> k-1
+  }
   return out;
 }
 

@@ -1,67 +1,20 @@
 // The bump search prunes: a grid motion's count stops once it can no longer
 // reach the best score found so far, and the projection is rounded without
 // std::lround. Its result must be the reference's (every motion scored in
-// full, std::lround) bit for bit. The scenes are noisy frames of several
-// objects at 0.8-3.3 m on a tilted support, some shifted or turned, one new
-// object, judged at τ_GT = 5, 10 and 20 mm: at 5 mm the sensor noise beyond
+// full, std::lround) bit for bit. The scene (tests/support/bump_scene.hpp)
+// has noisy frames of five objects at 1-3 m, some shifted or turned, and one
+// new object, judged at τ_GT = 5, 10 and 20 mm: at 5 mm the sensor noise beyond
 // 2 m disturbs the far objects too (the case that made sweeps slow), so the
 // search meets objects that moved, objects that did not and pure noise.
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <random>
-
+#include "bump_scene.hpp"
 #include "core/bump_internal.hpp"
 #include "gtbuild/bump.hpp"
 #include "gtbuild/changes.hpp"
 
 namespace gtbuild {
 namespace {
-
-constexpr int W = 320, H = 240;
-
-CameraIntrinsics half_kinect() {
-  CameraIntrinsics c;
-  c.fx = c.fy = 262.5;
-  c.cx = 159.5;
-  c.cy = 119.5;
-  return c;
-}
-
-/// Nguyen et al. 2012: σ_z of a structured-light sensor [m].
-double sigma_z(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
-
-struct Box {
-  double cu, cv;     ///< centre [px]
-  double half;       ///< half side [px]
-  double angle_deg;  ///< in-image rotation
-  float depth;       ///< [m]
-};
-
-/// The support: a plane seen from above, nearer at the bottom rows (1.0 to 3.6 m).
-float support_depth(int v) { return static_cast<float>(3.6 - 2.6 * v / (H - 1.0)); }
-
-/// Depth of the scene with `boxes` (label 2 + index where inside), noise from `rng`.
-DepthImage render(const std::vector<Box>& boxes, std::mt19937& rng, LabelImage* labels = nullptr) {
-  DepthImage d(W, H, 0.0f);
-  if (labels) *labels = LabelImage(W, H, kLabelBackground);
-  std::normal_distribution<double> unit(0.0, 1.0);
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      float z = support_depth(v);
-      for (std::size_t k = 0; k < boxes.size(); ++k) {
-        const Box& b = boxes[k];
-        const double a = b.angle_deg * 3.14159265358979 / 180.0, du = u - b.cu, dv = v - b.cv;
-        const double x = std::cos(a) * du + std::sin(a) * dv, y = -std::sin(a) * du + std::cos(a) * dv;
-        if (std::abs(x) < b.half && std::abs(y) < b.half && b.depth < z) {
-          z = b.depth;
-          if (labels) (*labels)(u, v) = static_cast<std::uint16_t>(2 + k);
-        }
-      }
-      d(u, v) = static_cast<float>(z + sigma_z(z) * unit(rng));
-    }
-  return d;
-}
 
 void expect_same(const BumpResult& fast, const BumpResult& ref, const std::string& where) {
   ASSERT_EQ(fast.objects.size(), ref.objects.size()) << where;
@@ -88,31 +41,14 @@ void expect_same(const BumpResult& fast, const BumpResult& ref, const std::strin
 }
 
 TEST(BumpSearch, PrunedSearchEqualsTheExhaustiveReference) {
-  const CameraIntrinsics cam = half_kinect();
-  // Before: five objects, near (bottom rows) to far (top rows).
-  const std::vector<Box> before = {{60, 200, 14, 0, 1.05f},
-                                   {160, 190, 12, 0, 1.20f},
-                                   {250, 150, 10, 0, 1.70f},
-                                   {90, 80, 9, 0, 2.45f},
-                                   {200, 40, 8, 0, 3.05f}};
-  // After: the first shifted by 4 px, the third turned by 9°, the far ones in
-  // place (noise only), and a new object beside the second.
-  std::vector<Box> after = before;
-  after[0].cu += 4;
-  after[2].angle_deg = 9;
-  after.push_back({200, 200, 12, 0, 1.10f});
-  std::mt19937 rng(20261213);
-  LabelImage previous_labels;
-  const DepthImage previous = render(before, rng, &previous_labels);
-  const DepthImage current = render(after, rng);
-
+  const test::BumpScene scene = test::noisy_bump_scene();
   std::size_t examined = 0, accepted = 0;
   for (const double tau : {0.005, 0.010, 0.020}) {
     LabelConfig label;
     label.difference_threshold = tau;
     label.max_dist = 3.5;
-    const Changes changes = detect_changes(previous, current, label);
-    const BumpInputs in{previous_labels, previous, current, changes, cam};
+    const Changes changes = detect_changes(scene.previous, scene.current, label);
+    const BumpInputs in{scene.previous_labels, scene.previous, scene.current, changes, scene.camera};
     const BumpResult fast = find_bumped_objects(in, label, label.bump);
     const BumpResult ref = find_bumped_objects_reference(in, label, label.bump);
     expect_same(fast, ref, "tau " + std::to_string(tau));

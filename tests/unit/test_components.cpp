@@ -1,6 +1,7 @@
 // Connected components and the CC filter against a plain flood-fill reference.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <queue>
 #include <random>
 
@@ -73,6 +74,28 @@ TEST_P(ComponentsVsReference, RandomMasks) {
       const bool keep = m[i] && ref[static_cast<std::size_t>(ref_ids[i])] >= min_size;
       ASSERT_EQ(filtered[i] != 0, keep);
     }
+  }
+}
+
+TEST_P(ComponentsVsReference, SparseMasksInPartOfTheFrame) {
+  // Blobs in a box of the frame (an object mask), touching the frame's edges
+  // in some trials, and an empty mask: only the box is labelled.
+  const int connectivity = GetParam();
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> coord(0, 79);
+  for (int trial = 0; trial < 30; ++trial) {
+    Mask m(80, 60, 0);
+    const int n_blobs = trial % 5;
+    for (int b = 0; b < n_blobs; ++b) {
+      const int u = coord(rng), v = coord(rng) % 60, du = 1 + coord(rng) % 9, dv = 1 + coord(rng) % 7;
+      for (int y = v; y < std::min(60, v + dv); ++y)
+        for (int x = u; x < std::min(80, u + du); ++x) m(x, y) = (x + y + trial) % 7 != 0 ? 1 : 0;
+    }
+    Image<std::int32_t> ref_ids;
+    const auto ref = reference_sizes(m, connectivity, &ref_ids);
+    const Components cc = connected_components(m, connectivity);
+    ASSERT_EQ(cc.sizes, ref) << "trial " << trial;
+    ASSERT_EQ(cc.ids, ref_ids) << "trial " << trial;
   }
 }
 

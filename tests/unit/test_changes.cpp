@@ -1,0 +1,129 @@
+// Steps 1-2 of Algorithm 1 (detect_changes) against a plain reference of the
+// rules written as SPEC §3 states them, pixel by pixel with if/else, on random
+// depth pairs that hit the edge cases: undefined pixels in either frame,
+// depths exactly at d_max, changes exactly at τ (mm-encoded depths), both
+// signs, with and without the depth-quadratic term.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "gtbuild/changes.hpp"
+
+namespace gtbuild {
+namespace {
+
+Changes reference_changes(const DepthImage& previous, const DepthImage& current, const LabelConfig& config) {
+  Changes out{ChangeMap(current.width(), current.height(), 0), {}};
+  const float dmax = static_cast<float>(config.max_dist);
+  for (std::size_t i = 0; i < current.size(); ++i) {
+    const float p = previous[i], k = current[i];
+    std::uint8_t f = 0;
+    if (p > 0.0f) f |= kDefinedPrev;
+    if (p > 0.0f && p <= dmax) f |= kValidPrev;
+    if (k > 0.0f) {
+      f |= kDefined;
+      ++out.counts.defined;
+      if (k <= dmax) {
+        f |= kValid;
+        ++out.counts.valid;
+      }
+    }
+    if (k > 0.0f && p > 0.0f) {
+      f |= kComparable;
+      ++out.counts.comparable;
+      const double z = std::max(p, k);
+      const double tau = config.difference_threshold + 1e-6 + config.depth_quadratic * z * z;
+      const double diff = static_cast<double>(p) - static_cast<double>(k);
+      if (diff > tau && (f & kValid)) {
+        f |= kChanged;
+        ++out.counts.changed;
+      } else if (-diff > tau) {
+        f |= kDisturbed;
+        ++out.counts.disturbed;
+      }
+    } else if (p <= 0.0f && (f & kValid)) {
+      f |= kNewlyDefined;
+      ++out.counts.newly_defined;
+    }
+    out.map[i] = f;
+  }
+  return out;
+}
+
+/// Depths in whole millimetres (as decoded from 16-bit PNGs) around 0.5-3.5 m,
+/// a tenth undefined; the current frame differs by -30..+30 mm, often by
+/// exactly ±τ, sometimes lands exactly on d_max.
+void random_pair(std::mt19937& rng, DepthImage& previous, DepthImage& current, double tau, double dmax) {
+  std::uniform_int_distribution<int> depth_mm(500, 3500), delta_mm(-30, 30), pick(0, 9);
+  const int tau_mm = static_cast<int>(tau * 1000.0 + 0.5), dmax_mm = static_cast<int>(dmax * 1000.0 + 0.5);
+  for (std::size_t i = 0; i < previous.size(); ++i) {
+    const int p = pick(rng) == 0 ? 0 : depth_mm(rng);
+    int k = p + delta_mm(rng);
+    switch (pick(rng)) {
+      case 0:
+        k = 0;
+        break;
+      case 1:
+        k = p + tau_mm;
+        break;
+      case 2:
+        k = p - tau_mm;
+        break;
+      case 3:
+        k = dmax_mm;
+        break;
+      default:
+        break;
+    }
+    previous[i] = static_cast<float>(p * 0.001);
+    current[i] = static_cast<float>(std::max(0, k) * 0.001);
+  }
+}
+
+TEST(Changes, FlagsAndCountsEqualThePlainReference) {
+  std::mt19937 rng(7);
+  DepthImage previous(97, 61), current(97, 61);  // odd sizes: no row is special
+  std::int64_t changed = 0, disturbed = 0, newly = 0;
+  for (const double quadratic : {0.0, 0.0055})
+    for (const double tau : {0.005, 0.010, 0.020})
+      for (const double dmax : {1.4, 2.0, 3.0}) {
+        random_pair(rng, previous, current, tau, dmax);
+        LabelConfig config;
+        config.difference_threshold = tau;
+        config.max_dist = dmax;
+        config.depth_quadratic = quadratic;
+        const Changes fast = detect_changes(previous, current, config);
+        const Changes ref = reference_changes(previous, current, config);
+        const std::string where =
+            "tau " + std::to_string(tau) + " dmax " + std::to_string(dmax) + " quadratic " + std::to_string(quadratic);
+        ASSERT_TRUE(std::equal(ref.map.data(), ref.map.data() + ref.map.size(), fast.map.data())) << where;
+        EXPECT_EQ(fast.counts.defined, ref.counts.defined) << where;
+        EXPECT_EQ(fast.counts.valid, ref.counts.valid) << where;
+        EXPECT_EQ(fast.counts.comparable, ref.counts.comparable) << where;
+        EXPECT_EQ(fast.counts.changed, ref.counts.changed) << where;
+        EXPECT_EQ(fast.counts.disturbed, ref.counts.disturbed) << where;
+        EXPECT_EQ(fast.counts.newly_defined, ref.counts.newly_defined) << where;
+        changed += ref.counts.changed, disturbed += ref.counts.disturbed, newly += ref.counts.newly_defined;
+      }
+  // Every kind of pixel occurred.
+  EXPECT_GT(changed, 0);
+  EXPECT_GT(disturbed, 0);
+  EXPECT_GT(newly, 0);
+}
+
+TEST(Changes, ChangeOfExactlyTauIsNotAChange) {
+  // 10 mm in a mm-encoded depth is not "more than τ = 10 mm", whatever the float rounding.
+  DepthImage previous(2, 1, 1.234f), current(2, 1, 0.0f);
+  current[0] = 1.224f;  // nearer by exactly 10 mm
+  current[1] = 1.244f;  // farther by exactly 10 mm
+  LabelConfig config;
+  config.difference_threshold = 0.010;
+  const Changes c = detect_changes(previous, current, config);
+  EXPECT_EQ(c.counts.changed, 0);
+  EXPECT_EQ(c.counts.disturbed, 0);
+  EXPECT_EQ(c.counts.comparable, 2);
+}
+
+}  // namespace
+}  // namespace gtbuild
