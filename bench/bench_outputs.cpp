@@ -61,7 +61,7 @@ BENCHMARK(BM_LabelsPng)->Unit(benchmark::kMillisecond);
 
 void BM_OverlayPng(benchmark::State& st) {
   Frame& f = frame();
-  for (auto _ : st) write_file_atomic(f.dir / "overlay.png", encode_rgb_png(make_overlay(f.labels, f.rgb, f.depth), 1));
+  for (auto _ : st) write_file_atomic(f.dir / "overlay.png", encode_picture_png(make_overlay(f.labels, f.rgb, f.depth), 1));
 }
 BENCHMARK(BM_OverlayPng)->Unit(benchmark::kMillisecond);
 
@@ -79,7 +79,7 @@ void BM_OverlayPngLevel(benchmark::State& st) {
   Frame& f = frame();
   const RgbImage overlay = make_overlay(f.labels, f.rgb, f.depth);
   std::size_t bytes = 0;
-  for (auto _ : st) bytes = encode_rgb_png(overlay, static_cast<int>(st.range(0))).size();
+  for (auto _ : st) bytes = encode_picture_png(overlay, static_cast<int>(st.range(0))).size();
   st.counters["bytes"] = static_cast<double>(bytes);
 }
 BENCHMARK(BM_OverlayPngLevel)->Arg(1)->Arg(2)->Arg(6)->Unit(benchmark::kMillisecond);
