@@ -94,7 +94,7 @@ struct MotionConfig {
 struct OutputConfig {
   bool overlay = true;       ///< Output.Overlay: write overlay/<stem>.png
   bool clusters = false;     ///< Output.Clusters: write clusters/<stem>.png (cluster id + 1 in 24-bit RGB; 0 = none)
-  int png_compression = 1;   ///< Output.PngCompression: zlib level 0..9 of the written PNGs (1: SUB row filter, else adaptive)
+  int png_compression = 1;   ///< Output.PngCompression: zlib level 0..9 of the written PNGs (1: the speed setting, see image_io.hpp; else adaptive filters)
   bool clouds = false;       ///< Output.Clouds: write clouds/<stem>.pcd (organized PointXYZRGBL, binary compressed)
   bool meshes = false;       ///< Output.Meshes: write meshes/<stem>.ply (binary PLY, vertex colour and label)
   double mesh_max_depth_jump = 0.03;  ///< Output.MeshMaxDepthJump [m]: no triangle whose vertex depths differ by more

@@ -119,7 +119,8 @@ class ObjectFit {
     };
     using Best = std::pair<std::int64_t, std::int64_t>;  // (score, -index): max keeps the lowest index on ties
     constexpr std::int64_t kPruned = std::numeric_limits<std::int64_t>::min();
-    std::vector<std::int64_t> scores(static_cast<std::size_t>(total), kPruned);
+    // The scores, for the plateau only (the coarse grid can be large: Bump.MaxShift 1 m, 90° is 7M motions).
+    std::vector<std::int64_t> scores(plateau_centre ? static_cast<std::size_t>(total) : 0, kPruned);
     const std::vector<Eigen::Vector3f> sample = exhaustive ? std::vector<Eigen::Vector3f>{} : spread_sample(stride);
     // The grid's centre (the previous estimate) first: a real score to prune against.
     const std::int64_t centre_index = ((static_cast<std::int64_t>(na) * sa + na) * sh + nh) * st + nt;
@@ -133,7 +134,7 @@ class ObjectFit {
                     ? score(motion_at(i), stride)
                     : score_at_least(motion_at(i), sample, std::max(acc.first, floor.load(std::memory_order_relaxed)));
             if (s == kPruned) continue;
-            scores[static_cast<std::size_t>(i)] = s;
+            if (plateau_centre) scores[static_cast<std::size_t>(i)] = s;
             acc = std::max(acc, Best{s, -i});
             std::int64_t f = floor.load(std::memory_order_relaxed);
             while (s > f && !floor.compare_exchange_weak(f, s, std::memory_order_relaxed)) {

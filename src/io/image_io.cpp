@@ -239,7 +239,13 @@ static_assert(sizeof(Rgb) == 3, "RgbImage rows are handed to libpng as packed RG
 
 void append_to_bytes(png_structp png, png_bytep data, png_size_t size) {
   auto* out = static_cast<Bytes*>(png_get_io_ptr(png));
-  out->insert(out->end(), data, data + size);
+  bool failed = false;
+  try {
+    out->insert(out->end(), data, data + size);
+  } catch (...) {
+    failed = true;
+  }
+  if (failed) png_error(png, "out of memory");  // longjmps: no C++ exception through libpng's C frames
 }
 void no_flush(png_structp) {}
 
@@ -249,7 +255,11 @@ bool write_rgb_png_fast(const RgbImage& rgb, Bytes* out) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
-  if (!info || setjmp(png_jmpbuf(png))) {
+  if (!info) {
+    png_destroy_write_struct(&png, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     return false;
   }

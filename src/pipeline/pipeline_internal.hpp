@@ -128,9 +128,10 @@ struct LabelledFrame {
 /// output settings only: the points of a sweep whose labels of a frame are
 /// the same share one encoding (SequenceLabeler::encodes_like).
 struct EncodedFrame {
-  Bytes labels_png;     ///< labels/<stem>.png
-  Bytes overlay_png;    ///< overlay/<stem>.png
-  Bytes thumbnail_jpg;  ///< thumbs/<stem>.jpg (the report's gallery)
+  Bytes labels_png;      ///< labels/<stem>.png
+  Bytes overlay_png;     ///< overlay/<stem>.png
+  Bytes thumbnail_jpg;   ///< thumbs/<stem>.jpg (the report's gallery)
+  double seconds = 0.0;  ///< encoding time, counted as writing by the labelers that write it (shared: split)
 };
 
 /// A new SequenceResult of `sequence` before any frame: id and camera.
@@ -163,13 +164,14 @@ class SequenceLabeler {
   /// Algorithm 1 for one frame (steps 1-6). Serial, in frame order. Throws
   /// InputError for a size mismatch or a camera motion that fails the sequence.
   std::shared_ptr<LabelledFrame> label(const FrameInput& input);
-  /// The frame's images, encoded (its time counts as this labeler's writing). Thread-safe.
-  EncodedFrame encode(const LabelledFrame& frame);
+  /// The frame's images, encoded. Thread-safe.
+  EncodedFrame encode(const LabelledFrame& frame) const;
   /// Whether encode() of `other` gives the same bytes for the same labelled frame.
   bool encodes_like(const SequenceLabeler& other) const;
   /// Encode (unless `encoded` is given: encode() of this frame's labels, maybe
-  /// by another labeler that encodes_like this one) and write the frame's
-  /// files. Thread-safe between frames.
+  /// by another labeler that encodes_like this one; its `seconds` are counted
+  /// as this labeler's writing) and write the frame's files. Thread-safe
+  /// between frames.
   void write(LabelledFrame& frame, const EncodedFrame* encoded = nullptr);
   /// After the last frame: stats.json, coco.json, output committed; result.ok.
   void finish();

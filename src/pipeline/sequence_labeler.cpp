@@ -211,7 +211,7 @@ std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
   return w;
 }
 
-EncodedFrame SequenceLabeler::encode(const LabelledFrame& w) {
+EncodedFrame SequenceLabeler::encode(const LabelledFrame& w) const {
   const auto t0 = Clock::now();
   const OutputConfig& out = config_.output;
   EncodedFrame e;
@@ -223,8 +223,7 @@ EncodedFrame SequenceLabeler::encode(const LabelledFrame& w) {
     if (out.overlay) e.overlay_png = encode_picture_png(overlay, out.png_compression);
     if (out.report) e.thumbnail_jpg = make_thumbnail(overlay);
   }
-  std::lock_guard<std::mutex> lock(times_mutex_);
-  times_.write += seconds_since(t0);
+  e.seconds = seconds_since(t0);
   return e;
 }
 
@@ -236,6 +235,7 @@ bool SequenceLabeler::encodes_like(const SequenceLabeler& other) const {
 
 void SequenceLabeler::write(LabelledFrame& w, const EncodedFrame* encoded) {
   auto t0 = Clock::now();
+  double encoding_seconds = 0.0;
   const OutputConfig& out = config_.output;
   const Frame& frame = *w.input.frame;
   const std::string& stem = frame.stem;
@@ -243,10 +243,11 @@ void SequenceLabeler::write(LabelledFrame& w, const EncodedFrame* encoded) {
   if (write_labels_) {
     EncodedFrame own;
     if (!encoded) {
-      own = encode(w);  // counts its own time
+      own = encode(w);
       encoded = &own;
       t0 = Clock::now();
     }
+    encoding_seconds = encoded->seconds;
     write_file_atomic(dir / "labels" / (stem + ".png"), encoded->labels_png);
     if (out.overlay) write_file_atomic(dir / "overlay" / (stem + ".png"), encoded->overlay_png);
     if (out.report) write_file_atomic(dir / "thumbs" / (stem + ".jpg"), encoded->thumbnail_jpg);
@@ -270,7 +271,7 @@ void SequenceLabeler::write(LabelledFrame& w, const EncodedFrame* encoded) {
   w.input.clusters.reset();
   w.input.valid.reset();
   std::lock_guard<std::mutex> lock(times_mutex_);
-  times_.write += seconds_since(t0);
+  times_.write += encoding_seconds + seconds_since(t0);
 }
 
 void SequenceLabeler::finish() {

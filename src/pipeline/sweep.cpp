@@ -506,6 +506,12 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
                     failures.fail(p, sequence_failure_message(sequence, e));
                   }
                 });
+                // The time of a shared encoding is split among the points that write it.
+                std::vector<std::size_t> sharing(n_points, 0);
+                for (std::size_t p = 0; p < n_points; ++p)
+                  if (!failures.failed(p) && w->labelled[p]) ++sharing[leader[p]];
+                for (std::size_t p = 0; p < n_points; ++p)
+                  if (encoded[p] && sharing[p] > 1) encoded[p]->seconds /= static_cast<double>(sharing[p]);
                 tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
                   if (failures.failed(p) || !w->labelled[p]) return;
                   const std::optional<EncodedFrame>& e = encoded[leader[p]];

@@ -7,6 +7,7 @@
 // 2 m disturbs the far objects too (the case that made sweeps slow), so the
 // search meets objects that moved, objects that did not and pure noise.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include "bump_scene.hpp"
 #include "core/bump_internal.hpp"
@@ -49,9 +50,12 @@ TEST(BumpSearch, PrunedSearchEqualsTheExhaustiveReference) {
     label.max_dist = 3.5;
     const Changes changes = detect_changes(scene.previous, scene.current, label);
     const BumpInputs in{scene.previous_labels, scene.previous, scene.current, changes, scene.camera};
-    const BumpResult fast = find_bumped_objects(in, label, label.bump);
     const BumpResult ref = find_bumped_objects_reference(in, label, label.bump);
-    expect_same(fast, ref, "tau " + std::to_string(tau));
+    for (const int threads : {1, 2, 4}) {  // the floor is shared between threads: any order, one result
+      const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+      const BumpResult fast = find_bumped_objects(in, label, label.bump);
+      expect_same(fast, ref, "tau " + std::to_string(tau) + ", " + std::to_string(threads) + " threads");
+    }
     examined += ref.objects.size();
     for (const BumpedObject& o : ref.objects) accepted += o.accepted;
   }

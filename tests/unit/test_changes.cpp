@@ -113,10 +113,14 @@ TEST(Changes, FlagsAndCountsEqualThePlainReference) {
 }
 
 TEST(Changes, ChangeOfExactlyTauIsNotAChange) {
-  // 10 mm in a mm-encoded depth is not "more than τ = 10 mm", whatever the float rounding.
-  DepthImage previous(2, 1, 1.234f), current(2, 1, 0.0f);
-  current[0] = 1.224f;  // nearer by exactly 10 mm
-  current[1] = 1.244f;  // farther by exactly 10 mm
+  // 10 mm in a mm-encoded depth is not "more than τ = 10 mm", whatever the
+  // float rounding: 1.001 m and 0.991 m as floats differ by 10.00005 mm.
+  const float near = static_cast<float>(991 * 0.001), far = static_cast<float>(1001 * 0.001);
+  ASSERT_GT(static_cast<double>(far) - static_cast<double>(near), 0.010);  // the case the margin is for
+  DepthImage previous(2, 1, far), current(2, 1, 0.0f);
+  current[0] = near;  // nearer by exactly 10 mm
+  previous[1] = near;
+  current[1] = far;  // farther by exactly 10 mm
   LabelConfig config;
   config.difference_threshold = 0.010;
   const Changes c = detect_changes(previous, current, config);
