@@ -32,6 +32,37 @@ bool has_field(const pcl::PCLPointCloud2& c, const std::string& name) {
   return false;
 }
 
+/// A binary_compressed body starts with its compressed and uncompressed sizes
+/// (two little-endian uint32). PCL 1.13 resizes the cloud to the stated
+/// uncompressed size and then unpacks WIDTH x HEIGHT points into it: a
+/// smaller size is a heap overflow inside PCL (the heap corruption that long
+/// fuzz_pcd runs ended in). So the stated size must be the header's, and the
+/// compressed bytes must be in the file.
+void check_compressed_sizes(const std::filesystem::path& file, const std::string& name, std::streamoff body,
+                            std::uintmax_t file_size, unsigned long long expected) {
+  auto fail = [&](const std::string& why) {
+    return InputError(name, "not a readable PCD file (bad binary_compressed data): " + why);
+  };
+  if (body < 0 || static_cast<std::uintmax_t>(body) + 8 > file_size)
+    throw fail("no compressed and uncompressed sizes after the DATA line");
+  std::ifstream in(file, std::ios::binary);
+  in.seekg(body);
+  unsigned char prefix[8] = {};
+  if (!in.read(reinterpret_cast<char*>(prefix), 8))
+    throw fail("no compressed and uncompressed sizes after the DATA line");
+  auto le32 = [&](int at) {
+    return static_cast<unsigned long long>(prefix[at]) | (static_cast<unsigned long long>(prefix[at + 1]) << 8) |
+           (static_cast<unsigned long long>(prefix[at + 2]) << 16) |
+           (static_cast<unsigned long long>(prefix[at + 3]) << 24);
+  };
+  const unsigned long long compressed = le32(0), uncompressed = le32(4);
+  if (uncompressed != expected)
+    throw fail("the data unpacks to " + std::to_string(uncompressed) + " bytes, the header's points need " +
+               std::to_string(expected));
+  if (compressed > file_size - static_cast<std::uintmax_t>(body) - 8)
+    throw fail(std::to_string(compressed) + " compressed bytes, more than the file holds");
+}
+
 /// Validates a PCD header before PCL sees the file. PCL 1.13's readHeader
 /// matches keywords by prefix, accepts them repeated and in any order, reads on
 /// past DATA, and allocates POINTS x point size bytes as soon as it meets
@@ -67,6 +98,7 @@ void check_header(const std::filesystem::path& file, const std::string& name) {
   std::size_t fields = 0;
   bool compressed = false;
   int last_rank = -1;
+  std::streamoff body = -1;  // where the data starts: after the DATA line (PCL's data_idx)
   std::string line;
   for (std::size_t line_no = 1; std::getline(in, line); ++line_no) {
     std::istringstream tokens(line);
@@ -106,6 +138,7 @@ void check_header(const std::filesystem::path& file, const std::string& name) {
       points = n[0];
     } else if (word == "DATA") {
       compressed = tokens >> token && token == "binary_compressed";
+      body = in.tellg();
     }
   }
   if (last_rank != static_cast<int>(kKeywords.size()) - 1) throw fail("no DATA line");
@@ -128,6 +161,7 @@ void check_header(const std::filesystem::path& file, const std::string& name) {
   if (points * point_size > expansion * file_size + 4096)
     throw fail(std::to_string(points) + " POINTS of " + std::to_string(point_size) + " bytes, more than a file of " +
                std::to_string(file_size) + " bytes can hold");
+  if (compressed) check_compressed_sizes(file, name, body, file_size, points * point_size);
 }
 
 /// Fit x/z = (u - cx)/fx and y/z = (v - cy)/fy by least squares over the
