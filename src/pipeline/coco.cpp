@@ -10,6 +10,7 @@
 #include "gtbuild/build.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/files.hpp"
+#include "gtbuild/json_checks.hpp"
 
 namespace gtbuild {
 namespace {
@@ -219,7 +220,7 @@ std::string corpus_coco_json(const BuildResult& result, const BuildOptions& opti
     const fs::path file = options.out / s.id / "coco.json";
     Part p{s.id, {}};
     try {
-      p.doc = json::parse(read_text_file(file));
+      p.doc = parse_checked_json(read_text_file(file));
       for (const json& c : p.doc.at("categories")) names.insert(c.at("name").get<std::string>());
     } catch (const json::exception& e) {
       throw InputError(file.string(), std::string("unreadable COCO annotations: ") + e.what());

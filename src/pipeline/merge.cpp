@@ -13,6 +13,7 @@
 #include "gtbuild/config_io.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/files.hpp"
+#include "gtbuild/json_checks.hpp"
 #include "gtbuild/lock.hpp"
 #include "gtbuild/manifest.hpp"
 #include "pipeline_internal.hpp"
@@ -25,7 +26,7 @@ BuildOptions shard_build_options(const fs::path& stats, const fs::path& out) {
   options.out = out;
   std::string config;
   try {
-    const auto j = nlohmann::json::parse(read_text_file(stats));
+    const auto j = parse_checked_json(read_text_file(stats));
     config = j.at("config").dump();
     options.dataset = j.at("run").at("dataset").get<std::string>();
   } catch (const nlohmann::json::exception& e) {
@@ -135,7 +136,7 @@ BuildResult run_merge(const fs::path& out, bool progress) {
   for (int i = 0; i < count; ++i) {
     const fs::path stats = out / "shards" / (std::to_string(i) + "-of-" + std::to_string(count)) / "dataset_stats.json";
     try {
-      const auto run = nlohmann::json::parse(read_text_file(stats)).at("run");
+      const auto run = parse_checked_json(read_text_file(stats)).at("run");
       r.built += run.at("sequences").at("built").get<std::size_t>();
       r.skipped += run.at("sequences").at("skipped").get<std::size_t>();
       const auto& t = run.at("time_per_stage_seconds");
