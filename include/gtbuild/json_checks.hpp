@@ -20,23 +20,46 @@ namespace gtbuild {
 /// writes comes near that, so such a number anywhere makes the document
 /// unreadable: throws nlohmann::json::out_of_range (406, as for 1e999) naming
 /// the number's place (a JSON pointer).
-inline void require_integer_range(const nlohmann::json& doc) {
+namespace json_checks_detail {
+inline bool out_of_integer_range(const nlohmann::json& j) {
   constexpr double kLimit = 9.2e18;  // just below 2^63
-  std::vector<std::pair<const nlohmann::json*, std::string>> todo{{&doc, ""}};
-  while (!todo.empty()) {  // iterative: nesting depth is the input's
-    const auto [j, at] = todo.back();
+  return (j.is_number_float() && !(std::abs(j.get<double>()) < kLimit)) ||
+         (j.is_number_unsigned() &&
+          j.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()));
+}
+
+/// The first number out of range (depth first, iterative: nesting depth is
+/// the input's), and with `path` its JSON pointer; nullptr if none.
+inline const nlohmann::json* find_out_of_range(const nlohmann::json& doc, std::string* path) {
+  struct Item {
+    const nlohmann::json* j;
+    std::string at;  // filled only when a path is wanted (the error case)
+  };
+  std::vector<Item> todo{{&doc, ""}};
+  while (!todo.empty()) {
+    Item item = std::move(todo.back());
     todo.pop_back();
-    if (j->is_object()) {
-      for (auto it = j->begin(); it != j->end(); ++it) todo.emplace_back(&it.value(), at + "/" + it.key());
-    } else if (j->is_array()) {
-      for (std::size_t i = 0; i < j->size(); ++i) todo.emplace_back(&(*j)[i], at + "/" + std::to_string(i));
-    } else if ((j->is_number_float() && !(std::abs(j->get<double>()) < kLimit)) ||
-               (j->is_number_unsigned() &&
-                j->get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))) {
-      throw nlohmann::json::out_of_range::create(
-          406, "number " + j->dump() + " at " + (at.empty() ? std::string("/") : at) + " is out of range", nullptr);
+    const nlohmann::json& j = *item.j;
+    if (j.is_object()) {
+      for (auto it = j.begin(); it != j.end(); ++it)
+        todo.push_back({&it.value(), path ? item.at + "/" + it.key() : ""});
+    } else if (j.is_array()) {
+      for (std::size_t i = 0; i < j.size(); ++i) todo.push_back({&j[i], path ? item.at + "/" + std::to_string(i) : ""});
+    } else if (out_of_integer_range(j)) {
+      if (path) *path = item.at.empty() ? "/" : item.at;
+      return &j;
     }
   }
+  return nullptr;
+}
+}  // namespace json_checks_detail
+
+inline void require_integer_range(const nlohmann::json& doc) {
+  using namespace json_checks_detail;
+  if (!find_out_of_range(doc, nullptr)) return;  // the common case: no path strings built
+  std::string at;
+  const nlohmann::json* bad = find_out_of_range(doc, &at);
+  throw nlohmann::json::out_of_range::create(406, "number " + bad->dump() + " at " + at + " is out of range", nullptr);
 }
 
 /// nlohmann::json::parse, then require_integer_range.

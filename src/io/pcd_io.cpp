@@ -34,18 +34,18 @@ bool has_field(const pcl::PCLPointCloud2& c, const std::string& name) {
 
 /// A binary_compressed body starts with its compressed and uncompressed sizes
 /// (two little-endian uint32). PCL 1.13 resizes the cloud to the stated
-/// uncompressed size and then unpacks WIDTH x HEIGHT points into it: a
-/// smaller size is a heap overflow inside PCL (the heap corruption that long
-/// fuzz_pcd runs ended in). So the stated size must be the header's, and the
-/// compressed bytes must be in the file.
-void check_compressed_sizes(const std::filesystem::path& file, const std::string& name, std::streamoff body,
-                            std::uintmax_t file_size, unsigned long long expected) {
+/// uncompressed size and then unpacks WIDTH x HEIGHT points from a buffer of
+/// it: a smaller size is read past that buffer (valgrind; docs/fuzzing.md).
+/// So the stated size must be the header's, and the compressed bytes must be
+/// in the file. `in` is the header's stream, read on from `body`.
+void check_compressed_sizes(std::ifstream& in, const std::string& name, std::streamoff body, std::uintmax_t file_size,
+                            unsigned long long expected) {
   auto fail = [&](const std::string& why) {
     return InputError(name, "not a readable PCD file (bad binary_compressed data): " + why);
   };
   if (body < 0 || static_cast<std::uintmax_t>(body) + 8 > file_size)
     throw fail("no compressed and uncompressed sizes after the DATA line");
-  std::ifstream in(file, std::ios::binary);
+  in.clear();  // the header loop may have read to the end
   in.seekg(body);
   unsigned char prefix[8] = {};
   if (!in.read(reinterpret_cast<char*>(prefix), 8))
@@ -161,7 +161,7 @@ void check_header(const std::filesystem::path& file, const std::string& name) {
   if (points * point_size > expansion * file_size + 4096)
     throw fail(std::to_string(points) + " POINTS of " + std::to_string(point_size) + " bytes, more than a file of " +
                std::to_string(file_size) + " bytes can hold");
-  if (compressed) check_compressed_sizes(file, name, body, file_size, points * point_size);
+  if (compressed) check_compressed_sizes(in, name, body, file_size, points * point_size);
 }
 
 /// Fit x/z = (u - cx)/fx and y/z = (v - cy)/fy by least squares over the
