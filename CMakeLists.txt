@@ -86,6 +86,7 @@ add_library(gtbuild_io STATIC
   src/io/files.cpp
   src/io/image_io.cpp
   src/io/pcd_io.cpp
+  src/io/pcd_read.cpp
   src/io/dataset.cpp
   src/io/frame_loader.cpp
   src/io/lock.cpp

@@ -641,7 +641,7 @@ std::vector<TargetInfo> all_targets() {
       {"config_set", fuzz_config_set, "--set ITEM=VALUE: apply_config_assignment (src/config/config_io.cpp)"},
       {"camera_json", fuzz_camera_json, "parse_camera_json (src/io/dataset.cpp)"},
       {"image", fuzz_image, "read_image_header, decode_depth_png/rgb/label_png/cluster_png (src/io/image_io.cpp)"},
-      {"pcd", fuzz_pcd, "read_organized_pcd, PCL's PCD reader (src/io/pcd_io.cpp)"},
+      {"pcd", fuzz_pcd, "read_organized_pcd, gtbuild's PCD reader (src/io/pcd_read.cpp)"},
       {"stats_json", fuzz_stats_json, "parse_sequence_stats (src/pipeline/stats_json.cpp)"},
       {"manifest", fuzz_manifest, "load_manifest (src/pipeline/manifest.cpp)"},
       {"shard", fuzz_shard, "--shard I/N|auto: parse_shard (src/app/cmd_build.cpp)"},

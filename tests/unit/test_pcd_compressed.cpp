@@ -1,8 +1,8 @@
 // binary_compressed PCD bodies: PCL 1.13 resizes the cloud to the size the
-// body states and then unpacks WIDTH x HEIGHT points into it, so a body that
-// states (and decompresses to) fewer bytes than the header's points need
-// overflows the heap inside PCL. read_organized_pcd refuses such a body
-// before PCL reads it. The files are made by hand: a header for 1 x 2 XYZ
+// body states and then unpacks WIDTH x HEIGHT points from it, so a body that
+// states (and decompresses to) fewer bytes than the header's points need is
+// read past its buffer inside PCL. read_organized_pcd (gtbuild's own reader
+// since) refuses such a body. The files are made by hand: a header for 1 x 2 XYZ
 // points (24 bytes) and an LZF stream of literals (control byte n - 1, then n
 // bytes), which PCL decompresses without complaint.
 #include <gtest/gtest.h>
@@ -51,9 +51,9 @@ TEST(PcdCompressed, AWellFormedBodyIsRead) {
   EXPECT_FLOAT_EQ(f.depth(0, 1), 1.2f);
 }
 
-TEST(PcdCompressed, ABodyShorterThanThePointsIsRefusedBeforePclUnpacksIt) {
+TEST(PcdCompressed, ABodyShorterThanThePointsIsRefused) {
   const test::TempDir dir;
-  // States and holds 12 bytes (one point): PCL would write the second point past its buffer.
+  // States and holds 12 bytes (one point): PCL read the second point past its buffer.
   const auto file = write(dir, "short.pcd", compressed_pcd(12, 12));
   try {
     read_organized_pcd(file);
