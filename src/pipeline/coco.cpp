@@ -209,23 +209,27 @@ std::string corpus_coco_json(const BuildResult& result, const BuildOptions& opti
   // dataset root at the sequence's id, unless the root is the sequence itself.
   std::error_code ec;
   const bool root_is_sequence = fs::is_directory(options.dataset / "depth", ec);
-  struct Part {
-    std::string id;
-    json doc;
-  };
-  std::vector<Part> parts;
-  std::set<std::string> names;
-  for (const SequenceResult& s : result.sequences) {
-    if (!s.ok) continue;
+  // Two passes over the sequences' files, so that only one parsed document is
+  // held at a time (a corpus of 100,000 sequences would hold them all): the
+  // category names first, then the images and annotations.
+  auto read_part = [&](const SequenceResult& s) {
     const fs::path file = options.out / s.id / "coco.json";
-    Part p{s.id, {}};
     try {
-      p.doc = parse_checked_json(read_text_file(file));
-      for (const json& c : p.doc.at("categories")) names.insert(c.at("name").get<std::string>());
+      return parse_checked_json(read_text_file(file));
     } catch (const json::exception& e) {
       throw InputError(file.string(), std::string("unreadable COCO annotations: ") + e.what());
     }
-    parts.push_back(std::move(p));
+  };
+  std::set<std::string> names;
+  for (const SequenceResult& s : result.sequences) {
+    if (!s.ok) continue;
+    const json doc = read_part(s);
+    try {
+      for (const json& c : doc.at("categories")) names.insert(c.at("name").get<std::string>());
+    } catch (const json::exception& e) {
+      throw InputError((options.out / s.id / "coco.json").string(),
+                       std::string("unreadable COCO annotations: ") + e.what());
+    }
   }
   if (names.empty()) names.insert("object");
   std::map<std::string, int> category_id;
@@ -233,15 +237,17 @@ std::string corpus_coco_json(const BuildResult& result, const BuildOptions& opti
 
   std::vector<std::string> images, annotations;
   std::int64_t image_id = 0, annotation_id = 0;
-  for (Part& p : parts) {
-    const std::string out_prefix = p.id + "/";
-    const std::string data_prefix = root_is_sequence ? "" : p.id + "/";
+  for (const SequenceResult& s : result.sequences) {
+    if (!s.ok) continue;
+    json doc = read_part(s);
+    const std::string out_prefix = s.id + "/";
+    const std::string data_prefix = root_is_sequence ? "" : s.id + "/";
     std::map<std::int64_t, std::int64_t> image_ids;
     std::map<std::int64_t, int> categories_of;
     try {
-      for (const json& c : p.doc.at("categories"))
+      for (const json& c : doc.at("categories"))
         categories_of[c.at("id").get<std::int64_t>()] = category_id.at(c.at("name").get<std::string>());
-      for (json im : p.doc.at("images")) {
+      for (json& im : doc.at("images")) {
         image_ids[im.at("id").get<std::int64_t>()] = ++image_id;
         im["id"] = image_id;
         const bool in_dataset = im.at("file_root") == "sequence";
@@ -250,14 +256,14 @@ std::string corpus_coco_json(const BuildResult& result, const BuildOptions& opti
         im["labels_file"] = out_prefix + im.at("labels_file").get<std::string>();
         images.push_back(im.dump());
       }
-      for (json a : p.doc.at("annotations")) {
+      for (json& a : doc.at("annotations")) {
         a["id"] = ++annotation_id;
         a["image_id"] = image_ids.at(a.at("image_id").get<std::int64_t>());
         a["category_id"] = categories_of.at(a.at("category_id").get<std::int64_t>());
         annotations.push_back(a.dump());
       }
     } catch (const std::exception& e) {
-      throw InputError((options.out / p.id / "coco.json").string(),
+      throw InputError((options.out / s.id / "coco.json").string(),
                        std::string("inconsistent COCO annotations: ") + e.what());
     }
   }

@@ -94,12 +94,12 @@ std::string manifest_json(const Manifest& m) {
     json inputs = json::array();
     for (const InputFile& f : e.inputs)
       inputs.push_back(json{{"path", f.path}, {"size", f.size}, {"mtime_ns", f.mtime_ns}, {"hash", f.hash}});
-    seqs[id] = json{{"key", e.key}, {"frames", e.frames}, {"inputs", inputs}, {"outputs", e.outputs}};
+    seqs[id] = json{{"key", e.key}, {"frames", e.frames}, {"inputs", std::move(inputs)}, {"outputs", e.outputs}};
   }
-  j["sequences"] = seqs;
+  j["sequences"] = std::move(seqs);  // moved, not copied: the tree grows with the corpus
   json failures = json::array();
   for (const auto& f : m.failures) failures.push_back(json{{"sequence", f.id}, {"reason", f.message}});
-  j["failures"] = failures;
+  j["failures"] = std::move(failures);
   j["warnings"] = m.warnings;
   return j.dump(1, ' ', false, json::error_handler_t::replace) + "\n";  // messages may quote invalid UTF-8
 }

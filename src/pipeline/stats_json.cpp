@@ -370,7 +370,7 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
       object_px += lab - (f.label_pixels.size() > 1 ? f.label_pixels[1] : 0);
     }
     ps["objects"] = seq_objects;
-    per_sequence_rows[s.id] = ps;
+    per_sequence_rows[s.id] = std::move(ps);
   }
   json per_sequence = json::array();
   for (auto& [id, row] : per_sequence_rows) per_sequence.push_back(std::move(row));
@@ -400,12 +400,12 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   j["cc_removed_pixels"] = cc_removed;
   j["edits"] = json{{"files", edit_files},           {"edits", edits},
                     {"applied", edits_applied},      {"stale", edits_stale},
-                    {"pixels_changed", edit_pixels}, {"stale_edits", stale_edits}};
+                    {"pixels_changed", edit_pixels}, {"stale_edits", std::move(stale_edits)}};
   json failures = json::array();
   for (const auto& f : r.failures) failures.push_back(json{{"sequence", f.id}, {"reason", f.message}});
   j["failures"] = failures;
   j["warnings"] = r.warnings;
-  j["per_sequence"] = per_sequence;
+  j["per_sequence"] = std::move(per_sequence);
   if (r.quality) {
     // The figures of gtbuild eval (its paths are in "run": this section stays byte-identical).
     json q = json::parse(eval_json(*r.quality, 10));
