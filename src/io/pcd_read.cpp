@@ -22,6 +22,7 @@
 #include <fstream>
 #include <limits>
 #include <locale>
+#include <new>
 #include <optional>
 #include <sstream>
 #include <string_view>
@@ -35,8 +36,15 @@
 namespace gtbuild {
 namespace {
 
-constexpr std::size_t kMaxHeaderLine = 64 * 1024;  ///< longer lines are not a PCD header [bytes]
-constexpr std::size_t kMaxPointSize = 64 * 1024;   ///< SIZE x COUNT summed over the fields [bytes]
+constexpr std::size_t kMaxHeaderLine = 64 * 1024;             ///< longer lines are not a PCD header [bytes]
+constexpr std::size_t kMaxPointSize = 64 * 1024;              ///< SIZE x COUNT summed over the fields [bytes]
+constexpr std::uintmax_t kMaxBody = std::uintmax_t{1} << 30;  ///< binary data of one frame, as it unpacks [bytes]
+constexpr std::size_t kQuoted = 40;                           ///< characters of a file's text quoted in an error
+
+/// Text of the file for an error message: at most kQuoted characters.
+std::string excerpt(std::string_view text) {
+  return text.size() <= kQuoted ? std::string(text) : std::string(text.substr(0, kQuoted)) + "...";
+}
 
 struct PcdField {
   std::string name;
@@ -57,8 +65,7 @@ struct PcdHeader {
   std::size_t width = 0, height = 1;
   std::size_t points = 0;  ///< width x height
   PcdData data = PcdData::ascii;
-  std::streamoff body = 0;                     ///< where the data starts
-  std::uintmax_t body_size = 0;                ///< bytes from there to the end of the file
+  std::uintmax_t body_size = 0;                ///< bytes from where the data starts to the end of the file
   std::array<int, 4> kept = {-1, -1, -1, -1};  ///< indices in fields of x, y, z and the first rgb/rgba (-1: none)
 
   const PcdField* field(int k) const { return kept[k] < 0 ? nullptr : &fields[static_cast<std::size_t>(kept[k])]; }
@@ -110,6 +117,7 @@ PcdHeader read_header(std::istream& in, const std::string& name, std::uintmax_t 
   std::vector<std::size_t> sizes, counts;
   std::vector<char> types;
   std::optional<std::size_t> points;
+  bool has_width = false;
   int last_rank = -1;
   std::string line;
   const int data_rank = static_cast<int>(kKeywords.size()) - 1;
@@ -121,7 +129,7 @@ PcdHeader read_header(std::istream& in, const std::string& name, std::uintmax_t 
     tokens.imbue(std::locale::classic());
     std::string keyword, token;
     if (!(tokens >> keyword) || keyword[0] == '#') continue;  // empty line, comment
-    const std::string where = "line " + std::to_string(line_no) + " ('" + keyword + "')";
+    const std::string where = "line " + std::to_string(line_no) + " ('" + excerpt(keyword) + "')";
     const int rank = rank_of(keyword);
     if (rank < 0) throw fail(where + ": not a PCD keyword");
     if (rank == last_rank) throw fail(where + ": keyword repeated");
@@ -131,7 +139,7 @@ PcdHeader read_header(std::istream& in, const std::string& name, std::uintmax_t 
     auto numbers = [&](std::vector<std::size_t>& into) {
       while (tokens >> token) {
         std::uint64_t v = 0;  // the limits on sizes are checked below, on the whole header
-        if (!parse_number(token, v)) throw fail(where + ": '" + token + "' is not a non-negative integer");
+        if (!parse_number(token, v)) throw fail(where + ": '" + excerpt(token) + "' is not a non-negative integer");
         into.push_back(static_cast<std::size_t>(v));
       }
     };
@@ -148,13 +156,15 @@ PcdHeader read_header(std::istream& in, const std::string& name, std::uintmax_t 
       numbers(sizes);
     } else if (word == "TYPE") {
       while (tokens >> token) {
-        if (token != "F" && token != "U" && token != "I") throw fail(where + ": '" + token + "' is not F, U or I");
+        if (token != "F" && token != "U" && token != "I")
+          throw fail(where + ": '" + excerpt(token) + "' is not F, U or I");
         types.push_back(token[0]);
       }
     } else if (word == "COUNT") {
       numbers(counts);
     } else if (word == "WIDTH") {
       h.width = one_number();
+      has_width = true;
     } else if (word == "HEIGHT") {
       h.height = one_number();
     } else if (word == "POINTS") {
@@ -168,20 +178,20 @@ PcdHeader read_header(std::istream& in, const std::string& name, std::uintmax_t 
       else if (token == "binary_compressed")
         h.data = PcdData::binary_compressed;
       else
-        throw fail(where + ": '" + token + "' is not ascii, binary or binary_compressed");
+        throw fail(where + ": '" + excerpt(token) + "' is not ascii, binary or binary_compressed");
     }
   }
   if (last_rank != data_rank) throw fail("no DATA line");
-  h.body = in.tellg();
-  if (h.body < 0 || static_cast<std::uintmax_t>(h.body) > file_size) throw fail("the file changed while it was read");
-  h.body_size = file_size - static_cast<std::uintmax_t>(h.body);
+  const std::streamoff body = in.tellg();
+  if (body < 0 || static_cast<std::uintmax_t>(body) > file_size) throw fail("the file changed while it was read");
+  h.body_size = file_size - static_cast<std::uintmax_t>(body);
   if (h.fields.empty()) throw fail("no FIELDS");
   if ((!sizes.empty() && sizes.size() != h.fields.size()) || (!types.empty() && types.size() != h.fields.size()) ||
       (!counts.empty() && counts.size() != h.fields.size()))
     throw fail("SIZE, TYPE and COUNT need one value per field of FIELDS (" + std::to_string(h.fields.size()) + ")");
   for (std::size_t i = 0; i < h.fields.size(); ++i) {
     PcdField& f = h.fields[i];
-    const std::string which = "field " + std::to_string(i + 1) + " ('" + f.name + "')";
+    const std::string which = "field " + std::to_string(i + 1) + " ('" + excerpt(f.name) + "')";
     if (!sizes.empty()) f.size = sizes[i];
     if (!types.empty()) f.type = types[i];
     if (!counts.empty()) f.count = counts[i];
@@ -196,6 +206,7 @@ PcdHeader read_header(std::istream& in, const std::string& name, std::uintmax_t 
     h.point_size += f.bytes();
     h.elements += f.count;
   }
+  if (!has_width) throw fail("no WIDTH");
   if (h.height <= 1) throw InputError(name, "PCD cloud is not organized (height " + std::to_string(h.height) + ")");
   if (h.width == 0 || h.width > static_cast<std::size_t>(kMaxImageSide) ||
       h.height > static_cast<std::size_t>(kMaxImageSide) ||
@@ -216,9 +227,14 @@ PcdHeader read_header(std::istream& in, const std::string& name, std::uintmax_t 
   if (!h.x() || !h.y() || !h.z()) throw InputError(name, "PCD cloud has no x y z fields");
   for (const PcdField* f : {h.x(), h.y(), h.z()})
     if (f->type != 'F' || f->count != 1)
-      throw InputError(name, "PCD field '" + f->name + "' is not one float (TYPE F, COUNT 1)");
+      throw InputError(name, "PCD field '" + excerpt(f->name) + "' is not one float (TYPE F, COUNT 1)");
   if (h.colour() && (h.colour()->size != 4 || h.colour()->count != 1))
-    throw InputError(name, "PCD field '" + h.colour()->name + "' is not a packed colour (SIZE 4, COUNT 1)");
+    throw InputError(name, "PCD field '" + excerpt(h.colour()->name) + "' is not a packed colour (SIZE 4, COUNT 1)");
+  // Binary data is held whole while it is read (LZF cannot be unpacked in
+  // parts); ascii keeps 16 bytes per point, at most 1 GiB at the size limit.
+  if (h.data != PcdData::ascii && std::uintmax_t{h.points} * h.point_size > kMaxBody)
+    throw InputError(name, "PCD data of " + std::to_string(std::uintmax_t{h.points} * h.point_size) +
+                               " bytes exceeds the limit of 1 GiB per frame");
   return h;
 }
 
@@ -226,11 +242,11 @@ PcdHeader read_header(std::istream& in, const std::string& name, std::uintmax_t 
 struct FieldView {
   const unsigned char* base = nullptr;
   std::size_t stride = 0;  ///< bytes from one point to the next
-  const PcdField* field = nullptr;
+  std::size_t size = 4;    ///< a float's bytes: 4 or 8 (a colour: 4)
 
   float as_float(std::size_t i) const {
     const unsigned char* p = base + i * stride;
-    if (field->size == 8) {
+    if (size == 8) {
       double d;
       std::memcpy(&d, p, 8);
       return static_cast<float>(d);
@@ -283,7 +299,7 @@ std::vector<unsigned char> read_compressed(std::istream& in, const PcdHeader& h,
     throw fail("the data unpacks to " + std::to_string(uncompressed) + " bytes, the header's points need " +
                std::to_string(expected));
   const std::uintmax_t after_sizes = h.body_size - std::min<std::uintmax_t>(h.body_size, 8);
-  if (compressed == 0) throw fail("no compressed bytes");
+  if (compressed == 0) throw fail("no compressed bytes");  // also: lzfDecompress reads a byte of an empty input
   if (compressed > after_sizes) throw fail(std::to_string(compressed) + " compressed bytes, more than the file holds");
   // LZF expands by 88x at most (3 bytes of back reference for 264): refuse before allocating.
   if (expected > 100 * compressed)
@@ -366,7 +382,8 @@ std::vector<unsigned char> read_ascii(std::istream& in, const PcdHeader& h, cons
       float value = 0.0f;
       const bool is_colour = k == 3;
       const bool ok = is_colour ? parse_colour(t, *f, bits) : parse_coordinate(t, *f, value);
-      if (!ok) throw data_error(name, where() + ": '" + std::string(t) + "' is not a value of field '" + f->name + "'");
+      if (!ok)
+        throw data_error(name, where() + ": '" + excerpt(t) + "' is not a value of field '" + excerpt(f->name) + "'");
       if (is_colour)
         std::memcpy(out, &bits, 4);
       else
@@ -381,7 +398,8 @@ std::vector<unsigned char> read_ascii(std::istream& in, const PcdHeader& h, cons
 }
 
 /// Fit x/z = (u - cx)/fx and y/z = (v - cy)/fy by least squares over the
-/// defined points. Returns nothing when too few points or the fit is poor.
+/// defined points. Returns nothing for fewer than 100 points or a fit that is
+/// not a camera (a scale that is not positive or not finite).
 std::optional<CameraIntrinsics> fit_intrinsics(const FieldView& x, const FieldView& y, const FieldView& z,
                                                std::size_t width, std::size_t height) {
   Eigen::Matrix2d au = Eigen::Matrix2d::Zero(), av = Eigen::Matrix2d::Zero();
@@ -414,32 +432,11 @@ std::optional<CameraIntrinsics> fit_intrinsics(const FieldView& x, const FieldVi
   return c;
 }
 
-}  // namespace
-
-PcdFrame read_organized_pcd(const std::filesystem::path& file) {
-  const std::string name = file.string();
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(name, "cannot open PCD file");
-  std::error_code ec;
-  const std::uintmax_t file_size = std::filesystem::file_size(file, ec);
-  if (ec) throw InputError(name, "cannot stat PCD file: " + ec.message());
+/// The frame of the PCD file `name`, read from its start in `in`.
+PcdFrame read_pcd(std::istream& in, const std::string& name, std::uintmax_t file_size) {
   const PcdHeader h = read_header(in, name, file_size);
 
   std::vector<unsigned char> body;
-  const PcdField ascii_float{"", 'F', 4, 1};  // read_ascii keeps coordinates as float
-  auto view = [&](const PcdField* f) -> FieldView {
-    if (!f) return {};
-    switch (h.data) {
-      case PcdData::binary:
-        return {body.data() + f->offset, h.point_size, f};
-      case PcdData::binary_compressed:
-        return {body.data() + h.points * f->offset, f->bytes(), f};
-      case PcdData::ascii:
-        break;
-    }
-    const std::size_t slot = f == h.x() ? 0 : f == h.y() ? 1 : f == h.z() ? 2 : 3;
-    return {body.data() + 4 * slot, kAsciiPoint, slot < 3 ? &ascii_float : f};
-  };
   switch (h.data) {
     case PcdData::binary:
       body = read_binary(in, h, name);
@@ -451,7 +448,21 @@ PcdFrame read_organized_pcd(const std::filesystem::path& file) {
       body = read_ascii(in, h, name);
       break;
   }
-  const FieldView x = view(h.x()), y = view(h.y()), z = view(h.z()), colour = view(h.colour());
+  // Where x, y, z and the colour of each point are in the body.
+  auto view = [&](int k) -> FieldView {
+    const PcdField* f = h.field(k);
+    if (!f) return {};
+    switch (h.data) {
+      case PcdData::binary:
+        return {body.data() + f->offset, h.point_size, f->size};
+      case PcdData::binary_compressed:  // field after field
+        return {body.data() + h.points * f->offset, f->bytes(), f->size};
+      case PcdData::ascii:  // read_ascii's 4 floats and colour
+        break;
+    }
+    return {body.data() + 4 * static_cast<std::size_t>(k), kAsciiPoint, 4};
+  };
+  const FieldView x = view(0), y = view(1), z = view(2), colour = view(3);
 
   const int w = static_cast<int>(h.width), hh = static_cast<int>(h.height);
   PcdFrame out;
@@ -470,6 +481,26 @@ PcdFrame read_organized_pcd(const std::filesystem::path& file) {
   }
   out.fitted = fit_intrinsics(x, y, z, h.width, h.height);
   return out;
+}
+
+}  // namespace
+
+PcdFrame read_organized_pcd(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  std::error_code ec;
+  // A FIFO would block the open (the dataset's listing refuses them; this is a file replaced since).
+  const std::filesystem::file_status status = std::filesystem::status(file, ec);
+  if (ec) throw InputError(name, "cannot stat PCD file: " + ec.message());
+  if (!std::filesystem::is_regular_file(status)) throw InputError(name, "not a regular file");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(name, "cannot open PCD file");
+  const std::uintmax_t file_size = std::filesystem::file_size(file, ec);
+  if (ec) throw InputError(name, "cannot stat PCD file: " + ec.message());
+  try {
+    return read_pcd(in, name, file_size);
+  } catch (const std::bad_alloc&) {  // the limits keep a frame below about 1 GiB; on a small machine even that can fail
+    throw InputError(name, "not enough memory to read the PCD data");
+  }
 }
 
 }  // namespace gtbuild

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <cstring>
@@ -201,6 +202,46 @@ TEST(PcdReader, MalformedFilesAreRefusedWithTheirReason) {
             "not a readable PCD file (bad header): line 3 is longer than 64 KiB");
   EXPECT_EQ(refusal(dir, header("x y z", "4 4 4", "F F F", 2, 1, "ascii") + rows),
             "PCD cloud is not organized (height 1)");
+}
+
+TEST(PcdReader, SizesTheFileCannotHoldAreRefusedBeforeAllocating) {
+  const test::TempDir dir;
+  // 16 Mi points of 12 bytes in a file of a few hundred bytes.
+  EXPECT_EQ(refusal(dir, header("x y z", "4 4 4", "F F F", 4096, 4096, "binary") + std::string(100, '\0')),
+            "cannot read PCD data (corrupt or truncated): the binary data holds 100 of the 201326592 bytes of the "
+            "points");
+  EXPECT_EQ(refusal(dir, header("x y z", "4 4 4", "F F F", 4096, 4096, "ascii") + "0 0 1\n"),
+            "cannot read PCD data (corrupt or truncated): the ascii data of 6 bytes cannot hold 16777216 points of 3 "
+            "values");
+  // 10 bytes of LZF cannot unpack to 2400 (LZF expands by 88x at most).
+  std::string lzf = header("x y z", "4 4 4", "F F F", 100, 2, "binary_compressed");
+  const std::uint32_t sizes[2] = {10, 2400};
+  lzf.append(reinterpret_cast<const char*>(sizes), 8);
+  lzf += std::string(10, '\0');
+  EXPECT_EQ(refusal(dir, lzf),
+            "not a readable PCD file (bad binary_compressed data): 10 compressed bytes cannot unpack to 2400");
+  // A frame's binary data is at most 1 GiB (64 Mi points of 20 bytes: 1.34 GB).
+  EXPECT_EQ(refusal(dir, header("x y z a b", "4 4 4 4 4", "F F F F F", 8192, 8192, "binary")),
+            "PCD data of 1342177280 bytes exceeds the limit of 1 GiB per frame");
+}
+
+TEST(PcdReader, OtherFilesAndLongTextAreRefusedBriefly) {
+  const test::TempDir dir;
+  const std::filesystem::path fifo = dir.path() / "fifo.pcd";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    read_organized_pcd(fifo);  // would block in the open without the check
+    FAIL() << "read a FIFO";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.reason(), "not a regular file");
+  }
+  std::string no_width = header("x y z", "4 4 4", "F F F", 2, 2, "ascii");
+  no_width.erase(no_width.find("WIDTH 2\n"), 8);
+  EXPECT_EQ(refusal(dir, no_width), "not a readable PCD file (bad header): no WIDTH");
+  // The file's text is quoted in 40 characters at most.
+  const std::string reason = refusal(dir, header("x y z", "4 4 4", "F F " + std::string(5000, 'G'), 2, 2, "ascii"));
+  EXPECT_EQ(reason, "not a readable PCD file (bad header): line 5 ('TYPE'): '" + std::string(40, 'G') +
+                        "...' is not F, U or I");
 }
 
 }  // namespace
