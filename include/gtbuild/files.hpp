@@ -10,7 +10,11 @@ namespace gtbuild {
 
 using Bytes = std::vector<std::uint8_t>;
 
-/// Read a whole file. Throws InputError naming the file and the OS reason.
+/// The largest file read_file reads [bytes]: 1 GiB.
+constexpr std::uintmax_t kMaxInputFileBytes = std::uintmax_t{1} << 30;
+
+/// Read a whole regular file of at most kMaxInputFileBytes. Throws InputError
+/// naming the file and the reason (the OS's, or the size).
 Bytes read_file(const std::filesystem::path& path);
 std::string read_text_file(const std::filesystem::path& path);
 

@@ -8,6 +8,7 @@
 #include <thread>
 #include <cerrno>
 #include <cstring>
+#include <string>
 #include <stdexcept>
 
 #include "gtbuild/errors.hpp"
@@ -41,6 +42,12 @@ Bytes read_file(const fs::path& path) {
   // A directory's "size" (lseek SEEK_END) can be 2^63: never trust it as a length.
   if (!S_ISREG(st.st_mode))
     throw InputError(path.string(), std::string("not a regular file (") + file_kind(st.st_mode) + ")");
+  // No input gtbuild reads whole (a frame, a JSON file) comes near this; a
+  // damaged or sparse file of that size would exhaust memory before any
+  // format check could refuse it.
+  if (static_cast<std::uintmax_t>(st.st_size) > kMaxInputFileBytes)
+    throw InputError(path.string(), "a file of " + std::to_string(st.st_size) + " bytes, more than the " +
+                                        std::to_string(kMaxInputFileBytes >> 30) + " GiB an input file may have");
   out.resize(static_cast<std::size_t>(st.st_size));
   std::size_t done = 0;
   while (done < out.size()) {

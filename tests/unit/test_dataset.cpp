@@ -216,6 +216,17 @@ TEST(Loader, HugeHeaderIsRefusedBeforeAllocation) {
   EXPECT_NE(e.find("exceeds the limit"), std::string::npos) << e;
 }
 
+TEST(Loader, HugeFileIsRefusedBeforeReading) {
+  TempDir t;
+  make_png_sequence(t / "s");
+  // A sparse file of 2 GiB (a damaged copy): read whole, it would take 2 GiB of memory.
+  fs::resize_file(t / "s/depth/0001.png", std::uintmax_t{2} << 30);
+  const std::string e = load_error(t / "s", 1);
+  EXPECT_NE(e.find("depth/0001.png: a file of 2147483648 bytes, more than the 1 GiB an input file may have"),
+            std::string::npos)
+      << e;
+}
+
 TEST(Loader, RgbSizeMismatch) {
   TempDir t;
   make_png_sequence(t / "s");
