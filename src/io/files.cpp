@@ -4,12 +4,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <functional>
-#include <thread>
 #include <cerrno>
 #include <cstring>
-#include <string>
+#include <functional>
 #include <stdexcept>
+#include <string>
+#include <thread>
 
 #include "gtbuild/errors.hpp"
 
@@ -72,8 +72,9 @@ void write_file_atomic(const fs::path& path, const void* data, std::size_t size)
   std::error_code ec;
   if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
   // Unique temporary name beside the target (same file system: rename is atomic).
-  const fs::path tmp = path.parent_path() / (".tmp." + path.filename().string() + "." + std::to_string(::getpid()) +
-                                             "." + std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id())));
+  const fs::path tmp =
+      path.parent_path() / (".tmp." + path.filename().string() + "." + std::to_string(::getpid()) + "." +
+                            std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id())));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error(path.string() + ": cannot create: " + std::strerror(errno));
   const auto* p = static_cast<const std::uint8_t*>(data);
