@@ -20,7 +20,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <limits>
 #include <locale>
 #include <new>
 #include <optional>
@@ -73,6 +72,8 @@ struct PcdHeader {
   const PcdField* y() const { return field(1); }
   const PcdField* z() const { return field(2); }
   const PcdField* colour() const { return field(3); }
+  /// Bytes of the points in the binary layouts (as binary_compressed unpacks).
+  std::uintmax_t binary_size() const { return std::uintmax_t{points} * point_size; }
 };
 
 enum class Line { read, end, too_long };
@@ -232,9 +233,9 @@ PcdHeader read_header(std::istream& in, const std::string& name, std::uintmax_t 
     throw InputError(name, "PCD field '" + excerpt(h.colour()->name) + "' is not a packed colour (SIZE 4, COUNT 1)");
   // Binary data is held whole while it is read (LZF cannot be unpacked in
   // parts); ascii keeps 16 bytes per point, at most 1 GiB at the size limit.
-  if (h.data != PcdData::ascii && std::uintmax_t{h.points} * h.point_size > kMaxBody)
-    throw InputError(name, "PCD data of " + std::to_string(std::uintmax_t{h.points} * h.point_size) +
-                               " bytes exceeds the limit of 1 GiB per frame");
+  if (h.data != PcdData::ascii && h.binary_size() > kMaxBody)
+    throw InputError(name,
+                     "PCD data of " + std::to_string(h.binary_size()) + " bytes exceeds the limit of 1 GiB per frame");
   return h;
 }
 
@@ -268,7 +269,7 @@ InputError data_error(const std::string& name, const std::string& why) {
 
 /// binary: the points one after the other, point_size bytes each.
 std::vector<unsigned char> read_binary(std::istream& in, const PcdHeader& h, const std::string& name) {
-  const std::uintmax_t need = std::uintmax_t{h.points} * h.point_size, held = h.body_size;
+  const std::uintmax_t need = h.binary_size(), held = h.body_size;
   if (held < need)  // before anything is allocated
     throw data_error(name, "the binary data holds " + std::to_string(held) + " of the " + std::to_string(need) +
                                " bytes of the points");
@@ -294,7 +295,7 @@ std::vector<unsigned char> read_compressed(std::istream& in, const PcdHeader& h,
     return std::uintmax_t{prefix[at]} | (std::uintmax_t{prefix[at + 1]} << 8) | (std::uintmax_t{prefix[at + 2]} << 16) |
            (std::uintmax_t{prefix[at + 3]} << 24);
   };
-  const std::uintmax_t compressed = le32(0), uncompressed = le32(4), expected = h.points * h.point_size;
+  const std::uintmax_t compressed = le32(0), uncompressed = le32(4), expected = h.binary_size();
   if (uncompressed != expected)
     throw fail("the data unpacks to " + std::to_string(uncompressed) + " bytes, the header's points need " +
                std::to_string(expected));

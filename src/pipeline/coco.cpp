@@ -212,23 +212,15 @@ std::string corpus_coco_json(const BuildResult& result, const BuildOptions& opti
   // Two passes over the sequences' files, so that only one parsed document is
   // held at a time (a corpus of 100,000 sequences would hold them all): the
   // category names first, then the images and annotations.
-  auto read_part = [&](const SequenceResult& s) {
-    const fs::path file = options.out / s.id / "coco.json";
-    try {
-      return parse_checked_json(read_text_file(file));
-    } catch (const json::exception& e) {
-      throw InputError(file.string(), std::string("unreadable COCO annotations: ") + e.what());
-    }
-  };
+  auto file_of = [&](const SequenceResult& s) { return (options.out / s.id / "coco.json").string(); };
+  auto read_part = [&](const SequenceResult& s) { return parse_checked_json(read_text_file(file_of(s))); };
   std::set<std::string> names;
   for (const SequenceResult& s : result.sequences) {
     if (!s.ok) continue;
-    const json doc = read_part(s);
     try {
-      for (const json& c : doc.at("categories")) names.insert(c.at("name").get<std::string>());
+      for (const json& c : read_part(s).at("categories")) names.insert(c.at("name").get<std::string>());
     } catch (const json::exception& e) {
-      throw InputError((options.out / s.id / "coco.json").string(),
-                       std::string("unreadable COCO annotations: ") + e.what());
+      throw InputError(file_of(s), std::string("unreadable COCO annotations: ") + e.what());
     }
   }
   if (names.empty()) names.insert("object");
@@ -239,7 +231,12 @@ std::string corpus_coco_json(const BuildResult& result, const BuildOptions& opti
   std::int64_t image_id = 0, annotation_id = 0;
   for (const SequenceResult& s : result.sequences) {
     if (!s.ok) continue;
-    json doc = read_part(s);
+    json doc;
+    try {
+      doc = read_part(s);
+    } catch (const json::exception& e) {
+      throw InputError(file_of(s), std::string("unreadable COCO annotations: ") + e.what());
+    }
     const std::string out_prefix = s.id + "/";
     const std::string data_prefix = root_is_sequence ? "" : s.id + "/";
     std::map<std::int64_t, std::int64_t> image_ids;
@@ -263,8 +260,7 @@ std::string corpus_coco_json(const BuildResult& result, const BuildOptions& opti
         annotations.push_back(a.dump());
       }
     } catch (const std::exception& e) {
-      throw InputError((options.out / s.id / "coco.json").string(),
-                       std::string("inconsistent COCO annotations: ") + e.what());
+      throw InputError(file_of(s), std::string("inconsistent COCO annotations: ") + e.what());
     }
   }
   return document(info_json("corpus"), images, annotations, categories);
