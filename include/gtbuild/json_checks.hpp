@@ -21,25 +21,27 @@ namespace gtbuild {
 /// unreadable: throws nlohmann::json::out_of_range (406, as for 1e999) naming
 /// the number's place (a JSON pointer).
 namespace json_checks_detail {
-inline bool out_of_integer_range(const nlohmann::json& j) {
+template <class Json>
+bool out_of_integer_range(const Json& j) {
   constexpr double kLimit = 9.2e18;  // just below 2^63
-  return (j.is_number_float() && !(std::abs(j.get<double>()) < kLimit)) ||
+  return (j.is_number_float() && !(std::abs(j.template get<double>()) < kLimit)) ||
          (j.is_number_unsigned() &&
-          j.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()));
+          j.template get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()));
 }
 
 /// The first number out of range (depth first, iterative: nesting depth is
 /// the input's), and with `path` its JSON pointer; nullptr if none.
-inline const nlohmann::json* find_out_of_range(const nlohmann::json& doc, std::string* path) {
+template <class Json>
+const Json* find_out_of_range(const Json& doc, std::string* path) {
   struct Item {
-    const nlohmann::json* j;
+    const Json* j;
     std::string at;  // filled only when a path is wanted (the error case)
   };
   std::vector<Item> todo{{&doc, ""}};
   while (!todo.empty()) {
     Item item = std::move(todo.back());
     todo.pop_back();
-    const nlohmann::json& j = *item.j;
+    const Json& j = *item.j;
     if (j.is_object()) {
       for (auto it = j.begin(); it != j.end(); ++it)
         todo.push_back({&it.value(), path ? item.at + "/" + it.key() : ""});
@@ -54,17 +56,20 @@ inline const nlohmann::json* find_out_of_range(const nlohmann::json& doc, std::s
 }
 }  // namespace json_checks_detail
 
-inline void require_integer_range(const nlohmann::json& doc) {
+template <class Json>
+void require_integer_range(const Json& doc) {
   using namespace json_checks_detail;
   if (!find_out_of_range(doc, nullptr)) return;  // the common case: no path strings built
   std::string at;
-  const nlohmann::json* bad = find_out_of_range(doc, &at);
-  throw nlohmann::json::out_of_range::create(406, "number " + bad->dump() + " at " + at + " is out of range", nullptr);
+  const Json* bad = find_out_of_range(doc, &at);
+  throw Json::out_of_range::create(406, "number " + bad->dump() + " at " + at + " is out of range", nullptr);
 }
 
-/// nlohmann::json::parse, then require_integer_range.
-inline nlohmann::json parse_checked_json(const std::string& text) {
-  nlohmann::json doc = nlohmann::json::parse(text);
+/// Json::parse, then require_integer_range. Json is the caller's document
+/// type: an ordered_json keeps the file's key order (coco.json is re-written).
+template <class Json = nlohmann::json>
+Json parse_checked_json(const std::string& text) {
+  Json doc = Json::parse(text);
   require_integer_range(doc);
   return doc;
 }

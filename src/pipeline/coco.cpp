@@ -213,12 +213,13 @@ std::string corpus_coco_json(const BuildResult& result, const BuildOptions& opti
   // held at a time (a corpus of 100,000 sequences would hold them all): the
   // category names first, then the images and annotations.
   auto file_of = [&](const SequenceResult& s) { return (options.out / s.id / "coco.json").string(); };
-  auto read_part = [&](const SequenceResult& s) { return parse_checked_json(read_text_file(file_of(s))); };
+  auto read_part = [&](const SequenceResult& s) { return parse_checked_json<json>(read_text_file(file_of(s))); };
   std::set<std::string> names;
   for (const SequenceResult& s : result.sequences) {
     if (!s.ok) continue;
     try {
-      for (const json& c : read_part(s).at("categories")) names.insert(c.at("name").get<std::string>());
+      const json doc = read_part(s);
+      for (const json& c : doc.at("categories")) names.insert(c.at("name").get<std::string>());
     } catch (const json::exception& e) {
       throw InputError(file_of(s), std::string("unreadable COCO annotations: ") + e.what());
     }

@@ -110,7 +110,7 @@ Manifest load_manifest(const fs::path& file) {
   if (!fs::exists(file, ec)) return m;
   const std::string text = read_text_file(file);
   try {
-    const json j = parse_checked_json(text);
+    const json j = parse_checked_json<json>(text);
     if (j.at("format").get<int>() != 1) throw InputError(file.string(), "unknown manifest format");
     m.program = j.at("program").get<std::string>();
     m.config_hash = j.at("config_hash").get<std::string>();

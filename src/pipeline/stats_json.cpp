@@ -186,7 +186,7 @@ std::string sequence_stats_json(const SequenceResult& r, const Config& config) {
 SequenceResult parse_sequence_stats(const std::string& text, const std::string& file) {
   SequenceResult r;
   try {
-    const json j = parse_checked_json(text);
+    const json j = parse_checked_json<json>(text);
     r.ok = true;
     r.id = j.at("sequence").get<std::string>();
     r.width = j.at("width").get<int>();

@@ -574,7 +574,7 @@ void read_figures(SweepPointResult& p) {
     p.seconds += s.times.label + s.times.write;
   }
   const fs::path file = p.dir / "dataset_stats.json";
-  const json j = parse_checked_json(read_text_file(file));
+  const json j = parse_checked_json<json>(read_text_file(file));
   p.objects_placed = j.at("objects_placed").get<std::int64_t>();
   p.objects_found = j.at("objects_found").get<std::int64_t>();
   p.labelled_share = j.at("labelled_share").get<double>();

@@ -247,6 +247,17 @@ TEST(CocoJson, PerSequenceFilesAndARootThatIsASequence) {
   // The corpus file is the sequence's, renumbered and re-rooted: same masks.
   for (std::size_t i = 0; i < 3; ++i)
     EXPECT_EQ(corpus["annotations"][i]["segmentation"], one["annotations"][i]["segmentation"]);
+  // ... with its keys in the sequence file's order (id first), not sorted.
+  auto keys = [](const nlohmann::ordered_json& o) {
+    std::vector<std::string> k;
+    for (auto it = o.begin(); it != o.end(); ++it) k.push_back(it.key());
+    return k;
+  };
+  const auto one_ordered = nlohmann::ordered_json::parse(test::slurp(t / "out/seq/coco.json"));
+  const auto corpus_ordered = nlohmann::ordered_json::parse(test::slurp(t / "out/coco.json"));
+  EXPECT_EQ(keys(corpus_ordered["images"][0]), keys(one_ordered["images"][0]));
+  EXPECT_EQ(keys(corpus_ordered["annotations"][0]), keys(one_ordered["annotations"][0]));
+  EXPECT_EQ(keys(corpus_ordered["images"][0]).front(), "id");
 }
 
 TEST(CocoJson, CategoriesFromClassNamesOfEdits) {
