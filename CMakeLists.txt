@@ -16,6 +16,7 @@ option(GTBUILD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(GTBUILD_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang only; separate build directory)" OFF)
 
 include(cmake/Warnings.cmake)
+include(cmake/Precompile.cmake)
 include(cmake/Version.cmake)
 
 # Reproducible builds (scripts/repro-check.sh): no absolute source or build
@@ -127,6 +128,7 @@ target_compile_definitions(gtbuild_pipeline PRIVATE
   GTBUILD_PCL_VERSION="${PCL_VERSION}" GTBUILD_OPENCV_VERSION="${OpenCV_VERSION}"
   GTBUILD_TBB_VERSION="${TBB_VERSION}")
 gtbuild_set_warnings(gtbuild_pipeline)
+gtbuild_precompile(gtbuild_pipeline <nlohmann/json.hpp> <algorithm> <filesystem> <map> <set> <sstream> <string> <vector>)
 
 # ---------------------------------------------------------------- synth
 # Synthetic acquisition sequences with exact reference labels (docs/synthetic.md).
@@ -154,6 +156,7 @@ add_executable(gtbuild
 )
 target_link_libraries(gtbuild PRIVATE gtbuild_pipeline gtbuild_synth CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core TBB::tbb)
 gtbuild_set_warnings(gtbuild)
+gtbuild_precompile(gtbuild <CLI/CLI.hpp> <filesystem> <string> <vector>)
 install(TARGETS gtbuild RUNTIME DESTINATION bin)
 install(DIRECTORY configs/ DESTINATION share/gtbuild/configs)
 

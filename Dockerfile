@@ -16,24 +16,33 @@ ARG BASE_IMAGE=debian:bookworm
 # ---------------------------------------------------------------- build + test
 FROM ${BASE_IMAGE} AS build
 WORKDIR /src
+# 1 (the default): the build stage installs the test dependencies too and runs
+# the whole test suite (scripts/test.sh). CI passes 0: it has run the same
+# suite on the host with the same toolchain and compares the image's binary
+# with the host's, byte for byte (docs/ci.md); then only the program is built.
+ARG GTBUILD_IMAGE_TESTS=1
 COPY scripts/install-deps.sh scripts/install-deps.sh
-RUN bash scripts/install-deps.sh
+RUN if [ "$GTBUILD_IMAGE_TESTS" = 1 ]; then bash scripts/install-deps.sh; \
+    else bash scripts/install-deps.sh --compile; fi
 COPY . .
 ARG SOURCE_DATE_EPOCH
 ARG GTBUILD_GIT_COMMIT
 ARG GTBUILD_GIT_DESCRIBE
 ARG GTBUILD_VERSION
 # 1: the binary is built a second time in other directories and must be
-# byte-identical. scripts/container-check.sh (CI) passes 0: it compares the
-# image's binary with the host's build instead, which .ci/run has already
-# rebuilt and byte-compared (docs/container.md, "CI budget").
+# byte-identical. scripts/container-check.sh (CI) passes 0: this build stage is
+# itself the second build, in other directories than the host's, and the check
+# compares its binary with the host's (docs/ci.md).
 ARG GTBUILD_IMAGE_REPRO=1
-# The whole test suite; then the reproducibility rebuild; then the stripped
-# install, with the list of the packages (and versions) it was built with.
-RUN bash scripts/test.sh --no-install \
+# The build (with the test suite, or the program alone); then the
+# reproducibility rebuild; then the stripped install, with the hash of the
+# unstripped binary and the list of the packages (and versions) it was built with.
+RUN if [ "$GTBUILD_IMAGE_TESTS" = 1 ]; then bash scripts/test.sh --no-install; \
+    else bash scripts/build.sh --program-only; fi \
  && if [ "$GTBUILD_IMAGE_REPRO" = 1 ]; then bash scripts/repro-check.sh --reference build/gtbuild; \
     else echo "repro-check: skipped in the image (GTBUILD_IMAGE_REPRO=$GTBUILD_IMAGE_REPRO)"; fi \
  && cmake --install build --prefix /opt/gtbuild --strip \
+ && sha256sum build/gtbuild | cut -d' ' -f1 > /opt/gtbuild/share/gtbuild/gtbuild-unstripped.sha256 \
  && dpkg-query -W -f '${Package} ${Version}\n' > /opt/gtbuild/share/gtbuild/build-packages.txt
 
 # ---------------------------------------------------------------- runtime

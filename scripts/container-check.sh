@@ -9,16 +9,18 @@
 # 1. installs buildah/podman/debootstrap (scripts/install-deps.sh --container-tools);
 # 2. makes the base image debian:bookworm with debootstrap when it is missing
 #    (kept in the container storage: later runs reuse it);
-# 3. builds the Dockerfile (build stage: the whole test suite, and with
-#    GTBUILD_IMAGE_REPRO=1 a second, byte-compared build; runtime stage:
-#    binary, runtime libraries, configs);
+# 3. builds the Dockerfile (build stage: the gtbuild program alone, or with
+#    GTBUILD_IMAGE_TESTS=1 the whole test suite, and with GTBUILD_IMAGE_REPRO=1
+#    a second, byte-compared build; runtime stage: binary, runtime libraries,
+#    configs);
 # 4. checks the runtime image: `gtbuild --version` names this commit; ldd
 #    finds every library; the --runtime package list is exactly what the
 #    binary links; no compiler, no -dev package, no PCL visualization;
-#    no chromium; the image's binary is byte-identical to the host's (when
-#    not, it names the packages whose files made the binary and whose
-#    versions differ; allowed only if the image rebuilt and byte-compared its
-#    binary itself, GTBUILD_IMAGE_REPRO=1);
+#    no chromium; the image's binary is byte-identical to the host's, both
+#    unstripped and stripped: two builds in other directories, the
+#    reproducible-build check of CI (when not, it names the packages whose
+#    files made the binary and whose versions differ; allowed only if the
+#    image rebuilt and byte-compared its binary itself, GTBUILD_IMAGE_REPRO=1);
 # 5. runs the image on a demo dataset (gtbuild synth, plus the recorded
 #    tests/data/kinect-moved) with the recordings mounted read-only, and
 #    compares its labels and every other output file with the host build's:
@@ -27,7 +29,10 @@
 # Environment: GTBUILD_GIT_COMMIT / GTBUILD_GIT_DESCRIBE (default: from git),
 # GTBUILD_IMAGE (default gtbuild), GTBUILD_IMAGE_REPRO (default 0: no second
 # build in the image, the host comparison proves it; 1: the Dockerfile's
-# in-image rebuild, and a toolchain that differs from the host's is allowed), GTBUILD_BASE_IMAGE (default
+# in-image rebuild, and a toolchain that differs from the host's is allowed),
+# GTBUILD_IMAGE_TESTS (default 0: the build stage builds the program only, the
+# host ran the suite; 1: the Dockerfile's default, the suite in the image too),
+# CI_TIMES (a file: "step seconds" lines appended for .ci/run), GTBUILD_BASE_IMAGE (default
 # debian:bookworm), GTBUILD_DEBIAN_MIRROR (default: the Debian archive that
 # this machine's apt sources name), GTBUILD_BIN (default build/gtbuild),
 # CONTAINERS_CONF (default: a file without default ulimits, since this
@@ -43,6 +48,8 @@ t_start=$(date +%s)
 no_build=0
 image_repro=${GTBUILD_IMAGE_REPRO:-0}
 case "$image_repro" in 0 | 1) ;; *) echo "container-check.sh: GTBUILD_IMAGE_REPRO must be 0 or 1" >&2; exit 2 ;; esac
+image_tests=${GTBUILD_IMAGE_TESTS:-0}
+case "$image_tests" in 0 | 1) ;; *) echo "container-check.sh: GTBUILD_IMAGE_TESTS must be 0 or 1" >&2; exit 2 ;; esac
 case "${1:-}" in
   "") ;;
   --no-build) no_build=1 ;;
@@ -68,6 +75,7 @@ fi
 
 # ------------------------------------------------------------ 1. tools, host binary
 bash scripts/install-deps.sh --container-tools
+t_tools=$(($(date +%s) - t_start))
 [ -x "$host_bin" ] || fail "no host build at $host_bin: run scripts/test.sh first (or set GTBUILD_BIN)"
 if [ -f "$(dirname "$host_bin")/CMakeCache.txt" ]; then
   cmake --build "$(dirname "$host_bin")" --target gtbuild -j"$(nproc)" >"$work/host-build.log" 2>&1 ||
@@ -127,7 +135,8 @@ if [ $no_build = 0 ]; then
   if ! buildah bud --isolation chroot --pull=never -f Dockerfile -t "$image" \
     --build-arg BASE_IMAGE="$base" \
     --build-arg GTBUILD_GIT_COMMIT="$commit" --build-arg GTBUILD_GIT_DESCRIBE="$describe" \
-    --build-arg SOURCE_DATE_EPOCH="$epoch" --build-arg GTBUILD_IMAGE_REPRO="$image_repro" . >"$logdir/container-bud.log" 2>&1; then
+    --build-arg SOURCE_DATE_EPOCH="$epoch" --build-arg GTBUILD_IMAGE_REPRO="$image_repro" \
+    --build-arg GTBUILD_IMAGE_TESTS="$image_tests" . >"$logdir/container-bud.log" 2>&1; then
     tail -60 "$logdir/container-bud.log"
     fail "buildah bud"
   fi
@@ -231,8 +240,18 @@ toolchain_diff=$(join -a 1 -e '(none)' -o 0,1.2,2.2 <(join -o 0,2.2 "$work/toolc
 n_toolchain=$(wc -l <"$work/toolchain-packages.txt")
 inside cat /opt/gtbuild/bin/gtbuild >"$work/gtbuild-image"
 strip -o "$work/gtbuild-host-stripped" "$host_bin"
-if cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped"; then
-  say "image binary = host binary (stripped), byte-identical: sha256 $(sha256sum <"$work/gtbuild-image" | cut -d' ' -f1)"
+# The build stage built the program in /src/build from sources in /src; the
+# host built it in $host_build from sources in $PWD: other paths and path
+# lengths. The same bytes, unstripped, is the reproducible-build check that CI
+# runs (docs/ci.md); the runtime image's binary is its strip.
+image_hash=$(inside cat /opt/gtbuild/share/gtbuild/gtbuild-unstripped.sha256)
+host_hash=$(sha256sum <"$host_bin" | cut -d' ' -f1)
+same=0
+if [ "$image_hash" = "$host_hash" ] && cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped"; then same=1; fi
+if [ $same = 1 ]; then
+  say "reproducible: the image's build (sources /src, build /src/build) and the host's (sources $PWD," \
+    "build $host_build) made the same gtbuild, unstripped ($(stat -c %s "$host_bin") bytes, sha256 $host_hash)" \
+    "and stripped (sha256 $(sha256sum <"$work/gtbuild-image" | cut -d' ' -f1))"
   if [ -z "$toolchain_diff" ]; then
     say "  (the $n_toolchain packages whose files made the binary have the same versions in the image and on the host)"
   else
@@ -241,7 +260,7 @@ if cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped"; then
     say "  )"
   fi
 elif [ -z "$toolchain_diff" ]; then
-  fail "same toolchain, yet the image's gtbuild differs from the host's (stripped) build: not reproducible"
+  fail "same toolchain, yet the image's gtbuild (unstripped sha256 $image_hash) differs from the host's ($host_hash): not reproducible"
 elif [ "$image_repro" = 1 ]; then
   say "the image's binary differs from the host's, whose toolchain differs (the image rebuilt its binary" \
     "byte-identically, repro-check above):"
@@ -308,4 +327,7 @@ grep -q kinect-moved "$work/fail-run.log" || fail "the failed sequence is not na
 say "exit status through buildah run: 1 with the moved-camera recording failing, as on the host"
 t_demo=$(($(date +%s) - t0))
 
-say "OK: base image ${t_base} s, image build ${t_image} s, image checks ${t_checks} s, demo ${t_demo} s, total $(($(date +%s) - t_start)) s"
+say "OK: tools ${t_tools} s, base image ${t_base} s, image build ${t_image} s, image checks ${t_checks} s, demo ${t_demo} s, total $(($(date +%s) - t_start)) s"
+if [ -n "${CI_TIMES:-}" ]; then
+  printf 'container-tools %s\nbase-image %s\nimage-build %s\nimage-checks %s\nimage-demo %s\n' "$t_tools" "$t_base" "$t_image" "$t_checks" "$t_demo" >>"$CI_TIMES"
+fi

@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
-# Build the libFuzzer harnesses (clang, ASan+UBSan, build-fuzz/) and run each
+# Build the libFuzzer harnesses (clang, ASan+UBSan, build-asan/) and run each
 # for a bounded time on its committed seed corpus (docs/fuzzing.md).
 #
 #   scripts/fuzz.sh                 every target, 60 s each
 #   scripts/fuzz.sh --ci            every target, 3000 inputs from a fixed seed (at most 5 s each): reproducible in CI
 #   scripts/fuzz.sh --time 600 edits pcd   chosen targets, 10 min each
 #
-# New coverage goes to build-fuzz/corpus/<target>/ (the committed fuzz/corpus
+# New coverage goes to build-asan/corpus/<target>/ (the committed fuzz/corpus
 # stays as it is; copy a worthwhile input there by hand). A crash, hang, leak
 # or sanitizer report stops the script with exit 1 and leaves the input in
-# build-fuzz/findings/<target>/: minimise it, fix the parser, and commit it to
+# build-asan/findings/<target>/: minimise it, fix the parser, and commit it to
 # fuzz/regressions/<target>/ so that the test suite replays it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,12 +29,12 @@ done
 all=(edits config_json config_set camera_json image frame pcd stats_json manifest coco shard shard_stats eval sweep_grid)
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 
-BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
-CXX_FUZZ=${CXX_FUZZ:-clang++-14}
-CC_FUZZ=${CC_FUZZ:-clang-14}
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$CXX_FUZZ" \
-  -DCMAKE_C_COMPILER="$CC_FUZZ" -DGTBUILD_FUZZ=ON -DGTBUILD_BUILD_TESTS=OFF -DGTBUILD_BUILD_BENCHMARKS=OFF \
-  -DGTBUILD_WERROR=ON >/dev/null
+# The harnesses live in the clang tree that holds the sanitizer test suite too
+# (scripts/lib/clang-tree.sh): after scripts/sanitize.sh they are built already.
+# shellcheck source=lib/clang-tree.sh
+source scripts/lib/clang-tree.sh
+BUILD_DIR=$CLANG_TREE
+configure_clang_tree
 cmake --build "$BUILD_DIR" -j"${JOBS:-2}" --target fuzz_all
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:symbolize=1}

@@ -3,6 +3,8 @@
 # Used by the README, .ci/run and the Dockerfile. Non-interactive, idempotent.
 #
 #   scripts/install-deps.sh                    build + test dependencies
+#   scripts/install-deps.sh --compile          only what building the gtbuild program needs
+#                                              (scripts/build.sh --program-only)
 #   scripts/install-deps.sh --runtime          only the shared libraries the binary links
 #   scripts/install-deps.sh --runtime-image    the Dockerfile's runtime stage: --runtime,
 #                                              then purge what Debian's package dependencies
@@ -23,7 +25,9 @@ set -euo pipefail
 
 mode=${1:-build}
 
-build_pkgs=(
+# What building the gtbuild program needs (the Dockerfile's build stage without
+# its tests: --compile).
+compile_pkgs=(
   build-essential cmake pkg-config git ca-certificates
   libpcl-dev            # PCL: SupervoxelClustering, PCD I/O
   libeigen3-dev
@@ -32,13 +36,17 @@ build_pkgs=(
   libpng-dev            # overlays written through libpng directly (the fast setting)
   nlohmann-json3-dev
   libcli11-dev
+  libxxhash-dev         # content hashes of the manifest (incremental builds)
+)
+# What the tests, benchmarks and CI's checks of the code need besides.
+test_pkgs=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
-  libxxhash-dev         # content hashes of the manifest (incremental builds)
-  clang-14 libclang-rt-14-dev  # CI only: the libFuzzer harnesses of fuzz/ (scripts/fuzz.sh)
+  clang-14 libclang-rt-14-dev  # CI: the ASan/UBSan/libFuzzer tree (scripts/sanitize.sh, scripts/fuzz.sh)
   chromium              # tests only: the HTML report is opened in headless chromium
                         # (~290 MB installed with its libraries; without it that test is skipped)
 )
+build_pkgs=("${compile_pkgs[@]}" "${test_pkgs[@]}")
 
 # Exactly the packages of the libraries the binary links (its ELF NEEDED
 # entries; libc6, libstdc++6 and libgcc-s1 are in every Debian image), all
@@ -79,10 +87,11 @@ slurm_tool_pkgs=(
 
 case "$mode" in
   build|--build) pkgs=("${build_pkgs[@]}") ;;
+  --compile) pkgs=("${compile_pkgs[@]}") ;;
   --runtime|--runtime-image) pkgs=("${runtime_pkgs[@]}") ;;
   --container-tools) pkgs=("${container_tool_pkgs[@]}") ;;
   --slurm-tools) pkgs=("${slurm_tool_pkgs[@]}") ;;
-  *) echo "install-deps.sh: unknown mode '$mode' (use --runtime, --runtime-image, --container-tools, --slurm-tools or nothing)" >&2; exit 2 ;;
+  *) echo "install-deps.sh: unknown mode '$mode' (use --compile, --runtime, --runtime-image, --container-tools, --slurm-tools or nothing)" >&2; exit 2 ;;
 esac
 if [ "${2:-}" = "--list" ]; then
   printf '%s\n' "${pkgs[@]}"

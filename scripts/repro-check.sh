@@ -15,7 +15,7 @@
 # the tree. Without .git (the container's build context), copies of this tree
 # without its build directories; the version comes from GTBUILD_GIT_COMMIT /
 # GTBUILD_GIT_DESCRIBE / GTBUILD_VERSION (cmake/Version.cmake).
-# The builds use scripts/test.sh's options and build only the gtbuild target.
+# The builds use scripts/build.sh --program-only (the options of every release build).
 # SOURCE_DATE_EPOCH is the commit time when not set (nothing of ours reads the
 # clock; it is there for any tool that would).
 set -euo pipefail
@@ -64,14 +64,13 @@ checkout() {
   fi
 }
 
-# Configure and build the gtbuild target with scripts/test.sh's options.
+# Configure and build the gtbuild program with scripts/build.sh's options
+# (--program-only: the same binary as a full build, as the container check shows).
 build() {
   local src=$1 bld=$2 t0
   t0=$(date +%s)
   mkdir -p "$bld"
-  cmake -S "$src" -B "$bld" -DCMAKE_BUILD_TYPE=Release -DGTBUILD_WERROR=ON >"$bld/configure.log" 2>&1 ||
-    { cat "$bld/configure.log"; return 1; }
-  cmake --build "$bld" --target gtbuild -j"$(nproc)" >"$bld/build.log" 2>&1 ||
+  BUILD_DIR=$bld bash "$src/scripts/build.sh" --program-only >"$bld/build.log" 2>&1 ||
     { tail -50 "$bld/build.log"; return 1; }
   echo "repro-check: built $bld/gtbuild in $(($(date +%s) - t0)) s"
 }

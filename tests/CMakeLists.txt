@@ -1,14 +1,84 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
-# Every tests/unit/test_*.cpp is part of the one test binary.
-file(GLOB GTBUILD_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
-add_executable(gtbuild_tests ${GTBUILD_TEST_SOURCES})
-target_include_directories(gtbuild_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(gtbuild_tests PRIVATE gtbuild_pipeline gtbuild_synth gtbuild_fuzz_targets GTest::gtest_main GTest::gmock)
-target_link_libraries(gtbuild_tests PRIVATE pcl_io opencv_core)  # read back clouds and meshes (test_outputs)
-target_compile_definitions(gtbuild_tests PRIVATE
+
+# The tests mirror src/: one test program per layer, each linking only its
+# layer (so a change to one layer relinks and reruns little; docs/ci.md):
+#
+#   tests/core      gtbuild_core_tests      label unit         the labelling core, on images in memory
+#   tests/config    gtbuild_config_tests    label unit         configuration items, files, validation
+#   tests/io        gtbuild_io_tests        label unit         dataset discovery, PNG/PCD/edit files
+#   tests/synth     gtbuild_synth_tests     label unit         the synthetic generator
+#   tests/pipeline  gtbuild_pipeline_tests  label pipeline     builds, outputs, report, evaluation in-process
+#   tests/app       gtbuild_app_tests       label integration  the gtbuild program run as a user runs it
+#
+# Tests that take seconds even in a release build also carry the label slow.
+# `scripts/dev.sh` builds the unit programs and runs `ctest -L unit`;
+# scripts/test.sh (CI) runs every label.
+
+add_library(gtbuild_test_support INTERFACE)
+target_include_directories(gtbuild_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(gtbuild_test_support INTERFACE GTest::gtest_main GTest::gmock)
+# Test code is compiled at -O1: the code under test is in the libraries, built
+# with the build type's flags; GoogleTest's macro-generated code at -O3 costs a
+# third more compile time for nothing (docs/ci.md).
+target_compile_options(gtbuild_test_support INTERFACE $<$<NOT:$<CONFIG:Debug>>:-O1>)
+target_compile_definitions(gtbuild_test_support INTERFACE
   GTBUILD_SOURCE_DIR="${CMAKE_SOURCE_DIR}" GTBUILD_BINARY="$<TARGET_FILE:gtbuild>"
   GTBUILD_MAKE_BAD_CORPUS="$<TARGET_FILE:make_bad_corpus>")
-add_dependencies(gtbuild_tests gtbuild make_bad_corpus)
-gtbuild_set_warnings(gtbuild_tests)
-gtest_discover_tests(gtbuild_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+
+# gtbuild_add_test_program(<folder> LABEL <label> LIBS <libs...> [DEPENDS <targets...>] [SLOW <gtest patterns...>])
+# Every tests/<folder>/*.cpp goes into gtbuild_<folder>_tests.
+function(gtbuild_add_test_program folder)
+  cmake_parse_arguments(ARG "" "LABEL" "LIBS;DEPENDS;SLOW" ${ARGN})
+  set(target gtbuild_${folder}_tests)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  add_executable(${target} ${sources})
+  target_link_libraries(${target} PRIVATE gtbuild_test_support ${ARG_LIBS})
+  if(GTBUILD_PCH)
+    target_precompile_headers(${target} REUSE_FROM gtbuild_test_pch)
+  endif()
+  if(ARG_DEPENDS)
+    add_dependencies(${target} ${ARG_DEPENDS})
+  endif()
+  gtbuild_set_warnings(${target})
+  if(ARG_SLOW)
+    # LABELS cannot carry a list through gtest_discover_tests: the slow tests
+    # are discovered into a list that an include file of ours labels at ctest
+    # time; a high COST makes ctest start them first (no long tail at -j2).
+    list(JOIN ARG_SLOW ":" slow)
+    gtest_discover_tests(${target} TEST_FILTER "-${slow}" DISCOVERY_TIMEOUT 120
+                         PROPERTIES TIMEOUT 600 LABELS "${ARG_LABEL}")
+    gtest_discover_tests(${target} TEST_FILTER "${slow}" DISCOVERY_TIMEOUT 120 TEST_LIST ${target}_slow
+                         PROPERTIES TIMEOUT 600 LABELS "${ARG_LABEL}")
+    set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${target}_slow_labels.cmake)
+    file(WRITE ${labels_file} "foreach(t IN LISTS ${target}_slow)\n"
+                              "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${ARG_LABEL};slow\" COST 1000)\n"
+                              "endforeach()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
+  else()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 LABELS "${ARG_LABEL}")
+  endif()
+endfunction()
+
+# One precompiled header for every test program: GoogleTest and the standard
+# library headers nearly every test file includes (docs/ci.md, compile time).
+add_library(gtbuild_test_pch OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/support/pch_anchor.cpp)
+target_link_libraries(gtbuild_test_pch PRIVATE gtbuild_test_support gtbuild_core)
+gtbuild_precompile(gtbuild_test_pch
+  <gtest/gtest.h> <algorithm> <cmath> <cstdint> <filesystem> <functional> <map> <memory> <optional> <set>
+  <sstream> <string> <vector>)
+gtbuild_set_warnings(gtbuild_test_pch)
+
+gtbuild_add_test_program(core LABEL unit LIBS gtbuild_core gtbuild_config gtbuild_io)
+gtbuild_add_test_program(config LABEL unit LIBS gtbuild_config gtbuild_io)
+gtbuild_add_test_program(io LABEL unit LIBS gtbuild_io pcl_io opencv_core)  # PCL's reader: the reference of ours
+gtbuild_add_test_program(synth LABEL unit LIBS gtbuild_synth)
+gtbuild_add_test_program(pipeline LABEL pipeline
+  LIBS gtbuild_pipeline gtbuild_synth pcl_io opencv_core  # read back clouds and meshes (test_outputs)
+  DEPENDS gtbuild
+  SLOW "ReportBrowser.*")
+gtbuild_add_test_program(app LABEL integration
+  LIBS gtbuild_pipeline gtbuild_synth gtbuild_fuzz_targets pcl_io opencv_core  # provenance: the versions linked
+  DEPENDS gtbuild make_bad_corpus
+  SLOW "Nightly.KilledBuilds*" "Methods/QualityFloor.*" "Sweep.EveryPointIsByteIdenticalToASeparateBuild"
+       "NightlyMerge.*" "SynthCorpus.GtbuildBuildsTheGeneratedCorpus" "Nightly.ShardArguments")

@@ -6,3 +6,4 @@ add_library(gtbuild_fuzz_targets STATIC fuzz_targets.cpp ${CMAKE_SOURCE_DIR}/src
 target_include_directories(gtbuild_fuzz_targets PUBLIC ${CMAKE_SOURCE_DIR}/fuzz ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(gtbuild_fuzz_targets PUBLIC gtbuild_pipeline CLI11::CLI11)
 gtbuild_set_warnings(gtbuild_fuzz_targets)
+gtbuild_precompile(gtbuild_fuzz_targets <CLI/CLI.hpp> <nlohmann/json.hpp> <filesystem> <string> <vector>)

@@ -7,7 +7,7 @@
 #include "gtbuild/build.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/report.hpp"
-#include "test_outputs_fixture.hpp"
+#include "outputs_fixture.hpp"
 
 namespace gtbuild {
 namespace {

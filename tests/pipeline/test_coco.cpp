@@ -8,7 +8,7 @@
 
 #include "gtbuild/build.hpp"
 #include "gtbuild/coco.hpp"
-#include "test_outputs_fixture.hpp"
+#include "outputs_fixture.hpp"
 
 namespace gtbuild {
 namespace {

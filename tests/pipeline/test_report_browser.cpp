@@ -10,7 +10,7 @@
 #include <regex>
 
 #include "gtbuild/build.hpp"
-#include "test_outputs_fixture.hpp"
+#include "outputs_fixture.hpp"
 
 namespace gtbuild {
 namespace {

@@ -12,7 +12,7 @@
 #include "gtbuild/build.hpp"
 #include "gtbuild/pcd_io.hpp"
 #include "gtbuild/ply_io.hpp"
-#include "test_outputs_fixture.hpp"
+#include "outputs_fixture.hpp"
 
 namespace gtbuild {
 namespace {
