@@ -2,6 +2,8 @@
 """Compare a sharded-and-merged gtbuild output with one build of the same data.
 
     scripts/compare-outputs.py ONE SHARDED SHARDS SEQUENCES [FAILED]
+    scripts/compare-outputs.py --same A B        two outputs of the same data, by the same rule
+                                                 (scripts/compiler-check.sh: g++ and clang)
 
 Every output file must be byte-identical, except the run logs, the locks, the
 shards' own state, dataset_stats.json's "run" section and report/run.html (the
@@ -33,7 +35,24 @@ def outputs(root):
     return files
 
 
+def same(a_root, b_root):
+    a, b = outputs(a_root), outputs(b_root)
+    problems = [f"only in {a_root}: {r}" for r in sorted(a.keys() - b.keys())]
+    problems += [f"only in {b_root}: {r}" for r in sorted(b.keys() - a.keys())]
+    problems += [f"differs: {r}" for r in sorted(a.keys() & b.keys()) if a[r] != b[r]]
+    labels = sum(1 for r in a if "/labels/" in r)
+    if labels == 0:
+        problems.append(f"{a_root} has no label image")
+    print(f"compare-outputs: {len(a)} files compared ({labels} label images)")
+    if problems:
+        print("compare-outputs: the outputs differ:\n  " + "\n  ".join(problems[:20]), file=sys.stderr)
+        sys.exit(1)
+
+
 def main():
+    if len(sys.argv) == 4 and sys.argv[1] == "--same":
+        same(sys.argv[2], sys.argv[3])
+        return
     one, sharded, shards, sequences = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
     failed = int(sys.argv[5]) if len(sys.argv) > 5 else 0
     a, b = outputs(one), outputs(sharded)

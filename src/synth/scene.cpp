@@ -16,6 +16,11 @@ namespace gtbuild::synth {
 namespace {
 
 using detail::kPi;
+// Every random draw is sequenced (one draw per declaration, or in braces):
+// the arguments of a call are evaluated in an unspecified order (g++ right to
+// left, clang++ left to right), so two draws in one call would make the
+// corpus depend on the compiler. The order kept is the one g++ gave them
+// (scripts/compiler-check.sh, a CI step, compares the two corpora).
 using detail::Rng;
 using Eigen::Matrix3d;
 using Eigen::Vector2d;
@@ -164,7 +169,8 @@ void add_waves(Rng& rng, Primitive& p, int count, double total, double fmin, dou
   for (double& s : share) sum += (s = rng.uniform(0.3, 1.0));
   for (double s : share) {
     BlobWave w;
-    Vector3d dir(rng.normal(), rng.normal(), rng.normal());
+    const double dz = rng.normal(), dy = rng.normal(), dx = rng.normal();
+    Vector3d dir(dx, dy, dz);
     if (dir.norm() < 1e-6) dir = Vector3d::UnitX();
     w.frequency = dir.normalized() * rng.uniform(fmin, fmax);
     w.amplitude = total * s / sum;
@@ -174,8 +180,12 @@ void add_waves(Rng& rng, Primitive& p, int count, double total, double fmin, dou
 }
 
 Rgb object_colour(Rng& rng) {
-  if (rng.chance(0.15)) return hsv(rng.uniform(0, 360), rng.uniform(0, 0.15), rng.uniform(0.15, 0.95));  // grey-ish
-  return hsv(rng.uniform(0, 360), rng.uniform(0.35, 0.95), rng.uniform(0.35, 0.95));
+  if (rng.chance(0.15)) {  // grey-ish
+    const double v = rng.uniform(0.15, 0.95), s = rng.uniform(0, 0.15), h = rng.uniform(0, 360);
+    return hsv(h, s, v);
+  }
+  const double v = rng.uniform(0.35, 0.95), s = rng.uniform(0.35, 0.95), h = rng.uniform(0, 360);
+  return hsv(h, s, v);
 }
 
 Candidate make_object(Rng& rng, const std::string& kind, double max_length) {
@@ -184,16 +194,20 @@ Candidate make_object(Rng& rng, const std::string& kind, double max_length) {
   o.kind = kind;
   const Rgb col = object_colour(rng);
   if (kind == "box") {
-    Vector3d h(rng.uniform(0.04, 0.2), rng.uniform(0.03, 0.15), rng.uniform(0.025, 0.15));
+    const double hz = rng.uniform(0.025, 0.15), hy = rng.uniform(0.03, 0.15), hx = rng.uniform(0.04, 0.2);
+    Vector3d h(hx, hy, hz);
     h.x() = std::min(h.x(), max_length / 2);
     Material m;
     const double r = rng.uniform();
     if (r < 0.35) {  // cardboard
-      m = material(rng, jitter(rng, Rgb{176, 134, 90}, 18), jitter(rng, Rgb{150, 110, 72}, 12), Pattern::kMottled,
-                   0.05);
+      const Rgb c2 = jitter(rng, Rgb{150, 110, 72}, 12);
+      const Rgb c1 = jitter(rng, Rgb{176, 134, 90}, 18);
+      m = material(rng, c1, c2, Pattern::kMottled, 0.05);
     } else if (r < 0.7) {  // printed packaging
-      m = material(rng, col, hsv(rng.uniform(0, 360), 0.3, 0.95),
-                   rng.chance(0.5) ? Pattern::kStripes : Pattern::kChecker, rng.uniform(0.02, 0.08));
+      const double scale = rng.uniform(0.02, 0.08);
+      const Pattern pattern = rng.chance(0.5) ? Pattern::kStripes : Pattern::kChecker;
+      const Rgb c2 = hsv(rng.uniform(0, 360), 0.3, 0.95);
+      m = material(rng, col, c2, pattern, scale);
     } else {  // painted, plastic, a book
       m = material(rng, col, scale_rgb(col, 0.85), Pattern::kPlain, 0.05);
     }
@@ -201,7 +215,8 @@ Candidate make_object(Rng& rng, const std::string& kind, double max_length) {
     o.shape = "box";
     o.dimensions = 2 * h;
     if (rng.chance(0.15)) {
-      c.tilt = rot_y(rng.uniform(12, 30) * kDeg * (rng.chance(0.5) ? 1 : -1));
+      const double angle = rng.uniform(12, 30) * kDeg;
+      c.tilt = rot_y(rng.chance(0.5) ? angle : -angle);
       o.orientation = "leaning";
     } else {
       o.orientation = "upright";
@@ -209,8 +224,10 @@ Candidate make_object(Rng& rng, const std::string& kind, double max_length) {
     }
   } else if (kind == "cylinder") {
     const double r = rng.uniform(0.025, 0.07), hh = rng.uniform(0.04, 0.14);
-    Material m = material(rng, col, hsv(rng.uniform(0, 360), 0.2, 0.9),
-                          rng.chance(0.5) ? Pattern::kStripes : Pattern::kPlain, rng.uniform(0.02, 0.06));
+    const double scale = rng.uniform(0.02, 0.06);
+    const Pattern pattern = rng.chance(0.5) ? Pattern::kStripes : Pattern::kPlain;
+    const Rgb c2 = hsv(rng.uniform(0, 360), 0.2, 0.9);
+    Material m = material(rng, col, c2, pattern, scale);
     m.specular = rng.chance(0.3) ? 0.4 : 0.05;
     o.parts.push_back(solid(Shape::kCylinder, Vector3d(r, r, hh), m));
     o.shape = "cylinder";
@@ -224,8 +241,9 @@ Candidate make_object(Rng& rng, const std::string& kind, double max_length) {
     }
   } else if (kind == "sphere") {
     const double r = rng.uniform(0.03, 0.11);
-    const Material m = material(rng, col, hsv(rng.uniform(0, 360), 0.1, 0.95),
-                                rng.chance(0.25) ? Pattern::kChecker : Pattern::kPlain, r * 0.7);
+    const Pattern pattern = rng.chance(0.25) ? Pattern::kChecker : Pattern::kPlain;
+    const Rgb c2 = hsv(rng.uniform(0, 360), 0.1, 0.95);
+    const Material m = material(rng, col, c2, pattern, r * 0.7);
     o.parts.push_back(solid(Shape::kSphere, Vector3d::Constant(r), m));
     o.shape = "sphere";
     o.dimensions = Vector3d::Constant(2 * r);
@@ -233,12 +251,15 @@ Candidate make_object(Rng& rng, const std::string& kind, double max_length) {
   } else if (kind == "stone" || (kind == "small" && rng.chance(0.25))) {
     const bool small = kind == "small";
     const double a = small ? rng.uniform(0.02, 0.03) : rng.uniform(0.04, 0.14);
-    const Vector3d s(a, a * rng.uniform(0.6, 1.0), a * rng.uniform(0.4, 0.75));
+    const double sz = a * rng.uniform(0.4, 0.75), sy = a * rng.uniform(0.6, 1.0);
+    const Vector3d s(a, sy, sz);
     const double g = rng.uniform(70, 170);
     const Rgb base = Rgb{byte(g * rng.uniform(0.95, 1.15)), byte(g), byte(g * rng.uniform(0.8, 1.0))};
     Primitive p = solid(Shape::kBlob, s,
                         material(rng, base, scale_rgb(base, rng.uniform(0.6, 0.85)), Pattern::kMottled, a * 0.3));
-    add_waves(rng, p, rng.integer(3, 5), rng.uniform(0.12, 0.28), 1.5, 4.0);
+    const double total = rng.uniform(0.12, 0.28);
+    const int count = rng.integer(3, 5);
+    add_waves(rng, p, count, total, 1.5, 4.0);
     o.parts.push_back(p);
     o.shape = "blob";
     o.dimensions = 2 * s;
@@ -247,9 +268,12 @@ Candidate make_object(Rng& rng, const std::string& kind, double max_length) {
   } else if (kind == "fruit") {
     static constexpr std::array<double, 6> hues = {0, 12, 30, 48, 70, 100};  // red, red-orange, orange, yellow, ...
     const double r = rng.uniform(0.033, 0.05);
-    const Vector3d s(r, r * rng.uniform(0.9, 1.0), r * rng.uniform(0.85, 1.0));
-    const Rgb base = hsv(hues[static_cast<std::size_t>(rng.integer(0, 5))] + rng.uniform(-6, 6), rng.uniform(0.6, 0.95),
-                         rng.uniform(0.55, 0.9));
+    const double sz = r * rng.uniform(0.85, 1.0), sy = r * rng.uniform(0.9, 1.0);
+    const Vector3d s(r, sy, sz);
+    const double v = rng.uniform(0.55, 0.9), sat = rng.uniform(0.6, 0.95);
+    const double hue0 = hues[static_cast<std::size_t>(rng.integer(0, 5))];
+    const double hue = hue0 + rng.uniform(-6, 6);
+    const Rgb base = hsv(hue, sat, v);
     Primitive p = solid(Shape::kBlob, s, material(rng, base, scale_rgb(base, 0.8), Pattern::kMottled, 0.015));
     p.material.specular = 0.25;
     add_waves(rng, p, 2, rng.uniform(0.03, 0.07), 2.0, 3.0);
@@ -261,13 +285,15 @@ Candidate make_object(Rng& rng, const std::string& kind, double max_length) {
   } else if (kind == "vegetable") {
     Primitive p;
     if (rng.chance(0.5)) {  // potato, onion
-      const Vector3d s(rng.uniform(0.04, 0.06), rng.uniform(0.028, 0.038), rng.uniform(0.025, 0.032));
+      const double sz = rng.uniform(0.025, 0.032), sy = rng.uniform(0.028, 0.038), sx = rng.uniform(0.04, 0.06);
+      const Vector3d s(sx, sy, sz);
       const Rgb base = jitter(rng, Rgb{165, 125, 80}, 20);
       p = solid(Shape::kBlob, s, material(rng, base, scale_rgb(base, 0.75), Pattern::kMottled, 0.012));
       add_waves(rng, p, 3, rng.uniform(0.06, 0.12), 2.0, 3.5);
     } else {  // carrot, cucumber, courgette
       const double rad = rng.uniform(0.014, 0.025);
-      const Vector3d s(std::min(rng.uniform(0.07, 0.13), max_length / 2), rad, rad * rng.uniform(0.9, 1.0));
+      const double sz = rad * rng.uniform(0.9, 1.0), sx = std::min(rng.uniform(0.07, 0.13), max_length / 2);
+      const Vector3d s(sx, rad, sz);
       const Rgb base = rng.chance(0.5) ? jitter(rng, Rgb{230, 120, 30}, 15) : jitter(rng, Rgb{60, 120, 45}, 15);
       p = solid(Shape::kBlob, s, material(rng, base, scale_rgb(base, 0.8), Pattern::kMottled, 0.01));
       add_waves(rng, p, 2, rng.uniform(0.02, 0.05), 2.0, 3.0);
@@ -277,9 +303,10 @@ Candidate make_object(Rng& rng, const std::string& kind, double max_length) {
     o.dimensions = 2 * p.size;
     o.orientation = "lying";
   } else if (kind == "board") {
-    const Vector3d h(std::min(rng.uniform(0.18, 0.55), max_length / 2), rng.uniform(0.035, 0.075),
-                     rng.uniform(0.006, 0.0125));
-    const Rgb wood = hsv(rng.uniform(22, 38), rng.uniform(0.35, 0.6), rng.uniform(0.45, 0.85));
+    const double hz = rng.uniform(0.006, 0.0125), hy = rng.uniform(0.035, 0.075);
+    const Vector3d h(std::min(rng.uniform(0.18, 0.55), max_length / 2), hy, hz);
+    const double v = rng.uniform(0.45, 0.85), sat = rng.uniform(0.35, 0.6), hue = rng.uniform(22, 38);
+    const Rgb wood = hsv(hue, sat, v);
     o.parts.push_back(
         solid(Shape::kBox, h, material(rng, wood, scale_rgb(wood, 0.75), Pattern::kWood, rng.uniform(0.008, 0.02))));
     o.shape = "box";
@@ -290,8 +317,13 @@ Candidate make_object(Rng& rng, const std::string& kind, double max_length) {
   } else if (kind == "handle" || kind == "tool") {
     const double r = rng.uniform(0.011, 0.018);
     const double hh = std::min(rng.uniform(kind == "tool" ? 0.2 : 0.25, 0.65), max_length / 2 - 0.03);
-    const Rgb wood =
-        rng.chance(0.6) ? hsv(rng.uniform(25, 40), rng.uniform(0.3, 0.55), rng.uniform(0.5, 0.85)) : object_colour(rng);
+    Rgb wood;
+    if (rng.chance(0.6)) {
+      const double v = rng.uniform(0.5, 0.85), sat = rng.uniform(0.3, 0.55), hue = rng.uniform(25, 40);
+      wood = hsv(hue, sat, v);
+    } else {
+      wood = object_colour(rng);
+    }
     Material hm = material(rng, wood, scale_rgb(wood, 0.8), rng.chance(0.6) ? Pattern::kWood : Pattern::kPlain, 0.01);
     o.parts.push_back(solid(Shape::kCylinder, Vector3d(r, r, hh), hm, Pose{rot_y(kPi / 2), Vector3d::Zero()}));
     o.dimensions = Vector3d(2 * hh, 2 * r, 2 * r);
@@ -370,7 +402,8 @@ void maybe_add_dark_patch(Rng& rng, Candidate& c) {
   const double p = (k == "box" || k == "cylinder" || k == "tool" || k == "sphere") ? 0.14 : 0.05;
   if (!rng.chance(p)) return;
   Primitive& part = c.object.parts.front();
-  const Vector3d m = Vector3d(rng.normal(), rng.normal(), std::fabs(rng.normal()) + 0.3).normalized();
+  const double mz = std::fabs(rng.normal()) + 0.3, my = rng.normal(), mx = rng.normal();
+  const Vector3d m = Vector3d(mx, my, mz).normalized();
   // Relative to the part's middle half size: a band on a thin handle, a label on a box.
   Vector3d h = part.size;
   if (part.shape == Shape::kCylinder) h.y() = h.x();
@@ -499,8 +532,8 @@ class Planner {
     const CameraSpec& cam = scene_.camera;
     const Vector3d o = cam.pose.translation;
     for (int a = 0; a < 200; ++a) {
-      const Vector3d d =
-          detail::pixel_ray(cam, rng_.uniform(0.05, 0.95) * cam.width, rng_.uniform(0.1, 0.97) * cam.height);
+      const double v = rng_.uniform(0.1, 0.97) * cam.height, u = rng_.uniform(0.05, 0.95) * cam.width;
+      const Vector3d d = detail::pixel_ray(cam, u, v);
       if (d.z() >= -1e-6) continue;
       const double t = (scene_.support_height - o.z()) / d.z();
       const Vector3d p = o + t * d;
@@ -537,7 +570,8 @@ class Planner {
         if (dir.norm() < 1e-6) continue;
         dir.normalize();
         const Vector2d lateral(-dir.y(), dir.x());
-        xy = pj.head<2>() + dir * rng_.uniform(0.12, 0.45) + lateral * rng_.uniform(-0.1, 0.1);
+        const double side = rng_.uniform(-0.1, 0.1), front = rng_.uniform(0.12, 0.45);
+        xy = pj.head<2>() + dir * front + lateral * side;
       } else if (!sample_free(&xy)) {
         continue;
       }
@@ -655,35 +689,43 @@ CameraIntrinsics intrinsics(Rng& rng, int width, int height) {
 }
 
 Material wall_material(Rng& rng) {
-  const Rgb c = hsv(rng.uniform(0, 360), rng.uniform(0.0, 0.25), rng.uniform(0.6, 0.95));
+  const double v = rng.uniform(0.6, 0.95), s = rng.uniform(0.0, 0.25), h = rng.uniform(0, 360);
+  const Rgb c = hsv(h, s, v);
   return material(rng, c, scale_rgb(c, 0.93), Pattern::kPlain, 0.3);
 }
 
 Material floor_material(Rng& rng) {
   const double r = rng.uniform();
   if (r < 0.4) {
-    const Rgb w = hsv(rng.uniform(20, 40), rng.uniform(0.3, 0.6), rng.uniform(0.4, 0.8));
+    const double v = rng.uniform(0.4, 0.8), s = rng.uniform(0.3, 0.6), h = rng.uniform(20, 40);
+    const Rgb w = hsv(h, s, v);
     return material(rng, w, scale_rgb(w, 0.75), Pattern::kWood, rng.uniform(0.02, 0.05));
   }
   if (r < 0.7) {
     const Rgb c = object_colour(rng);
     return material(rng, scale_rgb(c, 0.8), scale_rgb(c, 0.6), Pattern::kCarpet, 0.02);
   }
-  const Rgb t = hsv(rng.uniform(0, 360), rng.uniform(0, 0.2), rng.uniform(0.55, 0.9));
+  const double v = rng.uniform(0.55, 0.9), s = rng.uniform(0, 0.2), h = rng.uniform(0, 360);
+  const Rgb t = hsv(h, s, v);
   return material(rng, t, scale_rgb(t, 0.85), Pattern::kChecker, rng.uniform(0.25, 0.5));
 }
 
 Material ground_material(Rng& rng) {
   const double r = rng.uniform();
   if (r < 0.45) {
-    const Rgb g = hsv(rng.uniform(75, 120), rng.uniform(0.4, 0.7), rng.uniform(0.3, 0.6));
-    return material(rng, g, hsv(rng.uniform(50, 80), 0.5, 0.45), Pattern::kGrass, rng.uniform(0.03, 0.08));
+    const double v = rng.uniform(0.3, 0.6), s = rng.uniform(0.4, 0.7), h = rng.uniform(75, 120);
+    const Rgb g = hsv(h, s, v);
+    const double scale = rng.uniform(0.03, 0.08);
+    const Rgb g2 = hsv(rng.uniform(50, 80), 0.5, 0.45);
+    return material(rng, g, g2, Pattern::kGrass, scale);
   }
   if (r < 0.8) {
-    const Rgb s = hsv(rng.uniform(20, 35), rng.uniform(0.3, 0.55), rng.uniform(0.3, 0.55));
+    const double v = rng.uniform(0.3, 0.55), sat = rng.uniform(0.3, 0.55), h = rng.uniform(20, 35);
+    const Rgb s = hsv(h, sat, v);
     return material(rng, s, scale_rgb(s, 0.7), Pattern::kMottled, rng.uniform(0.05, 0.15));
   }
-  const Rgb g = hsv(rng.uniform(20, 40), rng.uniform(0.05, 0.2), rng.uniform(0.45, 0.7));
+  const double v = rng.uniform(0.45, 0.7), s = rng.uniform(0.05, 0.2), h = rng.uniform(20, 40);
+  const Rgb g = hsv(h, s, v);
   return material(rng, g, scale_rgb(g, 0.6), Pattern::kCarpet, 0.015);  // gravel
 }
 
@@ -691,10 +733,13 @@ Material ground_material(Rng& rng) {
 void add_plane_patches(Rng& rng, Primitive& p, const Vector2d& centre, const Vector2d& spread, int count, double rmin,
                        double rmax, double dlo, double dhi) {
   for (int i = 0; i < count; ++i) {
-    const Vector3d c(centre.x() + rng.uniform(-1, 1) * spread.x(), centre.y() + rng.uniform(-1, 1) * spread.y(), 0);
+    const double cy = centre.y() + rng.uniform(-1, 1) * spread.y(), cx = centre.x() + rng.uniform(-1, 1) * spread.x();
+    const Vector3d c(cx, cy, 0);
     const double r = rng.uniform(rmin, rmax);
-    const Vector3d half(r * rng.uniform(0.6, 1.4), r * rng.uniform(0.6, 1.4), 0.05);
-    p.patches.push_back(patch(c, half, rng.chance(0.6), no_depth_material(rng, p.material, dlo, dhi)));
+    const double hy = r * rng.uniform(0.6, 1.4), hx = r * rng.uniform(0.6, 1.4);
+    const Vector3d half(hx, hy, 0.05);
+    const Material m = no_depth_material(rng, p.material, dlo, dhi);
+    p.patches.push_back(patch(c, half, rng.chance(0.6), m));
   }
 }
 
@@ -752,10 +797,12 @@ SceneSpec make_scene(const SynthConfig& config, const SequencePlan& plan) {
     // Support first (background[0]), floor, wall (background[2]), then the legs.
     Material top;
     if (rng.chance(0.5)) {
-      const Rgb w = hsv(rng.uniform(20, 40), rng.uniform(0.3, 0.65), rng.uniform(0.35, 0.85));
+      const double v = rng.uniform(0.35, 0.85), sat = rng.uniform(0.3, 0.65), h = rng.uniform(20, 40);
+      const Rgb w = hsv(h, sat, v);
       top = material(rng, w, scale_rgb(w, 0.75), Pattern::kWood, rng.uniform(0.01, 0.03));
     } else {
-      const Rgb c = hsv(rng.uniform(0, 360), rng.uniform(0.0, 0.3), rng.uniform(0.3, 0.95));
+      const double v = rng.uniform(0.3, 0.95), sat = rng.uniform(0.0, 0.3), h = rng.uniform(0, 360);
+      const Rgb c = hsv(h, sat, v);
       top = material(rng, c, scale_rgb(c, 0.9), Pattern::kPlain, 0.1);
     }
     const double thick = 0.025;
@@ -770,9 +817,10 @@ SceneSpec make_scene(const SynthConfig& config, const SequencePlan& plan) {
     Primitive wall = plane(Vector3d(0, wall_y, 0), -Vector3d::UnitY(), Vector3d::UnitX(), wall_material(rng));
     if (rng.chance(0.5)) {  // a poster: colour only
       const Rgb c = object_colour(rng);
-      wall.patches.push_back(patch(Vector3d(rng.uniform(-1, 1), rng.uniform(1.0, 1.6), 0),
-                                   Vector3d(rng.uniform(0.2, 0.4), rng.uniform(0.25, 0.45), 0.05), false,
-                                   material(rng, c, scale_rgb(c, 0.5), Pattern::kStripes, rng.uniform(0.03, 0.1))));
+      const Material m = material(rng, c, scale_rgb(c, 0.5), Pattern::kStripes, rng.uniform(0.03, 0.1));
+      const double hy = rng.uniform(0.25, 0.45), hx = rng.uniform(0.2, 0.4);
+      const double py = rng.uniform(1.0, 1.6), px = rng.uniform(-1, 1);
+      wall.patches.push_back(patch(Vector3d(px, py, 0), Vector3d(hx, hy, 0.05), false, m));
     }
     if (rng.chance(0.4))  // a window, a black frame, a dark stain: no depth
       add_plane_patches(rng, wall, Vector2d(0, height + 0.4), Vector2d(width * 0.5, 0.35), rng.integer(1, 2), 0.12,
@@ -791,7 +839,8 @@ SceneSpec make_scene(const SynthConfig& config, const SequencePlan& plan) {
     region.ymax = near + depth - 0.01;
     max_length = width * 0.8;
     const Vector3d eye(rng.uniform(-0.15, 0.15), 0, eye_h);
-    const Vector3d target(rng.uniform(-0.2, 0.2) * width / 2, near + depth * rng.uniform(0.3, 0.7), height);
+    const double ty = near + depth * rng.uniform(0.3, 0.7), tx = rng.uniform(-0.2, 0.2) * width / 2;
+    const Vector3d target(tx, ty, height);
     s.camera.pose = look_at(eye, target, roll);
   } else if (plan.type == SceneType::kFloor) {
     const double eye_h = rng.uniform(0.9, 1.7), dist = rng.uniform(1.3, 2.4);
@@ -825,7 +874,8 @@ SceneSpec make_scene(const SynthConfig& config, const SequencePlan& plan) {
     add_plane_patches(rng, ground, Vector2d(0, dist), Vector2d(1.5, 1.2), rng.integer(0, 3), 0.2, 0.6, 0.3, 0.6);
     s.background.push_back(ground);
     s.extra_dropout = rng.uniform(0.005, 0.03);
-    s.sky = hsv(rng.uniform(195, 215), rng.uniform(0.1, 0.35), rng.uniform(0.8, 0.97));
+    const double v = rng.uniform(0.8, 0.97), sat = rng.uniform(0.1, 0.35), h = rng.uniform(195, 215);
+    s.sky = hsv(h, sat, v);
     s.support_height = 0.0;
     const Vector3d eye(0, 0, eye_h);
     const Vector3d target(rng.uniform(-0.25, 0.25), dist, 0);

@@ -248,10 +248,13 @@ TEST(Nightly, KilledBuildsLeaveOldOrNewOutputAndResumeToTheSameBytes) {
   ASSERT_EQ(run_gtbuild("build " + data + " --out " + q(t / "timing") + new_cfg).status, 0);
   const auto full = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
   int killed = 0, mixed = 0;
-  for (int point = 0; point < 12; ++point) {
+  // Six kill points, in the middle of each sixth of the run (each costs a kill
+  // and a resumed build: this is the suite's longest test under ASan).
+  constexpr int kPoints = 6;
+  for (int point = 0; point < kPoints; ++point) {
     const fs::path out = t / ("k" + std::to_string(point));
     fs::copy(t / "old", out, fs::copy_options::recursive);
-    const auto delay = std::chrono::milliseconds(full.count() * point / 12);
+    const auto delay = std::chrono::milliseconds(full.count() * (2 * point + 1) / (2 * kPoints));
     killed += run_and_kill("build " + data + " --out " + q(out) + new_cfg, delay);
     // Every sequence is either at its old or at its new complete output.
     int at_new = 0;
@@ -267,7 +270,7 @@ TEST(Nightly, KilledBuildsLeaveOldOrNewOutputAndResumeToTheSameBytes) {
     EXPECT_EQ(resumed.status, 0) << resumed.output;
     EXPECT_EQ(outputs(out), outputs(t / "new")) << "after a kill at " << delay.count() << " ms";
   }
-  EXPECT_GE(killed, 6) << "most kill points must hit a running build (of " << full.count() << " ms)";
+  EXPECT_GE(killed, kPoints / 2) << "most kill points must hit a running build (of " << full.count() << " ms)";
   EXPECT_GE(mixed, 1) << "some kill must fall between two sequences' commits";
 }
 
