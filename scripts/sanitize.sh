@@ -34,7 +34,7 @@ if [ "${SANITIZE_COMPILER:-clang}" = gcc ]; then
   configure() {
     # No -Werror: gcc 12 gives false -Wmaybe-uninitialized in libstdc++ (std::regex) under ASan.
     cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-      -DGTBUILD_SANITIZE=ON -DGTBUILD_BUILD_TESTS=ON -DGTBUILD_BUILD_BENCHMARKS=OFF -DGTBUILD_WERROR=OFF >/dev/null
+      -DGTBUILD_SANITIZE=ON -DGTBUILD_BUILD_TESTS=ON -DGTBUILD_BUILD_BENCHMARKS=OFF -DGTBUILD_WERROR=OFF -DGTBUILD_TEST_TIMEOUT=1800 >/dev/null
   }
 else
   # shellcheck source=lib/clang-tree.sh

@@ -15,6 +15,10 @@ include(GoogleTest)
 # `scripts/dev.sh` builds the unit programs and runs `ctest -L unit`;
 # scripts/test.sh (CI) runs every label.
 
+# Per-test time limit [s]. The clang tree (scripts/lib/clang-tree.sh) raises it:
+# sanitized code runs about ten times slower, and a timeout there is no finding.
+set(GTBUILD_TEST_TIMEOUT 600 CACHE STRING "ctest time limit of each test [s]")
+
 add_library(gtbuild_test_support INTERFACE)
 target_include_directories(gtbuild_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(gtbuild_test_support INTERFACE GTest::gtest_main GTest::gmock)
@@ -47,16 +51,16 @@ function(gtbuild_add_test_program folder)
     # time; a high COST makes ctest start them first (no long tail at -j2).
     list(JOIN ARG_SLOW ":" slow)
     gtest_discover_tests(${target} TEST_FILTER "-${slow}" DISCOVERY_TIMEOUT 120
-                         PROPERTIES TIMEOUT 600 LABELS "${ARG_LABEL}")
+                         PROPERTIES TIMEOUT ${GTBUILD_TEST_TIMEOUT} LABELS "${ARG_LABEL}")
     gtest_discover_tests(${target} TEST_FILTER "${slow}" DISCOVERY_TIMEOUT 120 TEST_LIST ${target}_slow
-                         PROPERTIES TIMEOUT 600 LABELS "${ARG_LABEL}")
+                         PROPERTIES TIMEOUT ${GTBUILD_TEST_TIMEOUT} LABELS "${ARG_LABEL}")
     set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${target}_slow_labels.cmake)
     file(WRITE ${labels_file} "foreach(t IN LISTS ${target}_slow)\n"
                               "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${ARG_LABEL};slow\" COST 1000)\n"
                               "endforeach()\n")
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
   else()
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 LABELS "${ARG_LABEL}")
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${GTBUILD_TEST_TIMEOUT} LABELS "${ARG_LABEL}")
   endif()
 endfunction()
 
