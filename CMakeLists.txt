@@ -108,6 +108,7 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/stats_json.cpp
   src/pipeline/progress.cpp
   src/pipeline/process.cpp
+  src/pipeline/provenance.cpp
   src/pipeline/manifest.cpp
   src/pipeline/runlog.cpp
   src/pipeline/merge.cpp
@@ -123,10 +124,11 @@ find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
   PRIVATE nlohmann_json::nlohmann_json TBB::tbb ${XXHASH_LIBRARY} opencv_core opencv_imgproc)
 target_include_directories(gtbuild_pipeline PRIVATE ${XXHASH_INCLUDE_DIR})
-target_compile_definitions(gtbuild_pipeline PRIVATE
-  GTBUILD_VERSION="${GTBUILD_VERSION_STRING}" GTBUILD_GIT_COMMIT="${GTBUILD_GIT_COMMIT}"
-  GTBUILD_PCL_VERSION="${PCL_VERSION}" GTBUILD_OPENCV_VERSION="${OpenCV_VERSION}"
-  GTBUILD_TBB_VERSION="${TBB_VERSION}")
+# The version strings on one small file only: a commit changes the commit hash,
+# and definitions on the whole library recompiled all of it (and its PCH).
+set_source_files_properties(src/pipeline/provenance.cpp PROPERTIES COMPILE_DEFINITIONS
+  "GTBUILD_VERSION=\"${GTBUILD_VERSION_STRING}\";GTBUILD_GIT_COMMIT=\"${GTBUILD_GIT_COMMIT}\";GTBUILD_PCL_VERSION=\"${PCL_VERSION}\";GTBUILD_OPENCV_VERSION=\"${OpenCV_VERSION}\";GTBUILD_TBB_VERSION=\"${TBB_VERSION}\""
+  SKIP_PRECOMPILE_HEADERS ON)
 gtbuild_set_warnings(gtbuild_pipeline)
 gtbuild_precompile(gtbuild_pipeline <nlohmann/json.hpp> <algorithm> <filesystem> <map> <set> <sstream> <string> <vector>)
 

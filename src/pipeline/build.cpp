@@ -41,10 +41,6 @@ StageTimes& StageTimes::operator+=(const StageTimes& o) {
 
 int BuildResult::exit_code() const { return (failures.empty() && !sequences.empty()) ? 0 : 1; }
 
-Provenance provenance() {
-  return {GTBUILD_VERSION, GTBUILD_GIT_COMMIT, GTBUILD_PCL_VERSION, GTBUILD_OPENCV_VERSION, GTBUILD_TBB_VERSION};
-}
-
 std::string manifest_key_prefix(const Config& config) {
   const Provenance p = provenance();
   return "gtbuild output format 1\nprogram " + p.version + " " + p.git_commit + "\nconfig " +
