@@ -31,14 +31,17 @@ struct EvalOptions {
       max_dist;  ///< d_max [m] for the reference depth; default: GT.MaxDist of OUTDIR/dataset_stats.json
 };
 
-/// Instance metrics split by object size and by object kind.
+/// Instance metrics split by object size, by object age and by object kind,
+/// and the erosion of objects over their sequences.
 struct QualityBreakdown {
   QualityTotals all;
   std::array<QualityTotals, kSizeBuckets> by_size;  ///< see size_bucket()
+  std::array<QualityTotals, kAgeClasses> by_age;    ///< see age_class(): placed in this frame, earlier
   std::map<std::string, QualityTotals> by_kind;     ///< kind -> totals; "unknown" without objects.json entry
+  ErosionTotals erosion;                            ///< objects placed before the last frame of their sequence
 
-  /// A frame; `kinds` maps its object labels to kinds.
-  void add(const FrameMetrics& frame, const std::map<std::uint16_t, std::string>& kinds);
+  /// Frame k (1-based); `kinds` maps its object labels to kinds.
+  void add(const FrameMetrics& frame, std::size_t k, const std::map<std::uint16_t, std::string>& kinds);
   void add(const QualityBreakdown& other);
 };
 
@@ -60,6 +63,7 @@ struct SequenceEval {
   bool has_objects_json = false;
   std::map<std::uint16_t, std::string> kinds;  ///< from objects.json
   std::vector<FrameEval> frames;               ///< in frame order; empty when !ok
+  std::vector<ObjectErosion> erosion;          ///< per object placed before the last frame, by label
   std::vector<std::string> warnings;
   QualityBreakdown quality;
   ClusteringTotals clustering;

@@ -67,11 +67,61 @@ FrameMetrics compare_labels(const LabelImage& reference, const LabelImage& label
 /// The comparison is the one of the build's valid mask (float depth <= float d_max).
 void mask_beyond(LabelImage& reference, const DepthImage& true_depth, double max_dist);
 
-/// Object size classes in reference pixels (issue 8): < 500, 500-1000, >= 1000.
+/// Object size classes in reference pixels (issue 18): < 300, 300-1000, >= 1000.
 constexpr std::size_t kSizeBuckets = 3;
 std::size_t size_bucket(std::int64_t ref_pixels);
-/// "<500", "500-1000", ">=1000".
+/// "<300", "300-1000", ">=1000".
 const char* size_bucket_name(std::size_t bucket);
+
+/// Age classes of an object instance in frame k (issue 18): placed in this
+/// frame (its label is k) or earlier (label < k).
+constexpr std::size_t kAgeClasses = 2;
+std::size_t age_class(std::uint16_t label, std::size_t k);
+/// "placed", "earlier".
+const char* age_class_name(std::size_t age);
+
+/// Pixel indices where `reference` and `labels` are both `label` (row-major, ascending).
+std::vector<std::int32_t> correct_pixels(const LabelImage& reference, const LabelImage& labels, std::uint16_t label);
+
+/// Erosion of one object over its sequence: of its pixels labelled correctly in
+/// the frame it was placed in (k = label) that are still its pixels in the
+/// reference of the last frame, how many the last frame's labels lost.
+struct ObjectErosion {
+  std::uint16_t label = 0;
+  std::int64_t placed_correct = 0;           ///< reference pixels labelled `label` in its own frame
+  std::int64_t tracked = 0;                  ///< of those, still `label` in the last frame's reference
+  std::int64_t lost = 0;                     ///< of those, not labelled `label` in the last frame
+  std::int64_t lost_to_none = 0;             ///< of the lost, labelled 0 (unlabelled)
+  std::optional<double> lost_share() const;  ///< lost / tracked; none when nothing is tracked
+};
+
+/// A reference object pixel of a frame and its label there.
+struct LabelledPixel {
+  std::int32_t index = 0;       ///< row-major pixel index
+  std::uint16_t reference = 0;  ///< >= 2
+  std::uint16_t label = 0;
+};
+
+/// The pixels whose reference is an object (>= 2), ascending by index: all
+/// object_erosion needs of the last frame.
+std::vector<LabelledPixel> object_pixels(const LabelImage& reference, const LabelImage& labels);
+
+/// `placed_correct` = correct_pixels() of the object's own frame; `last` =
+/// object_pixels() of the last frame.
+ObjectErosion object_erosion(std::uint16_t label, const std::vector<std::int32_t>& placed_correct,
+                             const std::vector<LabelledPixel>& last);
+
+/// Erosion summed over objects (those with tracked pixels), in the caller's fixed order.
+struct ErosionTotals {
+  std::int64_t objects = 0;  ///< objects with tracked pixels
+  std::int64_t tracked = 0, lost = 0, lost_to_none = 0;
+  double share_sum = 0.0;           ///< Σ lost_share over the objects
+  std::int64_t eroded_objects = 0;  ///< objects that lost more than 1% of their tracked pixels
+  void add(const ObjectErosion& o);
+  void add(const ErosionTotals& o);
+  std::optional<double> pooled_share() const;  ///< lost / tracked
+  std::optional<double> mean_share() const;    ///< mean of the objects' lost shares
+};
 
 /// Sums over instances and frames, accumulated in the caller's (fixed) order.
 struct QualityTotals {

@@ -195,12 +195,91 @@ void mask_beyond(LabelImage& reference, const DepthImage& true_depth, double max
     if (d[i] > dmax) r[i] = kLabelNone;
 }
 
-std::size_t size_bucket(std::int64_t ref_pixels) { return ref_pixels < 500 ? 0 : ref_pixels < 1000 ? 1 : 2; }
+std::size_t size_bucket(std::int64_t ref_pixels) { return ref_pixels < 300 ? 0 : ref_pixels < 1000 ? 1 : 2; }
 
 const char* size_bucket_name(std::size_t bucket) {
-  static constexpr const char* kNames[kSizeBuckets] = {"<500", "500-1000", ">=1000"};
+  static constexpr const char* kNames[kSizeBuckets] = {"<300", "300-1000", ">=1000"};
   if (bucket >= kSizeBuckets) throw std::out_of_range("size_bucket_name");
   return kNames[bucket];
+}
+
+std::size_t age_class(std::uint16_t label, std::size_t k) { return label == k ? 0 : 1; }
+
+const char* age_class_name(std::size_t age) {
+  static constexpr const char* kNames[kAgeClasses] = {"placed", "earlier"};
+  if (age >= kAgeClasses) throw std::out_of_range("age_class_name");
+  return kNames[age];
+}
+
+std::vector<std::int32_t> correct_pixels(const LabelImage& reference, const LabelImage& labels, std::uint16_t label) {
+  require_same_size(reference, labels, "correct_pixels");
+  std::vector<std::int32_t> out;
+  for (std::size_t i = 0; i < reference.size(); ++i)
+    if (reference[i] == label && labels[i] == label) out.push_back(static_cast<std::int32_t>(i));
+  return out;
+}
+
+std::vector<LabelledPixel> object_pixels(const LabelImage& reference, const LabelImage& labels) {
+  require_same_size(reference, labels, "object_pixels");
+  std::vector<LabelledPixel> out;
+  for (std::size_t i = 0; i < reference.size(); ++i)
+    if (reference[i] >= 2) out.push_back({static_cast<std::int32_t>(i), reference[i], labels[i]});
+  return out;
+}
+
+ObjectErosion object_erosion(std::uint16_t label, const std::vector<std::int32_t>& placed_correct,
+                             const std::vector<LabelledPixel>& last) {
+  ObjectErosion e;
+  e.label = label;
+  e.placed_correct = static_cast<std::int64_t>(placed_correct.size());
+  // Both ascending by pixel index: one merge.
+  auto it = last.begin();
+  for (const std::int32_t p : placed_correct) {
+    while (it != last.end() && it->index < p) ++it;
+    if (it == last.end()) break;
+    if (it->index != p || it->reference != label) continue;
+    ++e.tracked;
+    if (it->label != label) {
+      ++e.lost;
+      if (it->label == kLabelNone) ++e.lost_to_none;
+    }
+  }
+  return e;
+}
+
+std::optional<double> ObjectErosion::lost_share() const {
+  if (tracked <= 0) return std::nullopt;
+  return static_cast<double>(lost) / static_cast<double>(tracked);
+}
+
+void ErosionTotals::add(const ObjectErosion& o) {
+  const std::optional<double> s = o.lost_share();
+  if (!s) return;
+  ++objects;
+  tracked += o.tracked;
+  lost += o.lost;
+  lost_to_none += o.lost_to_none;
+  share_sum += *s;
+  if (*s > 0.01) ++eroded_objects;
+}
+
+void ErosionTotals::add(const ErosionTotals& o) {
+  objects += o.objects;
+  tracked += o.tracked;
+  lost += o.lost;
+  lost_to_none += o.lost_to_none;
+  share_sum += o.share_sum;
+  eroded_objects += o.eroded_objects;
+}
+
+std::optional<double> ErosionTotals::pooled_share() const {
+  if (tracked <= 0) return std::nullopt;
+  return static_cast<double>(lost) / static_cast<double>(tracked);
+}
+
+std::optional<double> ErosionTotals::mean_share() const {
+  if (objects <= 0) return std::nullopt;
+  return share_sum / static_cast<double>(objects);
 }
 
 // ---------------------------------------------------------------- totals

@@ -221,8 +221,14 @@ struct SequencePaths {
   std::optional<fs::path> clusters;  ///< OUTDIR/<seq>/clusters when it exists
 };
 
+/// What one frame leaves for the erosion of its sequence's objects.
+struct FrameErosionInput {
+  std::vector<std::int32_t> placed_correct;  ///< object k's correctly labelled pixels in its own frame k
+  std::vector<LabelledPixel> last;           ///< the last frame only: its object pixels (d_max applied)
+};
+
 FrameEval evaluate_frame(const RefSequence& s, std::size_t i, const SequencePaths& paths,
-                         std::optional<double> max_dist) {
+                         std::optional<double> max_dist, FrameErosionInput& erosion) {
   const std::string name = s.stems[i] + ".png";
   FrameEval out;
   out.stem = s.stems[i];
@@ -245,6 +251,8 @@ FrameEval evaluate_frame(const RefSequence& s, std::size_t i, const SequencePath
   const LabelImage labels = decode_label_png(read_file(label_file), label_file.string());
   check_size(labels, label_file, reference, ref_file);
   out.metrics = compare_labels(reference, labels);
+  if (out.index >= 2 && out.index <= 0xFFFF)
+    erosion.placed_correct = correct_pixels(reference, labels, static_cast<std::uint16_t>(out.index));
 
   if (paths.clusters) {
     const fs::path cluster_file = *paths.clusters / name;
@@ -254,6 +262,7 @@ FrameEval evaluate_frame(const RefSequence& s, std::size_t i, const SequencePath
       out.clustering = compare_clustering(reference, ids);
     }
   }
+  if (i + 1 == s.stems.size()) erosion.last = object_pixels(reference, labels);
   return out;
 }
 
@@ -290,12 +299,26 @@ json totals_json(const QualityTotals& t) {
   return j;
 }
 
+json erosion_json(const ErosionTotals& e) {
+  return json{{"objects", e.objects},
+              {"tracked_pixels", e.tracked},
+              {"lost_pixels", e.lost},
+              {"lost_to_none_pixels", e.lost_to_none},
+              {"pooled_lost_share", optional_json(e.pooled_share())},
+              {"mean_lost_share", optional_json(e.mean_share())},
+              {"objects_losing_over_1pct", e.eroded_objects}};
+}
+
 json breakdown_json(const QualityBreakdown& b, bool kinds) {
   json j;
   j["summary"] = totals_json(b.all);
   json size = json::object();
   for (std::size_t i = 0; i < kSizeBuckets; ++i) size[size_bucket_name(i)] = instance_totals_json(b.by_size[i]);
   j["by_size"] = size;
+  json age = json::object();
+  for (std::size_t i = 0; i < kAgeClasses; ++i) age[age_class_name(i)] = instance_totals_json(b.by_age[i]);
+  j["by_age"] = age;
+  j["erosion"] = erosion_json(b.erosion);
   if (kinds) {
     json kind = json::object();
     for (const auto& [k, t] : b.by_kind) kind[k] = instance_totals_json(t);
@@ -415,10 +438,12 @@ const std::string& kind_of(const std::map<std::uint16_t, std::string>& kinds, st
   return it == kinds.end() ? kUnknown : it->second;
 }
 
-void QualityBreakdown::add(const FrameMetrics& frame, const std::map<std::uint16_t, std::string>& kinds) {
+void QualityBreakdown::add(const FrameMetrics& frame, std::size_t k,
+                           const std::map<std::uint16_t, std::string>& kinds) {
   all.add(frame);
   for (const InstanceMetrics& i : frame.instances) {
     by_size[size_bucket(i.ref_pixels)].add(i);
+    by_age[age_class(i.label, k)].add(i);
     by_kind[kind_of(kinds, i.label)].add(i);
   }
 }
@@ -426,7 +451,9 @@ void QualityBreakdown::add(const FrameMetrics& frame, const std::map<std::uint16
 void QualityBreakdown::add(const QualityBreakdown& o) {
   all.add(o.all);
   for (std::size_t i = 0; i < kSizeBuckets; ++i) by_size[i].add(o.by_size[i]);
+  for (std::size_t i = 0; i < kAgeClasses; ++i) by_age[i].add(o.by_age[i]);
   for (const auto& [k, t] : o.by_kind) by_kind[k].add(t);
+  erosion.add(o.erosion);
 }
 
 std::size_t EvalResult::evaluated() const {
@@ -521,23 +548,25 @@ EvalResult run_eval(const EvalOptions& options) {
   }
 
   std::vector<FrameEval> frames(tasks.size());
+  std::vector<FrameErosionInput> erosion_inputs(tasks.size());
   std::vector<std::string> errors(tasks.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tasks.size(), 1),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-                      for (std::size_t t = range.begin(); t != range.end(); ++t) {
-                        const RefSequence& ref = refs[tasks[t].sequence];
-                        try {
-                          frames[t] = evaluate_frame(ref, tasks[t].frame, paths[tasks[t].sequence], r.max_dist);
-                        } catch (const InputError& e) {
-                          errors[t] = e.what();
-                        } catch (const std::exception& e) {
-                          errors[t] = (ref.dir / (ref.stems[tasks[t].frame] + ".png")).string() + ": " + e.what();
-                        }
-                      }
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, tasks.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
+        for (std::size_t t = range.begin(); t != range.end(); ++t) {
+          const RefSequence& ref = refs[tasks[t].sequence];
+          try {
+            frames[t] = evaluate_frame(ref, tasks[t].frame, paths[tasks[t].sequence], r.max_dist, erosion_inputs[t]);
+          } catch (const InputError& e) {
+            errors[t] = e.what();
+          } catch (const std::exception& e) {
+            errors[t] = (ref.dir / (ref.stems[tasks[t].frame] + ".png")).string() + ": " + e.what();
+          }
+        }
+      });
 
   // Aggregate in a fixed order: sequences by id, frames in order.
   std::vector<std::size_t> failed_frames(refs.size(), 0);
+  std::vector<std::vector<std::size_t>> tasks_of(refs.size());
   for (std::size_t t = 0; t < tasks.size(); ++t) {
     SequenceEval& s = r.sequences[tasks[t].sequence];
     if (!errors[t].empty()) {
@@ -545,6 +574,7 @@ EvalResult run_eval(const EvalOptions& options) {
       ++failed_frames[tasks[t].sequence];
     } else if (s.error.empty()) {
       s.frames.push_back(std::move(frames[t]));
+      tasks_of[tasks[t].sequence].push_back(t);
     }
   }
   for (std::size_t i = 0; i < r.sequences.size(); ++i) {
@@ -559,8 +589,21 @@ EvalResult run_eval(const EvalOptions& options) {
     s.ok = true;
     r.kinds_known = r.kinds_known || s.has_objects_json;
     for (const FrameEval& f : s.frames) {
-      s.quality.add(f.metrics, s.kinds);
+      s.quality.add(f.metrics, f.index, s.kinds);
       if (f.clustering) s.clustering.add(*f.clustering);
+    }
+    // Erosion: each object placed before the last frame, from its own frame to the last.
+    const std::vector<std::size_t>& ts = tasks_of[i];
+    if (!ts.empty()) {
+      const FrameErosionInput& last = erosion_inputs[ts.back()];
+      for (std::size_t j = 0; j + 1 < ts.size(); ++j) {
+        const FrameEval& f = s.frames[j];
+        if (f.index < 2) continue;
+        const ObjectErosion e =
+            object_erosion(static_cast<std::uint16_t>(f.index), erosion_inputs[ts[j]].placed_correct, last.last);
+        s.erosion.push_back(e);
+        s.quality.erosion.add(e);
+      }
     }
     r.quality.add(s.quality);
     r.clustering.add(s.clustering);
@@ -637,6 +680,15 @@ std::string eval_json(const EvalResult& r, std::size_t worst) {
     const json breakdown = breakdown_json(s.quality, r.kinds_known);
     for (const auto& [k, v] : breakdown.items()) q[k] = v;
     q["clustering"] = clustering_totals_json(s.clustering);
+    json objects = json::array();
+    for (const ObjectErosion& e : s.erosion)
+      objects.push_back(json{{"label", e.label},
+                             {"placed_correct_pixels", e.placed_correct},
+                             {"tracked_pixels", e.tracked},
+                             {"lost_pixels", e.lost},
+                             {"lost_to_none_pixels", e.lost_to_none},
+                             {"lost_share", optional_json(e.lost_share())}});
+    q["object_erosion"] = objects;
     json fr = json::array();
     for (const FrameEval& f : s.frames) fr.push_back(frame_json(s, f, r.kinds_known));
     q["frame_results"] = fr;
@@ -661,6 +713,15 @@ std::string eval_table(const EvalResult& r, std::size_t worst) {
   o << "\nby object size (reference pixels)\n";
   for (std::size_t i = 0; i < kSizeBuckets; ++i)
     table_row(o, std::string("  ") + size_bucket_name(i) + " px", r.quality.by_size[i], false);
+  o << "\nby object age (placed = the object placed in that frame; earlier = placed in an earlier frame)\n";
+  for (std::size_t i = 0; i < kAgeClasses; ++i)
+    table_row(o, std::string("  ") + age_class_name(i), r.quality.by_age[i], false);
+  const ErosionTotals& er = r.quality.erosion;
+  o << "\nerosion (objects placed before the last frame: their pixels labelled right in their own frame and still "
+       "theirs in the last frame's reference)\n  "
+    << er.objects << " objects, " << er.tracked << " pixels tracked, " << er.lost << " lost in the last frame ("
+    << percent(er.pooled_share(), 2) << "; " << er.lost_to_none << " of them unlabelled); mean per object "
+    << percent(er.mean_share(), 2) << ", " << er.eroded_objects << " objects lost more than 1%\n";
   if (r.kinds_known) {
     o << "\nby object kind\n";
     for (const auto& [k, t] : r.quality.by_kind) table_row(o, "  " + k, t, false);

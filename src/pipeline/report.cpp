@@ -328,7 +328,23 @@ std::string quality_section(const BuildResult& r, const BuildOptions& o, const L
   for (std::size_t i = 0; i < kSizeBuckets; ++i)
     b.bars.push_back({std::string(size_bucket_name(i)) + " px", e.quality.by_size[i].mean_iou(),
                       std::to_string(e.quality.by_size[i].instances) + " objects"});
-  s << report::vertical_bars(b) << "</div>";
+  s << report::vertical_bars(b);
+  Plot a;
+  a.id = "iou-by-age";
+  a.title = "Mean IoU by object age";
+  a.unit = "IoU";
+  a.decimals = 3;
+  a.colour = "#2f7d6d";
+  for (std::size_t i = 0; i < kAgeClasses; ++i)
+    a.bars.push_back({std::string(age_class_name(i)) == "placed" ? "placed in the frame" : "placed earlier",
+                      e.quality.by_age[i].mean_iou(), std::to_string(e.quality.by_age[i].instances) + " objects"});
+  s << report::vertical_bars(a) << "</div>";
+  const ErosionTotals& er = e.quality.erosion;
+  s << "<p id=\"erosion\">Erosion: of the pixels of the " << er.objects
+    << " objects placed before the last frame of their sequence that were labelled right in their own frame and are "
+       "still theirs in the last frame, "
+    << opt_share(er.pooled_share()) << " are lost in the last frame (mean per object " << opt_share(er.mean_share())
+    << "; " << er.eroded_objects << " objects lost more than 1%).</p>";
 
   const std::vector<FrameRef> worst = worst_frames(e, kWorstFrames);
   s << "<h3>Worst frames first</h3><table id=\"worst-frames\"><tr><th></th><th>sequence</th><th>frame</th>"

@@ -169,12 +169,12 @@ TEST(Metrics, MaskBeyondMaxDistFromTrueDepth) {
 
 TEST(Metrics, SizeBuckets) {
   EXPECT_EQ(size_bucket(1), 0u);
-  EXPECT_EQ(size_bucket(499), 0u);
-  EXPECT_EQ(size_bucket(500), 1u);
+  EXPECT_EQ(size_bucket(299), 0u);
+  EXPECT_EQ(size_bucket(300), 1u);
   EXPECT_EQ(size_bucket(999), 1u);
   EXPECT_EQ(size_bucket(1000), 2u);
-  EXPECT_STREQ(size_bucket_name(0), "<500");
-  EXPECT_STREQ(size_bucket_name(1), "500-1000");
+  EXPECT_STREQ(size_bucket_name(0), "<300");
+  EXPECT_STREQ(size_bucket_name(1), "300-1000");
   EXPECT_STREQ(size_bucket_name(2), ">=1000");
   EXPECT_THROW(size_bucket_name(3), std::out_of_range);
 }

@@ -115,28 +115,28 @@ TEST(Eval, BreakdownByKindFromObjectsJson) {
   const QualityTotals& unknown = r.quality.by_kind.at("unknown");  // object 3 of s1, object 2 of outdoor
   EXPECT_EQ(unknown.instances, 2);
   EXPECT_DOUBLE_EQ(*unknown.mean_iou(), 0.75 / 2.0);
-  // Every instance here is below 500 px.
+  // Every instance here is below 300 px.
   EXPECT_EQ(r.quality.by_size[0].instances, 3);
   EXPECT_EQ(r.quality.by_size[1].instances, 0);
   EXPECT_EQ(r.quality.by_size[2].instances, 0);
 }
 
 TEST(Eval, BreakdownBySizeBuckets) {
-  // 100x30: object 2 = 499 px (rows 0-4 minus one pixel), object 3 = 500 px (rows 5-9),
+  // 100x30: object 2 = 299 px (rows 0-2 minus one pixel), object 3 = 300 px (rows 3-5),
   // object 4 = 1000 px (rows 10-19); background the rest.
   LabelImage ref(100, 30, 1), pred(100, 30, 1);
-  for (int v = 0; v < 5; ++v)
+  for (int v = 0; v < 3; ++v)
     for (int u = 0; u < 100; ++u) ref(u, v) = 2;
-  ref(99, 4) = 1;
-  for (int v = 5; v < 10; ++v)
+  ref(99, 2) = 1;
+  for (int v = 3; v < 6; ++v)
     for (int u = 0; u < 100; ++u) ref(u, v) = 3;
   for (int v = 10; v < 20; ++v)
     for (int u = 0; u < 100; ++u) ref(u, v) = pred(u, v) = 4;  // 4 perfect
-  for (int v = 5; v < 10; ++v)
+  for (int v = 3; v < 6; ++v)
     for (int u = 0; u < 50; ++u) pred(u, v) = 3;  // 3: half of it -> IoU 0.5
   // 2 is missed entirely.
   QualityBreakdown b;
-  b.add(compare_labels(ref, pred), {{4, "board"}});
+  b.add(compare_labels(ref, pred), 4, {{4, "board"}});  // frame 4: object 4 placed in it, 2 and 3 earlier
   EXPECT_EQ(b.by_size[0].instances, 1);
   EXPECT_EQ(b.by_size[0].missed, 1);
   EXPECT_DOUBLE_EQ(*b.by_size[0].mean_iou(), 0.0);
@@ -145,10 +145,14 @@ TEST(Eval, BreakdownBySizeBuckets) {
   EXPECT_DOUBLE_EQ(*b.by_size[1].mean_iou(), 0.5);
   EXPECT_EQ(b.by_size[2].instances, 1);
   EXPECT_DOUBLE_EQ(*b.by_size[2].mean_iou(), 1.0);
+  EXPECT_EQ(b.by_age[0].instances, 1);  // placed in this frame: 4
+  EXPECT_DOUBLE_EQ(*b.by_age[0].mean_iou(), 1.0);
+  EXPECT_EQ(b.by_age[1].instances, 2);  // earlier: 2 and 3
+  EXPECT_DOUBLE_EQ(*b.by_age[1].mean_iou(), 0.25);
   EXPECT_EQ(b.by_kind.at("board").instances, 1);
   EXPECT_EQ(b.by_kind.at("unknown").instances, 2);
   EXPECT_EQ(b.all.instances, 3);
-  EXPECT_EQ(b.all.object_pixels, 1999);
+  EXPECT_EQ(b.all.object_pixels, 1599);
 }
 
 TEST(Eval, WorstFramesFirst) {
@@ -404,7 +408,10 @@ TEST(Eval, JsonHasEverythingAndIsDeterministic) {
                           "object_unlabelled_share", "object_as_background_share", "object_as_other_share",
                           "background_as_object_share", "spurious_objects"})
     EXPECT_TRUE(j["corpus"]["summary"].contains(key)) << key;
-  EXPECT_TRUE(j["corpus"]["by_size"].contains("500-1000"));
+  EXPECT_TRUE(j["corpus"]["by_size"].contains("300-1000"));
+  EXPECT_TRUE(j["corpus"]["by_age"].contains("placed"));
+  EXPECT_TRUE(j["corpus"]["by_age"].contains("earlier"));
+  EXPECT_TRUE(j["corpus"]["erosion"].contains("pooled_lost_share"));
   EXPECT_EQ(j["corpus"]["by_kind"]["box"]["instances"], 1);
   EXPECT_EQ(j["worst_frames"].size(), 5u);
   EXPECT_EQ(j["worst_frames"][0]["sequence"], "outdoor");
@@ -417,7 +424,7 @@ TEST(Eval, JsonHasEverythingAndIsDeterministic) {
   ASSERT_EQ(inst.size(), 2u);
   EXPECT_EQ(inst[0]["label"], 2);
   EXPECT_EQ(inst[0]["kind"], "box");
-  EXPECT_EQ(inst[0]["size"], "<500");
+  EXPECT_EQ(inst[0]["size"], "<300");
   EXPECT_DOUBLE_EQ(inst[0]["iou"].get<double>(), 3.0 / 7.0);
   EXPECT_EQ(inst[0]["missed"], true);
   EXPECT_EQ(inst[1]["kind"], "unknown");
