@@ -66,10 +66,12 @@ add_library(gtbuild_core STATIC
   src/core/clustering/multimodal.cpp
   src/core/clustering/roi.cpp
   src/core/normals.cpp
+  src/core/noise.cpp
   src/core/descriptor.cpp
   src/core/camera.cpp
   src/core/metrics.cpp
   src/core/edits.cpp
+  src/core/sequence_labeler.cpp
 )
 target_include_directories(gtbuild_core PUBLIC include)
 target_link_libraries(gtbuild_core PUBLIC TBB::tbb Eigen3::Eigen PRIVATE opencv_core opencv_imgproc)

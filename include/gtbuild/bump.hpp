@@ -48,6 +48,9 @@ struct BumpInputs {
   const DepthImage& depth;            ///< D_k
   const Changes& changes;             ///< frame k against k-1
   const CameraIntrinsics& camera;
+  /// The disturbed pixels that count (GT.LabelMemory: the real disturbance,
+  /// labeler.hpp real_disturbance); null = every kDisturbed pixel of `changes`.
+  const Mask* disturbed = nullptr;
 };
 
 /// Find the earlier objects that moved between k-1 and k and where they are now.
@@ -55,7 +58,7 @@ BumpResult find_bumped_objects(const BumpInputs& in, const LabelConfig& label_co
 
 /// After the label update of step 5: moved objects keep their label at their
 /// new place; their vacated pixels that match `background_depth` (the
-/// background's last observed depth, 0 = unknown) within τ(z) become background.
+/// background's last observed depth, 0 = unknown) within τ(z) (noise.hpp) become background.
 void apply_bumps(LabelImage& labels, BumpResult& bumps, const LabelImage& previous_labels, const DepthImage& depth,
                  const DepthImage& background_depth, const LabelConfig& label_config);
 

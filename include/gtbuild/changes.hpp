@@ -5,6 +5,7 @@
 
 #include "gtbuild/config.hpp"
 #include "gtbuild/image.hpp"
+#include "gtbuild/noise.hpp"
 
 namespace gtbuild {
 
@@ -14,8 +15,8 @@ enum PixelClass : std::uint8_t {
   kDefined = 1 << 1,        ///< D_k > 0
   kValid = 1 << 2,          ///< defined and D_k <= d_max
   kComparable = 1 << 3,     ///< defined in both frames
-  kChanged = 1 << 4,        ///< comparable, valid, D_{k-1} - D_k > τ
-  kDisturbed = 1 << 5,      ///< comparable, D_k - D_{k-1} > τ
+  kChanged = 1 << 4,        ///< comparable, valid, D_{k-1} - D_k > τ(max(D_{k-1}, D_k))
+  kDisturbed = 1 << 5,      ///< comparable, D_k - D_{k-1} > τ(max(D_{k-1}, D_k))
   kNewlyDefined = 1 << 6,   ///< undefined in k-1, valid in k
   kValidPrev = 1 << 7,      ///< defined and D_{k-1} <= d_max
 };
@@ -36,8 +37,12 @@ struct Changes {
   ChangeCounts counts;
 };
 
-/// Change threshold at depth z [m]: τ_GT + c·z² (c = LabelConfig::depth_quadratic).
-double change_threshold(const LabelConfig& config, double z);
+/// The noise model of a configuration: Noise.* with τ(z) = τ_GT + c·z²
+/// (GT.DifferenceThreshold, GT.DepthQuadraticThreshold). The one place every
+/// stage takes σ(z) and τ(z) from.
+inline NoiseModel noise_model(const LabelConfig& config) {
+  return NoiseModel(config.noise, config.difference_threshold, config.depth_quadratic);
+}
 
 /// Frame 1: only kDefined / kValid are set.
 Changes classify_first(const DepthImage& depth, const LabelConfig& config);

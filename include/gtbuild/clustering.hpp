@@ -45,7 +45,9 @@ class Clusterer {
 };
 
 /// The method named by config.method; throws std::invalid_argument for an unknown one.
-std::unique_ptr<Clusterer> make_clusterer(const ClusterConfig& config);
+/// `noise` (LabelConfig::noise, Noise.*) gives σ(z) of the depth-jump and
+/// plane-distance thresholds (planar, multimodal).
+std::unique_ptr<Clusterer> make_clusterer(const ClusterConfig& config, const NoiseConfig& noise = NoiseConfig{});
 
 /// Names accepted by make_clusterer, in documentation order.
 std::vector<std::string> clustering_methods();

@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "gtbuild/noise.hpp"
+
 namespace gtbuild {
 
 /// Bumped objects (bump.hpp): Bump.* items. Off = the report's rule (vacated pixels 0,
@@ -28,9 +30,12 @@ struct LabelConfig {
   bool newly_defined_changed = true;    ///< GT.NewlyDefinedAsChanged: pixels undefined in k-1 and valid in k count as changed
   int connectivity = 8;                 ///< GT.Connectivity: 4 or 8, neighbourhood of the connected components
   bool fill_dropouts = true;            ///< GT.FillDropouts: a pixel undefined in k-1 is compared with its last defined depth and keeps its last label (LastObservation)
-  double grow_threshold = 0.004;          ///< GT.GrowThreshold [m]: after the CC filter the new object grows into neighbouring pixels nearer by more than this (+ c·z²); 0 = off
-  double min_significance = 2.0;        ///< GT.MinSignificance [σ_z]: components whose median depth decrease is below this many σ_z(z) = 0.0012 + 0.0019 (z − 0.4)² m are dropped (0 = off)
+  double grow_threshold = 0.0;          ///< GT.GrowThreshold [m]: after the CC filter the new object grows into neighbouring pixels nearer by more than this (+ c·z²); 0 = off (docs/quality.md: on real frames a rim is the sensor's edge fattening)
+  double min_significance = 2.0;        ///< GT.MinSignificance [σ(z)]: components whose median depth decrease is below this many σ(z) (Noise.*) are dropped, and the object grows only into pixels nearer by this many σ(z) (0 = off)
   double min_component_area = 3.0;      ///< GT.MinComponentArea [cm²]: components whose surface (Σ z²/(fx·fy) over their pixels) is smaller are dropped too (0 = off)
+  bool label_memory = true;             ///< GT.LabelMemory: keep each pixel's owner (M_k) apart from what frame k emits (S_k); false = the report's S_k = S_{k-1} with every disturbed or invalid pixel set to 0 for good
+  double min_disturbed_area = 10.0;     ///< GT.MinDisturbedArea [cm²]: with GT.LabelMemory, a region of significant depth change (disturbed, or off its owner's surface) must cover this much surface (and n_cc px) to release or blank its pixels
+  NoiseConfig noise;                    ///< Noise.*: the sensor noise model σ(z) (noise.hpp)
   BumpConfig bump;                      ///< Bump.*
 };
 
@@ -51,12 +56,12 @@ struct VccsConfig {
 };
 
 /// Planar surface segments (in the spirit of Cupec & Vidović 2016): region growing
-/// on the plane of the segment. σ_z(z) = 0.0012 + 0.0019 (z − 0.4)² m is the sensor's depth noise.
+/// on the plane of the segment. σ(z) is the sensor's depth noise (Noise.*, noise.hpp).
 struct PlanarConfig {
   int normal_radius = 3;                ///< Planar.NormalRadius [px]: half-size of the normal's plane-fit window
-  double depth_jump_sigmas = 5.0;       ///< Planar.DepthJumpSigmas [σ_z]: neighbours differing more in depth are not connected
+  double depth_jump_sigmas = 5.0;       ///< Planar.DepthJumpSigmas [σ(z)]: neighbours differing more in depth are not connected
   double max_angle_deg = 15.0;          ///< Planar.MaxAngle [deg]: max angle between a pixel's normal and its segment's plane normal
-  double plane_distance_sigmas = 3.0;   ///< Planar.PlaneDistanceSigmas [σ_z]: max distance of a pixel from its segment's plane
+  double plane_distance_sigmas = 3.0;   ///< Planar.PlaneDistanceSigmas [σ(z)]: max distance of a pixel from its segment's plane
   int min_segment_size = 30;            ///< Planar.MinSegmentSize [px]: smaller segments are leftovers (attached to a neighbour or kept)
 };
 
@@ -64,7 +69,7 @@ struct PlanarConfig {
 /// S = FUN(d_R/T_R, d_D/T_D, d_N/T_N, d_C/T_C) <= 1.
 struct MultimodalConfig {
   int normal_radius = 3;               ///< Multimodal.NormalRadius [px]: half-size of the normal window (also the curvature baseline)
-  double depth_jump_sigmas = 5.0;      ///< Multimodal.DepthJumpSigmas [σ_z]: neighbours differing more in depth are not connected
+  double depth_jump_sigmas = 5.0;      ///< Multimodal.DepthJumpSigmas [σ(z)]: neighbours differing more in depth are not connected
   double color_threshold = 0.05;       ///< Multimodal.ColorThreshold, T_R [-]: distance of normalized rgb (R, G, B)/(R+G+B)
   double distance_threshold = 0.01;    ///< Multimodal.DistanceThreshold, T_D [m]: 3D distance to the neighbour grown from
   double angle_threshold_deg = 10.0;   ///< Multimodal.AngleThreshold, T_N [deg]: angle between normals

@@ -30,14 +30,15 @@ VoteResult vote(const ClusterMap& clusters, const Changes& changes, const LabelC
 
 /// After step 4 (GT.GrowThreshold > 0): the new object's mask grows into
 /// 8-connected valid, comparable pixels nearer in frame k by more than
-/// grow_threshold + c·z² (hysteresis: τ_GT seeds, the lower threshold extends).
+/// max(grow_threshold + c·z², GT.MinSignificance·σ(z)) (hysteresis: τ_GT
+/// seeds, the lower threshold extends; never into what the noise explains).
 /// Returns the pixels added.
 std::int64_t grow_object(Mask& object, const Changes& changes, const DepthImage& previous_depth,
                          const DepthImage& depth, const LabelConfig& config);
 
 /// Step 4, with GT.MinSignificance > 0: clear the components of the new
 /// object whose median depth decrease D_{k-1} − D_k (over their pixels defined
-/// in both frames) is below min_significance · σ_z(median D_k). Components
+/// in both frames) is below min_significance · σ(median D_k). Components
 /// without such pixels (all newly defined) are kept.
 ComponentFilterResult remove_insignificant_components(Mask& object, const DepthImage& previous_depth,
                                                       const DepthImage& depth, const LabelConfig& config);
@@ -49,6 +50,49 @@ ComponentFilterResult remove_insignificant_components(Mask& object, Components& 
 
 /// Step 5: S_k = S_{k-1}; new object <- k; disturbed <- 0; not valid <- 0.
 void update_labels(LabelImage& labels, const Mask& object, const Changes& changes, std::uint16_t k);
+
+/// The components of `mask` of physical size, the others cleared: at least
+/// `min_pixels` pixels and `min_area` [m²] of surface (Σ z²/(fx·fy) over their
+/// pixels with depth `depth`). Returns the pixels kept.
+std::int64_t keep_physical_regions(Mask& mask, const DepthImage& depth, std::int64_t min_pixels, double min_area,
+                                   const CameraIntrinsics& camera, int connectivity);
+
+/// GT.LabelMemory, step 2: the real disturbance of frame k. A pixel with an
+/// owner (previous_labels = M_{k-1} >= 1) is disturbed when it lies farther
+/// than its owner's surface (`surface`, 0 = unknown) by a significant amount
+/// (more than max(τ(z), k·σ(z)), noise.hpp) and in a region of such pixels of
+/// physical size (n_cc pixels and GT.MinDisturbedArea). A lone noisy pixel
+/// keeps its owner, and so does a pixel whose depth returns to its surface.
+Mask real_disturbance(const LabelImage& previous_labels, const DepthImage& surface, const DepthImage& depth,
+                      const LabelConfig& config, const CameraIntrinsics& camera);
+
+/// GT.LabelMemory, step 5: M_k = M_{k-1}; new object <- k; released <- 0.
+/// Pixels not valid in frame k keep their owner.
+void update_memory(LabelImage& memory, const Mask& object, const Mask& released, std::uint16_t k);
+
+/// GT.LabelMemory: what frame k emits from the memory M_k.
+struct Emission {
+  LabelImage labels;  ///< S_k: M_k where valid and on the owner's surface, 0 elsewhere
+  Mask off_surface;   ///< owned valid pixels in a region of physical size off their owner's surface
+  std::int64_t off_surface_pixels = 0;
+};
+
+/// S_k from M_k: a valid pixel with an owner emits it unless it belongs to a
+/// region of physical size (n_cc pixels, GT.MinDisturbedArea) whose depth
+/// differs significantly (max(τ(z), k·σ(z))) from `surface`, each pixel's owner
+/// surface (0 = unknown: emitted). `surface` may be empty (frame 1).
+Emission emit_labels(const LabelImage& memory, const DepthImage& depth, const DepthImage& surface,
+                     const LabelConfig& config, const CameraIntrinsics& camera);
+
+/// Before emit_labels: a pixel that changed owner in frame k (M_k != M_{k-1})
+/// takes its depth D_k (0 without one) as its new owner's surface.
+/// `previous` null (frame 1): the surface is D_1.
+void adopt_new_owners(DepthImage& surface, const LabelImage& memory, const LabelImage* previous,
+                      const DepthImage& depth);
+
+/// After emit_labels: the owner surface follows D_k where the pixel is
+/// defined and not off its owner's surface (the noise of a static surface).
+void follow_surface(DepthImage& surface, const DepthImage& depth, const Mask& off_surface);
 
 /// Frame 1: S_1 = 1 on valid pixels, 0 elsewhere.
 LabelImage first_labels(const Changes& first);
@@ -64,9 +108,13 @@ struct MotionCheck {
   std::string reason;  ///< empty unless moved
 };
 
-/// `moved`: pixels of earlier objects found at a new place (BumpResult::moved;
-/// empty = none): changed, but explained.
+/// Pixels are judged against the noise model at their depth: a pixel counts as
+/// disturbed (changed) when it got farther (nearer) by more than
+/// max(τ(z), k·σ(z)) (NoiseModel::significant), so that the far field's noise
+/// at a small τ is no motion. `moved`: pixels of earlier objects found at a
+/// new place (BumpResult::moved; empty = none): changed, but explained.
 MotionCheck check_motion(const Changes& changes, const Mask& object, const LabelImage& previous_labels,
+                         const DepthImage& previous_depth, const DepthImage& depth, const NoiseModel& noise,
                          const MotionConfig& config, const LabelImage& moved = LabelImage());
 
 /// The pixels of moved earlier objects leave the new object's mask.
@@ -99,25 +147,31 @@ struct FrameCounters {
   std::int64_t grown_pixels = 0;        ///< added by grow_object (GT.GrowThreshold)
   std::vector<BumpedObject> bumps;      ///< earlier objects examined for a bump (Bump.Recover)
   std::int64_t object_pixels = 0;       ///< pixels labelled k in S_k before edits
+  std::int64_t released_pixels = 0;     ///< GT.LabelMemory: owned pixels released by a real disturbance
+  std::int64_t off_surface_pixels = 0;  ///< GT.LabelMemory: owned valid pixels emitted 0, off their owner's surface
   MotionCheck motion;
 };
 
 /// The result of labelling one frame k >= 2 (before its edits).
 struct LabelStep {
-  LabelImage labels;  ///< S_k
+  LabelImage labels;  ///< S_k; with GT.LabelMemory the memory M_k (emit_labels gives S_k)
   Changes changes;    ///< per-pixel classes (kept for edits and statistics)
   FrameCounters counters;
 };
 
 /// Algorithm 1, one frame: changed/disturbed -> vote -> bumped objects -> CC
-/// filter -> update. `clusters` is the clustering of frame k's valid pixels;
+/// filter -> update. With GT.LabelMemory `previous_labels` is M_{k-1}, only a
+/// real disturbance releases pixels and invalid pixels keep their owner; the
+/// sequence state around it is SequenceLabeler's (sequence_labeler.hpp).
+/// `clusters` is the clustering of frame k's valid pixels;
 /// `camera` gives the pixel's surface (GT.MinComponentArea) and the points of
 /// moved objects; `background_depth` is the background's last observed depth
-/// (update_background_depth; empty: vacated pixels stay 0).
+/// (update_background_depth; empty: vacated pixels stay 0); `surface` is each
+/// pixel's owner surface for GT.LabelMemory (empty: previous_depth).
 LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth, const DepthImage& depth,
                      const ClusterMap& clusters, const LabelConfig& label_config, const MotionConfig& motion_config,
                      std::uint16_t k, const CameraIntrinsics& camera = CameraIntrinsics::kinect_v1(),
-                     const DepthImage& background_depth = DepthImage());
+                     const DepthImage& background_depth = DepthImage(), const DepthImage& surface = DepthImage());
 
 /// Pixel count per label value 0..max_label of `labels`.
 std::vector<std::int64_t> label_histogram(const LabelImage& labels, std::uint16_t max_label);

@@ -19,34 +19,26 @@
 
 #include "gtbuild/camera.hpp"
 #include "gtbuild/image.hpp"
+#include "gtbuild/noise.hpp"
 
 namespace gtbuild {
-
-/// Axial noise of a Kinect-like sensor at depth z [m]: σ_z(z) = 0.0012 + 0.0019 (z − 0.4)² [m].
-inline double depth_noise_sigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
-
-/// Two pixels at depths a, b [m] are separated by a depth discontinuity when
-/// |a − b| > sigmas · σ_z(min(a, b)) per pixel of image distance `steps`.
-inline bool depth_jump(float a, float b, double sigmas, int steps = 1) {
-  const double lo = a < b ? a : b;
-  const double d = a < b ? b - a : a - b;
-  return d > sigmas * depth_noise_sigma(lo) * steps;
-}
 
 /// Bits of SurfaceMaps::links: the pixel and its right / lower neighbour are
 /// both valid and not separated by a depth jump.
 constexpr std::uint8_t kLinkRight = 1;
 constexpr std::uint8_t kLinkDown = 2;
 
-/// Links of every pixel to its right and lower 4-neighbours (bits kLinkRight, kLinkDown).
-Mask depth_links(const DepthImage& depth, const Mask& valid, double jump_sigmas);
+/// Links of every pixel to its right and lower 4-neighbours (bits kLinkRight,
+/// kLinkDown): not linked across a depth jump, NoiseModel::jump(a, b, jump_sigmas).
+Mask depth_links(const DepthImage& depth, const Mask& valid, double jump_sigmas, const NoiseModel& noise);
 
 /// SurfaceMaps::variation where it is unknown (above any real value, which is at most 2).
 constexpr float kUnknownVariation = 4.0f;
 
 struct NormalParams {
   int radius = 3;                     ///< half-size of the plane-fit window [px] (window (2r+1)²)
-  double jump_sigmas = 5.0;           ///< depth discontinuity threshold, in σ_z(z) (see depth_jump)
+  double jump_sigmas = 5.0;           ///< depth discontinuity threshold, in σ(z) (NoiseModel::jump)
+  NoiseModel noise;                   ///< the sensor noise σ(z) (Noise.*)
   bool curvature = false;             ///< also compute curvature_radius
   double max_curvature_radius = 0.1;  ///< curvature radii are clamped to this [m] (flat = this value)
 };
@@ -68,7 +60,7 @@ struct SurfaceMaps {
                                   ///< < 0 where unknown (no normal, no usable neighbour); empty unless
                                   ///< NormalParams::curvature
   Mask edge;                      ///< valid pixels with a 4-neighbour they are not linked to (jump, invalid)
-  Mask links;                     ///< depth_links(depth, valid, jump_sigmas): connectivity of the surface
+  Mask links;                     ///< depth_links(depth, valid, jump_sigmas, noise): connectivity of the surface
 
   /// Pixel indices i and j = i + 1 (same row) or i + width are linked.
   bool linked_right(std::size_t i) const { return links[i] & kLinkRight; }

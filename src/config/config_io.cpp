@@ -134,14 +134,46 @@ std::vector<Item> items() {
                        "after the CC filter the new object grows into 8-connected pixels that got nearer by more "
                        "than this (+ c·z² of GT.DepthQuadraticThreshold): hysteresis below τ_GT; 0 = off",
                        [](Config& c) -> double& { return c.label.grow_threshold; }));
-    t.push_back(number("GT.MinSignificance", "σ_z", 0.0, 100.0, false,
-                       "components of the new object whose median depth decrease is below this many σ_z(z) "
-                       "(the sensor's noise at their median depth) are dropped: noise specks far away; 0 = off",
+    t.push_back(number("GT.MinSignificance", "σ(z)", 0.0, 100.0, false,
+                       "components of the new object whose median depth decrease is below this many σ(z) "
+                       "(the sensor's noise at their median depth, Noise.*) are dropped: noise specks far away; the "
+                       "object grows (GT.GrowThreshold) only into pixels nearer by this many σ(z); 0 = off",
                        [](Config& c) -> double& { return c.label.min_significance; }));
     t.push_back(number("GT.MinComponentArea", "cm²", 0.0, 100000.0, false,
                        "components of the new object whose surface (Σ z²/(fx·fy) over their pixels) is smaller are "
                        "dropped too; 0 = off (n_cc in pixels only)",
                        [](Config& c) -> double& { return c.label.min_component_area; }));
+    t.push_back(boolean("GT.LabelMemory",
+                        "keep each pixel's owner (the label memory M_k) apart from what frame k emits (S_k): a "
+                        "pixel undefined or noisy in one frame gets its owner back, only a newer object or a real "
+                        "disturbance takes it away (SPEC §3, docs/labelling.md); false = the report's rule, where "
+                        "every disturbed or invalid pixel is 0 for the rest of the sequence",
+                        [](Config& c) -> bool& { return c.label.label_memory; }));
+    t.push_back(number("GT.MinDisturbedArea", "cm²", 0.0, 100000.0, false,
+                       "with GT.LabelMemory: a region whose depth changed significantly (got farther: disturbed; "
+                       "off its owner's surface: not emitted) must cover this much surface (Σ z²/(fx·fy)) and "
+                       "n_cc pixels to count; a smaller one is sensor noise and keeps its labels",
+                       [](Config& c) -> double& { return c.label.min_disturbed_area; }));
+    t.push_back(number("Noise.DisparityStep", "1/m", 0.0, 1.0, false,
+                       "c_q of the sensor's depth quantization: one disparity step is c_q·z² m at depth z "
+                       "(Kinect v1 2.85e-3: 2.85 mm at 1 m)",
+                       [](Config& c) -> double& { return c.label.noise.disparity_step; }));
+    t.push_back(number("Noise.SigmaFloor", "m", 0.0, 1.0, false,
+                       "σ_0 of the noise model σ(z) = σ_0 + s·c_q·z²: the standard deviation of the difference of "
+                       "two acquisitions of a static surface at depth z (docs/noise.md; calibrated on real Kinect v1 "
+                       "frames by tools/noise_stats)",
+                       [](Config& c) -> double& { return c.label.noise.sigma_floor; }));
+    t.push_back(number("Noise.SigmaSteps", "steps", 0.0, 100.0, false,
+                       "s of the noise model σ(z) = σ_0 + s·c_q·z², in disparity steps",
+                       [](Config& c) -> double& { return c.label.noise.sigma_steps; }));
+    t.push_back(number("Noise.SignificantSigmas", "σ(z)", 0.0, 100.0, false,
+                       "a depth difference is significant (beyond the noise) when it exceeds max(τ(z), this·σ(z)): "
+                       "the disturbance, the label memory and the camera-motion check judge pixels by it",
+                       [](Config& c) -> double& { return c.label.noise.significant_sigmas; }));
+    t.push_back(number("Noise.BurstScale", "fraction", 0.0, 1.0, true,
+                       "σ(z) of a burst mean (filtered/, or raw/ filtered by gtbuild) relative to a single frame's "
+                       "(depth/, PCD): the labelling of such frames uses σ(z) times this",
+                       [](Config& c) -> double& { return c.label.noise.burst_scale; }));
     t.push_back(boolean("Bump.Recover",
                         "an earlier object that left disturbed pixels is searched for at a new place (rigid motion); "
                         "if found, it keeps its label there and its vacated pixels that show the background again "
@@ -188,14 +220,14 @@ std::vector<Item> items() {
                         [](Config& c) -> bool& { return c.cluster.vccs.single_camera_transform; }));
     t.push_back(integer("Planar.NormalRadius", "px", 1, 15, "planar: half-size of the plane-fit window of the normals",
                         [](Config& c) -> int& { return c.cluster.planar.normal_radius; }));
-    t.push_back(number("Planar.DepthJumpSigmas", "sigma_z", 0.0, 100.0, true,
-                       "planar: neighbours whose depths differ by more than this many σ_z(z) are not connected",
+    t.push_back(number("Planar.DepthJumpSigmas", "σ(z)", 0.0, 100.0, true,
+                       "planar: neighbours whose depths differ by more than this many σ(z) are not connected",
                        [](Config& c) -> double& { return c.cluster.planar.depth_jump_sigmas; }));
     t.push_back(number("Planar.MaxAngle", "deg", 0.0, 90.0, true,
                        "planar: max angle between a pixel's normal and the normal of its segment's plane",
                        [](Config& c) -> double& { return c.cluster.planar.max_angle_deg; }));
-    t.push_back(number("Planar.PlaneDistanceSigmas", "sigma_z", 0.0, 100.0, true,
-                       "planar: max distance of a pixel from its segment's plane, in σ_z(z)",
+    t.push_back(number("Planar.PlaneDistanceSigmas", "σ(z)", 0.0, 100.0, true,
+                       "planar: max distance of a pixel from its segment's plane, in σ(z)",
                        [](Config& c) -> double& { return c.cluster.planar.plane_distance_sigmas; }));
     t.push_back(integer("Planar.MinSegmentSize", "px", 1, 1000000,
                         "planar: smaller segments are leftovers, attached to a neighbouring plane or kept as they are",
@@ -203,8 +235,8 @@ std::vector<Item> items() {
     t.push_back(integer("Multimodal.NormalRadius", "px", 1, 15,
                         "multimodal: half-size of the normal window, also the baseline of the curvature radius",
                         [](Config& c) -> int& { return c.cluster.multimodal.normal_radius; }));
-    t.push_back(number("Multimodal.DepthJumpSigmas", "sigma_z", 0.0, 100.0, true,
-                       "multimodal: neighbours whose depths differ by more than this many σ_z(z) are not connected",
+    t.push_back(number("Multimodal.DepthJumpSigmas", "σ(z)", 0.0, 100.0, true,
+                       "multimodal: neighbours whose depths differ by more than this many σ(z) are not connected",
                        [](Config& c) -> double& { return c.cluster.multimodal.depth_jump_sigmas; }));
     t.push_back(number("Multimodal.ColorThreshold", "", 0.0, 2.0, true,
                        "multimodal T_R: distance of normalized rgb (R, G, B)/(R+G+B); ignored without rgb",
@@ -366,6 +398,9 @@ std::string get_config_item(const Config& config, const std::string& item) {
 }
 
 void validate_config(const Config& config) {
+  const NoiseConfig& n = config.label.noise;
+  if (!(n.sigma_floor > 0.0 || (n.sigma_steps > 0.0 && n.disparity_step > 0.0)))
+    fail("Noise.SigmaFloor", "σ(z) = Noise.SigmaFloor + Noise.SigmaSteps·Noise.DisparityStep·z² must be > 0");
   if (config.cluster.vccs.seed_resolution < config.cluster.vccs.voxel_resolution)
     fail("VCCS.SeedResolution",
          "must be >= VCCS.VoxelResolution (" + std::to_string(config.cluster.vccs.voxel_resolution) + ")");

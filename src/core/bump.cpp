@@ -44,7 +44,7 @@ class ObjectFit {
  public:
   ObjectFit(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& centroid, const Eigen::Vector3f& normal,
             const DepthImage& depth, const CameraIntrinsics& camera, const LabelConfig& label_config)
-      : points_(points), c_(centroid), n_(normal), depth_(depth), cam_(camera), label_(label_config) {
+      : points_(points), c_(centroid), n_(normal), depth_(depth), cam_(camera), noise_(noise_model(label_config)) {
     // A basis of the support plane.
     Eigen::Vector3f x = std::abs(n_.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
     e1_ = (x - n_ * n_.dot(x)).normalized();
@@ -74,7 +74,7 @@ class ObjectFit {
       if (u < 0 || v < 0 || u >= depth_.width() || v >= depth_.height()) continue;
       const float d = depth_(u, v);
       if (d <= 0.0f) continue;
-      const double tol = change_threshold(label_, y.z());
+      const double tol = noise_.tau(y.z());
       const double diff = static_cast<double>(d) - static_cast<double>(y.z());
       if (std::abs(diff) <= tol)
         ++in;
@@ -186,7 +186,6 @@ class ObjectFit {
   /// longer reach `floor` (the count so far plus one per point left < floor).
   std::int64_t score_at_least(const Motion& m, const std::vector<Eigen::Vector3f>& sample, std::int64_t floor) const {
     const Eigen::Isometry3f t = transform(m);
-    const double a = label_.difference_threshold, q = label_.depth_quadratic;  // change_threshold()
     const int w = depth_.width(), h = depth_.height();
     const std::int64_t n = static_cast<std::int64_t>(sample.size());
     std::int64_t score = 0;
@@ -200,7 +199,7 @@ class ObjectFit {
       const float d = depth_(u, v);
       if (d <= 0.0f) continue;
       const double z = y.z();
-      const double tol = a + q * z * z;
+      const double tol = noise_.tau(z);
       const double diff = static_cast<double>(d) - z;
       if (std::abs(diff) <= tol)
         ++score;
@@ -214,7 +213,7 @@ class ObjectFit {
   Eigen::Vector3f c_, n_, e1_, e2_;
   const DepthImage& depth_;
   const CameraIntrinsics& cam_;
-  const LabelConfig& label_;
+  const NoiseModel noise_;
 };
 
 /// Normal of the support under object j: a plane fitted to the background
@@ -271,10 +270,11 @@ BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, co
   for (std::size_t i = 0; i < in.previous_labels.size(); ++i) max_label = std::max(max_label, in.previous_labels[i]);
   if (max_label < 2) return result;
   std::vector<std::int64_t> pixels(max_label + 1u, 0), disturbed(max_label + 1u, 0);
+  if (in.disturbed) require_same_size(*in.disturbed, in.depth, "find_bumped_objects");
   for (std::size_t i = 0; i < in.previous_labels.size(); ++i) {
     const std::uint16_t l = in.previous_labels[i];
     ++pixels[l];
-    if (in.changes.map[i] & kDisturbed) ++disturbed[l];
+    if (in.disturbed ? (*in.disturbed)[i] != 0 : (in.changes.map[i] & kDisturbed) != 0) ++disturbed[l];
   }
   for (std::uint16_t j = 2; j <= max_label; ++j) {
     if (disturbed[j] < config.min_disturbed_pixels ||
@@ -303,6 +303,7 @@ BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, co
       continue;
     }
     const Eigen::Vector3f centroid = (sum / static_cast<double>(pts.size())).cast<float>();
+    const NoiseModel noise = noise_model(label_config);
     const Eigen::Vector3f normal = support_normal(in, u0, v0, u1, v1);
     const ObjectFit fit(pts, centroid, normal, in.depth, in.camera, label_config);
 
@@ -352,7 +353,7 @@ BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, co
           const int pv = static_cast<int>(std::lround(in.camera.fy * x.y() / x.z() + in.camera.cy));
           if (pu < 0 || pv < 0 || pu >= w || pv >= h || in.previous_labels(pu, pv) != j) continue;
           const float z = in.previous_depth(pu, pv);
-          if (z > 0.0f && std::abs(static_cast<double>(z) - x.z()) <= change_threshold(label_config, x.z())) {
+          if (z > 0.0f && std::abs(static_cast<double>(z) - x.z()) <= noise.tau(x.z())) {
             result.moved(u, v) = j;
             ++obj.moved_pixels;
           }
@@ -390,6 +391,7 @@ void apply_bumps(LabelImage& labels, BumpResult& bumps, const LabelImage& previo
   for (const BumpedObject& o : bumps.objects)
     if (o.accepted) moved_label[o.label] = 1;
   const float dmax = static_cast<float>(label_config.max_dist);
+  const NoiseModel noise = noise_model(label_config);
   for (std::size_t i = 0; i < labels.size(); ++i) {
     const std::uint16_t m = bumps.moved[i];
     if (m != 0) {
@@ -401,8 +403,7 @@ void apply_bumps(LabelImage& labels, BumpResult& bumps, const LabelImage& previo
     // Vacated by a moved object: background again where the depth is the background's.
     if (labels[i] != p && labels[i] != kLabelNone) continue;  // taken by the new object
     const float z = depth[i], b = background_depth[i];
-    if (z > 0.0f && z <= dmax && b > 0.0f &&
-        std::abs(static_cast<double>(z) - b) <= change_threshold(label_config, std::max(z, b))) {
+    if (z > 0.0f && z <= dmax && b > 0.0f && std::abs(static_cast<double>(z) - b) <= noise.tau(z, b)) {
       labels[i] = kLabelBackground;
       ++restored[p];
     }

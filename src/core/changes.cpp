@@ -46,10 +46,6 @@ ChangeCounts for_rows(int height, RowFn&& fn) {
 
 }  // namespace
 
-double change_threshold(const LabelConfig& config, double z) {
-  return config.difference_threshold + config.depth_quadratic * z * z;
-}
-
 Changes classify_first(const DepthImage& depth, const LabelConfig& config) {
   validate(config);
   Changes out{ChangeMap(depth.width(), depth.height(), 0), {}};
@@ -79,8 +75,7 @@ Changes detect_changes(const DepthImage& previous, const DepthImage& current, co
   require_same_size(previous, current, "detect_changes");
   Changes out{ChangeMap(current.width(), current.height(), 0), {}};
   const float dmax = static_cast<float>(config.max_dist);
-  const bool quadratic = config.depth_quadratic > 0.0;
-  const double tau0 = config.difference_threshold + kCompareMargin;
+  const NoiseModel noise = noise_model(config);
   out.counts = for_rows(current.height(), [&](int v) {
     ChangeCounts c;
     const float* dp = previous.row(v);
@@ -104,11 +99,7 @@ Changes detect_changes(const DepthImage& previous, const DepthImage& current, co
         f |= kComparable;
         ++c.comparable;
         const double diff = static_cast<double>(dp[u]) - static_cast<double>(dk[u]);
-        double tau = tau0;
-        if (quadratic) {
-          const double z = std::max(dp[u], dk[u]);
-          tau += config.depth_quadratic * z * z;
-        }
+        const double tau = noise.tau(dp[u], dk[u]) + kCompareMargin;
         if (diff > tau && (f & kValid)) {
           f |= kChanged;
           ++c.changed;

@@ -1,8 +1,6 @@
 #include "gtbuild/labeler.hpp"
 
 #include <algorithm>
-#include "gtbuild/normals.hpp"
-
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -90,10 +88,11 @@ ComponentFilterResult remove_insignificant_components(Mask& object, Components& 
     std::nth_element(v.begin(), mid, v.end());
     return static_cast<double>(*mid);
   };
+  const NoiseModel noise = noise_model(config);
   return remove_components_if(object, cc, [&](std::size_t c) {
     if (decrease[c].empty()) return false;  // all newly defined: no evidence either way
     const double zc = median(z[c]);
-    return median(decrease[c]) < config.min_significance * depth_noise_sigma(zc);
+    return median(decrease[c]) < config.min_significance * noise.sigma(zc);
   });
 }
 
@@ -104,11 +103,13 @@ std::int64_t grow_object(Mask& object, const Changes& changes, const DepthImage&
   require_same_size(previous_depth, depth, "grow_object");
   require_same_size(object, depth, "grow_object");
   const int w = object.width(), h = object.height();
+  const NoiseModel noise = noise_model(config);
   auto eligible = [&](std::size_t i) {
     const std::uint8_t f = changes.map[i];
     if (!(f & kComparable) || !(f & kValid) || (f & kDisturbed)) return false;
     const double zp = previous_depth[i], zk = depth[i];
-    return zp - zk > config.grow_threshold + config.depth_quadratic * zp * zp;
+    return zp - zk > std::max(config.grow_threshold + config.depth_quadratic * zp * zp,
+                              config.min_significance * noise.sigma(zp));
   };
   // Breadth-first from every mask pixel: the result is the set of eligible
   // pixels connected to the mask, whatever the visiting order.
@@ -123,7 +124,10 @@ std::int64_t grow_object(Mask& object, const Changes& changes, const DepthImage&
         const int x = u + du, y = v + dv;
         if ((du == 0 && dv == 0) || x < 0 || y < 0 || x >= w || y >= h) continue;
         const std::size_t j = static_cast<std::size_t>(y) * w + x;
-        if (object[j] || !eligible(j)) continue;
+        // Along the surface only: no depth jump in frame k between the pixel
+        // grown from and the new one (a contact rim continues the object; a
+        // background pixel that the sensor's edge fattening pulled nearer does not).
+        if (object[j] || !eligible(j) || noise.jump(depth[i], depth[j], noise.significant_sigmas())) continue;
         object[j] = 1;
         ++added;
         queue.push_back(static_cast<std::int32_t>(j));
@@ -145,6 +149,96 @@ void update_labels(LabelImage& labels, const Mask& object, const Changes& change
   }
 }
 
+std::int64_t keep_physical_regions(Mask& mask, const DepthImage& depth, std::int64_t min_pixels, double min_area,
+                                   const CameraIntrinsics& camera, int connectivity) {
+  require_same_size(mask, depth, "keep_physical_regions");
+  Components cc = connected_components(mask, connectivity);
+  remove_small_components(mask, cc, min_pixels, min_area, depth, camera.fx, camera.fy);
+  std::int64_t kept = 0;
+  for (std::int64_t n : cc.sizes) kept += n;
+  return kept;
+}
+
+Mask real_disturbance(const LabelImage& previous_labels, const DepthImage& surface, const DepthImage& depth,
+                      const LabelConfig& config, const CameraIntrinsics& camera) {
+  require_same_size(previous_labels, depth, "real_disturbance");
+  require_same_size(surface, depth, "real_disturbance");
+  const NoiseModel noise = noise_model(config);
+  Mask out(depth.width(), depth.height(), 0);
+  bool any = false;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const float zs = surface[i], zk = depth[i];
+    if (previous_labels[i] == kLabelNone || !(zs > 0.0f) || !(zk > 0.0f)) continue;
+    if (static_cast<double>(zk) - zs > noise.significant(zs, zk)) out[i] = 1, any = true;
+  }
+  if (any)
+    keep_physical_regions(out, depth, config.min_component_size, config.min_disturbed_area * 1e-4, camera,
+                          config.connectivity);
+  return out;
+}
+
+void update_memory(LabelImage& memory, const Mask& object, const Mask& released, std::uint16_t k) {
+  require_same_size(memory, object, "update_memory");
+  if (!released.empty()) require_same_size(memory, released, "update_memory");
+  std::uint16_t* m = memory.data();
+  const std::uint8_t* obj = object.data();
+  const std::uint8_t* rel = released.empty() ? nullptr : released.data();
+  for (std::size_t i = 0; i < memory.size(); ++i) {
+    if (obj[i])
+      m[i] = k;
+    else if (rel && rel[i])
+      m[i] = kLabelNone;
+  }
+}
+
+Emission emit_labels(const LabelImage& memory, const DepthImage& depth, const DepthImage& surface,
+                     const LabelConfig& config, const CameraIntrinsics& camera) {
+  require_same_size(memory, depth, "emit_labels");
+  const bool known = !surface.empty();
+  if (known) require_same_size(surface, depth, "emit_labels");
+  const NoiseModel noise = noise_model(config);
+  const float dmax = static_cast<float>(config.max_dist);
+  Emission e;
+  e.labels = LabelImage(depth.width(), depth.height(), kLabelNone);
+  e.off_surface = Mask(depth.width(), depth.height(), 0);
+  bool any = false;
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    const float z = depth[i];
+    if (!(z > 0.0f && z <= dmax) || memory[i] == kLabelNone) continue;
+    e.labels[i] = memory[i];
+    if (!known) continue;
+    const float r = surface[i];
+    if (r > 0.0f && std::abs(static_cast<double>(z) - r) > noise.significant(z, r)) e.off_surface[i] = 1, any = true;
+  }
+  if (!any) return e;
+  e.off_surface_pixels = keep_physical_regions(e.off_surface, depth, config.min_component_size,
+                                               config.min_disturbed_area * 1e-4, camera, config.connectivity);
+  if (e.off_surface_pixels > 0)
+    for (std::size_t i = 0; i < depth.size(); ++i)
+      if (e.off_surface[i]) e.labels[i] = kLabelNone;
+  return e;
+}
+
+void adopt_new_owners(DepthImage& surface, const LabelImage& memory, const LabelImage* previous,
+                      const DepthImage& depth) {
+  require_same_size(memory, depth, "adopt_new_owners");
+  if (surface.empty() || !previous) {
+    surface = depth;
+    return;
+  }
+  require_same_size(surface, depth, "adopt_new_owners");
+  require_same_size(*previous, depth, "adopt_new_owners");
+  for (std::size_t i = 0; i < depth.size(); ++i)
+    if (memory[i] != (*previous)[i]) surface[i] = depth[i];
+}
+
+void follow_surface(DepthImage& surface, const DepthImage& depth, const Mask& off_surface) {
+  require_same_size(surface, depth, "follow_surface");
+  require_same_size(off_surface, depth, "follow_surface");
+  for (std::size_t i = 0; i < depth.size(); ++i)
+    if (depth[i] > 0.0f && !off_surface[i]) surface[i] = depth[i];
+}
+
 LabelImage first_labels(const Changes& first) {
   LabelImage s(first.map.width(), first.map.height(), kLabelNone);
   for (std::size_t i = 0; i < s.size(); ++i)
@@ -160,8 +254,11 @@ void release_moved_pixels(Mask& object, const BumpResult& bumps) {
 }
 
 MotionCheck check_motion(const Changes& changes, const Mask& object, const LabelImage& previous_labels,
+                         const DepthImage& previous_depth, const DepthImage& depth, const NoiseModel& noise,
                          const MotionConfig& config, const LabelImage& moved) {
   require_same_size(previous_labels, changes.map, "check_motion");
+  require_same_size(previous_depth, changes.map, "check_motion");
+  require_same_size(depth, changes.map, "check_motion");
   if (!moved.empty()) require_same_size(moved, changes.map, "check_motion");
   const std::uint16_t* mv = moved.empty() ? nullptr : moved.data();
   MotionCheck m;
@@ -175,8 +272,11 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
     const std::uint8_t f = cls[i];
     if (!(f & kComparable) || !(f & (kValid | kValidPrev))) continue;
     ++comparable;
-    if ((f & kDisturbed) && prev[i] == kLabelBackground) ++disturbed;
-    if ((f & kChanged) && !obj[i] && !(mv && mv[i])) ++unexplained;
+    if (!(f & (kDisturbed | kChanged))) continue;
+    const double zp = previous_depth[i], zk = depth[i];
+    const double significant = noise.significant(zp, zk);
+    if ((f & kDisturbed) && prev[i] == kLabelBackground && zk - zp > significant) ++disturbed;
+    if ((f & kChanged) && !obj[i] && !(mv && mv[i]) && zp - zk > significant) ++unexplained;
   }
   if (comparable <= 0) return m;
   m.disturbed_share = static_cast<double>(disturbed) / static_cast<double>(comparable);
@@ -186,13 +286,14 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
   why.precision(3);
   if (m.disturbed_share > config.max_disturbed_share) {
     why << std::fixed << 100.0 * m.disturbed_share
-        << "% of the comparable pixels, background in the previous frame, moved away from the camera (limit "
+        << "% of the comparable pixels, background in the previous frame, moved away from the camera beyond the "
+           "noise (limit "
         << 100.0 * config.max_disturbed_share << "%, Motion.MaxDisturbedShare)";
   }
   if (m.unexplained_share > config.max_unexplained_share) {
     if (why.tellp() > 0) why << "; ";
     why << std::fixed << 100.0 * m.unexplained_share
-        << "% of the comparable pixels got nearer outside the new object (limit "
+        << "% of the comparable pixels got nearer beyond the noise outside the new object (limit "
         << 100.0 * config.max_unexplained_share << "%, Motion.MaxUnexplainedShare)";
   }
   m.reason = why.str();
@@ -203,16 +304,23 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
 
 LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth, const DepthImage& depth,
                      const ClusterMap& clusters, const LabelConfig& label_config, const MotionConfig& motion_config,
-                     std::uint16_t k, const CameraIntrinsics& camera, const DepthImage& background_depth) {
+                     std::uint16_t k, const CameraIntrinsics& camera, const DepthImage& background_depth,
+                     const DepthImage& surface) {
   if (k < 2) throw std::invalid_argument("label_step: frame index must be >= 2");
   require_same_size(previous_labels, depth, "label_step");
   LabelStep step;
+  const bool memory = label_config.label_memory;
   step.changes = detect_changes(previous_depth, depth, label_config);  // steps 1, 2
-  VoteResult votes = vote(clusters, step.changes, label_config);       // step 3
-  BumpResult bumps;                                                    // bumped objects
+  const Mask released =                                                // step 2, GT.LabelMemory
+      memory
+          ? real_disturbance(previous_labels, surface.empty() ? previous_depth : surface, depth, label_config, camera)
+          : Mask();
+  VoteResult votes = vote(clusters, step.changes, label_config);  // step 3
+  BumpResult bumps;                                               // bumped objects
   if (label_config.bump.recover) {
-    bumps = find_bumped_objects({previous_labels, previous_depth, depth, step.changes, camera}, label_config,
-                                label_config.bump);
+    bumps = find_bumped_objects(
+        {previous_labels, previous_depth, depth, step.changes, camera, memory ? &released : nullptr}, label_config,
+        label_config.bump);
     release_moved_pixels(votes.object, bumps);
   }
   Components cc = connected_components(votes.object, label_config.connectivity);  // step 4, one labelling
@@ -221,9 +329,16 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
   step.counters.insignificant = remove_insignificant_components(votes.object, cc, previous_depth, depth, label_config);
   step.counters.grown_pixels = grow_object(votes.object, step.changes, previous_depth, depth, label_config);
   step.labels = previous_labels;  // step 5
-  update_labels(step.labels, votes.object, step.changes, k);
+  if (memory)
+    update_memory(step.labels, votes.object, released, k);
+  else
+    update_labels(step.labels, votes.object, step.changes, k);
   apply_bumps(step.labels, bumps, previous_labels, depth, background_depth, label_config);
-  step.counters.motion = check_motion(step.changes, votes.object, previous_labels, motion_config, bumps.moved);
+  step.counters.motion = check_motion(step.changes, votes.object, previous_labels, previous_depth, depth,
+                                      noise_model(label_config), motion_config, bumps.moved);
+  if (memory)
+    for (std::size_t i = 0; i < released.size(); ++i)
+      step.counters.released_pixels += released[i] && step.labels[i] == kLabelNone;
 
   FrameCounters& c = step.counters;
   c.changes = step.changes.counts;

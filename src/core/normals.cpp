@@ -170,7 +170,7 @@ void validate(const NormalParams& p) {
     throw std::invalid_argument("maximum curvature radius must be > 0 m");
 }
 
-Mask depth_links(const DepthImage& depth, const Mask& valid, double jump_sigmas) {
+Mask depth_links(const DepthImage& depth, const Mask& valid, double jump_sigmas, const NoiseModel& noise) {
   require_same_size(depth, valid, "depth_links");
   const int w = depth.width(), h = depth.height();
   Mask links(w, h, 0);
@@ -184,8 +184,8 @@ Mask depth_links(const DepthImage& depth, const Mask& valid, double jump_sigmas)
       for (int u = 0; u < w; ++u) {
         if (!ok[u]) continue;
         std::uint8_t l = 0;
-        if (u + 1 < w && ok[u + 1] && !depth_jump(z[u], z[u + 1], jump_sigmas)) l |= kLinkRight;
-        if (below && ok_below[u] && !depth_jump(z[u], below[u], jump_sigmas)) l |= kLinkDown;
+        if (u + 1 < w && ok[u + 1] && !noise.jump(z[u], z[u + 1], jump_sigmas)) l |= kLinkRight;
+        if (below && ok_below[u] && !noise.jump(z[u], below[u], jump_sigmas)) l |= kLinkDown;
         out[u] = l;
       }
     }
@@ -205,7 +205,7 @@ SurfaceMaps estimate_surface(const DepthImage& depth, const CameraIntrinsics& ca
   s.variation = Image<float>(w, h, kUnknownVariation);
   if (params.curvature) s.curvature_radius = Image<float>(w, h, -1.0f);
   s.edge = Mask(w, h, 0);
-  s.links = depth_links(depth, valid, params.jump_sigmas);
+  s.links = depth_links(depth, valid, params.jump_sigmas, params.noise);
   if (w == 0 || h == 0) return s;
   const Mask& links = s.links;
 

@@ -79,9 +79,9 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                               const std::function<void()>& on_frame) {
   SequenceResult result = start_sequence_result(sequence);
   TimeSink times;
-  std::optional<SequenceLabeler> labeler;
+  std::optional<SequenceWriter> labeler;
   try {
-    const std::unique_ptr<Clusterer> clusterer = make_clusterer(config.cluster);
+    const std::unique_ptr<Clusterer> clusterer = make_clusterer(config.cluster, config.label.noise);
     labeler.emplace(sequence, config, out_dir, result);
     const std::size_t n = sequence.frames.size();
     std::size_t next = 0;

@@ -21,6 +21,7 @@
 #include "gtbuild/frame_loader.hpp"
 #include "gtbuild/image.hpp"
 #include "gtbuild/labeler.hpp"
+#include "gtbuild/sequence_labeler.hpp"
 
 namespace gtbuild {
 
@@ -126,7 +127,7 @@ struct LabelledFrame {
 /// The images write() encodes from a labelled frame (empty where the output
 /// is off). A function of the labels, the frame's colour and depth and the
 /// output settings only: the points of a sweep whose labels of a frame are
-/// the same share one encoding (SequenceLabeler::encodes_like).
+/// the same share one encoding (SequenceWriter::encodes_like).
 struct EncodedFrame {
   Bytes labels_png;      ///< labels/<stem>.png
   Bytes overlay_png;     ///< overlay/<stem>.png
@@ -143,31 +144,33 @@ std::string sequence_failure_message(const SequenceSource& sequence, const std::
 struct StagingDir;
 
 /// One sequence labelled with one configuration into one output directory:
-/// the Algorithm 1 stage (serial, in frame order) and the writing stage
-/// (parallel over frames) of build_sequence - and of each point of a sweep,
-/// which is what makes a point byte-identical to a build. The output is
-/// staged and replaced as a whole by finish(); a labeler destroyed before
-/// finish() leaves the previous output untouched.
-class SequenceLabeler {
+/// the Algorithm 1 stage (serial, in frame order: it feeds the core's
+/// SequenceLabeler, sequence_labeler.hpp, which holds the recurrence) and the
+/// writing stage (parallel over frames) of build_sequence - and of each point
+/// of a sweep, which is what makes a point byte-identical to a build. The
+/// output is staged and replaced as a whole by finish(); a writer destroyed
+/// before finish() leaves the previous output untouched.
+class SequenceWriter {
  public:
   /// Validates the edit file (throws InputError). `result` (from
   /// start_sequence_result) receives the frames, warnings and sizes.
   /// `write_labels` false: nothing per frame is written (a sweep's --write stats).
-  SequenceLabeler(const SequenceSource& sequence, const Config& config, const std::filesystem::path& out_dir,
-                  SequenceResult& result, bool write_labels = true);
-  ~SequenceLabeler();
-  SequenceLabeler(const SequenceLabeler&) = delete;
-  SequenceLabeler& operator=(const SequenceLabeler&) = delete;
+  SequenceWriter(const SequenceSource& sequence, const Config& config, const std::filesystem::path& out_dir,
+                 SequenceResult& result, bool write_labels = true);
+  ~SequenceWriter();
+  SequenceWriter(const SequenceWriter&) = delete;
+  SequenceWriter& operator=(const SequenceWriter&) = delete;
   /// Frame 1 needs valid pixels / clusters only for its edits.
   bool frame_needs_valid(std::size_t index) const;
   bool frame_needs_clusters(std::size_t index) const;
-  /// Algorithm 1 for one frame (steps 1-6). Serial, in frame order. Throws
-  /// InputError for a size mismatch or a camera motion that fails the sequence.
+  /// Algorithm 1 for one frame (steps 1-6, by the core's SequenceLabeler).
+  /// Serial, in frame order. Throws InputError for a size mismatch or a
+  /// camera motion that fails the sequence.
   std::shared_ptr<LabelledFrame> label(const FrameInput& input);
   /// The frame's images, encoded. Thread-safe.
   EncodedFrame encode(const LabelledFrame& frame) const;
   /// Whether encode() of `other` gives the same bytes for the same labelled frame.
-  bool encodes_like(const SequenceLabeler& other) const;
+  bool encodes_like(const SequenceWriter& other) const;
   /// Encode (unless `encoded` is given: encode() of this frame's labels, maybe
   /// by another labeler that encodes_like this one; its `seconds` are counted
   /// as this labeler's writing) and write the frame's files. Thread-safe
@@ -185,11 +188,9 @@ class SequenceLabeler {
   SequenceResult& result_;
   bool write_labels_;
   EditStage edits_;
+  SequenceLabeler core_;  ///< Algorithm 1's recurrence (the labelling core)
   std::unique_ptr<StagingDir> staging_;
-  std::shared_ptr<LabelledFrame> previous_;  ///< frame k-1 after labelling
-  const Mask no_valid_;                      ///< the valid mask of a frame that needs none
-  DepthImage background_;                    ///< the background's last observed depth (Bump.Recover)
-  LastObservation last_;                     ///< each pixel's last defined depth and label (GT.FillDropouts)
+  const Mask no_valid_;  ///< the valid mask of a frame that needs none
   std::vector<FrameRecord> records_;
   std::vector<std::vector<ObjectMask>> masks_;      ///< by frame index (coco.json), filled by write()
   std::vector<std::optional<ObjectShape>> shapes_;  ///< by frame index (stats.json descriptors), filled by write()

@@ -1,5 +1,7 @@
-// Algorithm 1 and the writing of one sequence with one configuration (the
-// serial and the writing stage of build_sequence; a sweep runs one per point).
+// The writing of one sequence with one configuration (SequenceWriter): it feeds
+// the frames to the labelling core's SequenceLabeler (src/core) in order and
+// writes what comes out (the serial and the writing stage of build_sequence; a
+// sweep runs one per point).
 #include <unistd.h>
 
 #include <algorithm>
@@ -82,24 +84,25 @@ std::string sequence_failure_message(const SequenceSource& sequence, const std::
   return sequence.id + ": " + e.what();
 }
 
-SequenceLabeler::SequenceLabeler(const SequenceSource& sequence, const Config& config, const fs::path& out_dir,
-                                 SequenceResult& result, bool write_labels)
+SequenceWriter::SequenceWriter(const SequenceSource& sequence, const Config& config, const fs::path& out_dir,
+                               SequenceResult& result, bool write_labels)
     : sequence_(sequence),
       config_(config),
       result_(result),
       write_labels_(write_labels),
       edits_(sequence),  // step 6: the edit file, validated before anything is written
+      core_(config.label, config.motion),
       staging_(std::make_unique<StagingDir>(out_dir)),
       masks_(sequence.frames.size()),
       shapes_(sequence.frames.size()) {
   records_.reserve(sequence.frames.size());
 }
 
-SequenceLabeler::~SequenceLabeler() = default;
+SequenceWriter::~SequenceWriter() = default;
 
-bool SequenceLabeler::frame_needs_valid(std::size_t index) const { return index > 0 || edits_.frame_has_edits(0); }
+bool SequenceWriter::frame_needs_valid(std::size_t index) const { return index > 0 || edits_.frame_has_edits(0); }
 
-bool SequenceLabeler::frame_needs_clusters(std::size_t index) const {
+bool SequenceWriter::frame_needs_clusters(std::size_t index) const {
   return index > 0 || edits_.frame_needs_clusters(0);
 }
 
@@ -146,7 +149,7 @@ std::optional<ObjectShape> object_shape(const LabelImage& labels, const DepthIma
 
 }  // namespace
 
-std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
+std::shared_ptr<LabelledFrame> SequenceWriter::label(const FrameInput& input) {
   const auto t0 = Clock::now();
   auto w = std::make_shared<LabelledFrame>();
   w->input = input;
@@ -164,39 +167,25 @@ std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
       result_.camera = *frame.fitted_camera;
       result_.camera_source = "fitted to the points of " + sequence_.frames[0].depth.filename().string();
     }
-    const Changes first = classify_first(frame.depth, config_.label);
-    w->labels = first_labels(first);
-    rec.counters.changes = first.counts;
-  } else {
-    const Frame& prev = *previous_->input.frame;
-    if (!frame.depth.same_size(prev.depth))
-      throw InputError(frame_file(sequence_, input.index),
-                       "size " + std::to_string(frame.depth.width()) + "x" + std::to_string(frame.depth.height()) +
-                           " differs from frame " + prev.stem + "'s " + std::to_string(result_.width) + "x" +
-                           std::to_string(result_.height));
-    const bool fill = config_.label.fill_dropouts;
-    LabelStep step = label_step(fill ? last_.labels : previous_->labels, fill ? last_.depth : prev.depth, frame.depth,
-                                *input.clusters, config_.label, config_.motion, k, result_.camera, background_);
-    w->labels = std::move(step.labels);
-    rec.counters = step.counters;
-    if (rec.counters.motion.moved) {
-      const std::string msg = "frame " + frame.stem + ": " + rec.counters.motion.reason;
-      if (config_.motion.action == "fail")
-        throw InputError(frame_file(sequence_, input.index), rec.counters.motion.reason);
-      result_.warnings.push_back(msg);
-    }
+  } else if (!frame.depth.same_size(result_.width, result_.height)) {
+    throw InputError(frame_file(sequence_, input.index),
+                     "size " + std::to_string(frame.depth.width()) + "x" + std::to_string(frame.depth.height()) +
+                         " differs from frame " + sequence_.frames[input.index - 1].stem + "'s " +
+                         std::to_string(result_.width) + "x" + std::to_string(result_.height));
   }
-  // Step 6: the frame's edits; S_{k+1} starts from the edited S_k.
+  // Step 6: the frame's edits act on the core's label memory M_k.
   const ClusterMap* clusters = input.clusters && !input.clusters->ids.empty() ? input.clusters.get() : nullptr;
-  const EditFrame edit_frame{k,
-                             frame.stem,
-                             input.valid ? input.valid.get() : &no_valid_,
-                             clusters,
-                             previous_ ? &previous_->labels : nullptr,
-                             config_.label.connectivity};
-  edits_.apply(input.index, w->labels, edit_frame, rec);
-  if (config_.label.bump.recover) update_background_depth(background_, w->labels, frame.depth);
-  if (config_.label.fill_dropouts) last_.update(w->labels, frame.depth);
+  auto edits = [&](LabelImage& memory, const LabelImage* previous) {
+    const EditFrame edit_frame{k,        frame.stem, input.valid ? input.valid.get() : &no_valid_,
+                               clusters, previous,   config_.label.connectivity};
+    edits_.apply(input.index, memory, edit_frame, rec);
+  };
+  const bool burst = frame.depth_source == "filtered" || frame.depth_source == "raw";
+  SequenceStep step = core_.push({frame.depth, clusters, result_.camera, burst}, edits);
+  rec.counters = std::move(step.counters);
+  if (step.refused) throw InputError(frame_file(sequence_, input.index), rec.counters.motion.reason);
+  if (!step.warning.empty()) result_.warnings.push_back("frame " + frame.stem + ": " + step.warning);
+  w->labels = std::move(step.labels);
   rec.label_pixels = label_histogram(w->labels, k);
   // Labels above the largest one present have no pixel: dropped, so that a long
   // sequence keeps no histogram of k entries per frame (memory ~ frames^2).
@@ -204,14 +193,12 @@ std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
   rec.label_pixels.shrink_to_fit();
   rec.total_pixels = static_cast<std::int64_t>(w->labels.size());
   records_.push_back(std::move(rec));
-  // Frame k-1 is no longer needed once k is labelled.
-  previous_ = w;
   std::lock_guard<std::mutex> lock(times_mutex_);
   times_.label += seconds_since(t0);
   return w;
 }
 
-EncodedFrame SequenceLabeler::encode(const LabelledFrame& w) const {
+EncodedFrame SequenceWriter::encode(const LabelledFrame& w) const {
   const auto t0 = Clock::now();
   const OutputConfig& out = config_.output;
   EncodedFrame e;
@@ -227,13 +214,13 @@ EncodedFrame SequenceLabeler::encode(const LabelledFrame& w) const {
   return e;
 }
 
-bool SequenceLabeler::encodes_like(const SequenceLabeler& other) const {
+bool SequenceWriter::encodes_like(const SequenceWriter& other) const {
   const OutputConfig &a = config_.output, &b = other.config_.output;
   return write_labels_ == other.write_labels_ && a.png_compression == b.png_compression && a.overlay == b.overlay &&
          a.report == b.report;
 }
 
-void SequenceLabeler::write(LabelledFrame& w, const EncodedFrame* encoded) {
+void SequenceWriter::write(LabelledFrame& w, const EncodedFrame* encoded) {
   auto t0 = Clock::now();
   double encoding_seconds = 0.0;
   const OutputConfig& out = config_.output;
@@ -274,8 +261,7 @@ void SequenceLabeler::write(LabelledFrame& w, const EncodedFrame* encoded) {
   times_.write += encoding_seconds + seconds_since(t0);
 }
 
-void SequenceLabeler::finish() {
-  previous_.reset();
+void SequenceWriter::finish() {
   result_.edits = edits_.finish(records_);
   result_.frames = std::move(records_);
   for (std::size_t i = 0; i < result_.frames.size(); ++i) result_.frames[i].shape = std::move(shapes_[i]);
@@ -295,12 +281,12 @@ void SequenceLabeler::finish() {
   staging_->commit();
 }
 
-StageTimes SequenceLabeler::times() const {
+StageTimes SequenceWriter::times() const {
   std::lock_guard<std::mutex> lock(times_mutex_);
   return times_;
 }
 
-void SequenceLabeler::add_times(const StageTimes& t) {
+void SequenceWriter::add_times(const StageTimes& t) {
   std::lock_guard<std::mutex> lock(times_mutex_);
   times_ += t;
 }

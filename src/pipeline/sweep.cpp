@@ -307,11 +307,11 @@ WorkGroups make_groups(const std::vector<SweepPoint>& points) {
     const double domain = cluster_domain_depth(c.cluster, c.label.max_dist);
     char depth[40];
     std::snprintf(depth, sizeof depth, "%a", domain);  // exact
-    const std::string cluster_key = load_key +
-                                    items_key(c, {"Cluster.", "VCCS.", "Planar.", "Multimodal."}, "Cluster.MaxDepth") +
-                                    "domain=" + depth;
+    const std::string cluster_key =
+        load_key + items_key(c, {"Cluster.", "VCCS.", "Planar.", "Multimodal.", "Noise."}, "Cluster.MaxDepth") +
+        "domain=" + depth;
     const std::size_t cl = group_of(clusterings, cluster_key, fresh);
-    if (fresh) g.clusterings.push_back({o.load, domain, make_clusterer(c.cluster)});
+    if (fresh) g.clusterings.push_back({o.load, domain, make_clusterer(c.cluster, c.label.noise)});
     o.restricted = group_of(restricted, std::make_pair(cl, c.label.max_dist), fresh);
     if (fresh) g.restricted.push_back({cl, c.label.max_dist});
     o.valid = group_of(valids, std::make_pair(o.load, c.label.max_dist), fresh);
@@ -360,7 +360,7 @@ class PointFailures {
 /// same output settings, same loaded frame (colour and depth) and the same
 /// labels (64-bit hash, then compared). Itself when there is none.
 std::vector<std::size_t> encoding_leaders(const SweepFrame& w,
-                                          const std::vector<std::optional<SequenceLabeler>>& labelers,
+                                          const std::vector<std::optional<SequenceWriter>>& labelers,
                                           const PointFailures& failures) {
   const std::size_t n = w.labelled.size();
   std::vector<std::uint64_t> hash(n, 0);
@@ -398,7 +398,7 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
   const std::size_t n_points = points.size();
   std::vector<SequenceResult> results(n_points, start_sequence_result(sequence));
   PointFailures failures(results);
-  std::vector<std::optional<SequenceLabeler>> labelers(n_points);
+  std::vector<std::optional<SequenceWriter>> labelers(n_points);
   for (std::size_t p = 0; p < n_points; ++p) {
     try {
       labelers[p].emplace(sequence, points[p].config, point_dirs[p] / sequence.id, results[p], write_labels);
@@ -407,8 +407,8 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
     }
   }
   std::mutex times_mutex;
-  StageTimes times;                      // load + cluster of this sequence, shared by every point
-  const SequenceLabeler* any = nullptr;  // the edit file (hence what frame 1 needs) is the same for every point
+  StageTimes times;                     // load + cluster of this sequence, shared by every point
+  const SequenceWriter* any = nullptr;  // the edit file (hence what frame 1 needs) is the same for every point
   for (std::size_t p = 0; p < n_points && !any; ++p)
     if (!failures.failed(p)) any = &*labelers[p];
 

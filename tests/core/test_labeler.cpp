@@ -155,7 +155,7 @@ TEST(Labeler, DepthDependentThreshold) {
   const LabelImage s = run({f1, f2}, cfg);
   EXPECT_EQ(s(5, 5), 2);
   EXPECT_EQ(s(45, 5), 1);
-  EXPECT_NEAR(change_threshold(cfg, 3.0), 0.019, 1e-12);
+  EXPECT_NEAR(noise_model(cfg).tau(3.0), 0.019, 1e-12);
 }
 
 TEST(Labeler, SmallComponentsAreRemoved) {
@@ -305,11 +305,12 @@ namespace gtbuild {
 namespace {
 
 TEST(Labeler, GrowthTakesTheRimBelowTauButNotDetachedShallowChanges) {
-  // A box 30 mm nearer with a rim 6 mm nearer around it (where it meets the
-  // support); elsewhere a patch 6 mm nearer that touches nothing changed.
+  // A box 18 mm nearer with a rim 6 mm nearer around it (where it meets the
+  // support: the rim continues the box's surface, 12 mm < 4 σ(1.48 m) = 15 mm);
+  // elsewhere a patch 6 mm nearer that touches nothing changed.
   DepthImage f1 = test::flat(W, H, 1.5f), f2 = f1;
   test::paint(f2, 8, 8, 22, 22, 1.494f);    // rim: 6 mm, below τ = 10 mm
-  test::paint(f2, 10, 10, 20, 20, 1.47f);   // box: 30 mm
+  test::paint(f2, 10, 10, 20, 20, 1.482f);  // box: 18 mm
   test::paint(f2, 40, 10, 50, 20, 1.494f);  // detached 6 mm patch
   LabelConfig cfg = small_cc();
   const LabelImage plain = run({f1, f2}, cfg);
@@ -321,6 +322,12 @@ TEST(Labeler, GrowthTakesTheRimBelowTauButNotDetachedShallowChanges) {
   EXPECT_EQ(c[0].grown_pixels, 14 * 14 - 100);
   EXPECT_EQ(grown(45, 15), 1);  // the detached patch is not grown into
   cfg.grow_threshold = 0.007;   // above the rim's change: nothing to grow into
+  EXPECT_EQ(count(run({f1, f2}, cfg), 2), 100);
+  // Across a depth jump there is no growth: a box 40 mm nearer whose
+  // neighbours are 6 mm nearer is a background the sensor's edge fattening
+  // pulled nearer, not a rim of the box (34 mm > 15 mm).
+  test::paint(f2, 10, 10, 20, 20, 1.46f);
+  cfg.grow_threshold = 0.004;
   EXPECT_EQ(count(run({f1, f2}, cfg), 2), 100);
 }
 

@@ -171,9 +171,9 @@ ClusterMap reference_border(const FrameView& f, const MultimodalConfig& c) {
     for (int u = 0; u < w; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
       if (!f.valid[i]) continue;
-      if (u + 1 < w && f.valid[i + 1] && !depth_jump(f.depth[i], f.depth[i + 1], p.jump_sigmas) && similar(i, i + 1))
+      if (u + 1 < w && f.valid[i + 1] && !p.noise.jump(f.depth[i], f.depth[i + 1], p.jump_sigmas) && similar(i, i + 1))
         uf.unite(static_cast<std::int32_t>(i), static_cast<std::int32_t>(i + 1));
-      if (v + 1 < h && f.valid[i + w] && !depth_jump(f.depth[i], f.depth[i + w], p.jump_sigmas) && similar(i, i + w))
+      if (v + 1 < h && f.valid[i + w] && !p.noise.jump(f.depth[i], f.depth[i + w], p.jump_sigmas) && similar(i, i + w))
         uf.unite(static_cast<std::int32_t>(i), static_cast<std::int32_t>(i + w));
     }
   ClusterMap out;

@@ -55,7 +55,7 @@ RefFit reference_fit(const DepthImage& depth, const CameraIntrinsics& cam, const
     for (int k = 0; k < 4; ++k) {
       const int a = uu + du[k], b = vv + dv[k];
       if (a < 0 || b < 0 || a >= w || b >= h) continue;
-      if (!valid(a, b) || depth_jump(depth(uu, vv), depth(a, b), p.jump_sigmas)) return true;
+      if (!valid(a, b) || p.noise.jump(depth(uu, vv), depth(a, b), p.jump_sigmas)) return true;
     }
     return false;
   };
@@ -106,7 +106,7 @@ RefFit reference_fit(const DepthImage& depth, const CameraIntrinsics& cam, const
         const int c = a + du[k], e = b + dv[k];
         if (std::abs(c - u) > r || std::abs(e - v) > r || c < 0 || e < 0 || c >= w || e >= h || !valid(c, e)) continue;
         if (std::find(seen.begin(), seen.end(), std::make_pair(c, e)) != seen.end()) continue;
-        if (depth_jump(depth(a, b), depth(c, e), p.jump_sigmas)) continue;
+        if (p.noise.jump(depth(a, b), depth(c, e), p.jump_sigmas)) continue;
         seen.emplace_back(c, e);
         stack.emplace_back(c, e);
       }
@@ -129,14 +129,14 @@ RefFit reference_fit(const DepthImage& depth, const CameraIntrinsics& cam, const
   return f;
 }
 
-TEST(Normals, NoiseModel) {
-  EXPECT_DOUBLE_EQ(depth_noise_sigma(0.4), 0.0012);
-  EXPECT_NEAR(depth_noise_sigma(1.4), 0.0012 + 0.0019, 1e-12);
-  // 4 σ at 1 m is 7.5 mm.
-  EXPECT_FALSE(depth_jump(1.0f, 1.007f, 4.0));
-  EXPECT_TRUE(depth_jump(1.0f, 1.008f, 4.0));
-  EXPECT_TRUE(depth_jump(1.008f, 1.0f, 4.0));  // symmetric
-  EXPECT_FALSE(depth_jump(1.0f, 1.012f, 4.0, 2));
+TEST(Normals, DepthJumpsFollowTheNoiseModel) {
+  const NoiseModel noise;  // σ(1 m) = 0.1 mm + 0.6 · 2.85 mm = 1.81 mm: 4 σ is 7.2 mm
+  EXPECT_FALSE(noise.jump(1.0f, 1.007f, 4.0));
+  EXPECT_TRUE(noise.jump(1.0f, 1.008f, 4.0));
+  EXPECT_TRUE(noise.jump(1.008f, 1.0f, 4.0));  // symmetric
+  EXPECT_FALSE(noise.jump(1.0f, 1.012f, 4.0, 2));
+  EXPECT_TRUE(noise.jump(2.0f, 2.03f, 4.0));  // σ(2 m) = 6.9 mm: 4 σ = 27.5 mm
+  EXPECT_FALSE(noise.jump(2.0f, 2.027f, 4.0));
 }
 
 TEST(Normals, PlaneWithoutNoiseHasTheAnalyticNormal) {

@@ -160,7 +160,7 @@ TEST(Planar, SegmentsAreFlatToTheirDistanceThreshold) {
     const Eigen::Vector3d n = es.eigenvectors().col(0);
     std::size_t far = 0;
     for (const auto& q : p)
-      if (std::abs(n.dot(q - mean)) > cfg.plane_distance_sigmas * depth_noise_sigma(q.z())) ++far;
+      if (std::abs(n.dot(q - mean)) > cfg.plane_distance_sigmas * NoiseModel().sigma(q.z())) ++far;
     EXPECT_LT(static_cast<double>(far), 0.03 * static_cast<double>(p.size())) << "segment of " << p.size() << " px";
     ++checked;
   }

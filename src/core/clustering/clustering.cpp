@@ -18,11 +18,12 @@ std::vector<std::int64_t> ClusterMap::sizes() const {
 
 std::vector<std::string> clustering_methods() { return {"pixel", "vccs", "planar", "multimodal"}; }
 
-std::unique_ptr<Clusterer> make_clusterer(const ClusterConfig& config) {
+std::unique_ptr<Clusterer> make_clusterer(const ClusterConfig& config, const NoiseConfig& noise) {
+  validate(noise);
   if (config.method == "pixel") return make_pixel_clusterer();
   if (config.method == "vccs") return make_vccs_clusterer(config.vccs);
-  if (config.method == "planar") return make_planar_clusterer(config.planar);
-  if (config.method == "multimodal") return make_multimodal_clusterer(config.multimodal);
+  if (config.method == "planar") return make_planar_clusterer(config.planar, noise);
+  if (config.method == "multimodal") return make_multimodal_clusterer(config.multimodal, noise);
   throw std::invalid_argument("Cluster.Method: unknown method '" + config.method + "'");
 }
 

@@ -41,7 +41,7 @@ Eigen::Vector3f chromaticity(const Rgb& c) {
 
 class MultimodalClusterer final : public Clusterer {
  public:
-  explicit MultimodalClusterer(const MultimodalConfig& config) : config_(config) {
+  MultimodalClusterer(const MultimodalConfig& config, const NoiseConfig& noise) : config_(config) {
     auto positive = [](double v, double hi, const char* item) {
       if (!std::isfinite(v) || v <= 0.0 || v > hi)
         throw std::invalid_argument(std::string(item) + " must be in (0, " + std::to_string(hi) + "], got " +
@@ -62,6 +62,7 @@ class MultimodalClusterer final : public Clusterer {
       throw std::invalid_argument("Multimodal.Compare must be mean or border, got '" + config.compare + "'");
     normals_.radius = config.normal_radius;
     normals_.jump_sigmas = config.depth_jump_sigmas;
+    normals_.noise = NoiseModel(noise, 0.0, 0.0);
     normals_.curvature = true;
     normals_.max_curvature_radius = config.max_curvature_radius;
   }
@@ -194,8 +195,8 @@ class MultimodalClusterer final : public Clusterer {
 
 }  // namespace
 
-std::unique_ptr<Clusterer> make_multimodal_clusterer(const MultimodalConfig& config) {
-  return std::make_unique<MultimodalClusterer>(config);
+std::unique_ptr<Clusterer> make_multimodal_clusterer(const MultimodalConfig& config, const NoiseConfig& noise) {
+  return std::make_unique<MultimodalClusterer>(config, noise);
 }
 
 }  // namespace gtbuild

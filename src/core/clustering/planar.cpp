@@ -3,12 +3,12 @@
 // 1. Normals from the depth image (normals.hpp).
 // 2. Region growing from the flattest unassigned pixel (whose normal turns by
 //    less than MaxAngle over NormalRadius px: no seeds on creases): a 4-neighbour joins
-//    while it is connected (no depth jump), within PlaneDistanceSigmas·σ_z(z)
+//    while it is connected (no depth jump), within PlaneDistanceSigmas·σ(z)
 //    of the segment's plane and within MaxAngle of its normal; the plane is
 //    refitted to the members each time the segment doubles in size.
 // 3. Segments smaller than MinSegmentSize, and pixels no segment took, are
 //    leftovers: they join the adjacent segment whose plane they lie on within
-//    PlaneDistanceSigmas·σ_z (closest first, spreading through connected
+//    PlaneDistanceSigmas·σ(z) (closest first, spreading through connected
 //    leftovers); the rest are kept as
 //    connected components of their own. So every valid pixel is in a cluster
 //    and curved surfaces become patches no larger than the distance allows.
@@ -69,7 +69,7 @@ struct SegmentFit {
 
 class PlanarClusterer final : public Clusterer {
  public:
-  explicit PlanarClusterer(const PlanarConfig& config) : config_(config) {
+  PlanarClusterer(const PlanarConfig& config, const NoiseConfig& noise) : config_(config) {
     auto positive = [](double v, double hi, const char* item) {
       if (!std::isfinite(v) || v <= 0.0 || v > hi)
         throw std::invalid_argument(std::string(item) + " must be in (0, " + std::to_string(hi) + "], got " +
@@ -86,6 +86,7 @@ class PlanarClusterer final : public Clusterer {
                                   std::to_string(config.min_segment_size));
     normals_.radius = config.normal_radius;
     normals_.jump_sigmas = config.depth_jump_sigmas;
+    normals_.noise = NoiseModel(noise, 0.0, 0.0);
     cos_max_angle_ = std::cos(config.max_angle_deg * kDegToRad);
     max_seed_variation_ = static_cast<float>(2.0 * std::sin(0.5 * config.max_angle_deg * kDegToRad));
   }
@@ -95,7 +96,7 @@ class PlanarClusterer final : public Clusterer {
   ClusterMap cluster(const FrameView& frame) const override {
     const Mask work = growing::work_mask(frame);
     const SurfaceMaps maps = estimate_surface(frame.depth, frame.camera, frame.valid, normals_, &work);
-    Segmentation seg(frame, work, maps, config_, cos_max_angle_);
+    Segmentation seg(frame, work, maps, config_, normals_.noise, cos_max_angle_);
     for (const std::int32_t seed : growing::seeds_by_flatness(maps, work)) {
       if (maps.variation[static_cast<std::size_t>(seed)] > max_seed_variation_) break;  // flattest first
       if (seg.ids[static_cast<std::size_t>(seed)] == kUnassigned) seg.grow(seed);
@@ -112,6 +113,7 @@ class PlanarClusterer final : public Clusterer {
     const Mask& work;
     const SurfaceMaps& maps;
     const PlanarConfig& config;
+    const NoiseModel noise;
     const double cos_max_angle;
     const int w;
     Image<std::int32_t> ids;
@@ -119,11 +121,13 @@ class PlanarClusterer final : public Clusterer {
     std::int32_t extra = 0;     // leftover components kept as clusters
     std::vector<std::int32_t> queue;
 
-    Segmentation(const FrameView& f, const Mask& wk, const SurfaceMaps& m, const PlanarConfig& c, double cos_angle)
+    Segmentation(const FrameView& f, const Mask& wk, const SurfaceMaps& m, const PlanarConfig& c, const NoiseModel& n,
+                 double cos_angle)
         : frame(f),
           work(wk),
           maps(m),
           config(c),
+          noise(n),
           cos_max_angle(cos_angle),
           w(f.depth.width()),
           ids(f.depth.width(), f.depth.height(), ClusterMap::kNoCluster) {
@@ -135,7 +139,7 @@ class PlanarClusterer final : public Clusterer {
     std::int32_t count() const { return static_cast<std::int32_t>(planes.size()) + extra; }
 
     double max_distance(std::int32_t i) const {
-      return config.plane_distance_sigmas * depth_noise_sigma(frame.depth[static_cast<std::size_t>(i)]);
+      return config.plane_distance_sigmas * noise.sigma(frame.depth[static_cast<std::size_t>(i)]);
     }
 
     void grow(std::int32_t seed) {
@@ -256,8 +260,8 @@ class PlanarClusterer final : public Clusterer {
 
 }  // namespace
 
-std::unique_ptr<Clusterer> make_planar_clusterer(const PlanarConfig& config) {
-  return std::make_unique<PlanarClusterer>(config);
+std::unique_ptr<Clusterer> make_planar_clusterer(const PlanarConfig& config, const NoiseConfig& noise) {
+  return std::make_unique<PlanarClusterer>(config, noise);
 }
 
 }  // namespace gtbuild

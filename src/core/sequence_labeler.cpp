@@ -1,0 +1,78 @@
+#include "gtbuild/sequence_labeler.hpp"
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "gtbuild/bump.hpp"
+#include "gtbuild/noise.hpp"
+
+namespace gtbuild {
+
+SequenceLabeler::SequenceLabeler(const LabelConfig& label, const MotionConfig& motion)
+    : label_(label), motion_(motion) {
+  validate(label_.noise);
+  if (motion_.action != "fail" && motion_.action != "warn" && motion_.action != "ignore")
+    throw std::invalid_argument("Motion.Action must be fail, warn or ignore");
+}
+
+SequenceStep SequenceLabeler::push(const SequenceFrame& frame, const EditHook& edits) {
+  const DepthImage& depth = frame.depth;
+  // The noise of this frame: a burst mean is quieter than a single frame.
+  LabelConfig cfg = label_;
+  if (frame.burst) cfg.noise = burst_noise(cfg.noise);
+  if (k_ == 0xFFFF) throw std::invalid_argument("SequenceLabeler: more than 65535 frames");
+  const std::uint16_t k = static_cast<std::uint16_t>(k_ + 1);
+  SequenceStep out;
+  const bool memory_on = label_.label_memory;
+  LabelImage previous;  // M_{k-1} (S_{k-1} with the memory off), for the edits
+  if (k == 1) {
+    const Changes first = classify_first(depth, cfg);
+    out.counters.changes = first.counts;
+    memory_ = first_labels(first);
+  } else {
+    require_same_size(memory_, depth, "SequenceLabeler::push");
+    if (!frame.clusters) throw std::invalid_argument("SequenceLabeler::push: frame k >= 2 needs its clustering");
+    const bool fill = label_.fill_dropouts;
+    // The comparison of SPEC §3: frame k against frame k-1, or against each
+    // pixel's last observation (GT.FillDropouts). With the memory off the
+    // labels compared are those of the last observation too (the pixel keeps
+    // its last label); with the memory on they are the owners M_{k-1}.
+    const LabelImage& base_labels = (fill && !memory_on) ? last_.labels : memory_;
+    const DepthImage& base_depth = fill ? last_.depth : previous_depth_;
+    LabelStep step = label_step(base_labels, base_depth, depth, *frame.clusters, cfg, motion_, k, frame.camera,
+                                background_, surface_);
+    out.counters = std::move(step.counters);
+    if (out.counters.motion.moved) {
+      if (motion_.action == "fail") {
+        out.refused = true;
+        return out;
+      }
+      out.warning = out.counters.motion.reason;
+    }
+    previous = std::move(memory_);
+    memory_ = std::move(step.labels);
+  }
+  // Step 6: the frame's edits act on the memory.
+  if (edits) edits(memory_, k == 1 ? nullptr : &previous);
+
+  if (memory_on) {
+    adopt_new_owners(surface_, memory_, k == 1 ? nullptr : &previous, depth);
+    Emission e = emit_labels(memory_, depth, surface_, cfg, frame.camera);
+    out.counters.off_surface_pixels = e.off_surface_pixels;
+    out.labels = std::move(e.labels);
+    follow_surface(surface_, depth, e.off_surface);
+  } else {
+    out.labels = memory_;
+  }
+  if (label_.bump.recover) update_background_depth(background_, out.labels, depth);
+  if (label_.fill_dropouts) {
+    last_.update(memory_on ? memory_ : out.labels, depth);
+  } else {
+    previous_depth_ = depth;
+  }
+  k_ = k;
+  return out;
+}
+
+}  // namespace gtbuild
