@@ -14,13 +14,14 @@ cmake --build build -j"$(nproc)" --target gtbuild
 
 start=$(date +%s)
 echo "== synthesize $DEMO_IMAGES images with objects into $DEMO_DIR/data (reference: $DEMO_DIR/reference)"
-build/gtbuild synth --out "$DEMO_DIR/data" --reference "$DEMO_DIR/reference" --images "$DEMO_IMAGES" --seed 7
+# The realistic sensor noise (the default; docs/noise.md): heavy tails, disparity steps, edge effects.
+build/gtbuild synth --out "$DEMO_DIR/data" --reference "$DEMO_DIR/reference" --images "$DEMO_IMAGES" --seed 7 --noise kinect
 echo "== label them with configs/default.json into $DEMO_DIR/out"
 status=0
 build/gtbuild build "$DEMO_DIR/data" --out "$DEMO_DIR/out" --config configs/default.json || status=$?
 echo "== evaluate against the reference"
 build/gtbuild eval --reference "$DEMO_DIR/reference" --labels "$DEMO_DIR/out" --json "$DEMO_DIR/out/quality.json" --worst 5 \
-  | sed -n '1,25p'
+  | sed -n '1,32p'
 echo
 echo "done in $(( $(date +%s) - start )) s (exit status of the build: $status)"
 echo "labels:    $DEMO_DIR/out/<sequence>/labels/<stem>.png (16-bit: 0 none, 1 background, k the object placed before frame k)"

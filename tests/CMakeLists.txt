@@ -76,7 +76,8 @@ gtbuild_set_warnings(gtbuild_test_pch)
 gtbuild_add_test_program(core LABEL unit LIBS gtbuild_core gtbuild_config gtbuild_io)
 gtbuild_add_test_program(config LABEL unit LIBS gtbuild_config gtbuild_io)
 gtbuild_add_test_program(io LABEL unit LIBS gtbuild_io pcl_io opencv_core)  # PCL's reader: the reference of ours
-gtbuild_add_test_program(synth LABEL unit LIBS gtbuild_synth)
+gtbuild_add_test_program(synth LABEL unit LIBS gtbuild_synth
+  SLOW "SynthNoise.BurstMeansAreQuieterThanSingleFrames")
 gtbuild_add_test_program(pipeline LABEL pipeline
   LIBS gtbuild_pipeline gtbuild_synth pcl_io opencv_core  # read back clouds and meshes (test_outputs)
   DEPENDS gtbuild
@@ -85,4 +86,5 @@ gtbuild_add_test_program(app LABEL integration
   LIBS gtbuild_pipeline gtbuild_synth gtbuild_fuzz_targets pcl_io opencv_core  # provenance: the versions linked
   DEPENDS gtbuild make_bad_corpus
   SLOW "Nightly.KilledBuilds*" "Methods/QualityFloor.*" "Sweep.EveryPointIsByteIdenticalToASeparateBuild"
-       "NightlyMerge.*" "SynthCorpus.GtbuildBuildsTheGeneratedCorpus" "Nightly.ShardArguments")
+       "NightlyMerge.*" "SynthCorpus.GtbuildBuildsTheGeneratedCorpus" "Nightly.ShardArguments"
+       "Erosion.*" "RealFixtures.*" "MotionCheck.*")  # issue 18: builds of 640x480 sequences and the real fixtures

@@ -176,13 +176,43 @@ class SequenceRenderer {
 
 // ------------------------------------------------------------------ sensor
 
+/// How the per-frame depth noise is drawn.
+enum class NoiseProfile {
+  /// Calibrated on real Kinect v1 frames (shared/data/kinect-static-pairs,
+  /// docs/noise.md): noise in disparity, a fixed sub-step offset per pixel, a
+  /// small Gaussian per frame, heavy-tailed jumps of whole steps in blobs,
+  /// flying pixels at depth edges; rounded to disparity steps. The default.
+  kKinect,
+  /// Gaussian axial noise σ_z(z) of Nguyen, Izadi & Lovell (2012) added in
+  /// depth, then rounded to disparity steps (the generator before issue 18).
+  kGaussian,
+};
+
+/// "kinect" | "gaussian".
+const char* noise_profile_name(NoiseProfile profile);
+/// The profile of a name; throws ConfigError for an unknown one.
+NoiseProfile parse_noise_profile(const std::string& name);
+
 /// Kinect v1-class structured-light sensor.
 struct SensorModel {
+  NoiseProfile profile = NoiseProfile::kKinect;  ///< how the depth noise of a frame is drawn
+  // kKinect: in disparity steps (1/disparity_subpixel px) at the pixel's true disparity.
+  double static_steps = 0.5;  ///< [steps] σ of the fixed per-pixel offset (smooth over static_cell); decides
+                              ///< where between two steps a pixel sits
+  double dynamic_steps =
+      0.2;  ///< [steps] σ of the per-frame Gaussian part (correlated_share smooth over correlated_cell)
+  double tail_probability = 0.025;  ///< [per pixel and frame] a jump of whole steps (the heavy tail)
+  int tail_cell = 5;                ///< [px] jumps come in blobs of about this size (a smooth field over a threshold)
+  double tail_offset = 0.7;         ///< [steps] smallest jump
+  double tail_gain = 1.6;           ///< [steps per σ of the field beyond the threshold] how fast jumps grow
+  double flying_probability =
+      0.1;  ///< [per frame] at a depth edge: a depth between the two sides (mixed pixel; not calibrated)
+  // kGaussian:
   double sigma_a = 0.0012;  ///< [m] σ_z = a + b (z - z0)^2 + c θ²/(√z (π/2 - θ)²) (Nguyen, Izadi & Lovell 2012)
   double sigma_b = 0.0019;  ///< [1/m]
   double sigma_z0 = 0.4;    ///< [m]
-  double sigma_angle = 0.0001;    ///< [m^1.5] c, the incidence-angle term
-  double static_share = 0.5;      ///< [fraction of σ_z²] fixed per pixel within a sequence (spatially smooth)
+  double sigma_angle = 0.0001;  ///< [m^1.5] c, the incidence-angle term (kKinect: scales the dynamic part too)
+  double static_share = 0.5;  ///< [fraction of σ_z²] kGaussian: fixed per pixel within a sequence (spatially smooth)
   double correlated_share = 0.4;  ///< [fraction of the rest] smooth per frame; the remainder is white per pixel
   int static_cell = 16;           ///< [px] correlation length of the static part
   int correlated_cell = 6;        ///< [px] correlation length of the per-frame smooth part
@@ -191,13 +221,17 @@ struct SensorModel {
   double min_range = 0.5;         ///< [m] nearer: no depth
   double max_range = 4.5;         ///< [m] farther: no depth
   double random_dropout = 0.004;  ///< [probability per frame and pixel]
-  double edge_dropout = 0.35;     ///< [probability per frame] at a depth edge
+  double edge_dropout = 0.10;     ///< [probability per frame] at a depth edge (kGaussian: 0.35)
   double edge_bleed = 0.2;        ///< [probability per frame] the far side of an edge reads the near side's depth
   double edge_jump = 0.02;        ///< [m] a neighbour this much nearer/farther (+1% of z) makes an edge
   double grazing_cos = 0.2;       ///< below this cos of incidence, dropouts rise linearly to 1 at 0
   double rgb_noise = 2.5;         ///< [8-bit levels] amplitude of the rgb pixel noise
   double rgb_gain = 0.03;         ///< [fraction] largest per-frame exposure change
 };
+
+/// The sensor of a noise profile: SensorModel{} is kKinect; kGaussian is the
+/// generator before issue 18 (also 35% dropouts per frame at depth edges).
+SensorModel sensor_model(NoiseProfile profile);
 
 /// Where a frame's noise comes from: per-pixel values are hashed from these and the
 /// pixel, so they do not depend on how the work is split.
@@ -245,20 +279,24 @@ class Sensor {
   double fx_ = 525.0;
   double a_corr_ = 0.0, a_white_ = 0.0;  ///< weights of the smooth and white per-frame noise
   struct Pixel {
-    float base = 0.0f;   ///< [m] noise-free depth plus the pixel's static noise
-    float sigma = 0.0f;  ///< [m] σ_z; 0 = never defined
+    float base = 0.0f;   ///< [m] noise-free depth plus the pixel's static noise (kKinect: disparity [steps])
+    float sigma = 0.0f;  ///< [m] σ_z (kKinect: σ of the dynamic part [steps]); 0 = never defined
     float drop = 1.0f;   ///< [probability per frame] of no depth
-    float bleed = 0.0f;  ///< [m] at an edge's far side: the near side's depth (+ static noise); 0 = none
+    float bleed =
+        0.0f;  ///< [m] at an edge's far side: the near side's depth (+ static noise); 0 = none (kKinect: [steps])
+    float other = 0.0f;  ///< [m] kKinect: at a depth edge, the depth across it (flying pixels); 0 = none
   };
   std::vector<Pixel> pixels_;
   std::vector<double> step_depth_;  ///< [m] depth of disparity step s (index s); empty = no quantization
   struct FrameKeys {                ///< the randomness of one burst frame
-    std::uint64_t pixel = 0, bleed = 0;
+    std::uint64_t pixel = 0, bleed = 0, tail = 0;
     std::unique_ptr<detail::SmoothField> corr;
+    std::unique_ptr<detail::SmoothField> tail_field;  ///< kKinect: where and how far the jumps go
   };
   FrameKeys keys(int burst_index) const;
   /// Row v of the burst frame with keys k (the one code path of frame() and burst()).
-  void sample_row(int v, const FrameKeys& k, detail::SmoothRow& corr, float* dst) const;
+  void sample_row(int v, const FrameKeys& k, detail::SmoothRow& corr, detail::SmoothRow& tail, float* dst) const;
+  double tail_threshold_ = 0.0;  ///< kKinect: |field| beyond this is a jump (two-sided, tail_probability)
 };
 
 /// Sum and count of the defined samples of a burst, pixel by pixel (in burst order).
@@ -316,6 +354,18 @@ std::vector<SequencePlan> plan_corpus(const SynthConfig& config);
 
 /// Random scene of a plan: camera, support, objects resting on it or on each other, bumps.
 SceneSpec make_scene(const SynthConfig& config, const SequencePlan& plan);
+
+/// Two acquisitions of one static scene, for noise statistics (docs/noise.md):
+/// the last frame of a plan's scene seen twice with independent per-frame
+/// noise (the fixed per-pixel part is the same, as for one camera), and its
+/// background pixels more than `margin` px from anything else (an object, no
+/// surface, a depth edge of the background such as a table's rim) that are
+/// defined in both. `filtered`: the burst means instead of single frames.
+struct StaticPair {
+  DepthImage first, second;
+  Mask background;
+};
+StaticPair static_pair(const SynthConfig& config, const SequencePlan& plan, bool filtered, int margin = 2);
 
 /// Per-object statistics of a generated sequence.
 struct ObjectStats {

@@ -1,5 +1,5 @@
 // gtbuild synth --out DIR --reference REFDIR [--seed S] [--sequences N | --images N]
-//               [--objects MIN-MAX] [--raw-share F] [--width W --height H]
+//               [--objects MIN-MAX] [--raw-share F] [--noise kinect|gaussian] [--width W --height H]
 #include <cstdio>
 #include <string>
 
@@ -11,7 +11,7 @@ namespace gtbuild::cli {
 
 namespace {
 struct SynthArgs {
-  std::string out, reference, objects = "1-10";
+  std::string out, reference, objects = "1-10", noise = "kinect";
   synth::SynthConfig config;
 };
 
@@ -53,10 +53,15 @@ Command add_synth_command(CLI::App& app, GlobalArgs& global) {
   cmd->add_option("--raw-share", args->config.raw_share,
                   "share of sequences written as raw/ bursts instead of filtered/")
       ->capture_default_str();
+  cmd->add_option("--noise", args->noise,
+                  "depth noise profile: kinect (calibrated on real Kinect v1 frames, docs/noise.md) or gaussian "
+                  "(Nguyen et al. 2012, the profile before issue 18)")
+      ->capture_default_str();
   cmd->add_option("--width", args->config.width, "image width [px]")->capture_default_str();
   cmd->add_option("--height", args->config.height, "image height [px]")->capture_default_str();
   return {cmd, [args, &global]() -> int {
             parse_objects(args->objects, args->config);
+            args->config.sensor = synth::sensor_model(synth::parse_noise_profile(args->noise));
             const synth::CorpusSummary s = synth::write_corpus(args->config, args->out, args->reference);
             if (!global.quiet)
               std::fprintf(stderr,

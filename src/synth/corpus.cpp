@@ -41,6 +41,17 @@ void SynthConfig::validate() const {
     fail("synth: table_share and floor_share must be >= 0 with a sum <= 1");
   if (!(bump_probability >= 0.0 && bump_probability <= 1.0)) fail("synth: bump_probability must lie in [0, 1]");
   if (png_compression < 0 || png_compression > 9) fail("synth: png_compression must lie in 0..9");
+  const SensorModel& s = sensor;
+  if (s.profile == NoiseProfile::kKinect) {
+    if (s.disparity_subpixel <= 0)
+      fail("synth: the kinect noise profile needs disparity steps (disparity_subpixel > 0)");
+    if (!(s.static_steps >= 0.0 && s.dynamic_steps >= 0.0 && s.tail_offset >= 0.0 && s.tail_gain >= 0.0))
+      fail("synth: kinect noise: static_steps, dynamic_steps, tail_offset and tail_gain must be >= 0");
+    if (!(s.tail_probability >= 0.0 && s.tail_probability < 1.0) ||
+        !(s.flying_probability >= 0.0 && s.flying_probability <= 1.0))
+      fail("synth: kinect noise: tail_probability must lie in [0, 1), flying_probability in [0, 1]");
+    if (s.tail_cell < 1 || s.tail_cell > 64) fail("synth: kinect noise: tail_cell must lie in 1..64 px");
+  }
 }
 
 std::vector<SequencePlan> plan_corpus(const SynthConfig& config) {
@@ -147,6 +158,40 @@ bool inside(const fs::path& a, const fs::path& b) {  // a is b or below b
   }
   return true;
 }
+
+}  // namespace
+
+StaticPair static_pair(const SynthConfig& config, const SequencePlan& plan, bool filtered, int margin) {
+  const SceneSpec scene = make_scene(config, plan);
+  const int k = scene.frames();
+  const RenderedFrame r = render_frame(scene, k);
+  StaticPair p;
+  for (int which = 0; which < 2; ++which) {
+    const Sensor sensor(
+        r, scene, config.sensor,
+        NoiseKey{config.seed, static_cast<std::uint32_t>(plan.index), static_cast<std::uint32_t>(k + 1000 * which)});
+    DepthImage d = filtered ? sensor.burst(config.burst, config.min_defined).filtered : sensor.frame(0);
+    (which == 0 ? p.first : p.second) = std::move(d);
+  }
+  const int w = r.labels.width(), h = r.labels.height();
+  p.background = Mask(w, h, 0);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const float z = r.depth(u, v);
+      bool clear = r.labels(u, v) == kLabelBackground && p.first(u, v) > 0.0f && p.second(u, v) > 0.0f;
+      const float jump = static_cast<float>(config.sensor.edge_jump + 0.01 * z);
+      for (int dv = -margin; clear && dv <= margin; ++dv)
+        for (int du = -margin; clear && du <= margin; ++du) {
+          if (!r.labels.contains(u + du, v + dv)) continue;
+          if (r.labels(u + du, v + dv) != kLabelBackground || std::abs(r.depth(u + du, v + dv) - z) > jump)
+            clear = false;
+        }
+      p.background(u, v) = clear;
+    }
+  return p;
+}
+
+namespace {
 
 FrameStats generate_frame(const SynthConfig& config, const SequencePlan& plan, const SceneSpec& scene,
                           const RenderedFrame& r, int k, const fs::path& seq_dir, const fs::path& ref_dir) {
@@ -344,6 +389,7 @@ CorpusSummary write_corpus(const SynthConfig& config, const fs::path& out, const
   c["width"] = config.width;
   c["height"] = config.height;
   c["objects_per_sequence"] = json::array({config.objects_min, config.objects_max});
+  c["noise"] = noise_profile_name(config.sensor.profile);
   c["burst"] = config.burst;
   c["min_defined"] = config.min_defined;
   c["sequences"] = sum.sequences;

@@ -46,6 +46,8 @@ enum Stream : std::uint64_t {
   kStreamBleed = 0x25,
   kStreamRgb = 0x26,
   kStreamGain = 0x27,
+  kStreamTail = 0x28,
+  kStreamFlying = 0x29,
 };
 
 /// [0, 1) from the top 53 bits.

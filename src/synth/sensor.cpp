@@ -1,8 +1,10 @@
-// Kinect v1-class structured-light sensor: axial noise after Nguyen, Izadi &
-// Lovell (2012), disparity quantization, dropouts (range, projector shadow,
-// depth edges, grazing angles, dark or shiny materials, random) and the rgb
-// camera's noise. Every random value is hashed from (seed, sequence, frame,
-// burst index, pixel), so frames can be computed in any order or thread.
+// Kinect v1-class structured-light sensor: depth noise in one of two profiles
+// (kinect: in disparity, calibrated on real frames, docs/noise.md; gaussian:
+// axial noise after Nguyen, Izadi & Lovell 2012), disparity quantization,
+// dropouts (range, projector shadow, depth edges, grazing angles, dark or shiny
+// materials, random), flying pixels and the rgb camera's noise. Every random
+// value is hashed from (seed, sequence, frame, burst index, pixel), so frames
+// can be computed in any order or thread.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -10,10 +12,28 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "gtbuild/errors.hpp"
 #include "gtbuild/synth.hpp"
 #include "random.hpp"
 
 namespace gtbuild::synth {
+
+const char* noise_profile_name(NoiseProfile profile) {
+  return profile == NoiseProfile::kKinect ? "kinect" : "gaussian";
+}
+
+SensorModel sensor_model(NoiseProfile profile) {
+  SensorModel m;
+  m.profile = profile;
+  if (profile == NoiseProfile::kGaussian) m.edge_dropout = 0.35;
+  return m;
+}
+
+NoiseProfile parse_noise_profile(const std::string& name) {
+  if (name == "kinect") return NoiseProfile::kKinect;
+  if (name == "gaussian") return NoiseProfile::kGaussian;
+  throw ConfigError("synth: --noise must be kinect or gaussian, got '" + name + "'");
+}
 
 using detail::hash2;
 using detail::hash_of;
@@ -48,9 +68,24 @@ Sensor::Sensor(const RenderedFrame& frame, const SceneSpec& scene, const SensorM
   if (!(model.static_share >= 0.0 && model.static_share <= 1.0) ||
       !(model.correlated_share >= 0.0 && model.correlated_share <= 1.0))
     throw std::invalid_argument("Sensor: noise shares must lie in [0, 1]");
+  const bool kinect = model.profile == NoiseProfile::kKinect;
+  if (kinect && model.disparity_subpixel <= 0)
+    throw std::invalid_argument("Sensor: the kinect noise profile needs disparity steps (disparity_subpixel > 0)");
   pixels_.assign(frame.depth.size(), Pixel{});
-  a_corr_ = std::sqrt((1.0 - model.static_share) * model.correlated_share);
-  a_white_ = std::sqrt((1.0 - model.static_share) * (1.0 - model.correlated_share));
+  if (kinect) {  // the static offset is not part of the frame's noise budget
+    a_corr_ = std::sqrt(model.correlated_share);
+    a_white_ = std::sqrt(1.0 - model.correlated_share);
+    // Two-sided threshold of a unit normal: P(|x| > t) = tail_probability.
+    double lo = 0.0, hi = 12.0;
+    for (int i = 0; i < 80; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (std::erfc(mid / std::sqrt(2.0)) > model.tail_probability ? lo : hi) = mid;
+    }
+    tail_threshold_ = model.tail_probability > 0.0 ? 0.5 * (lo + hi) : 1e9;
+  } else {
+    a_corr_ = std::sqrt((1.0 - model.static_share) * model.correlated_share);
+    a_white_ = std::sqrt((1.0 - model.static_share) * (1.0 - model.correlated_share));
+  }
   // Depth of every disparity step (one division per sample saved).
   if (model.disparity_subpixel > 0) {
     const double bfs = model.baseline * fx_ * model.disparity_subpixel;
@@ -72,7 +107,7 @@ Sensor::Sensor(const RenderedFrame& frame, const SceneSpec& scene, const SensorM
         if (!(zi > 0.0f) || frame.shadow(u, v) || zi < model.min_range || zi > model.max_range) continue;
         // Depth edge: a neighbour with no surface or a jump in depth.
         bool edge = false;
-        float nearer = 0.0f;
+        float nearer = 0.0f, across = 0.0f;  // the nearest surface in front; the surface farthest in depth
         const float jump = static_cast<float>(model.edge_jump + 0.01 * zi);
         for (int dv = -1; dv <= 1; ++dv) {
           for (int du = -1; du <= 1; ++du) {
@@ -81,6 +116,9 @@ Sensor::Sensor(const RenderedFrame& frame, const SceneSpec& scene, const SensorM
             const float zn = z(uu, vv);
             if (!(zn > 0.0f) || std::fabs(zn - zi) > jump) edge = true;
             if (zn > 0.0f && zi - zn > jump && (nearer == 0.0f || zn < nearer)) nearer = zn;
+            if (zn > 0.0f && std::fabs(zn - zi) > jump &&
+                (across == 0.0f || std::fabs(zn - zi) > std::fabs(across - zi)))
+              across = zn;
           }
         }
         const double c = std::clamp(static_cast<double>(frame.incidence(u, v)), 0.0, 1.0);
@@ -88,12 +126,22 @@ Sensor::Sensor(const RenderedFrame& frame, const SceneSpec& scene, const SensorM
         const double p_edge = edge ? model.edge_dropout : 0.0;
         const double keep = (1.0 - p_random) * (1.0 - p_edge) * (1.0 - p_graze) * (1.0 - frame.ir_dropout(u, v));
         const double sigma = axial_sigma(model, zi, std::acos(c));
-        const double offset = a_static * sigma * field.at(u, v);
         Pixel& px = pixels_[static_cast<std::size_t>(v) * width_ + u];
-        px.sigma = static_cast<float>(sigma);
-        px.base = static_cast<float>(zi + offset);
         px.drop = static_cast<float>(1.0 - keep);
-        px.bleed = nearer > 0.0f ? static_cast<float>(nearer + offset) : 0.0f;
+        if (kinect) {  // disparity steps: b·f·s / z
+          const double bfs = step_depth_[1];
+          const double offset = model.static_steps * field.at(u, v);
+          const double grazing = sigma / axial_sigma(model, zi, 0.0);  // noise grows at grazing angles
+          px.sigma = static_cast<float>(std::max(1e-6, model.dynamic_steps * grazing));
+          px.base = static_cast<float>(bfs / zi + offset);
+          px.bleed = nearer > 0.0f ? static_cast<float>(bfs / nearer + offset) : 0.0f;
+          px.other = across;
+        } else {
+          const double offset = a_static * sigma * field.at(u, v);
+          px.sigma = static_cast<float>(sigma);
+          px.base = static_cast<float>(zi + offset);
+          px.bleed = nearer > 0.0f ? static_cast<float>(nearer + offset) : 0.0f;
+        }
       }
     }
   });
@@ -111,17 +159,49 @@ Sensor::FrameKeys Sensor::keys(int b) const {
   k.bleed = hash_of(key_.seed, key_.sequence, key_.frame, detail::kStreamBleed, b);
   k.corr = std::make_unique<detail::SmoothField>(width_, height_, model_.correlated_cell);
   k.corr->generate(hash_of(key_.seed, key_.sequence, key_.frame, detail::kStreamCorrelated, b));
+  if (model_.profile == NoiseProfile::kKinect) {
+    k.tail = hash_of(key_.seed, key_.sequence, key_.frame, detail::kStreamFlying, b);
+    k.tail_field = std::make_unique<detail::SmoothField>(width_, height_, model_.tail_cell);
+    k.tail_field->generate(hash_of(key_.seed, key_.sequence, key_.frame, detail::kStreamTail, b));
+  }
   return k;
 }
 
-void Sensor::sample_row(int v, const FrameKeys& k, detail::SmoothRow& corr, float* dst) const {
+void Sensor::sample_row(int v, const FrameKeys& k, detail::SmoothRow& corr, detail::SmoothRow& tail, float* dst) const {
   corr.set(*k.corr, v);
+  const bool kinect = model_.profile == NoiseProfile::kKinect;
+  if (kinect) tail.set(*k.tail_field, v);
   const Pixel* src = pixels_.data() + static_cast<std::size_t>(v) * width_;
   const double min_mm = model_.min_range * 1000.0, max_mm = model_.max_range * 1000.0;
   const std::size_t row0 = static_cast<std::size_t>(v) * width_;
   const double bfs = step_depth_.empty() ? 0.0 : step_depth_[1];
   const double last_step = static_cast<double>(step_depth_.size());
+  auto one_kinect = [&](int u, float white, float draw) -> float {
+    const Pixel& px = src[u];
+    if (px.sigma == 0.0f || draw < px.drop) return 0.0f;
+    const std::size_t at = row0 + static_cast<std::size_t>(u);
+    double n = px.base;  // disparity [steps] with the pixel's fixed offset
+    if (px.bleed > 0.0f && unit(hash2(k.bleed, at)) < model_.edge_bleed) n = px.bleed;
+    n += px.sigma * (a_corr_ * corr.at(u) + a_white_ * white);
+    const double t = tail.at(u);  // jumps of whole steps, in blobs
+    if (t > tail_threshold_)
+      n += model_.tail_offset + model_.tail_gain * (t - tail_threshold_);
+    else if (t < -tail_threshold_)
+      n -= model_.tail_offset + model_.tail_gain * (-t - tail_threshold_);
+    const double steps = detail::round_positive(std::max(0.0, n));
+    if (steps < 1.0) return 0.0f;
+    double z = steps < last_step ? step_depth_[static_cast<std::size_t>(steps)] : bfs / steps;
+    if (px.other > 0.0f) {  // a flying pixel: mixed between the two sides of the edge
+      const std::uint64_t h = hash2(k.tail, at);
+      if (static_cast<double>(h >> 40) * 0x1.0p-24 < model_.flying_probability)
+        z += static_cast<double>(h & 0xffffffULL) * 0x1.0p-24 * (static_cast<double>(px.other) - z);
+    }
+    const double mm = detail::round_positive(z * 1000.0);
+    if (mm < min_mm || mm > max_mm) return 0.0f;
+    return static_cast<float>(mm * 0.001);
+  };
   auto one = [&](int u, float white, float draw) -> float {
+    if (kinect) return one_kinect(u, white, draw);
     const Pixel& px = src[u];
     if (px.sigma == 0.0f || draw < px.drop) return 0.0f;
     double depth = px.base;
@@ -160,7 +240,7 @@ Sensor::Burst Sensor::burst(int n, int min_defined) const {
   std::vector<FrameKeys> keys_of;
   for (int b = 0; b < n; ++b) keys_of.push_back(keys(b));
   tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), [&](const tbb::blocked_range<int>& rows) {
-    detail::SmoothRow corr;
+    detail::SmoothRow corr, tail;
     std::vector<float> samples(static_cast<std::size_t>(width_));
     std::vector<double> sum(static_cast<std::size_t>(width_));
     std::vector<int> count(static_cast<std::size_t>(width_));
@@ -169,7 +249,7 @@ Sensor::Burst Sensor::burst(int n, int min_defined) const {
       std::fill(count.begin(), count.end(), 0);
       for (int b = 0; b < n; ++b) {
         float* dst = b == 0 ? out.single.row(v) : samples.data();
-        sample_row(v, keys_of[static_cast<std::size_t>(b)], corr, dst);
+        sample_row(v, keys_of[static_cast<std::size_t>(b)], corr, tail, dst);
         for (int u = 0; u < width_; ++u) {  // in burst order, like BurstAverager
           if (dst[u] > 0.0f) {
             sum[static_cast<std::size_t>(u)] += detail::round_positive(static_cast<double>(dst[u]) * 1000.0);
@@ -199,8 +279,8 @@ void Sensor::frame(int b, DepthImage& out) const {
   if (!out.same_size(width_, height_)) out = DepthImage(width_, height_, 0.0f);
   const FrameKeys k = keys(b);
   tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), [&](const tbb::blocked_range<int>& rows) {
-    detail::SmoothRow corr;
-    for (int v = rows.begin(); v != rows.end(); ++v) sample_row(v, k, corr, out.row(v));
+    detail::SmoothRow corr, tail;
+    for (int v = rows.begin(); v != rows.end(); ++v) sample_row(v, k, corr, tail, out.row(v));
   });
 }
 

@@ -39,12 +39,12 @@ TEST(SynthSensor, AxialSigmaIsTheNguyenModel) {
     for (double th : {0.0, 0.3, 0.9}) EXPECT_NEAR(axial_sigma(m, z, th), nguyen_sigma(z, th), 1e-12);
 }
 
-// Measured over many pixels of a fronto-parallel wall, with quantization and dropouts off:
+// The gaussian profile, measured over many pixels of a fronto-parallel wall, with quantization and dropouts off:
 // the error of a single frame has standard deviation sigma_z, whatever the split of the
 // variance into static, smooth and white parts. Pixels 40 px apart and separate
 // sequences (the static part is fixed per sequence) give independent samples.
 void check_sigma(double z) {
-  SensorModel m;
+  SensorModel m = sensor_model(NoiseProfile::kGaussian);
   m.disparity_subpixel = 0;
   m.random_dropout = 0.0;
   const SceneSpec s = wall_scene(z);
