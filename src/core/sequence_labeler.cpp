@@ -58,6 +58,15 @@ SequenceStep SequenceLabeler::push(const SequenceFrame& frame, const EditHook& e
 
   if (memory_on) {
     adopt_new_owners(surface_, memory_, k == 1 ? nullptr : &previous, depth);
+    // An object found at a new place (Bump.Recover) is seen there now: its
+    // pixels take D_k as their owner surface, also where the new place
+    // overlaps the old one (the owner did not change there). Without this they
+    // would be "off their owner's surface" for the rest of the sequence.
+    for (const BumpedObject& b : out.counters.bumps) {
+      if (!b.accepted) continue;
+      for (std::size_t i = 0; i < memory_.size(); ++i)
+        if (memory_[i] == b.label) surface_[i] = depth[i];
+    }
     Emission e = emit_labels(memory_, depth, surface_, cfg, frame.camera);
     out.counters.off_surface_pixels = e.off_surface_pixels;
     out.labels = std::move(e.labels);

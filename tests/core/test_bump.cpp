@@ -8,6 +8,7 @@
 #include "gtbuild/bump.hpp"
 #include "gtbuild/clustering.hpp"
 #include "gtbuild/labeler.hpp"
+#include "gtbuild/sequence_labeler.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {
@@ -94,6 +95,44 @@ TEST(Bump, ShiftedBoxKeepsItsLabelAndItsOldPlaceIsBackgroundAgain) {
   EXPECT_EQ(count(r.s3, 0), 0);
   EXPECT_EQ(r.c3.bumps[0].moved_pixels, 900);
   EXPECT_EQ(r.c3.bumps[0].restored_background, 180);
+}
+
+TEST(Bump, ABumpedObjectKeepsItsPixelsInTheLabelMemory) {
+  // A box with a slanted top (4 mm deeper per column) shifted by 6 px: where
+  // its new place overlaps the old one its depth changed by 24 mm (beyond the
+  // noise), but the pixel's owner did not change. With GT.LabelMemory the box
+  // keeps all its pixels in frame 3 and in the frame after (its owner surface
+  // follows it), as in the report's rule with bump recovery.
+  auto box = [](DepthImage& d, int u0) {
+    for (int v = 40; v < 70; ++v)
+      for (int u = u0; u < u0 + 30; ++u) d(u, v) = kBox + 0.004f * static_cast<float>(u - u0);
+  };
+  const DepthImage f1 = flat(W, H, kSupport);
+  DepthImage f2 = f1, f3 = f1;
+  box(f2, 40);
+  box(f3, 46);
+  paint(f3, 110, 40, 140, 70, kNew);
+  const std::vector<DepthImage> frames{f1, f2, f3, f3};
+  MotionConfig motion;
+  motion.action = "ignore";
+  for (const bool memory : {true, false}) {
+    LabelConfig cfg = config(true);
+    cfg.label_memory = memory;
+    SequenceLabeler seq(cfg, motion);
+    std::vector<LabelImage> s;
+    std::vector<FrameCounters> c;
+    for (const DepthImage& d : frames) {
+      const ClusterMap m = pixel_clusters(d, cfg.max_dist);
+      SequenceStep step = seq.push({d, &m, small_camera()});
+      s.push_back(std::move(step.labels));
+      c.push_back(step.counters);
+    }
+    ASSERT_EQ(c[2].bumps.size(), 1u) << memory;
+    EXPECT_TRUE(c[2].bumps[0].accepted) << memory;
+    EXPECT_EQ(count_in(s[2], 2, 46, 40, 76, 70), 900) << memory;
+    EXPECT_EQ(count_in(s[3], 2, 46, 40, 76, 70), 900) << memory;
+    EXPECT_EQ(count(s[3], 3), 900) << memory;
+  }
 }
 
 TEST(Bump, ReportRuleGivesTheVacatedPixelsZeroAndTheMovedIntoPixelsToTheNewObject) {
