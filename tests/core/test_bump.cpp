@@ -98,14 +98,14 @@ TEST(Bump, ShiftedBoxKeepsItsLabelAndItsOldPlaceIsBackgroundAgain) {
 }
 
 TEST(Bump, ABumpedObjectKeepsItsPixelsInTheLabelMemory) {
-  // A box with a slanted top (4 mm deeper per column) shifted by 6 px: where
-  // its new place overlaps the old one its depth changed by 24 mm (beyond the
-  // noise), but the pixel's owner did not change. With GT.LabelMemory the box
+  // A box with a slanted top (4 mm nearer per column) shifted by 6 px: where
+  // its new place overlaps the old one its depth got 24 mm farther (beyond the
+  // noise, a disturbance, not a change), but the pixel's owner did not change. With GT.LabelMemory the box
   // keeps all its pixels in frame 3 and in the frame after (its owner surface
   // follows it), as in the report's rule with bump recovery.
   auto box = [](DepthImage& d, int u0) {
     for (int v = 40; v < 70; ++v)
-      for (int u = u0; u < u0 + 30; ++u) d(u, v) = kBox + 0.004f * static_cast<float>(u - u0);
+      for (int u = u0; u < u0 + 30; ++u) d(u, v) = kBox - 0.004f * static_cast<float>(u - u0);
   };
   const DepthImage f1 = flat(W, H, kSupport);
   DepthImage f2 = f1, f3 = f1;
