@@ -67,6 +67,7 @@ add_library(gtbuild_core STATIC
   src/core/clustering/roi.cpp
   src/core/normals.cpp
   src/core/noise.cpp
+  src/core/refine.cpp
   src/core/descriptor.cpp
   src/core/camera.cpp
   src/core/metrics.cpp

@@ -14,6 +14,7 @@
 #include "gtbuild/image_io.hpp"
 #include "gtbuild/labeler.hpp"
 #include "gtbuild/process.hpp"
+#include "gtbuild/refine.hpp"
 #include "pipeline/pipeline_internal.hpp"
 #include "test_support.hpp"
 
@@ -144,6 +145,19 @@ void BM_LabelStepPixel(benchmark::State& state) {
     benchmark::DoNotOptimize(label_step(prev, s.depth[4], s.depth[5], m, LabelConfig{}, MotionConfig{}, 6));
 }
 BENCHMARK(BM_LabelStepPixel)->Unit(benchmark::kMillisecond);
+
+void BM_RefineByColour(benchmark::State& state) {  // Refine.*: the outline band of the box placed in frame 5
+  const Scene& s = fixture().scene;
+  const LabelConfig cfg;
+  const Changes ch = detect_changes(s.depth[4], s.depth[5], cfg);
+  Mask changed(W, H, 0);
+  for (std::size_t i = 0; i < changed.size(); ++i) changed[i] = (ch.map[i] & kChanged) ? 1 : 0;
+  for (auto _ : state) {
+    Mask object = changed;
+    benchmark::DoNotOptimize(refine_by_colour(object, ch, {&s.rgb[4], &s.rgb[5]}, cfg.refine));
+  }
+}
+BENCHMARK(BM_RefineByColour)->Unit(benchmark::kMillisecond);
 
 void BM_EncodeLabelPng(benchmark::State& state) {
   LabelImage l(W, H, 1);

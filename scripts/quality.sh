@@ -37,6 +37,7 @@ for c in fresh2 gauss3; do
   build_eval "$c" default  # multimodal clusters
   build_eval "$c" report-rule --set GT.LabelMemory=false
   build_eval "$c" method-pixel --set Cluster.Method=pixel
+  build_eval "$c" no-refine --set Refine.Trim=false --set Refine.Extend=false
 done
 if [ "${FULL:-1}" = 1 ]; then
   build_eval fresh2 arp3d-tr4 --config configs/arp3d-tr4.json

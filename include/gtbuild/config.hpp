@@ -20,6 +20,19 @@ struct BumpConfig {
   double min_fit = 0.8;                ///< Bump.MinFit [fraction]: share of the moved object's visible points that must lie on the new surface
 };
 
+/// Refine.* items: the colour refinement of the new object's outline.
+struct RefineConfig {
+  bool trim = true;                ///< Refine.Trim: remove outline pixels of the new object whose colour did not change
+  bool extend = true;              ///< Refine.Extend: add neighbouring pixels whose chromaticity changed
+  int radius = 2;                  ///< Refine.Radius [px]: width of the band around the depth outline that is refined
+  double colour_threshold = 10.0;  ///< Refine.ColourThreshold [8-bit levels]: a colour changed when one channel
+                                   ///< differs by more than this between frames k-1 and k
+  double chroma_threshold = 0.03;  ///< Refine.ChromaThreshold [-]: extension needs this change of chromaticity
+                                   ///< (r, g, b)/(r + g + b) in one component (a shadow keeps it)
+  double max_changed_share = 0.2;  ///< Refine.MaxChangedShare [fraction]: above this share of unchanged comparable
+                                   ///< background pixels with changed colour (exposure, light) the frame is not refined
+};
+
 /// Algorithm 1 (SPEC §3): GT.* items of the technical report's Table 1 and ours.
 struct LabelConfig {
   double difference_threshold = 0.010;  ///< GT.DifferenceThreshold, τ_GT [m]: a depth decrease larger than this is a change
@@ -37,6 +50,7 @@ struct LabelConfig {
   double min_disturbed_area = 10.0;     ///< GT.MinDisturbedArea [cm²]: with GT.LabelMemory, a region of significant depth change (disturbed, or off its owner's surface) must cover this much surface (and n_cc px) to release or blank its pixels
   NoiseConfig noise;                    ///< Noise.*: the sensor noise model σ(z) (noise.hpp)
   BumpConfig bump;                      ///< Bump.*
+  RefineConfig refine;                  ///< Refine.*: the colour refinement of the new object's outline (refine.hpp)
 };
 
 /// Burst averaging: raw/<stem>/<n>.png -> filtered depth (SPEC §1).

@@ -12,6 +12,7 @@
 #include "gtbuild/components.hpp"
 #include "gtbuild/config.hpp"
 #include "gtbuild/image.hpp"
+#include "gtbuild/refine.hpp"
 
 namespace gtbuild {
 
@@ -145,6 +146,7 @@ struct FrameCounters {
   ComponentFilterResult cc;             ///< step 4
   ComponentFilterResult insignificant;  ///< step 4, GT.MinSignificance
   std::int64_t grown_pixels = 0;        ///< added by grow_object (GT.GrowThreshold)
+  RefineCounters refine;                ///< the colour refinement of the outline (Refine.*)
   std::vector<BumpedObject> bumps;      ///< earlier objects examined for a bump (Bump.Recover)
   std::int64_t object_pixels = 0;       ///< pixels labelled k in S_k before edits
   std::int64_t released_pixels = 0;     ///< GT.LabelMemory: owned pixels released by a real disturbance
@@ -167,11 +169,14 @@ struct LabelStep {
 /// `camera` gives the pixel's surface (GT.MinComponentArea) and the points of
 /// moved objects; `background_depth` is the background's last observed depth
 /// (update_background_depth; empty: vacated pixels stay 0); `surface` is each
-/// pixel's owner surface for GT.LabelMemory (empty: previous_depth).
+/// pixel's owner surface for GT.LabelMemory (empty: previous_depth);
+/// `colour` the rgb of frames k-1 and k for the outline's refinement (Refine.*;
+/// none: not refined).
 LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth, const DepthImage& depth,
                      const ClusterMap& clusters, const LabelConfig& label_config, const MotionConfig& motion_config,
                      std::uint16_t k, const CameraIntrinsics& camera = CameraIntrinsics::kinect_v1(),
-                     const DepthImage& background_depth = DepthImage(), const DepthImage& surface = DepthImage());
+                     const DepthImage& background_depth = DepthImage(), const DepthImage& surface = DepthImage(),
+                     const FrameColour& colour = FrameColour{});
 
 /// Pixel count per label value 0..max_label of `labels`.
 std::vector<std::int64_t> label_histogram(const LabelImage& labels, std::uint16_t max_label);

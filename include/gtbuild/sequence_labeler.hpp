@@ -27,6 +27,7 @@ struct SequenceFrame {
   const ClusterMap* clusters;      ///< the clustering of frame k's valid pixels (cluster_frame); required for k >= 2
   const CameraIntrinsics& camera;  ///< the sequence's intrinsics
   bool burst = false;              ///< D_k is a burst mean (filtered/, raw/): σ(z) is scaled by Noise.BurstScale
+  const RgbImage* rgb = nullptr;   ///< the colour of frame k registered to depth (null or empty: none; Refine.*)
 };
 
 /// Step 6: the frame's edits, applied to `memory` = M_k after the automatic
@@ -65,6 +66,7 @@ class SequenceLabeler {
   LastObservation last_;       ///< GT.FillDropouts: last defined depth (and label, memory off)
   DepthImage surface_;         ///< GT.LabelMemory: the owner surface of each pixel [m], 0 = unknown
   DepthImage background_;      ///< Bump.Recover: the background's last observed depth
+  RgbImage previous_rgb_;      ///< Refine.*: the colour of frame k-1 (empty: none)
 };
 
 }  // namespace gtbuild

@@ -194,6 +194,29 @@ std::vector<Item> items() {
         "Bump.MinFit", "fraction", 0.0, 1.0, true,
         "share of the moved object's visible points (not hidden by a nearer surface) that must lie on the new surface",
         [](Config& c) -> double& { return c.label.bump.min_fit; }));
+    t.push_back(boolean("Refine.Trim",
+                        "pixels of the new object within Refine.Radius of its outline whose colour did not change "
+                        "between frames k-1 and k leave it: background seen through the sensor's fattened depth edge "
+                        "(needs rgb; docs/labelling.md)",
+                        [](Config& c) -> bool& { return c.label.refine.trim; }));
+    t.push_back(boolean("Refine.Extend",
+                        "pixels within Refine.Radius of the new object whose colour changed in chromaticity (a cast "
+                        "shadow keeps it) and that did not get farther join it (needs rgb)",
+                        [](Config& c) -> bool& { return c.label.refine.extend; }));
+    t.push_back(integer("Refine.Radius", "px", 1, 16, "width of the band around the depth outline that is refined",
+                        [](Config& c) -> int& { return c.label.refine.radius; }));
+    t.push_back(number("Refine.ColourThreshold", "8-bit levels", 0.0, 255.0, false,
+                       "a pixel's colour changed when one of r, g, b differs by more than this between frames k-1 "
+                       "and k (above the rgb noise)",
+                       [](Config& c) -> double& { return c.label.refine.colour_threshold; }));
+    t.push_back(number("Refine.ChromaThreshold", "-", 0.0, 1.0, false,
+                       "Refine.Extend needs a change of chromaticity (r, g, b)/(r+g+b) larger than this in one "
+                       "component",
+                       [](Config& c) -> double& { return c.label.refine.chroma_threshold; }));
+    t.push_back(number("Refine.MaxChangedShare", "fraction", 0.0, 1.0, false,
+                       "a frame whose unchanged comparable pixels changed colour in more than this share "
+                       "(exposure, lighting) is not refined",
+                       [](Config& c) -> double& { return c.label.refine.max_changed_share; }));
     t.push_back(number("Filter.OutlierDistance", "m", 0.0, 10.0, true,
                        "burst filter: samples farther than this from the pixel's median are rejected",
                        [](Config& c) -> double& { return c.filter.outlier_distance; }));

@@ -305,7 +305,7 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
 LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth, const DepthImage& depth,
                      const ClusterMap& clusters, const LabelConfig& label_config, const MotionConfig& motion_config,
                      std::uint16_t k, const CameraIntrinsics& camera, const DepthImage& background_depth,
-                     const DepthImage& surface) {
+                     const DepthImage& surface, const FrameColour& colour) {
   if (k < 2) throw std::invalid_argument("label_step: frame index must be >= 2");
   require_same_size(previous_labels, depth, "label_step");
   LabelStep step;
@@ -328,6 +328,7 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
                                              label_config.min_component_area * 1e-4, depth, camera.fx, camera.fy);
   step.counters.insignificant = remove_insignificant_components(votes.object, cc, previous_depth, depth, label_config);
   step.counters.grown_pixels = grow_object(votes.object, step.changes, previous_depth, depth, label_config);
+  step.counters.refine = refine_by_colour(votes.object, step.changes, colour, label_config.refine);  // outline
   step.labels = previous_labels;  // step 5
   if (memory)
     update_memory(step.labels, votes.object, released, k);

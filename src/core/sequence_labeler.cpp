@@ -12,6 +12,7 @@ namespace gtbuild {
 SequenceLabeler::SequenceLabeler(const LabelConfig& label, const MotionConfig& motion)
     : label_(label), motion_(motion) {
   validate(label_.noise);
+  validate(label_.refine);
   if (motion_.action != "fail" && motion_.action != "warn" && motion_.action != "ignore")
     throw std::invalid_argument("Motion.Action must be fail, warn or ignore");
 }
@@ -40,8 +41,9 @@ SequenceStep SequenceLabeler::push(const SequenceFrame& frame, const EditHook& e
     // its last label); with the memory on they are the owners M_{k-1}.
     const LabelImage& base_labels = (fill && !memory_on) ? last_.labels : memory_;
     const DepthImage& base_depth = fill ? last_.depth : previous_depth_;
+    const FrameColour colour{&previous_rgb_, frame.rgb};
     LabelStep step = label_step(base_labels, base_depth, depth, *frame.clusters, cfg, motion_, k, frame.camera,
-                                background_, surface_);
+                                background_, surface_, colour);
     out.counters = std::move(step.counters);
     if (out.counters.motion.moved) {
       if (motion_.action == "fail") {
@@ -79,6 +81,14 @@ SequenceStep SequenceLabeler::push(const SequenceFrame& frame, const EditHook& e
     last_.update(memory_on ? memory_ : out.labels, depth);
   } else {
     previous_depth_ = depth;
+  }
+  // The colour of frame k for the refinement of frame k+1 (one copy per frame:
+  // the caller's image is not ours to keep).
+  if (label_.refine.trim || label_.refine.extend) {
+    if (frame.rgb && !frame.rgb->empty())
+      previous_rgb_ = *frame.rgb;
+    else
+      previous_rgb_ = RgbImage();
   }
   k_ = k;
   return out;

@@ -181,7 +181,7 @@ std::shared_ptr<LabelledFrame> SequenceWriter::label(const FrameInput& input) {
     edits_.apply(input.index, memory, edit_frame, rec);
   };
   const bool burst = frame.depth_source == "filtered" || frame.depth_source == "raw";
-  SequenceStep step = core_.push({frame.depth, clusters, result_.camera, burst}, edits);
+  SequenceStep step = core_.push({frame.depth, clusters, result_.camera, burst, &frame.rgb}, edits);
   rec.counters = std::move(step.counters);
   if (step.refused) throw InputError(frame_file(sequence_, input.index), rec.counters.motion.reason);
   if (!step.warning.empty()) result_.warnings.push_back("frame " + frame.stem + ": " + step.warning);

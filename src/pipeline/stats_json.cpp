@@ -54,6 +54,9 @@ json frame_json(const FrameRecord& f) {
   j["cc_removed_pixels"] = c.cc.removed_pixels;
   j["insignificant_removed_pixels"] = c.insignificant.removed_pixels;
   j["grown_pixels"] = c.grown_pixels;
+  j["refine_trimmed_pixels"] = c.refine.trimmed;
+  j["refine_extended_pixels"] = c.refine.extended;
+  if (!c.refine.skipped.empty()) j["refine_skipped"] = c.refine.skipped;
   j["released_pixels"] = c.released_pixels;
   j["off_surface_pixels"] = c.off_surface_pixels;
   j["object_pixels"] = placed_pixels(f);
@@ -240,6 +243,9 @@ SequenceResult parse_sequence_stats(const std::string& text, const std::string& 
       c.cc.removed_components = f.at("cc_removed_components").get<std::int32_t>();
       c.cc.removed_pixels = f.at("cc_removed_pixels").get<std::int64_t>();
       c.grown_pixels = f.value("grown_pixels", std::int64_t{0});
+      c.refine.trimmed = f.value("refine_trimmed_pixels", std::int64_t{0});
+      c.refine.extended = f.value("refine_extended_pixels", std::int64_t{0});
+      c.refine.skipped = f.value("refine_skipped", std::string());
       c.released_pixels = f.value("released_pixels", std::int64_t{0});
       c.off_surface_pixels = f.value("off_surface_pixels", std::int64_t{0});
       c.insignificant.removed_pixels = f.value("insignificant_removed_pixels", std::int64_t{0});

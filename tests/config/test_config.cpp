@@ -58,6 +58,8 @@ TEST(Config, Arp3dConfigHasTable1Values) {
   // The report's rules: none of gtbuild's extensions, its clustering method.
   EXPECT_FALSE(c.label.fill_dropouts);
   EXPECT_FALSE(c.label.bump.recover);
+  EXPECT_FALSE(c.label.refine.trim);
+  EXPECT_FALSE(c.label.refine.extend);
   EXPECT_DOUBLE_EQ(c.label.grow_threshold, 0.0);
   EXPECT_DOUBLE_EQ(c.label.min_significance, 0.0);
   EXPECT_DOUBLE_EQ(c.label.min_component_area, 0.0);
