@@ -13,6 +13,15 @@ clang_bin=$(readlink -f "${2:-build-asan/gtbuild}")
 for b in "$gcc_bin" "$clang_bin"; do
   [ -x "$b" ] || { echo "compiler-check.sh: no program $b (build it first)" >&2; exit 2; }
 done
+# The outputs name the program's version and commit: both programs must come
+# from the same tree state, or every report differs for that reason alone.
+gcc_version=$("$gcc_bin" --version | head -1)
+clang_version=$(ASAN_OPTIONS=detect_leaks=0 "$clang_bin" --version | head -1)
+if [ "$gcc_version" != "$clang_version" ]; then
+  echo "compiler-check.sh: the two programs were built from different sources ($gcc_bin: $gcc_version;" \
+    "$clang_bin: $clang_version): rebuild both" >&2
+  exit 2
+fi
 work=$(mktemp -d "${TMPDIR:-/tmp}/gtbuild-compiler-check.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
