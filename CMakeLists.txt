@@ -91,6 +91,7 @@ add_library(gtbuild_io STATIC
   src/io/dataset.cpp
   src/io/frame_loader.cpp
   src/io/lock.cpp
+  src/io/safe_paths.cpp
   src/io/edits_io.cpp
   src/io/ply_io.cpp
 )
@@ -102,6 +103,7 @@ gtbuild_set_warnings(gtbuild_io)
 add_library(gtbuild_pipeline STATIC
   src/pipeline/build.cpp
   src/pipeline/sequence_labeler.cpp
+  src/pipeline/staging.cpp
   src/pipeline/sweep.cpp
   src/pipeline/sweep_summary.cpp
   src/pipeline/overlay.cpp

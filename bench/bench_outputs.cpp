@@ -55,13 +55,15 @@ Frame& frame() {
 
 void BM_LabelsPng(benchmark::State& st) {
   Frame& f = frame();
-  for (auto _ : st) write_file_atomic(f.dir / "labels.png", encode_label_png(f.labels, 1));
+  for (auto _ : st) write_file_atomic(f.dir / "labels.png", encode_label_png(f.labels, 1), Sync::writeback);
 }
 BENCHMARK(BM_LabelsPng)->Unit(benchmark::kMillisecond);
 
 void BM_OverlayPng(benchmark::State& st) {
   Frame& f = frame();
-  for (auto _ : st) write_file_atomic(f.dir / "overlay.png", encode_picture_png(make_overlay(f.labels, f.rgb, f.depth), 1));
+  for (auto _ : st)
+    write_file_atomic(f.dir / "overlay.png", encode_picture_png(make_overlay(f.labels, f.rgb, f.depth), 1),
+                      Sync::writeback);
 }
 BENCHMARK(BM_OverlayPng)->Unit(benchmark::kMillisecond);
 

@@ -85,4 +85,5 @@ gtbuild_add_test_program(app LABEL integration
   LIBS gtbuild_pipeline gtbuild_synth gtbuild_fuzz_targets pcl_io opencv_core  # provenance: the versions linked
   DEPENDS gtbuild make_bad_corpus
   SLOW "Nightly.KilledBuilds*" "Methods/QualityFloor.*" "Sweep.EveryPointIsByteIdenticalToASeparateBuild"
-       "NightlyMerge.*" "SynthCorpus.GtbuildBuildsTheGeneratedCorpus" "Nightly.ShardArguments")
+       "NightlyMerge.*" "SynthCorpus.GtbuildBuildsTheGeneratedCorpus" "Nightly.ShardArguments"
+       "FaultCrash.AKillAtAnyCommitPoint*" "FaultCrash.RacingFullAndShardBuildsNeverCollide")

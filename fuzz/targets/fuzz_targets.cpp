@@ -77,7 +77,7 @@ const fs::path& scratch() {
 
 void write_bytes(const fs::path& file, const std::uint8_t* data, std::size_t size) {
   fs::create_directories(file.parent_path());
-  write_file_atomic(file, data, size);
+  write_file_atomic(file, data, size, Sync::writeback);  // scratch files: no fsync per input
 }
 
 // ------------------------------------------------------------------ edits
@@ -385,7 +385,7 @@ void fuzz_manifest(const std::uint8_t* data, std::size_t size) {
   // What a build writes back reads back to the same manifest.
   const std::string written = manifest_json(m);
   const fs::path again = scratch() / "manifest-again.json";
-  write_file_atomic(again, written);
+  write_file_atomic(again, written, Sync::writeback);
   try {
     require(manifest_json(load_manifest(again)) == written, "manifest round trip differs");
   } catch (const InputError& e) {

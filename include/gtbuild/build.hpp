@@ -84,6 +84,10 @@ struct Shard {
 struct BuildOptions {
   std::filesystem::path dataset;
   std::filesystem::path out;
+  /// OUT as the outputs name it (dataset_stats.json run.out, report/run.html)
+  /// when it is built elsewhere first (a sweep's point, in its staging
+  /// directory); empty: `out`.
+  std::filesystem::path out_name;
   Config config;
   std::optional<std::filesystem::path> edits_root;
   std::optional<std::filesystem::path>
@@ -108,13 +112,17 @@ struct BuildResult {
   int threads = 0;
   std::optional<EvalResult> quality;  ///< --reference: the evaluation (dataset_stats.json "quality", report)
   std::string quality_error;          ///< --reference: why the evaluation could not run (also in warnings)
+  std::string output_error;           ///< the output error that stopped the run (disk full); the run log's end says it
 
-  /// 0 when every sequence was built, 1 when some failed (or none was found).
+  /// 0 when every sequence was built, 1 when some failed (or none was found), 3 after an output error.
   int exit_code() const;
 };
 
 /// Run a whole build. Throws ConfigError for a bad configuration or output
 /// path and InputError when the dataset root cannot be read: before any work.
+/// Throws OutputError when an output cannot be written (disk full, I/O
+/// error): the run stops, the sequences completed so far are kept (and in the
+/// manifest), and no corpus file is replaced.
 BuildResult run_build(const BuildOptions& options);
 
 /// Merge the shards of OUT (OUT/shards/I-of-N, all N of them, same program and

@@ -20,7 +20,15 @@ struct CameraIntrinsics {
     return {static_cast<float>((u - cx) * z / fx), static_cast<float>((v - cy) * z / fy), z};
   }
 
-  /// Throws std::invalid_argument with the field's name if a value is not usable.
+  /// The accepted ranges (validate): fx, fy in [1, 10^6] px, cx, cy in
+  /// [-10^6, 10^6] px, depth_scale in (0, 1] m per unit.
+  static constexpr double kMinFocal = 1.0;
+  static constexpr double kMaxFocal = 1e6;
+  static constexpr double kMaxPrincipal = 1e6;
+  static constexpr double kMaxDepthScale = 1.0;
+
+  /// Throws std::invalid_argument with the field's name if a value is not
+  /// finite or outside its range.
   void validate() const;
 };
 

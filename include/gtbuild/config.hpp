@@ -40,6 +40,14 @@ struct FilterConfig {
   double min_valid_fraction = 0.5; ///< Filter.MinValidFraction [fraction]: fewer defined, non-outlier samples -> undefined pixel
 };
 
+/// Decoding the input images and clouds (the load stage): each file's header
+/// is read first, and one beyond these limits is refused before any memory is
+/// allocated for it (a 124 KB PNG can claim 8000 x 8000 pixels).
+struct InputConfig {
+  int max_pixels = 16777216;  ///< Input.MaxPixels [px]: largest width x height of a depth, colour or raw image (or points of a PCD cloud): 4096 x 4096
+  int max_image_mib = 64;     ///< Input.MaxImageMiB [MiB]: largest decoded image, width x height x channels x bytes per channel
+};
+
 /// VCCS supervoxels (Papon et al. 2013, pcl::SupervoxelClustering).
 struct VccsConfig {
   double voxel_resolution = 0.008;  ///< VCCS.VoxelResolution [m]: octree leaf size
@@ -106,6 +114,7 @@ struct OutputConfig {
 struct Config {
   LabelConfig label;
   FilterConfig filter;
+  InputConfig input;
   ClusterConfig cluster;
   MotionConfig motion;
   OutputConfig output;

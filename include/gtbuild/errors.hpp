@@ -26,4 +26,12 @@ class InputError : public std::runtime_error {
   std::string reason_;
 };
 
+/// An output cannot be written for a reason of the machine, not of the input
+/// (disk full, I/O error, a read-only or vanished output directory): the run
+/// stops without replacing anything that is complete (exit 3).
+class OutputError : public std::runtime_error {
+ public:
+  OutputError(const std::string& file, const std::string& reason) : std::runtime_error(file + ": " + reason) {}
+};
+
 }  // namespace gtbuild

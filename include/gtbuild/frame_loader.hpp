@@ -21,7 +21,10 @@ struct Frame {
   std::optional<CameraIntrinsics> fitted_camera;  ///< PCD form: intrinsics fitted to the cloud's points
 };
 
-/// Decode frame `index` of `sequence`. Throws InputError naming the file.
-Frame load_frame(const SequenceSource& sequence, std::size_t index, const FilterConfig& filter);
+/// Decode frame `index` of `sequence`, each image (and PCD cloud) within the
+/// limits of `input`, checked on its header before it is decoded. Throws
+/// InputError naming the file.
+Frame load_frame(const SequenceSource& sequence, std::size_t index, const FilterConfig& filter,
+                 const InputConfig& input = InputConfig{});
 
 }  // namespace gtbuild

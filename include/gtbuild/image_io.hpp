@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "gtbuild/config.hpp"
 #include "gtbuild/files.hpp"
 #include "gtbuild/image.hpp"
 
@@ -25,11 +26,16 @@ struct ImageHeader {
 /// Header of a PNG or JPEG in memory, without decoding. Throws InputError(file).
 ImageHeader read_image_header(const Bytes& bytes, const std::string& file);
 
-/// A 16-bit single-channel depth PNG -> metres (value × depth_scale; 0 stays undefined).
-DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::string& file);
+/// A 16-bit single-channel depth PNG -> metres (value × depth_scale; 0 stays
+/// undefined). With `limits`, an image beyond Input.MaxPixels or
+/// Input.MaxImageMiB is refused from its header, before anything is decoded
+/// (without: only the fixed limits above).
+DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::string& file,
+                            const InputConfig* limits = nullptr);
 
-/// An 8-bit colour PNG or JPEG (grey, RGB or RGBA) -> RGB.
-RgbImage decode_rgb(const Bytes& bytes, const std::string& file);
+/// An 8-bit colour PNG or JPEG (grey, RGB or RGBA) -> RGB. A JPEG without its
+/// end-of-image marker (cut short) is refused. `limits`: as for decode_depth_png.
+RgbImage decode_rgb(const Bytes& bytes, const std::string& file, const InputConfig* limits = nullptr);
 
 /// A 16-bit (or 8-bit) single-channel label PNG.
 LabelImage decode_label_png(const Bytes& bytes, const std::string& file);

@@ -65,11 +65,65 @@ void require_integer_range(const Json& doc) {
   throw Json::out_of_range::create(406, "number " + bad->dump() + " at " + at + " is out of range", nullptr);
 }
 
-/// Json::parse, then require_integer_range. Json is the caller's document
+/// The deepest nesting of arrays and objects in a JSON document gtbuild reads.
+/// nlohmann's parser is iterative, but copying, comparing, dumping and
+/// walking a document recurse once per level: 100,000 nested arrays in an
+/// edit file overflowed the stack (issue 24). No file gtbuild reads nests
+/// deeper than 4 levels.
+constexpr int kMaxJsonDepth = 512;
+
+/// A document nested deeper than kMaxJsonDepth. A nlohmann::json::exception,
+/// so that every reader that names nlohmann's errors names this one too.
+class JsonDepthError : public nlohmann::json::exception {
+ public:
+  explicit JsonDepthError(const std::string& what) : nlohmann::json::exception(0, what.c_str()) {}
+};
+
+/// Throws JsonDepthError ("nesting deeper than 512 levels at line L, column
+/// C") when arrays and objects nest deeper than `limit` anywhere in `text`:
+/// one pass over the bytes, before any document is built.
+inline void check_json_depth(const std::string& text, int limit = kMaxJsonDepth) {
+  int depth = 0;
+  bool in_string = false;
+  std::size_t line = 1, line_start = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > limit)
+        throw JsonDepthError("nesting deeper than " + std::to_string(limit) + " levels at line " +
+                             std::to_string(line) + ", column " + std::to_string(i - line_start + 1) +
+                             " (arrays and objects within each other)");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
+/// check_json_depth, then Json::parse: what every reader of a JSON file uses.
+template <class Json = nlohmann::json>
+Json parse_json(const std::string& text) {
+  check_json_depth(text);
+  return Json::parse(text);
+}
+
+/// parse_json, then require_integer_range. Json is the caller's document
 /// type: an ordered_json keeps the file's key order (coco.json is re-written).
 template <class Json = nlohmann::json>
 Json parse_checked_json(const std::string& text) {
-  Json doc = Json::parse(text);
+  Json doc = parse_json<Json>(text);
   require_integer_range(doc);
   return doc;
 }

@@ -15,13 +15,14 @@ struct PcdFrame {
   std::optional<CameraIntrinsics> fitted;  ///< least-squares pinhole fit of x/z, y/z to (u, v)
 };
 
-/// Read an organized PointXYZ / PointXYZRGB(A) cloud. Throws InputError(file).
-PcdFrame read_organized_pcd(const std::filesystem::path& file);
+/// Read an organized PointXYZ / PointXYZRGB(A) cloud of at most `max_points`
+/// points (Input.MaxPixels; checked on the header). Throws InputError(file).
+PcdFrame read_organized_pcd(const std::filesystem::path& file, long long max_points = 64LL * 1024 * 1024);
 
 /// Write an organized PointXYZRGBL cloud (binary compressed PCD, PCL's writer):
 /// `depth` back-projected with `camera`, colour from `rgb` (grey 128 when
 /// empty), label from `labels` (0 when empty); undefined points are NaN.
-/// Atomic (temporary file + rename). Throws std::runtime_error naming the file.
+/// Atomic (temporary file + rename). Throws OutputError naming the file.
 void write_labelled_pcd(const std::filesystem::path& file, const DepthImage& depth, const RgbImage& rgb,
                         const LabelImage& labels, const CameraIntrinsics& camera);
 

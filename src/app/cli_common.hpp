@@ -17,6 +17,7 @@ constexpr int kExitOk = 0;        ///< everything done
 constexpr int kExitFailures = 1;  ///< some sequences (or items) failed; the rest was done
 constexpr int kExitUsage = 2;     ///< bad command line, configuration or input path: nothing done
 constexpr int kExitInternal = 3;  ///< a bug: please report
+constexpr int kExitIo = 3;        ///< the machine: an output could not be written (disk full, I/O error)
 constexpr int kExitLocked = 4;    ///< another gtbuild is building into the same output directory
 
 /// A registered subcommand: its CLI11 app and what runs when it was chosen.

@@ -18,6 +18,8 @@ Command add_config_command(CLI::App& app, GlobalArgs&) {
   cmd->add_flag("--list", args->list, "list every item with type, unit, range and meaning");
   cmd->add_flag("--markdown", args->markdown, "the item list as a Markdown table (docs/configuration.md)");
   return {cmd, [args]() -> int {
+            // --config and --set are checked whatever is printed: a bad value is exit 2 also with --list.
+            const Config config = args->config.load();
             if (args->markdown) {
               const Config defaults;
               std::printf("| item | type | unit | range | default | meaning |\n|---|---|---|---|---|---|\n");
@@ -38,7 +40,7 @@ Command add_config_command(CLI::App& app, GlobalArgs&) {
                             it.range.c_str(), it.description.c_str());
               return kExitOk;
             }
-            std::printf("%s\n", config_to_json(args->config.load()).c_str());
+            std::printf("%s\n", config_to_json(config).c_str());
             return kExitOk;
           }};
 }

@@ -1,20 +1,44 @@
 // gtbuild eval --reference REFDIR --labels OUTDIR [--json FILE] [--max-dist D] [--worst N]
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "cli_common.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/evaluate.hpp"
 #include "gtbuild/files.hpp"
+#include "gtbuild/safe_paths.hpp"
 
 namespace gtbuild::cli {
 
 namespace {
 struct EvalArgs {
   std::string reference, labels, json;
-  double max_dist = 0.0;
-  std::size_t worst = 10;
+  std::string max_dist, worst = "10";  // checked here: CLI11's range checks print a 309-digit bound
   CLI::Option* max_dist_option = nullptr;
 };
+
+/// --max-dist: a finite number of metres > 0.
+double parse_max_dist(const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+    throw ConfigError("--max-dist " + text + ": must be a finite number of metres > 0");
+  if (!(v > 0.0)) throw ConfigError("--max-dist " + text + ": must be > 0 (metres)");
+  return v;
+}
+
+/// --worst: an integer 0..1000000.
+std::size_t parse_worst(const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno == ERANGE || v < 0 || v > 1000000)
+    throw ConfigError("--worst " + text + ": must be an integer from 0 to 1000000 (frames to list)");
+  return static_cast<std::size_t>(v);
+}
 }  // namespace
 
 Command add_eval_command(CLI::App& app, GlobalArgs& global) {
@@ -25,27 +49,28 @@ Command add_eval_command(CLI::App& app, GlobalArgs& global) {
       ->required();
   cmd->add_option("--labels", args->labels, "output directory of gtbuild build (<sequence>/labels/<stem>.png)")
       ->required();
-  cmd->add_option("--json", args->json, "write every figure to this JSON file (atomically)");
+  cmd->add_option("--json", args->json,
+                  "write every figure to this JSON file (a regular file, replaced atomically; - for stdout)");
   args->max_dist_option =
       cmd->add_option("--max-dist", args->max_dist,
-                      "d_max [m] applied to the reference's true depth (default: GT.MaxDist of the build)")
-          ->check(CLI::PositiveNumber);
-  cmd->add_option("--worst", args->worst, "how many worst frames to list (default 10)")->check(CLI::NonNegativeNumber);
+                      "d_max [m] applied to the reference's true depth (default: GT.MaxDist of the build)");
+  cmd->add_option("--worst", args->worst, "how many worst frames to list (default 10)");
   return {cmd, [args, &global]() -> int {
             EvalOptions o;
             o.reference = args->reference;
             o.labels = args->labels;
-            if (args->max_dist_option->count() > 0) o.max_dist = args->max_dist;
+            if (args->max_dist_option->count() > 0) o.max_dist = parse_max_dist(args->max_dist);
+            const std::size_t worst = parse_worst(args->worst);
+            // The JSON file is an output: never inside the reference (an input), checked before any work.
+            if (!args->json.empty() && args->json != "-" && lies_within(resolved(args->json), resolved(o.reference)))
+              throw ConfigError("--json " + args->json + ": inside the reference " + args->reference +
+                                " (an input: write the figures elsewhere)");
+            if (!args->json.empty()) check_output_file("--json", args->json);
             const EvalResult r = run_eval(o);
-            std::fputs(eval_table(r, args->worst).c_str(), stdout);
+            // With --json -, the figures go to stdout instead of the table.
+            if (args->json != "-") std::fputs(eval_table(r, worst).c_str(), stdout);
             std::fflush(stdout);
-            if (!args->json.empty()) {
-              try {
-                write_file_atomic(args->json, eval_json(r, args->worst));
-              } catch (const std::runtime_error& e) {
-                throw ConfigError(std::string("--json: ") + e.what());
-              }
-            }
+            if (!args->json.empty()) write_output_file("--json", args->json, eval_json(r, worst));
             for (const auto& w : r.warnings) std::fprintf(stderr, "gtbuild: warning: %s\n", w.c_str());
             for (const auto& f : r.failures)
               std::fprintf(stderr, "gtbuild: error: %s: %s\n", f.id.c_str(), f.message.c_str());

@@ -55,7 +55,10 @@ Command add_synth_command(CLI::App& app, GlobalArgs& global) {
       ->capture_default_str();
   cmd->add_option("--width", args->config.width, "image width [px]")->capture_default_str();
   cmd->add_option("--height", args->config.height, "image height [px]")->capture_default_str();
-  return {cmd, [args, &global]() -> int {
+  return {cmd, [args, seqs, &global]() -> int {
+            // 0 means "from --images" inside SynthConfig: given on the command line it is an error.
+            if (seqs->count() > 0 && args->config.sequences < 1)
+              throw ConfigError("synth: --sequences must be >= 1, got " + std::to_string(args->config.sequences));
             parse_objects(args->objects, args->config);
             const synth::CorpusSummary s = synth::write_corpus(args->config, args->out, args->reference);
             if (!global.quiet)

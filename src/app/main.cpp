@@ -81,6 +81,13 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::fprintf(stderr, "gtbuild: error: %s\n", e.what());
     return kExitUsage;
+  } catch (const OutputError& e) {
+    // The machine, not the input (disk full, I/O error): nothing complete was replaced.
+    std::fprintf(stderr,
+                 "gtbuild: error: %s (the run stopped; what was complete before is kept: fix the cause and run "
+                 "again)\n",
+                 e.what());
+    return kExitIo;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gtbuild: internal error: %s\n", e.what());
     return kExitInternal;

@@ -1,4 +1,5 @@
 #include "gtbuild/config_io.hpp"
+#include "gtbuild/json_checks.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -168,6 +169,14 @@ std::vector<Item> items() {
     t.push_back(number("Filter.MinValidFraction", "fraction", 0.0, 1.0, true,
                        "burst filter: a pixel needs at least this share of the burst defined (after outliers)",
                        [](Config& c) -> double& { return c.filter.min_valid_fraction; }));
+    t.push_back(integer("Input.MaxPixels", "px", 1, 67108864,
+                        "largest width x height of an input image (or points of a PCD cloud), checked on its header "
+                        "before it is decoded",
+                        [](Config& c) -> int& { return c.input.max_pixels; }));
+    t.push_back(integer("Input.MaxImageMiB", "MiB", 1, 1024,
+                        "largest decoded input image: width x height x channels x bytes per channel, checked on its "
+                        "header before it is decoded",
+                        [](Config& c) -> int& { return c.input.max_image_mib; }));
     t.push_back(choice("Cluster.Method", clustering_methods(), "over-segmentation used by the cluster vote",
                        [](Config& c) -> std::string& { return c.cluster.method; }));
     t.push_back(number("Cluster.MaxDepth", "m", 0.0, 100.0, false,
@@ -309,7 +318,7 @@ std::vector<ConfigItemInfo> config_items() {
 void apply_config_json(Config& config, const std::string& text, const std::string& source) {
   json doc;
   try {
-    doc = json::parse(text);
+    doc = parse_json<json>(text);
   } catch (const json::parse_error& e) {
     // e.byte is 1-based position of the offending character.
     throw ConfigError(source + ": invalid JSON at " + text_location(text, e.byte > 0 ? e.byte - 1 : 0) + ": " +
@@ -347,7 +356,7 @@ void set_config_item(Config& config, const std::string& item, const std::string&
     v = value;  // bare words: --set Cluster.Method=vccs
   } else {
     try {
-      v = json::parse(value);
+      v = parse_json<json>(value);
     } catch (const json::exception&) {  // parse_error, or out_of_range for 1e999
       fail(item, "cannot read '" + value + "' as " + it.info.type);
     }

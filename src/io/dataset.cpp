@@ -1,4 +1,5 @@
 #include "gtbuild/dataset.hpp"
+#include "gtbuild/json_checks.hpp"
 
 #include <sys/stat.h>
 
@@ -11,6 +12,7 @@
 #include "gtbuild/config_io.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/files.hpp"
+#include "gtbuild/safe_paths.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;
@@ -134,6 +136,7 @@ class Walker {
     for (const auto& x : options.exclude) {
       struct stat st {};
       if (::stat(x.c_str(), &st) == 0) excluded_.insert({st.st_dev, st.st_ino});
+      excluded_paths_.push_back(resolved(x));
     }
   }
 
@@ -145,6 +148,16 @@ class Walker {
     }
     const std::pair<dev_t, ino_t> key{st.st_dev, st.st_ino};
     if (excluded_.count(key)) return;
+    // A symbolic link into the output tree: its files are outputs, never recordings.
+    if (!excluded_paths_.empty()) {
+      const fs::path real = resolved(dir);
+      for (const fs::path& x : excluded_paths_)
+        if (lies_within(real, x)) {
+          result.warnings.push_back(dir.string() + ": leads into the output directory " + x.string() +
+                                    " (a symbolic link?), skipped");
+          return;
+        }
+    }
     if (!visited_.insert(key).second) {
       result.warnings.push_back(dir.string() + ": directory already visited (symbolic link loop?), skipped");
       return;
@@ -232,7 +245,9 @@ class Walker {
     std::map<std::string, fs::path> filtered, rgb;
     std::map<std::string, std::vector<fs::path>> raw;
     const bool has_filtered = fs::is_directory(s.dir / "filtered", ec);
-    const bool has_raw = !has_filtered && fs::is_directory(s.dir / "raw", ec);
+    // raw/ must cover every frame also beside filtered/ (which is then used): an
+    // incomplete raw/ is a damaged recording either way (SPEC §1, README).
+    const bool has_raw = fs::is_directory(s.dir / "raw", ec);
     const bool has_rgb = fs::is_directory(s.dir / "rgb", ec);
     if (has_filtered) filtered = files_by_stem(s.dir / "filtered", {".png"}, "filtered");
     if (has_rgb) rgb = files_by_stem(s.dir / "rgb", {".png", ".jpg", ".jpeg"}, "rgb");
@@ -265,10 +280,11 @@ class Walker {
         if (it == filtered.end())
           throw InputError((s.dir / "filtered" / (stem + ".png")).string(), "missing (filtered/ lacks this frame)");
         f.filtered = it->second;
-      } else if (has_raw) {
+      }
+      if (has_raw) {
         auto it = raw.find(stem);
         if (it == raw.end()) throw InputError((s.dir / "raw" / stem).string(), "missing burst (raw/ lacks this frame)");
-        f.raw = it->second;
+        if (!has_filtered) f.raw = it->second;
       }
       if (has_rgb) {
         auto it = rgb.find(stem);
@@ -294,6 +310,7 @@ class Walker {
   const DiscoveryOptions& options_;
   std::set<std::pair<dev_t, ino_t>> visited_;
   std::set<std::pair<dev_t, ino_t>> excluded_;
+  std::vector<fs::path> excluded_paths_;  ///< resolved
 };
 
 }  // namespace
@@ -301,7 +318,7 @@ class Walker {
 CameraIntrinsics parse_camera_json(const std::string& text, const std::string& file) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
+    j = parse_json(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(file, "invalid JSON at " + text_location(text, e.byte > 0 ? e.byte - 1 : 0));
   } catch (const nlohmann::json::exception& e) {  // a number too large for a double (1e999): out_of_range.406

@@ -1,4 +1,5 @@
 #include "gtbuild/edits_io.hpp"
+#include "gtbuild/json_checks.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -271,7 +272,7 @@ EditFile parse_edit_file(const std::string& text, const std::string& file, std::
   out.file = file;
   json doc;
   try {
-    doc = json::parse(text);
+    doc = parse_json<json>(text);
   } catch (const json::parse_error& e) {
     // nlohmann's text repeats the position: keep only its reason.
     std::string why = e.what();

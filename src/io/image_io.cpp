@@ -93,8 +93,48 @@ void check_dimensions(const ImageHeader& h, const std::string& file) {
                                " pixels exceeds the limit of " + std::to_string(kMaxImageSide) + " per side");
 }
 
-cv::Mat decode(const Bytes& bytes, const std::string& file, const ImageHeader& h) {
+/// The budget of `limits` (Input.MaxPixels, Input.MaxImageMiB), from the header alone.
+void check_budget(const ImageHeader& h, const std::string& file, const InputConfig* limits) {
+  if (!limits) return;
+  const long long pixels = static_cast<long long>(h.width) * h.height;
+  const std::string size = std::to_string(h.width) + "x" + std::to_string(h.height);
+  if (pixels > limits->max_pixels)
+    throw InputError(file, "image of " + size + " = " + std::to_string(pixels) + " pixels exceeds Input.MaxPixels = " +
+                               std::to_string(limits->max_pixels) + " (refused before decoding; raise it with --set)");
+  const long long bytes = pixels * h.channels * ((h.bit_depth + 7) / 8);
+  if (bytes > (static_cast<long long>(limits->max_image_mib) << 20))
+    throw InputError(file, "decoding the " + size + " image takes " + std::to_string((bytes + (1 << 20) - 1) >> 20) +
+                               " MiB (" + std::to_string(h.channels) + " channels of " + std::to_string(h.bit_depth) +
+                               " bits), more than Input.MaxImageMiB = " + std::to_string(limits->max_image_mib) +
+                               " (refused before decoding)");
+}
+
+/// Whether the JPEG in `b` has its end-of-image marker after its first scan:
+/// a file cut short has none (libjpeg decodes it anyway, filling the rest grey).
+bool jpeg_complete(const Bytes& b) {
+  std::size_t i = 2;
+  while (i + 4 <= b.size()) {
+    if (b[i] != 0xFF) return false;
+    const std::uint8_t m = b[i + 1];
+    if (m == 0xFF || m == 0xD8 || (m >= 0xD0 && m <= 0xD7) || m == 0x01) {
+      i += m == 0xFF ? 1 : 2;
+      continue;
+    }
+    if (m == 0xD9) return false;  // end of image before any scan
+    if (m == 0xDA) break;         // start of scan: entropy-coded data follows
+    i += 2 + be16(b.data() + i + 2);
+  }
+  // In entropy-coded data an 0xFF is followed by 0x00 or a restart marker: FF D9 is the end marker.
+  for (std::size_t k = i; k + 1 < b.size(); ++k)
+    if (b[k] == 0xFF && b[k + 1] == 0xD9) return true;
+  return false;
+}
+
+cv::Mat decode(const Bytes& bytes, const std::string& file, const ImageHeader& h, const InputConfig* limits = nullptr) {
   check_dimensions(h, file);
+  check_budget(h, file, limits);
+  if (h.format == "jpeg" && !jpeg_complete(bytes))
+    throw InputError(file, "truncated JPEG: no end-of-image marker after the image data (copy the file again)");
   cv::Mat out;
   try {
     const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<std::uint8_t*>(bytes.data()));
@@ -117,13 +157,14 @@ ImageHeader read_image_header(const Bytes& b, const std::string& file) {
   throw InputError(file, "not a PNG or JPEG file");
 }
 
-DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::string& file) {
+DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::string& file,
+                            const InputConfig* limits) {
   const ImageHeader h = read_image_header(bytes, file);
   if (h.format != "png") throw InputError(file, "depth must be a PNG, got " + h.format);
   if (h.channels != 1)
     throw InputError(file, "depth must have one channel, got " + std::to_string(h.channels) + " channels");
   if (h.bit_depth != 16) throw InputError(file, "depth must be 16-bit, got " + std::to_string(h.bit_depth) + "-bit");
-  const cv::Mat m = decode(bytes, file, h);
+  const cv::Mat m = decode(bytes, file, h, limits);
   if (m.type() != CV_16UC1) throw InputError(file, "depth did not decode to 16-bit single channel");
   DepthImage d(m.cols, m.rows, 0.0f);
   for (int v = 0; v < m.rows; ++v) {
@@ -134,11 +175,11 @@ DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::s
   return d;
 }
 
-RgbImage decode_rgb(const Bytes& bytes, const std::string& file) {
+RgbImage decode_rgb(const Bytes& bytes, const std::string& file, const InputConfig* limits) {
   const ImageHeader h = read_image_header(bytes, file);
   if (h.bit_depth != 8)
     throw InputError(file, "colour image must be 8-bit, got " + std::to_string(h.bit_depth) + "-bit");
-  const cv::Mat m = decode(bytes, file, h);
+  const cv::Mat m = decode(bytes, file, h, limits);
   if (m.depth() != CV_8U) throw InputError(file, "colour image must be 8-bit");
   RgbImage out(m.cols, m.rows);
   const int ch = m.channels();

@@ -24,17 +24,44 @@ std::string read_all(int fd) {
 }
 }  // namespace
 
-OutputLock::OutputLock(const std::filesystem::path& dir, const std::string& name) : file_(dir / name) {
+namespace {
+/// Who holds the writer lock of `dir` when it is taken by shards: "shard I-of-N (record)", ...
+std::string shard_holders(const std::filesystem::path& dir) {
+  std::string out;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    const std::string prefix = ".gtbuild.shard-", suffix = ".lock";
+    if (n.size() <= prefix.size() + suffix.size() || n.rfind(prefix, 0) != 0 ||
+        n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
+    const LockState st = probe_lock(dir, n);
+    if (!st.held) continue;
+    out += std::string(out.empty() ? "" : ", ") + "shard " +
+           n.substr(prefix.size(), n.size() - prefix.size() - suffix.size()) + ": " +
+           (st.record.empty() ? std::string("unknown holder") : st.record);
+  }
+  return out;
+}
+}  // namespace
+
+OutputLock::OutputLock(const std::filesystem::path& dir, const std::string& name, bool shared) : file_(dir / name) {
   fd_ = ::open(file_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   // The output directory exists but is not writable: a wrong --out, not a bug (exit 2).
   if (fd_ < 0) throw ConfigError(file_.string() + ": cannot create lock file: " + std::strerror(errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const std::string holder = read_all(fd_);
+  if (::flock(fd_, (shared ? LOCK_SH : LOCK_EX) | LOCK_NB) != 0) {
+    std::string holder = read_all(fd_);
     ::close(fd_);
     fd_ = -1;
+    // An exclusive lock fails while shards hold it shared: they are the holders, not the record.
+    if (!shared) {
+      const std::string shards = shard_holders(dir);
+      if (!shards.empty()) holder = shards;
+    }
     throw LockedError(file_.parent_path().string() + " is being built by another gtbuild (" +
                       (holder.empty() ? std::string("unknown holder") : holder) + "; lock " + file_.string() + ")");
   }
+  if (shared) return;  // the record belongs to the exclusive holders
   previous_holder_ = read_all(fd_);
   char host[256] = "unknown";
   ::gethostname(host, sizeof host - 1);
@@ -48,6 +75,12 @@ OutputLock::OutputLock(const std::filesystem::path& dir, const std::string& name
     // The lock itself holds; only the holder's record is missing.
   }
 }
+
+WriterLock::WriterLock(const std::filesystem::path& out) : main_(std::make_unique<OutputLock>(out, kWriterLockName)) {}
+
+WriterLock::WriterLock(const std::filesystem::path& out, const std::string& shard)
+    : main_(std::make_unique<OutputLock>(out, kWriterLockName, true)),
+      shard_(std::make_unique<OutputLock>(out, shard_lock_name(shard))) {}
 
 LockState probe_lock(const std::filesystem::path& dir, const std::string& name) {
   LockState state;

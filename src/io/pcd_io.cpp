@@ -9,6 +9,8 @@
 
 #include "gtbuild/pcd_io.hpp"
 
+#include "gtbuild/errors.hpp"
+
 namespace gtbuild {
 
 void write_labelled_pcd(const std::filesystem::path& file, const DepthImage& depth, const RgbImage& rgb,
@@ -42,10 +44,13 @@ void write_labelled_pcd(const std::filesystem::path& file, const DepthImage& dep
   std::filesystem::create_directories(file.parent_path(), ec);
   const std::filesystem::path tmp = file.parent_path() / (".tmp." + file.filename().string());
   pcl::PCDWriter writer;
-  if (writer.writeBinaryCompressed(tmp.string(), cloud) != 0)
-    throw std::runtime_error(file.string() + ": cannot write PCD");
+  // PCL reports no reason: a write that fails here is the machine's (disk full).
+  if (writer.writeBinaryCompressed(tmp.string(), cloud) != 0) {
+    std::filesystem::remove(tmp, ec);
+    throw OutputError(file.string(), "cannot write PCD");
+  }
   std::filesystem::rename(tmp, file, ec);
-  if (ec) throw std::runtime_error(file.string() + ": cannot rename into place: " + ec.message());
+  if (ec) throw OutputError(file.string(), "cannot rename into place: " + ec.message());
 }
 
 void quiet_pcl_console() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }

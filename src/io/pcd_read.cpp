@@ -430,12 +430,21 @@ std::optional<CameraIntrinsics> fit_intrinsics(const FieldView& x, const FieldVi
   c.cy = -sv[1] * c.fy;
   c.depth_scale = 0.001;
   if (!std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) || !std::isfinite(c.cy)) return std::nullopt;
+  try {
+    c.validate();  // a fit outside the ranges of camera.json (degenerate points): none
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
   return c;
 }
 
 /// The frame of the PCD file `name`, read from its start in `in`.
-PcdFrame read_pcd(std::istream& in, const std::string& name, std::uintmax_t file_size) {
+PcdFrame read_pcd(std::istream& in, const std::string& name, std::uintmax_t file_size, long long max_points) {
   const PcdHeader h = read_header(in, name, file_size);
+  if (static_cast<long long>(h.points) > max_points)
+    throw InputError(name, "PCD cloud of " + std::to_string(h.width) + "x" + std::to_string(h.height) + " = " +
+                               std::to_string(h.points) + " points exceeds Input.MaxPixels = " +
+                               std::to_string(max_points) + " (refused before its data is read)");
 
   std::vector<unsigned char> body;
   switch (h.data) {
@@ -486,7 +495,7 @@ PcdFrame read_pcd(std::istream& in, const std::string& name, std::uintmax_t file
 
 }  // namespace
 
-PcdFrame read_organized_pcd(const std::filesystem::path& file) {
+PcdFrame read_organized_pcd(const std::filesystem::path& file, long long max_points) {
   const std::string name = file.string();
   std::error_code ec;
   // A FIFO would block the open (the dataset's listing refuses them; this is a file replaced since).
@@ -498,7 +507,7 @@ PcdFrame read_organized_pcd(const std::filesystem::path& file) {
   const std::uintmax_t file_size = std::filesystem::file_size(file, ec);
   if (ec) throw InputError(name, "cannot stat PCD file: " + ec.message());
   try {
-    return read_pcd(in, name, file_size);
+    return read_pcd(in, name, file_size, max_points);
   } catch (const std::bad_alloc&) {  // the limits keep a frame below about 1 GiB; on a small machine even that can fail
     throw InputError(name, "not enough memory to read the PCD data");
   }

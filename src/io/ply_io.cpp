@@ -124,7 +124,8 @@ Bytes encode_ply(const LabelledMesh& mesh) {
 
 void write_labelled_ply(const std::filesystem::path& file, const DepthImage& depth, const RgbImage& rgb,
                         const LabelImage& labels, const CameraIntrinsics& camera, double max_depth_jump) {
-  write_file_atomic(file, encode_ply(mesh_from_depth(depth, rgb, labels, camera, max_depth_jump)));
+  // Inside a sequence's staging directory, made durable with it (sync_tree).
+  write_file_atomic(file, encode_ply(mesh_from_depth(depth, rgb, labels, camera, max_depth_jump)), Sync::writeback);
 }
 
 }  // namespace gtbuild

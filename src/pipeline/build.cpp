@@ -25,6 +25,7 @@
 #include "gtbuild/pcd_io.hpp"
 #include "gtbuild/ply_io.hpp"
 #include "gtbuild/report.hpp"
+#include "gtbuild/safe_paths.hpp"
 #include "pipeline_internal.hpp"
 
 namespace gtbuild {
@@ -39,7 +40,10 @@ StageTimes& StageTimes::operator+=(const StageTimes& o) {
   return *this;
 }
 
-int BuildResult::exit_code() const { return (failures.empty() && !sequences.empty()) ? 0 : 1; }
+int BuildResult::exit_code() const {
+  if (!output_error.empty()) return 3;
+  return (failures.empty() && !sequences.empty()) ? 0 : 1;
+}
 
 std::string manifest_key_prefix(const Config& config) {
   const Provenance p = provenance();
@@ -105,7 +109,7 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                 [&](std::shared_ptr<FrameInput> w) {
                   failure.run(w->index, [&] {
                     auto t0 = Clock::now();
-                    auto frame = std::make_shared<Frame>(load_frame(sequence, w->index, config.filter));
+                    auto frame = std::make_shared<Frame>(load_frame(sequence, w->index, config.filter, config.input));
                     const double t_load = seconds_since(t0);
                     t0 = Clock::now();
                     // Frame 1 needs no clustering, unless its edits address clusters.
@@ -141,6 +145,8 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
                 }));
     failure.rethrow();
     labeler->finish();
+  } catch (const OutputError&) {
+    throw;  // the machine, not the sequence: the run stops (its staging directory goes with the labeler)
   } catch (const std::exception& e) {
     result.ok = false;
     result.error = sequence_failure_message(sequence, e);
@@ -153,27 +159,6 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
 }
 
 namespace {
-
-/// A sequence's output directory after a run that was killed: restore the
-/// previous complete output if only it survived, drop half-built staging dirs.
-void recover_output_dir(const fs::path& out_dir) {
-  std::error_code ec;
-  const fs::path parent = out_dir.parent_path();
-  if (!fs::is_directory(parent, ec)) return;
-  const std::string staging = "." + out_dir.filename().string() + ".staging.";
-  const std::string old = "." + out_dir.filename().string() + ".old.";
-  for (const auto& e : fs::directory_iterator(parent, ec)) {
-    const std::string n = e.path().filename().string();
-    if (n.rfind(staging, 0) == 0) {
-      fs::remove_all(e.path(), ec);
-    } else if (n.rfind(old, 0) == 0) {
-      if (!fs::exists(out_dir, ec))
-        fs::rename(e.path(), out_dir, ec);  // killed between the two renames of Staging::commit
-      else
-        fs::remove_all(e.path(), ec);
-    }
-  }
-}
 
 /// Deterministic share of the sequences for shard I of N, balanced by frame
 /// count: longest first, each to the least loaded shard (ties: lowest index).
@@ -219,23 +204,48 @@ void check_paths(const BuildOptions& options) {
   if (!fs::exists(options.dataset, ec)) throw InputError(options.dataset.string(), "dataset directory does not exist");
   if (!fs::is_directory(options.dataset, ec))
     throw InputError(options.dataset.string(), "dataset path is not a directory");
-  const fs::path data_abs = fs::weakly_canonical(options.dataset, ec);
-  const fs::path out_abs = fs::weakly_canonical(options.out, ec);
-  const std::string d = data_abs.string() + "/", o = out_abs.string() + "/";
-  if (o.compare(0, d.size(), d) == 0)
-    throw ConfigError("--out " + options.out.string() + ": the output directory is inside the dataset " +
-                      options.dataset.string() + " (write it elsewhere: the recordings stay read-only)");
+  // No output path may overlap an input: OUT/<sequence>, OUT/report, ... are
+  // replaced as a whole, so a dataset inside OUT could be replaced by its own
+  // labels (issue 24, case 1), and OUT inside the dataset writes into the recordings.
+  require_apart(options.out, "--out", options.dataset, "the dataset");
   if (options.edits_root && !fs::is_directory(*options.edits_root, ec))
     throw ConfigError("--edits " + options.edits_root->string() + ": not a directory (no edit would be applied)");
+  if (options.edits_root) require_apart(options.out, "--out", *options.edits_root, "--edits");
   if (options.reference && options.shard)
     throw ConfigError("--reference: a shard holds part of the corpus; evaluate after gtbuild merge (gtbuild eval)");
   if (options.reference && !fs::is_directory(*options.reference, ec))
     throw ConfigError("--reference " + options.reference->string() + ": not a directory (nothing to evaluate against)");
+  if (options.reference) require_apart(options.out, "--out", *options.reference, "--reference");
   if (options.shard &&
       (options.shard->count < 1 || options.shard->index < 0 || options.shard->index >= options.shard->count))
     throw ConfigError("--shard " + std::to_string(options.shard->index) + "/" + std::to_string(options.shard->count) +
                       ": need 0 <= I < N");
+  // The directories gtbuild writes into must be its own, not links out of OUT.
+  for (const std::string sub : {"logs/x", "shards/x/x"}) {
+    try {
+      path_below(options.out, sub);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError("--out " + options.out.string() + ": " + e.what());
+    }
+  }
 }
+
+}  // namespace
+
+fs::path sequence_output_dir(const fs::path& out, const SequenceSource& s) {
+  const std::string own = own_name_of(s.id);
+  if (!own.empty())
+    throw InputError(s.dir.string(), "sequence id '" + s.id + "' starts with '" + own +
+                                         "', a name gtbuild writes in OUT itself: rename or move the recording "
+                                         "directory");
+  try {
+    return path_below(out, s.id);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(s.dir.string(), std::string("no output directory for this sequence: ") + e.what());
+  }
+}
+
+namespace {
 
 /// Read back the stats.json of a complete sequence output.
 SequenceResult read_sequence_result(const fs::path& dir) {
@@ -248,10 +258,55 @@ SequenceResult read_sequence_result(const fs::path& dir) {
 void write_corpus_outputs(BuildResult& result, const BuildOptions& options, const fs::path& dir) {
   std::sort(result.failures.begin(), result.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
   result.finished_utc = utc_now();
-  write_file_atomic(dir / "frames.csv", frames_csv(result));
-  write_file_atomic(dir / "dataset_stats.json", dataset_stats_json(result, options));
-  if (options.config.output.coco) write_file_atomic(dir / "coco.json", corpus_coco_json(result, options));
-  if (options.config.output.report) write_build_report(dir, result, options);
+  // Every file is written in full (durably) before any is put in place: a
+  // full disk or a kill leaves the previous corpus files, never a truncated
+  // or less complete one beside new ones.
+  StagedFiles files;
+  files.add(dir / "frames.csv", frames_csv(result));
+  files.add(dir / "dataset_stats.json", dataset_stats_json(result, options));
+  if (options.config.output.coco) files.add(dir / "coco.json", corpus_coco_json(result, options));
+  std::unique_ptr<StagingDir> report;
+  if (options.config.output.report) report = stage_build_report(dir, result, options);
+  fault_point("corpus-staged", dir);
+  files.commit();
+  if (report) report->commit();
+}
+
+bool remove_stale_output(const fs::path& out, const std::string& id, const SequenceEntry& entry,
+                         const std::set<std::string>& present) {
+  const auto inside = [](const std::string& a, const std::string& b) {  // a lies below b
+    return a.size() > b.size() && a.compare(0, b.size(), b) == 0 && a[b.size()] == '/';
+  };
+  std::error_code ec;
+  fs::path dir;
+  try {
+    dir = path_below(out, id);
+  } catch (const std::invalid_argument&) {
+    return false;  // a link on the way out of OUT: not ours to follow
+  }
+  for (const std::string& p : present)
+    if (inside(id, p)) return false;  // inside a present sequence's output, which was replaced as a whole
+  bool group = false;
+  for (const std::string& p : present) group = group || inside(p, id);
+  if (!group) {
+    recover_output_dir(dir);  // its staging leftovers too
+    const std::uintmax_t n = fs::remove_all(dir, ec);
+    return !ec && n > 0;
+  }
+  // Only the files the previous run wrote for it, then the directories they emptied.
+  bool removed = false;
+  std::set<fs::path, std::greater<fs::path>> dirs;
+  for (const std::string& f : entry.outputs) {
+    if (!relative_name_problem(f).empty()) continue;
+    bool others = false;  // a file of a present sequence's output
+    for (const std::string& p : present) others = others || inside(id + "/" + f, p);
+    if (others) continue;
+    const fs::path file = dir / f;
+    removed = fs::remove(file, ec) || removed;
+    for (fs::path d = file.parent_path(); d != dir && lies_within(d, dir); d = d.parent_path()) dirs.insert(d);
+  }
+  for (const fs::path& d : dirs) fs::remove(d, ec);  // only when empty
+  return removed;
 }
 
 int worker_threads() {
@@ -272,22 +327,31 @@ BuildResult run_build(const BuildOptions& options) {
   fs::create_directories(options.out, ec);
   if (ec) throw ConfigError("--out " + options.out.string() + ": cannot create: " + ec.message());
   const fs::path state_dir = options.shard ? options.out / "shards" / shard_dir_name(*options.shard) : options.out;
+  // The one writer lock of OUT: exclusive for a build, shared by the shards of one.
+  std::unique_ptr<WriterLock> lock = options.shard
+                                         ? std::make_unique<WriterLock>(options.out, shard_dir_name(*options.shard))
+                                         : std::make_unique<WriterLock>(options.out);
   fs::create_directories(state_dir, ec);
-  OutputLock lock(options.out,
-                  options.shard ? ".gtbuild.shard-" + shard_dir_name(*options.shard) + ".lock" : ".gtbuild.lock");
+  if (ec) throw OutputError(state_dir.string(), "cannot create: " + ec.message());
   // A corrupt manifest stops the run before it logs or builds anything (exit 2),
   // and is no interrupted run for the next one.
   Manifest previous;
   try {
     previous = load_manifest(state_dir / "manifest.json");
   } catch (...) {
-    lock.release_cleanly();
+    lock->release_cleanly();
     throw;
   }
+  // What killed runs left: all of OUT when no other run can be writing into
+  // it; a shard only its own state (its sequences' leftovers go below).
+  const LeftoverReport leftovers = recover_leftovers({state_dir}, lock->exclusive());
   RunLog log(options.out / "logs", options.shard ? "shard-" + shard_dir_name(*options.shard) : "build");
-  log.start(options, lock.interrupted() ? lock.previous_holder() : "");
-  if (lock.interrupted())
-    out.run_notes.push_back("the previous run (" + lock.previous_holder() + ") did not finish: its work is resumed");
+  log.start(options, lock->interrupted() ? lock->previous_holder() : "");
+  if (lock->interrupted())
+    out.run_notes.push_back("the previous run (" + lock->previous_holder() + ") did not finish: its work is resumed");
+  if (!leftovers.removed.empty() || !leftovers.restored.empty())
+    out.run_notes.push_back("leftovers of a killed run: " + std::to_string(leftovers.removed.size()) + " removed, " +
+                            std::to_string(leftovers.restored.size()) + " previous outputs put back");
 
   auto t0 = Clock::now();
   DiscoveryOptions dopt;
@@ -332,12 +396,18 @@ BuildResult run_build(const BuildOptions& options) {
 
   out.sequences.resize(share.size());
   std::vector<std::optional<SequenceEntry>> entries(share.size());
+  OutputFailure output_failure;  // disk full, I/O error: the run stops
   tbb::parallel_for(std::size_t{0}, share.size(), [&](std::size_t i) {
     const SequenceSource& s = *share[i];
-    const fs::path dir = options.out / s.id;
     const auto t_seq = Clock::now();
     SequenceResult& r = out.sequences[i];
+    if (output_failure.failed()) {
+      r.id = s.id;
+      r.error = s.id + ": not built: the run stopped at an output error";
+      return;
+    }
     try {
+      const fs::path dir = sequence_output_dir(options.out, s);
       recover_output_dir(dir);
       const auto old = previous.sequences.find(s.id);
       const SequenceEntry* old_entry = old == previous.sequences.end() ? nullptr : &old->second;
@@ -371,6 +441,11 @@ BuildResult run_build(const BuildOptions& options) {
         if (!unreadable_stats.empty()) r.warnings.insert(r.warnings.begin(), unreadable_stats);
       }
       if (r.ok) entries[i] = std::move(entry);
+    } catch (const OutputError& e) {
+      output_failure.record(s.id, std::current_exception());
+      r = SequenceResult{};
+      r.id = s.id;
+      r.error = e.what();
     } catch (const std::exception& e) {
       r = SequenceResult{};
       r.id = s.id;
@@ -396,6 +471,23 @@ BuildResult run_build(const BuildOptions& options) {
     }
     for (const auto& w : s.warnings) out.warnings.push_back(s.id + ": " + w);
   }
+  if (output_failure.failed()) {
+    // Keep what this run completed (the manifest describes each sequence's
+    // output as it is on disk: new where built, the previous one elsewhere),
+    // replace nothing else: the corpus files stay as complete as they were.
+    next.found = share.size() + discovery_failures;
+    next.failures = out.failures;
+    std::sort(next.failures.begin(), next.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+    try {
+      write_file_atomic(state_dir / "manifest.json", manifest_json(next));
+    } catch (const OutputError&) {
+      // The previous manifest stays: the sequences built now are built again.
+    }
+    out.output_error = output_failure.message();
+    out.wall_seconds = seconds_since(t_start);
+    log.end(out);
+    output_failure.rethrow();
+  }
   // Outputs of sequences that no longer exist (a shard leaves that to merge).
   if (!options.shard) {
     std::set<std::string> present;
@@ -403,7 +495,7 @@ BuildResult run_build(const BuildOptions& options) {
     for (const auto& f : found.failures) present.insert(f.id);
     for (const auto& [id, entry] : previous.sequences) {
       if (present.count(id)) continue;
-      fs::remove_all(options.out / id, ec);
+      if (!remove_stale_output(options.out, id, entry, present)) continue;
       ++out.removed;
       log.sequence(id, "removed", 0.0, "no longer in the dataset");
     }
@@ -429,10 +521,12 @@ BuildResult run_build(const BuildOptions& options) {
     }
   }
   out.wall_seconds = seconds_since(t_start);
-  write_corpus_outputs(out, options, state_dir);
+  // The manifest first: it describes the sequences' outputs, which are
+  // complete now; the corpus files are made again by every run from them.
   write_file_atomic(state_dir / "manifest.json", manifest_json(next));
+  write_corpus_outputs(out, options, state_dir);
   log.end(out);
-  lock.release_cleanly();
+  lock->release_cleanly();
   return out;
 }
 

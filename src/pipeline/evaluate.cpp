@@ -1,4 +1,5 @@
 #include "gtbuild/evaluate.hpp"
+#include "gtbuild/json_checks.hpp"
 
 #include <sys/stat.h>
 #include <tbb/blocked_range.h>
@@ -7,6 +8,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <set>
 #include <sstream>
@@ -165,7 +167,7 @@ std::map<std::uint16_t, std::string> parse_objects_json(const fs::path& file) {
   const std::string f = file.string();
   json j;
   try {
-    j = json::parse(read_text_file(file));
+    j = parse_json<json>(read_text_file(file));
   } catch (const json::exception& e) {
     throw InputError(f, std::string("not valid JSON: ") + e.what());
   }
@@ -193,7 +195,7 @@ double stats_max_dist(const fs::path& file) {
   const std::string f = file.string();
   json j;
   try {
-    j = json::parse(read_text_file(file));
+    j = parse_json<json>(read_text_file(file));
   } catch (const InputError& e) {
     throw ConfigError(std::string(e.what()) + " (give --max-dist)");
   } catch (const json::exception& e) {
@@ -444,7 +446,7 @@ EvalResult run_eval(const EvalOptions& options) {
     if (!path_exists(path)) throw InputError(path.string(), std::string(what) + " directory does not exist");
     if (!is_dir(path)) throw InputError(path.string(), std::string(what) + " path is not a directory");
   }
-  if (options.max_dist && !(*options.max_dist > 0.0))
+  if (options.max_dist && !(*options.max_dist > 0.0 && std::isfinite(*options.max_dist)))
     throw ConfigError("--max-dist " + std::to_string(*options.max_dist) + ": must be > 0 (metres)");
 
   std::vector<RefSequence> refs;

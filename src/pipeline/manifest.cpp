@@ -10,6 +10,7 @@
 
 #include "gtbuild/errors.hpp"
 #include "gtbuild/files.hpp"
+#include "gtbuild/safe_paths.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;
@@ -117,7 +118,15 @@ Manifest load_manifest(const fs::path& file) {
     m.shard = j.at("shard").get<std::string>();
     m.found = j.at("found").get<std::size_t>();
     if (j.contains("dataset_hash")) m.dataset_hash = j.at("dataset_hash").get<std::string>();
+    // The names in a manifest become paths gtbuild removes: checked like any input.
+    const auto bad = [&](const std::string& what, const std::string& name, const std::string& why) {
+      return InputError(file.string(), "corrupt manifest (delete it to build every sequence again): " + what + " '" +
+                                           name + "' " + why);
+    };
     for (const auto& [id, e] : j.at("sequences").items()) {
+      if (const std::string why = relative_name_problem(id); !why.empty()) throw bad("sequence", id, why);
+      if (const std::string own = own_name_of(id); !own.empty())
+        throw bad("sequence", id, "is named like gtbuild's own '" + own + "' in the output directory");
       SequenceEntry s;
       s.key = e.at("key").get<std::string>();
       s.frames = e.at("frames").get<std::size_t>();
@@ -125,6 +134,8 @@ Manifest load_manifest(const fs::path& file) {
         s.inputs.push_back({f.at("path").get<std::string>(), f.at("size").get<std::uint64_t>(),
                             f.at("mtime_ns").get<std::int64_t>(), f.at("hash").get<std::string>()});
       s.outputs = e.at("outputs").get<std::vector<std::string>>();
+      for (const std::string& f : s.outputs)
+        if (const std::string why = relative_name_problem(f); !why.empty()) throw bad("output of " + id, f, why);
       m.sequences.emplace(id, std::move(s));
     }
     for (const auto& f : j.at("failures"))

@@ -16,6 +16,7 @@
 #include "gtbuild/json_checks.hpp"
 #include "gtbuild/lock.hpp"
 #include "gtbuild/manifest.hpp"
+#include "gtbuild/safe_paths.hpp"
 #include "pipeline_internal.hpp"
 
 namespace gtbuild {
@@ -42,7 +43,30 @@ BuildResult run_merge(const fs::path& out, bool progress) {
   std::error_code ec;
   if (!fs::is_directory(out / "shards", ec))
     throw ConfigError(out.string() + ": no shards to merge (expected " + (out / "shards").string() + "/I-of-N)");
-  OutputLock lock(out, ".gtbuild.lock");
+  // The writer lock, exclusive: no shard runs while the merge does. Taken
+  // while shards still run, it fails: the shard still running is named (exit 2).
+  std::unique_ptr<WriterLock> lock;
+  try {
+    lock = std::make_unique<WriterLock>(out);
+  } catch (const LockedError&) {
+    for (const auto& e : fs::directory_iterator(out / "shards", ec)) {
+      const std::string dir = e.path().filename().string();
+      const LockState st = probe_lock(out, shard_lock_name(dir));
+      std::string what = dir;  // "I-of-N" -> "I of N"
+      if (const std::size_t p = what.find("-of-"); p != std::string::npos) what.replace(p, 4, " of ");
+      if (st.held)
+        throw InputError(e.path().string(),
+                         "shard " + what + " is still running (" + st.record + "): merge when every shard has ended");
+    }
+    throw;
+  }
+  for (const std::string sub : {"logs/x", "shards/x/x"}) {
+    try {
+      path_below(out, sub);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(out.string() + ": " + e.what());
+    }
+  }
   RunLog log(out / "logs", "merge");
 
   // The shards: I-of-N directories, all N present, built alike.
@@ -99,6 +123,10 @@ BuildResult run_merge(const fs::path& out, bool progress) {
   // The options of the shards' build (configuration, dataset) from shard 0's statistics.
   BuildOptions options =
       shard_build_options(out / "shards" / ("0-of-" + std::to_string(count)) / "dataset_stats.json", out);
+
+  // Validated like any input before anything is removed (ids, output names).
+  const Manifest previous = load_manifest(out / "manifest.json");
+  const LeftoverReport leftovers = recover_leftovers({out}, true);
 
   BuildResult r;
   {
@@ -157,19 +185,24 @@ BuildResult run_merge(const fs::path& out, bool progress) {
   r.failed = r.failures.size();
 
   // Outputs of sequences that no shard has any more.
-  const Manifest previous = load_manifest(out / "manifest.json");
+  std::set<std::string> present;
+  for (const auto& [id, e] : merged.sequences) present.insert(id);
+  for (const auto& f : merged.failures) present.insert(f.id);
   for (const auto& [id, e] : previous.sequences) {
-    if (merged.sequences.count(id) || failed.count(id)) continue;
-    fs::remove_all(out / id, ec);
+    if (present.count(id)) continue;
+    if (!remove_stale_output(out, id, e, present)) continue;
     ++r.removed;
     log.sequence(id, "removed", 0.0, "no shard has it");
   }
   r.run_notes.push_back("merged " + std::to_string(count) + " shards");
+  if (!leftovers.removed.empty() || !leftovers.restored.empty())
+    r.run_notes.push_back("leftovers of a killed run: " + std::to_string(leftovers.removed.size()) + " removed, " +
+                          std::to_string(leftovers.restored.size()) + " previous outputs put back");
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  write_corpus_outputs(r, options, out);
   write_file_atomic(out / "manifest.json", manifest_json(merged));
+  write_corpus_outputs(r, options, out);
   log.end(r);
-  lock.release_cleanly();
+  lock->release_cleanly();
   return r;
 }
 

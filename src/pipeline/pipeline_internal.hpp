@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include "gtbuild/frame_loader.hpp"
 #include "gtbuild/image.hpp"
 #include "gtbuild/labeler.hpp"
+#include "gtbuild/manifest.hpp"
 
 namespace gtbuild {
 
@@ -75,6 +77,41 @@ class PipelineFailure {
   }
   std::atomic<std::size_t> at_{std::numeric_limits<std::size_t>::max()};
   std::mutex mutex_;
+  std::exception_ptr error_;
+};
+
+/// The output error (OutputError: disk full, I/O error) that stops a run, from
+/// its parallel work: the one of the smallest sequence id, so that the message
+/// does not depend on the threads.
+class OutputFailure {
+ public:
+  bool failed() const { return failed_.load(std::memory_order_acquire); }
+  void record(const std::string& id, std::exception_ptr e) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!error_ || id < id_) {
+      id_ = id;
+      error_ = std::move(e);
+    }
+    failed_.store(true, std::memory_order_release);
+  }
+  std::string message() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    try {
+      if (error_) std::rethrow_exception(error_);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "";
+  }
+  /// Throw the recorded error (after the parallel work has ended).
+  void rethrow() const {
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  std::atomic<bool> failed_{false};
+  mutable std::mutex mutex_;
+  std::string id_;
   std::exception_ptr error_;
 };
 
@@ -140,7 +177,22 @@ SequenceResult start_sequence_result(const SequenceSource& sequence);
 /// InputError: its message; anything else: "<sequence>: <what>" (a sequence's failure reason).
 std::string sequence_failure_message(const SequenceSource& sequence, const std::exception& e);
 
-struct StagingDir;
+/// The staging directory of one output directory (a sequence's, a sweep
+/// point's): ".<name>.staging.<pid>" beside it. The output is built there and
+/// put in place as a whole by commit() (commit_dir: the previous output stays
+/// under the final name until the swap, so the name is never absent); a
+/// staging directory destroyed before commit() is removed, and the previous
+/// output stays as it was. Throws OutputError.
+struct StagingDir {
+  std::filesystem::path final_dir, dir;
+  /// `subdirs` are created in it (e.g. "labels").
+  explicit StagingDir(const std::filesystem::path& out_dir, const std::vector<std::string>& subdirs = {});
+  StagingDir(const StagingDir&) = delete;
+  StagingDir& operator=(const StagingDir&) = delete;
+  /// `sync_contents` false: every file in it is durable already (commit_dir).
+  void commit(bool sync_contents = true);
+  ~StagingDir();
+};
 
 /// One sequence labelled with one configuration into one output directory:
 /// the Algorithm 1 stage (serial, in frame order) and the writing stage
@@ -196,6 +248,26 @@ class SequenceLabeler {
   mutable std::mutex times_mutex_;
   StageTimes times_;
 };
+
+/// report/ of a build in `dir` (OUT or a shard's state directory), written
+/// into its staging directory; commit() puts it in place. Throws OutputError.
+std::unique_ptr<StagingDir> stage_build_report(const std::filesystem::path& dir, const BuildResult& result,
+                                               const BuildOptions& options);
+
+/// OUT/<id> for a sequence: the id is a name below OUT, not one of OUT's own
+/// names (report, logs, ...), and no link on the way leads out of OUT.
+/// Throws InputError (that sequence fails) otherwise.
+std::filesystem::path sequence_output_dir(const std::filesystem::path& out, const SequenceSource& sequence);
+
+/// Remove what a previous run wrote for sequence `id`, which no sequence of
+/// the dataset has any more (`present`: the ids the dataset has now). Its
+/// directory goes as a whole, unless a present sequence lies inside it (a
+/// former sequence that became a group of sequences: then only the files its
+/// manifest entry lists go) or it lies inside a present sequence's output
+/// (replaced as a whole already: nothing to do). `id` is a validated manifest
+/// id. Returns whether anything was removed.
+bool remove_stale_output(const std::filesystem::path& out, const std::string& id, const SequenceEntry& entry,
+                         const std::set<std::string>& present);
 
 /// The first line of a manifest key: output format, program and configuration.
 std::string manifest_key_prefix(const Config& config);

@@ -13,6 +13,7 @@
 
 #include "gtbuild/config_io.hpp"
 #include "gtbuild/image_io.hpp"
+#include "pipeline_internal.hpp"
 #include "report_svg.hpp"
 
 namespace gtbuild {
@@ -477,7 +478,7 @@ std::string build_report_run_html(const BuildResult& r, const BuildOptions& o) {
   auto row = [&s](const std::string& k, const std::string& v) {
     s << "<tr><th>" << html(k) << "</th><td>" << html(v) << "</td></tr>";
   };
-  row("output", o.out.string());
+  row("output", (o.out_name.empty() ? o.out : o.out_name).string());
   row("started (UTC)", r.started_utc);
   row("finished (UTC)", r.finished_utc);
   row("wall time", report::fixed(r.wall_seconds, 2) + " s");
@@ -504,31 +505,22 @@ std::string build_report_run_html(const BuildResult& r, const BuildOptions& o) {
   return s.str();
 }
 
-void write_build_report(const fs::path& dir, const BuildResult& r, const BuildOptions& o) {
+std::unique_ptr<StagingDir> stage_build_report(const fs::path& dir, const BuildResult& r, const BuildOptions& o) {
   // The relative URL from DIR/report/ to OUT.
   std::string to_out = "../";
   std::error_code ec;
   const fs::path rel = fs::weakly_canonical(dir, ec).lexically_relative(fs::weakly_canonical(o.out, ec));
   for (const auto& part : rel)
     if (!part.empty() && part != ".") to_out += "../";
-  const fs::path final_dir = dir / "report";
-  const std::string pid = std::to_string(::getpid());
-  const fs::path staging = dir / (".report.staging." + pid), old = dir / (".report.old." + pid);
-  fs::remove_all(staging, ec);
-  try {
-    write_file_atomic(staging / "index.html", build_report_html(r, o, to_out));
-    write_file_atomic(staging / "run.html", build_report_run_html(r, o));
-    fs::remove_all(old, ec);
-    if (fs::exists(final_dir, ec)) fs::rename(final_dir, old);
-    fs::rename(staging, final_dir);
-    fs::remove_all(old, ec);
-  } catch (const fs::filesystem_error& e) {
-    fs::remove_all(staging, ec);
-    throw std::runtime_error(final_dir.string() + ": cannot write the report: " + e.what());
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
-  }
+  // DIR/.report.staging.PID, put in place by commit (the previous report stays until the swap).
+  auto staging = std::make_unique<StagingDir>(dir / "report");
+  write_file_atomic(staging->dir / "index.html", build_report_html(r, o, to_out), Sync::writeback);
+  write_file_atomic(staging->dir / "run.html", build_report_run_html(r, o), Sync::writeback);
+  return staging;
+}
+
+void write_build_report(const fs::path& dir, const BuildResult& r, const BuildOptions& o) {
+  stage_build_report(dir, r, o)->commit();
 }
 
 }  // namespace gtbuild

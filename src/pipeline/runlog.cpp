@@ -75,15 +75,16 @@ void RunLog::sequence(const std::string& id, const std::string& status, double s
 }
 
 void RunLog::end(const BuildResult& r) {
-  line(json{{"time", iso_time()},
-            {"event", "end"},
-            {"built", r.built},
-            {"skipped", r.skipped},
-            {"removed", r.removed},
-            {"failed", r.failures.size()},
-            {"exit_status", r.exit_code()},
-            {"wall_seconds", r.wall_seconds}}
-           .dump());
+  json j{{"time", iso_time()},
+         {"event", "end"},
+         {"built", r.built},
+         {"skipped", r.skipped},
+         {"removed", r.removed},
+         {"failed", r.failures.size()},
+         {"exit_status", r.exit_code()},
+         {"wall_seconds", r.wall_seconds}};
+  if (!r.output_error.empty()) j["output_error"] = r.output_error;  // what stopped the run (exit status 3)
+  line(j.dump(-1, ' ', false, json::error_handler_t::replace));
 }
 
 }  // namespace gtbuild

@@ -38,37 +38,6 @@ std::string frame_file(const SequenceSource& s, std::size_t index) {
 
 }  // namespace
 
-/// The staging directory of a sequence's output: built there, renamed into
-/// place when complete, so a failed or interrupted build leaves the previous
-/// output as it was.
-struct StagingDir {
-  fs::path final_dir, dir;
-  explicit StagingDir(const fs::path& out_dir) : final_dir(out_dir) {
-    dir = out_dir.parent_path() / ("." + out_dir.filename().string() + ".staging." + std::to_string(::getpid()));
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-    fs::create_directories(dir / "labels");
-  }
-  StagingDir(const StagingDir&) = delete;
-  StagingDir& operator=(const StagingDir&) = delete;
-  void commit() {
-    std::error_code ec;
-    const fs::path old =
-        final_dir.parent_path() / ("." + final_dir.filename().string() + ".old." + std::to_string(::getpid()));
-    fs::remove_all(old, ec);
-    if (fs::exists(final_dir, ec)) fs::rename(final_dir, old);
-    fs::rename(dir, final_dir);
-    fs::remove_all(old, ec);
-    dir.clear();
-  }
-  ~StagingDir() {
-    if (!dir.empty()) {
-      std::error_code ec;
-      fs::remove_all(dir, ec);
-    }
-  }
-};
-
 SequenceResult start_sequence_result(const SequenceSource& sequence) {
   SequenceResult result;
   result.id = sequence.id;
@@ -89,7 +58,7 @@ SequenceLabeler::SequenceLabeler(const SequenceSource& sequence, const Config& c
       result_(result),
       write_labels_(write_labels),
       edits_(sequence),  // step 6: the edit file, validated before anything is written
-      staging_(std::make_unique<StagingDir>(out_dir)),
+      staging_(std::make_unique<StagingDir>(out_dir, std::vector<std::string>{"labels"})),
       masks_(sequence.frames.size()),
       shapes_(sequence.frames.size()) {
   records_.reserve(sequence.frames.size());
@@ -248,12 +217,12 @@ void SequenceLabeler::write(LabelledFrame& w, const EncodedFrame* encoded) {
       t0 = Clock::now();
     }
     encoding_seconds = encoded->seconds;
-    write_file_atomic(dir / "labels" / (stem + ".png"), encoded->labels_png);
-    if (out.overlay) write_file_atomic(dir / "overlay" / (stem + ".png"), encoded->overlay_png);
-    if (out.report) write_file_atomic(dir / "thumbs" / (stem + ".jpg"), encoded->thumbnail_jpg);
+    write_file_atomic(dir / "labels" / (stem + ".png"), encoded->labels_png, Sync::writeback);
+    if (out.overlay) write_file_atomic(dir / "overlay" / (stem + ".png"), encoded->overlay_png, Sync::writeback);
+    if (out.report) write_file_atomic(dir / "thumbs" / (stem + ".jpg"), encoded->thumbnail_jpg, Sync::writeback);
     if (out.clusters && w.input.clusters && !w.input.clusters->ids.empty())
       write_file_atomic(dir / "clusters" / (stem + ".png"),
-                        encode_cluster_png(w.input.clusters->ids, out.png_compression));
+                        encode_cluster_png(w.input.clusters->ids, out.png_compression), Sync::writeback);
     // result_.camera is final once frame 1 is labelled (the serial stage ran before this frame's writing).
     if (out.clouds)
       write_labelled_pcd(dir / "clouds" / (stem + ".pcd"), frame.depth, frame.rgb, w.labels, result_.camera);
@@ -280,7 +249,7 @@ void SequenceLabeler::finish() {
   result_.frames = std::move(records_);
   for (std::size_t i = 0; i < result_.frames.size(); ++i) result_.frames[i].shape = std::move(shapes_[i]);
   result_.ok = true;
-  write_file_atomic(staging_->dir / "stats.json", sequence_stats_json(result_, config_));
+  write_file_atomic(staging_->dir / "stats.json", sequence_stats_json(result_, config_), Sync::writeback);
   if (config_.output.coco && write_labels_) {
     const std::size_t n = sequence_.frames.size();
     std::vector<CocoFrame> coco(n);
@@ -290,7 +259,7 @@ void SequenceLabeler::finish() {
       if (sequence_.frames[i].rgb) coco[i].rgb_file = relative_id(*sequence_.frames[i].rgb, sequence_.dir);
       coco[i].masks = std::move(masks_[i]);
     }
-    write_file_atomic(staging_->dir / "coco.json", sequence_coco_json(result_, coco, config_.output));
+    write_file_atomic(staging_->dir / "coco.json", sequence_coco_json(result_, coco, config_.output), Sync::writeback);
   }
   staging_->commit();
 }

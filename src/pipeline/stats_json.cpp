@@ -297,7 +297,7 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
       json{{"version", p.version}, {"git_commit", p.git_commit}, {"pcl", p.pcl}, {"opencv", p.opencv}, {"tbb", p.tbb}};
   json run;
   run["dataset"] = options.dataset.string();
-  run["out"] = options.out.string();
+  run["out"] = (options.out_name.empty() ? options.out : options.out_name).string();
   run["started"] = r.started_utc;
   run["finished"] = r.finished_utc;
   run["wall_seconds"] = r.wall_seconds;

@@ -25,6 +25,7 @@
 #include "gtbuild/frame_loader.hpp"
 #include "gtbuild/lock.hpp"
 #include "gtbuild/manifest.hpp"
+#include "gtbuild/safe_paths.hpp"
 #include "pipeline_internal.hpp"
 
 namespace gtbuild {
@@ -279,7 +280,7 @@ struct WorkGroups {
   struct OfPoint {
     std::size_t load = 0, restricted = 0, valid = 0;
   };
-  std::vector<FilterConfig> loads;
+  std::vector<std::pair<FilterConfig, InputConfig>> loads;
   std::vector<Clustering> clusterings;
   std::vector<Restricted> restricted;
   std::vector<Valid> valids;
@@ -301,9 +302,9 @@ WorkGroups make_groups(const std::vector<SweepPoint>& points) {
     const Config& c = p.config;
     WorkGroups::OfPoint o;
     bool fresh = false;
-    const std::string load_key = items_key(c, {"Filter."});
+    const std::string load_key = items_key(c, {"Filter.", "Input."});
     o.load = group_of(loads, load_key, fresh);
-    if (fresh) g.loads.push_back(c.filter);
+    if (fresh) g.loads.emplace_back(c.filter, c.input);
     const double domain = cluster_domain_depth(c.cluster, c.label.max_dist);
     char depth[40];
     std::snprintf(depth, sizeof depth, "%a", domain);  // exact
@@ -334,8 +335,8 @@ using SweepFramePtr = std::shared_ptr<SweepFrame>;
 /// The first failure of each point (later ones, e.g. of frames still being written, are dropped).
 class PointFailures {
  public:
-  explicit PointFailures(std::vector<SequenceResult>& results)
-      : results_(results), failed_(new std::atomic<bool>[results.size()]) {
+  PointFailures(std::vector<SequenceResult>& results, OutputFailure& output)
+      : results_(results), output_(output), failed_(new std::atomic<bool>[results.size()]) {
     for (std::size_t p = 0; p < results.size(); ++p) failed_[p] = false;
   }
   bool failed(std::size_t p) const { return failed_[p].load(); }
@@ -350,9 +351,15 @@ class PointFailures {
     results_[p].ok = false;
     results_[p].error = message;
   }
+  /// From a catch block: an OutputError (disk full) also stops the sweep.
+  void fail(std::size_t p, const SequenceSource& sequence, const std::exception& e) {
+    if (dynamic_cast<const OutputError*>(&e)) output_.record(sequence.id, std::current_exception());
+    fail(p, sequence_failure_message(sequence, e));
+  }
 
  private:
   std::vector<SequenceResult>& results_;
+  OutputFailure& output_;
   std::unique_ptr<std::atomic<bool>[]> failed_;
 };
 
@@ -394,16 +401,17 @@ std::vector<std::size_t> encoding_leaders(const SweepFrame& w,
 std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const WorkGroups& groups,
                                            const std::vector<SweepPoint>& points,
                                            const std::vector<fs::path>& point_dirs, bool write_labels,
-                                           StageTimes& shared, const std::function<void()>& on_frame) {
+                                           StageTimes& shared, OutputFailure& output_failure,
+                                           const std::function<void()>& on_frame) {
   const std::size_t n_points = points.size();
   std::vector<SequenceResult> results(n_points, start_sequence_result(sequence));
-  PointFailures failures(results);
+  PointFailures failures(results, output_failure);
   std::vector<std::optional<SequenceLabeler>> labelers(n_points);
   for (std::size_t p = 0; p < n_points; ++p) {
     try {
       labelers[p].emplace(sequence, points[p].config, point_dirs[p] / sequence.id, results[p], write_labels);
     } catch (const std::exception& e) {
-      failures.fail(p, sequence_failure_message(sequence, e));
+      failures.fail(p, sequence, e);
     }
   }
   std::mutex times_mutex;
@@ -436,8 +444,8 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
                   [&](SweepFramePtr w) {
                     failure.run(w->index, [&] {
                       auto t0 = Clock::now();
-                      for (const FilterConfig& f : groups.loads)
-                        w->frames.push_back(std::make_shared<const Frame>(load_frame(sequence, w->index, f)));
+                      for (const auto& [f, in] : groups.loads)
+                        w->frames.push_back(std::make_shared<const Frame>(load_frame(sequence, w->index, f, in)));
                       const double t_load = seconds_since(t0);
                       t0 = Clock::now();
                       w->valid.resize(groups.valids.size());
@@ -485,7 +493,7 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
                         w->labelled[p] = labelers[p]->label(
                             FrameInput{w->index, w->frames[g.load], w->valid[g.valid], w->clusters[g.restricted]});
                       } catch (const std::exception& e) {
-                        failures.fail(p, sequence_failure_message(sequence, e));
+                        failures.fail(p, sequence, e);
                       }
                     });
                     // What the points took is theirs now; the token keeps only their labels.
@@ -504,7 +512,7 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
                   try {
                     encoded[p] = labelers[p]->encode(*w->labelled[p]);
                   } catch (const std::exception& e) {
-                    failures.fail(p, sequence_failure_message(sequence, e));
+                    failures.fail(p, sequence, e);
                   }
                 });
                 // The time of a shared encoding is split among the points that write it.
@@ -519,7 +527,7 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
                   try {
                     labelers[p]->write(*w->labelled[p], e ? &*e : nullptr);  // no leader's encoding: its own
                   } catch (const std::exception& ex) {
-                    failures.fail(p, sequence_failure_message(sequence, ex));
+                    failures.fail(p, sequence, ex);
                   }
                 });
                 w->labelled.clear();
@@ -528,7 +536,7 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
       failure.rethrow();
     } catch (const std::exception& e) {
       // A frame that cannot be loaded fails the sequence at every point.
-      for (std::size_t p = 0; p < n_points; ++p) failures.fail(p, sequence_failure_message(sequence, e));
+      for (std::size_t p = 0; p < n_points; ++p) failures.fail(p, sequence, e);
     }
   }
   for (std::size_t p = 0; p < n_points; ++p) {
@@ -536,7 +544,7 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
       try {
         labelers[p]->finish();
       } catch (const std::exception& e) {
-        failures.fail(p, sequence_failure_message(sequence, e));
+        failures.fail(p, sequence, e);
       }
     }
     results[p].times = times;
@@ -558,14 +566,22 @@ void check_sweep_paths(const SweepOptions& o) {
   if (out.compare(0, d.size(), d) == 0)
     throw ConfigError("--out " + o.out.string() + ": the output directory is inside the dataset " + o.dataset.string() +
                       " (write it elsewhere: the recordings stay read-only)");
+  require_apart(o.out, "--out", o.dataset, "the dataset");
   if (o.edits_root && !fs::is_directory(*o.edits_root, ec))
     throw ConfigError("--edits " + o.edits_root->string() + ": not a directory (no edit would be applied)");
+  if (o.edits_root) require_apart(o.out, "--out", *o.edits_root, "--edits");
   if (o.reference && !fs::is_directory(*o.reference, ec))
     throw ConfigError("--reference " + o.reference->string() + ": not a directory (nothing to evaluate against)");
+  if (o.reference) require_apart(o.out, "--out", *o.reference, "--reference");
+  try {
+    path_below(o.out, "configs/x");
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError("--out " + o.out.string() + ": " + e.what());
+  }
 }
 
-/// The figures of the summary, from what the point's dataset_stats.json says.
-void read_figures(SweepPointResult& p) {
+/// The figures of the summary, from what the point's dataset_stats.json in `dir` says.
+void read_figures(SweepPointResult& p, const fs::path& dir) {
   const BuildResult& b = p.build;
   p.sequences_failed = static_cast<std::int64_t>(b.failures.size());
   p.seconds = 0.0;
@@ -573,7 +589,7 @@ void read_figures(SweepPointResult& p) {
     if (s.ok) ++p.sequences_complete;
     p.seconds += s.times.label + s.times.write;
   }
-  const fs::path file = p.dir / "dataset_stats.json";
+  const fs::path file = dir / "dataset_stats.json";
   const json j = parse_checked_json<json>(read_text_file(file));
   p.objects_placed = j.at("objects_placed").get<std::int64_t>();
   p.objects_found = j.at("objects_found").get<std::int64_t>();
@@ -606,7 +622,13 @@ SweepResult run_sweep(const SweepOptions& options) {
   std::error_code ec;
   fs::create_directories(options.out, ec);
   if (ec) throw ConfigError("--out " + options.out.string() + ": cannot create: " + ec.message());
-  OutputLock lock(options.out, ".gtbuild-sweep.lock");
+  // The writer lock of OUT, exclusive; then each point directory's (below).
+  WriterLock lock(options.out);
+  for (const SweepPoint& p : points)
+    if (const std::string why = relative_name_problem(p.name); !why.empty())
+      throw ConfigError("--grid point " + p.name + ": not a directory name: " + why);
+  // What a killed sweep left: temporaries, half-built point directories.
+  recover_leftovers({options.out, options.out / "configs"}, false);
 
   auto t0 = Clock::now();
   DiscoveryOptions dopt;
@@ -621,16 +643,25 @@ SweepResult run_sweep(const SweepOptions& options) {
                                    " (renamed or removed?): not applied");
   result.sequences_found = found.sequences.size() + found.failures.size();
 
-  // Fresh point directories (a sweep is not incremental) and the points' configurations.
-  std::vector<fs::path> dirs;
+  // Fresh point directories (a sweep is not incremental), each built in its
+  // staging directory: the previous sweep's points and summary stay as they
+  // were until every point is complete (a killed sweep leaves them intact).
+  // Every point directory, old and new, is locked for the whole sweep: a
+  // build into one is refused (exit 4), and none is being built into now.
+  std::vector<std::unique_ptr<WriterLock>> point_locks;
+  std::vector<std::unique_ptr<StagingDir>> staging;
+  std::vector<fs::path> dirs;  // where each point is built: its staging directory
   for (const SweepPoint& p : points) {
-    dirs.push_back(options.out / p.name);
-    fs::remove_all(dirs.back(), ec);
-    fs::create_directories(dirs.back(), ec);
-    if (ec)
-      throw ConfigError("--out " + options.out.string() + ": cannot create " + dirs.back().string() + ": " +
-                        ec.message());
-    write_file_atomic(options.out / "configs" / (p.name + ".json"), config_to_json(p.config) + "\n");
+    const fs::path final_dir = options.out / p.name;
+    // The point's name exists (an empty directory for a new point) so that its
+    // lock can be held from now on; the swap replaces it.
+    if (fs::is_symlink(final_dir, ec)) fs::remove(final_dir, ec);
+    fs::create_directories(final_dir, ec);
+    if (ec) throw OutputError(final_dir.string(), "cannot create: " + ec.message());
+    point_locks.push_back(std::make_unique<WriterLock>(final_dir));
+    staging.push_back(std::make_unique<StagingDir>(final_dir));
+    point_locks.push_back(std::make_unique<WriterLock>(staging.back()->dir));
+    dirs.push_back(staging.back()->dir);
   }
   const WorkGroups groups = make_groups(points);
   for (const SweepPoint& p : points) result.eval_max_dist = std::max(result.eval_max_dist, p.config.label.max_dist);
@@ -649,12 +680,18 @@ SweepResult run_sweep(const SweepOptions& options) {
   std::vector<std::vector<SequenceResult>> built(n_seq);                  // [sequence][point]
   std::vector<std::vector<std::optional<SequenceEntry>>> entries(n_seq);  // [sequence][point]
   std::vector<StageTimes> shared(n_seq);                                  // load + cluster per sequence
+  OutputFailure output_failure;  // disk full, I/O error: the sweep stops, the previous one stays
   tbb::parallel_for(std::size_t{0}, n_seq, [&](std::size_t i) {
     const SequenceSource& s = found.sequences[i];
     entries[i].resize(n_points);
     std::vector<SequenceEntry> described;
     std::string describe_error;
-    if (manifests) {
+    try {
+      for (const fs::path& d : dirs) sequence_output_dir(d, s);  // its id names a directory of each point
+    } catch (const InputError& e) {
+      describe_error = e.what();
+    }
+    if (manifests && describe_error.empty()) {
       try {
         described.push_back(describe_sequence(s, options.dataset, prefixes[0], nullptr, false));
         for (std::size_t p = 1; p < n_points; ++p)  // the hashes of the first: only stat() again
@@ -668,7 +705,13 @@ SweepResult run_sweep(const SweepOptions& options) {
       for (SequenceResult& r : built[i]) r.error = describe_error;
       return;
     }
-    built[i] = sweep_sequence(s, groups, points, dirs, write_labels, shared[i], [&] { progress.frame_done(); });
+    if (output_failure.failed()) {
+      built[i].assign(n_points, start_sequence_result(s));
+      for (SequenceResult& r : built[i]) r.error = s.id + ": not built: the run stopped at an output error";
+      return;
+    }
+    built[i] = sweep_sequence(s, groups, points, dirs, write_labels, shared[i], output_failure,
+                              [&] { progress.frame_done(); });
     for (std::size_t p = 0; p < n_points; ++p) {
       SequenceResult& r = built[i][p];
       if (!r.ok) continue;
@@ -688,6 +731,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     }
   });
   progress.finish();
+  output_failure.rethrow();  // the staging directories go; the previous points and summary stay
   for (const StageTimes& t : shared) result.shared += t;
 
   // One build result per point, as run_build assembles it.
@@ -695,7 +739,7 @@ SweepResult run_sweep(const SweepOptions& options) {
   for (std::size_t p = 0; p < n_points; ++p) {
     SweepPointResult pr;
     pr.point = points[p];
-    pr.dir = dirs[p];
+    pr.dir = options.out / points[p].name;
     BuildResult& out = pr.build;
     out.started_utc = result.started_utc;
     out.threads = result.threads;
@@ -732,6 +776,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     BuildOptions bo;
     bo.dataset = options.dataset;
     bo.out = dirs[p];
+    bo.out_name = pr.dir;
     bo.config = points[p].config;
     bo.edits_root = options.edits_root;
     bo.reference = options.reference;
@@ -751,7 +796,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     out.wall_seconds = seconds_since(t_start);
     write_corpus_outputs(out, bo, dirs[p]);
     if (manifests) write_file_atomic(dirs[p] / "manifest.json", manifest_json(manifest));
-    read_figures(pr);
+    read_figures(pr, dirs[p]);
     if (options.reference) {
       // The ranking compares every point on the same objects: the reference
       // within the largest d_max (a point with a smaller one misses the objects
@@ -790,11 +835,25 @@ SweepResult run_sweep(const SweepOptions& options) {
   result.shared.discover = t_discover;
   result.wall_seconds = seconds_since(t_start);
   result.finished_utc = utc_now();
-  write_file_atomic(options.out / "summary.csv", sweep_summary_csv(result, options));
-  write_file_atomic(options.out / "summary.json", sweep_summary_json(result, options));
-  write_file_atomic(options.out / "summary.md", sweep_summary_md(result, options));
-  write_file_atomic(options.out / "summary.html", sweep_summary_html(result, options));
+  // Every point is complete: put them in place. No summary describes the
+  // points while they are swapped (a kill now leaves points and no summary,
+  // never a summary of other points), then the new one is written.
+  StagedFiles summary;
+  summary.add(options.out / "summary.csv", sweep_summary_csv(result, options));
+  summary.add(options.out / "summary.json", sweep_summary_json(result, options));
+  summary.add(options.out / "summary.md", sweep_summary_md(result, options));
+  summary.add(options.out / "summary.html", sweep_summary_html(result, options));
+  for (const char* f : {"summary.csv", "summary.json", "summary.md", "summary.html"}) fs::remove(options.out / f, ec);
+  sync_dir(options.out);
+  fault_point("sweep-summary-removed", options.out);
+  for (std::size_t p = 0; p < n_points; ++p) {
+    write_file_atomic(options.out / "configs" / (points[p].name + ".json"), config_to_json(points[p].config) + "\n");
+    staging[p]->commit(false);  // its sequences, corpus files and report were synced as they were committed
+  }
+  fault_point("sweep-points-committed", options.out);
+  summary.commit();
   lock.release_cleanly();
+  for (auto& l : point_locks) l->release_cleanly();
   return result;
 }
 

@@ -163,23 +163,24 @@ FrameStats generate_frame(const SynthConfig& config, const SequencePlan& plan, c
       sensor.frame(b, f);
       burst.add(f);
       const Bytes png = encode_depth_png(f, scale, level);
-      if (b == 0) write_file_atomic(seq_dir / "depth" / (stem + ".png"), png);
+      if (b == 0) write_file_atomic(seq_dir / "depth" / (stem + ".png"), png, Sync::writeback);
       char name[16];
       std::snprintf(name, sizeof name, "%02d.png", b);
-      write_file_atomic(seq_dir / "raw" / stem / name, png);
+      write_file_atomic(seq_dir / "raw" / stem / name, png, Sync::writeback);
     }
     filtered = burst.mean(config.min_defined);
   } else {
     Sensor::Burst b = sensor.burst(config.burst, config.min_defined);
-    write_file_atomic(seq_dir / "depth" / (stem + ".png"), encode_depth_png(b.single, scale, level));
-    write_file_atomic(seq_dir / "filtered" / (stem + ".png"), encode_depth_png(b.filtered, scale, level));
+    write_file_atomic(seq_dir / "depth" / (stem + ".png"), encode_depth_png(b.single, scale, level), Sync::writeback);
+    write_file_atomic(seq_dir / "filtered" / (stem + ".png"), encode_depth_png(b.filtered, scale, level),
+                      Sync::writeback);
     filtered = std::move(b.filtered);
   }
-  write_file_atomic(seq_dir / "rgb" / (stem + ".png"), encode_rgb_png(sensor.rgb(), level));
+  write_file_atomic(seq_dir / "rgb" / (stem + ".png"), encode_rgb_png(sensor.rgb(), level), Sync::writeback);
 
   const LabelImage ref = reference_labels(r, filtered);
-  write_file_atomic(ref_dir / (stem + ".png"), encode_label_png(ref, level));
-  write_file_atomic(ref_dir / "depth" / (stem + ".png"), encode_depth_png(r.depth, scale, level));
+  write_file_atomic(ref_dir / (stem + ".png"), encode_label_png(ref, level), Sync::writeback);
+  write_file_atomic(ref_dir / "depth" / (stem + ".png"), encode_depth_png(r.depth, scale, level), Sync::writeback);
 
   FrameStats s;
   s.reference = histogram(ref, k);

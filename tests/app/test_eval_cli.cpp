@@ -38,6 +38,7 @@ struct SmallTrees {
 TEST(EvalCli, TableAndJsonOnHandWrittenTrees) {
   const SmallTrees t;
   const fs::path js = t.dir / "report/eval.json";
+  fs::create_directories(js.parent_path());  // --json creates no directory (issue 24)
   const auto r = run_gtbuild("eval --reference " + q(t.ref) + " --labels " + q(t.out) + " --json " + q(js));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("corpus"), std::string::npos) << r.output;

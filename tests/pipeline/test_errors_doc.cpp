@@ -1,6 +1,6 @@
 // docs/errors.md lists every error a user can get: this test reads the source
 // and checks that the text of every reason written at a throw site — the
-// string literals of the reason argument of InputError, ConfigError,
+// string literals of the reason argument of InputError, OutputError, ConfigError,
 // LockedError, EditError, the configuration's fail(), the edit files'
 // problem() / EditProblem — appears in docs/errors.md. A new message without
 // its documentation fails here.
@@ -143,6 +143,7 @@ std::vector<Site> throw_sites() {
     }
     const std::string file = fs::relative(e.path(), kRoot).string();
     collect(file, code, "InputError", 1, out);
+    collect(file, code, "OutputError", 1, out);  // exit status 3: disk full, I/O errors
     collect(file, code, "ConfigError", 0, out);
     collect(file, code, "LockedError", 0, out);
     collect(file, code, "EditError", 2, out);

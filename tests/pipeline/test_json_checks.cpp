@@ -34,9 +34,13 @@ TEST(JsonChecks, OrdinaryDocumentsPass) {
 }
 
 TEST(JsonChecks, DeepNestingDoesNotExhaustTheStack) {
-  const int depth = 100000;
+  // Up to the depth limit the range check walks the document iteratively;
+  // deeper documents are refused before they are built (issue 24).
+  const int depth = kMaxJsonDepth;
   const std::string text = std::string(depth, '[') + "1e300" + std::string(depth, ']');
   EXPECT_NE(reason(text).find("is out of range"), std::string::npos);
+  const std::string deeper = std::string(100000, '[') + "1e300" + std::string(100000, ']');
+  EXPECT_THROW(parse_checked_json(deeper), JsonDepthError);
 }
 
 }  // namespace

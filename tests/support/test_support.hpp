@@ -73,10 +73,12 @@ inline void paint(DepthImage& d, int u0, int v0, int u1, int v1, float z) {
 }
 
 inline void write_depth(const fs::path& file, const DepthImage& d, double scale = 0.001) {
-  write_file_atomic(file, encode_depth_png(d, scale, 1));
+  write_file_atomic(file, encode_depth_png(d, scale, 1), Sync::writeback);  // test data: no fsync
 }
 
-inline void write_rgb(const fs::path& file, const RgbImage& rgb) { write_file_atomic(file, encode_rgb_png(rgb, 1)); }
+inline void write_rgb(const fs::path& file, const RgbImage& rgb) {
+  write_file_atomic(file, encode_rgb_png(rgb, 1), Sync::writeback);
+}
 
 /// Write a PNG sequence: seq/depth/0000.png, 0001.png, ...
 inline void write_sequence(const fs::path& seq, const std::vector<DepthImage>& frames) {
