@@ -5,7 +5,7 @@
 // ConfigError) with a message that names the file or item. Anything else
 // (another exception, an invariant broken, a crash or sanitizer report) is a
 // bug: the function throws FuzzBug, which the libFuzzer driver turns into an
-// abort and the regression test (tests/unit/test_fuzz_regressions.cpp) into a
+// abort and the regression test (tests/app/test_fuzz_regressions.cpp) into a
 // failure.
 //
 // Used by two programs: the libFuzzer harnesses (fuzz/fuzz_main.cpp, one

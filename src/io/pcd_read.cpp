@@ -8,7 +8,7 @@
 // rgb/rgba field - so this file reads it itself: a strict header, then the
 // body (ascii, binary or binary_compressed) with every size checked before it
 // is used. Only the LZF decompressor is PCL's (pcl::lzfDecompress, which
-// checks its input and output bounds). tests/unit/test_pcd_reader.cpp checks
+// checks its input and output bounds). tests/io/test_pcd_reader.cpp checks
 // it against PCL's reader on clouds PCL wrote.
 #include <pcl/io/lzf.h>
 

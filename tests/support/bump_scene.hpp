@@ -1,4 +1,4 @@
-// A noisy scene for the bump search (tests/unit/test_bump_search.cpp and
+// A noisy scene for the bump search (tests/core/test_bump_search.cpp and
 // bench/bench_bump.cpp): five objects at 1.05-3.05 m on a support seen from
 // above (1.0-3.6 m), then the first shifted by 4 px, the third turned by 9°,
 // the far ones in place (noise only) and a new object placed. Depth noise of
