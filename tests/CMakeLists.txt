@@ -87,4 +87,5 @@ gtbuild_add_test_program(app LABEL integration
   DEPENDS gtbuild make_bad_corpus
   SLOW "Nightly.KilledBuilds*" "Methods/QualityFloor.*" "Sweep.EveryPointIsByteIdenticalToASeparateBuild"
        "NightlyMerge.*" "SynthCorpus.GtbuildBuildsTheGeneratedCorpus" "Nightly.ShardArguments"
+       "FaultCrash.AKillAtAnyCommitPoint*" "FaultCrash.RacingFullAndShardBuildsNeverCollide"
        "Erosion.*" "RealFixtures.*" "MotionCheck.*")  # issue 18: builds of 640x480 sequences and the real fixtures
