@@ -105,6 +105,7 @@ void BM_BuildSequence(benchmark::State& state, const std::string& method) {
   state.counters["write_ms"] = 1000.0 * t.write / n;
 }
 BENCHMARK_CAPTURE(BM_BuildSequence, pixel, std::string("pixel"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BuildSequence, multimodal, std::string("multimodal"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_BuildSequence, vccs, std::string("vccs"))->Unit(benchmark::kMillisecond);
 
 // Stages of one frame.

@@ -41,4 +41,5 @@ variant c12 --set Refine.ColourThreshold=12
 variant c20 --set Refine.ColourThreshold=20
 variant h015 --set Refine.ChromaThreshold=0.015
 variant h06 --set Refine.ChromaThreshold=0.06
+variant method-pixel --set Cluster.Method=pixel  # cluster voting against per-pixel (issue 18 item 6)
 python3 scripts/quality-tables.py "$W"

@@ -4,8 +4,9 @@
 # they were not chosen on: seed 2 with the realistic kinect noise (84
 # sequences; KINECT_SEQUENCES=), seed 3 with the gaussian noise of the
 # generator before issue 18 (40; GAUSSIAN_SEQUENCES=), and the real fixtures.
-# About 10 minutes on the quiet 2-core VM (vccs is left out: 3x slower than the
-# other methods, docs/quality.md). FULL=0: default, report's rule and pixel only.
+# About 7 minutes on the 2-core VM (385 s at load 6-8, 2026-12-20; vccs is left
+# out: 3x slower than the other methods, docs/quality.md). FULL=0: default,
+# report's rule, pixel and no colour step only.
 #   bash scripts/quality.sh [WORK_DIR]      (default /tmp/gtbuild-quality; GTBUILD=, THREADS=)
 # Corpora already generated in WORK_DIR are reused; builds are redone.
 set -euo pipefail

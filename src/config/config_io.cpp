@@ -206,7 +206,7 @@ std::vector<Item> items() {
                         [](Config& c) -> bool& { return c.label.refine.extend; }));
     t.push_back(integer("Refine.Radius", "px", 1, 16, "width of the band around the depth outline that is refined",
                         [](Config& c) -> int& { return c.label.refine.radius; }));
-    t.push_back(number("Refine.ColourThreshold", "8-bit levels", 0.0, 255.0, false,
+    t.push_back(number("Refine.ColourThreshold", "levels", 0.0, 255.0, false,
                        "a pixel's colour changed when one of r, g, b differs by more than this between frames k-1 "
                        "and k (above the rgb noise)",
                        [](Config& c) -> double& { return c.label.refine.colour_threshold; }));
