@@ -60,15 +60,14 @@ TEST_P(QualityFloor, SmallSyntheticCorpus) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, QualityFloor,
-                         // Measured (2026-12-20, issue 18): the corpus now has the kinect noise
-                         // profile (synth's new default, docs/noise.md), so it is another corpus
-                         // than the one of 2026-12-13 (gaussian noise: 0.9669 / 0.9671 / 0.9670 /
-                         // 0.9668). Mean IoU pixel 0.9584, planar 0.8983, multimodal 0.9662, vccs
-                         // 0.9506, none missed, background as object 0.066% / 0.086% / 0.052% /
-                         // 0.046%; the floors are these less the same 0.012. Planar segments lose
-                         // most on the quantized noise (an open finding of issue 18).
-                         ::testing::Values(Floor{"pixel", 0.946, 0.03, 0.001}, Floor{"planar", 0.886, 0.03, 0.001},
-                                           Floor{"multimodal", 0.954, 0.03, 0.001}, Floor{"vccs", 0.938, 0.03, 0.001}),
+                         // Measured (2026-12-20, issue 18, with the label memory and the colour
+                         // step): the corpus has the kinect noise profile (synth's default,
+                         // docs/noise.md). Mean IoU pixel 0.9887, planar 0.9480, multimodal 0.9891,
+                         // vccs 0.9735, none missed, background as object 0.011% / 0.037% / 0.010% /
+                         // 0.012%; the floors are these less the same 0.012. (Before the colour
+                         // step: 0.9584 / 0.8983 / 0.9662 / 0.9506.)
+                         ::testing::Values(Floor{"pixel", 0.976, 0.03, 0.001}, Floor{"planar", 0.936, 0.03, 0.001},
+                                           Floor{"multimodal", 0.977, 0.03, 0.001}, Floor{"vccs", 0.961, 0.03, 0.001}),
                          [](const ::testing::TestParamInfo<Floor>& p) { return std::string(p.param.method); });
 
 }  // namespace
