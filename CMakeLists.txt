@@ -69,6 +69,8 @@ add_library(gtbuild_core STATIC
   src/core/descriptor.cpp
   src/core/camera.cpp
   src/core/metrics.cpp
+  src/core/segmentation_metrics.cpp
+  src/core/amodal.cpp
   src/core/edits.cpp
 )
 target_include_directories(gtbuild_core PUBLIC include)
