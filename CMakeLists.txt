@@ -95,6 +95,7 @@ add_library(gtbuild_io STATIC
   src/io/lock.cpp
   src/io/edits_io.cpp
   src/io/ply_io.cpp
+  src/io/ocid_io.cpp
 )
 target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs PNG::PNG nlohmann_json::nlohmann_json)
 target_link_libraries(gtbuild_io PRIVATE pcl_io)
@@ -115,6 +116,7 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/runlog.cpp
   src/pipeline/merge.cpp
   src/pipeline/evaluate.cpp
+  src/pipeline/evaluate_field.cpp
   src/pipeline/edit_stage.cpp
   src/pipeline/coco.cpp
   src/pipeline/report.cpp

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "gtbuild/amodal.hpp"
 #include "gtbuild/config.hpp"
 #include "gtbuild/image.hpp"
 
@@ -40,21 +41,41 @@ std::vector<ObjectMask> object_masks(const LabelImage& labels);
 /// COCO's compressed "counts" string of run lengths (rleToString).
 std::string rle_to_string(const std::vector<std::uint32_t>& counts);
 
+/// The COCO RLE mask of a binary mask held in its box, in an image of width × height.
+ObjectMask region_rle(std::uint16_t label, const RegionMask& mask, int width, int height);
+
+/// An object's amodal mask in one frame (amodal.hpp), as written to coco.json.
+struct AmodalAnnotation {
+  std::uint16_t label = 0;
+  ObjectMask mask;              ///< RLE, area and box of the amodal mask
+  double occlusion_rate = 0.0;  ///< |A \ V| / |A|
+};
+
 /// One frame of a sequence's coco.json.
 struct CocoFrame {
   std::string stem;
-  std::uint16_t index = 0;        ///< k
-  std::string rgb_file;           ///< rgb image relative to the sequence's input directory (empty: none)
-  std::vector<ObjectMask> masks;  ///< object_masks of its label image
+  std::uint16_t index = 0;               ///< k
+  std::string rgb_file;                  ///< the rgb image (empty: none), relative to `rgb_root`
+  std::string rgb_root = "sequence";     ///< "sequence" (the sequence's input directory) | "output" (its output)
+  std::string depth_file;                ///< the depth image the labels were computed from, relative to depth_root
+  std::string depth_root = "sequence";   ///< "sequence" | "output"
+  double depth_scale = 0.001;            ///< metres per unit of depth_file (1 for a .pcd: metres)
+  std::vector<ObjectMask> masks;         ///< object_masks of its label image
+  std::vector<AmodalAnnotation> amodal;  ///< by label, the same objects as `masks`
 };
 
 /// OUT/<sequence>/coco.json: the sequence's frames as images (ids 1..n in
 /// frame order), one annotation per object mask (ids in order), categories
 /// from the sequence's set_class edits (sorted by name, then "object" for
 /// objects without a class). Image "file_name": the rgb image relative to the
-/// sequence's input directory ("file_root": "sequence"), else the overlay
+/// sequence's input directory ("file_root": "sequence") or, with the OCID
+/// layout, its copy in the output ("file_root": "output"), else the overlay
 /// (when `output.overlay`), else the label image, relative to the directory
-/// of this file ("file_root": "output").
+/// of this file ("file_root": "output"); "depth_file_name" likewise
+/// ("depth_file_root"), with "depth_scale" and the sequence's "intrinsics".
+/// Annotations carry the visible mask ("segmentation") and, from
+/// CocoFrame::amodal, "amodal_segmentation", "amodal_area", "amodal_bbox" and
+/// "occlusion_rate".
 std::string sequence_coco_json(const SequenceResult& sequence, const std::vector<CocoFrame>& frames,
                                const OutputConfig& output);
 

@@ -99,6 +99,10 @@ struct OutputConfig {
   bool meshes = false;       ///< Output.Meshes: write meshes/<stem>.ply (binary PLY, vertex colour and label)
   double mesh_max_depth_jump = 0.03;  ///< Output.MeshMaxDepthJump [m]: no triangle whose vertex depths differ by more
   bool coco = true;          ///< Output.Coco: write coco.json (COCO instance annotations, RLE masks) for the corpus
+  bool ocid_layout =
+      false;  ///< Output.OcidLayout: also write rgb/, depth/ (mm), label/ (OCID values), pcd/ (XYZRGBA) as OCID does
+  bool amodal_masks =
+      false;  ///< Output.AmodalMasks: write amodal/<stem>/<label>.png: every object's amodal mask (8-bit, 255 = object)
   bool report = true;        ///< Output.Report: write report/index.html (statistics, plots, gallery of thumbnails)
 };
 

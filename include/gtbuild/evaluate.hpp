@@ -8,7 +8,11 @@
 // (true depth, 16-bit mm) and REFDIR/<sequence>/objects.json
 // ({"objects": [{"label": 2, "kind": "box"}, ...]}).
 // Labels tree: OUTDIR/<sequence>/labels/<stem>.png, OUTDIR/dataset_stats.json,
-// optionally OUTDIR/<sequence>/clusters/<stem>.png.
+// optionally OUTDIR/<sequence>/clusters/<stem>.png and amodal/<stem>/<label>.png.
+// The reference may also be a tree of OCID-layout sequences (<sequence>/label/,
+// with OCID's label values) or a gtbuild output (<sequence>/labels/); instead of
+// a labels tree, a predictions tree (a model's instance maps,
+// PRED/<sequence>/<stem>.png) can be scored against it (docs/evaluation.md).
 #pragma once
 
 #include <array>
@@ -21,14 +25,65 @@
 
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/metrics.hpp"
+#include "gtbuild/segmentation_metrics.hpp"
 
 namespace gtbuild {
 
 struct EvalOptions {
   std::filesystem::path reference;  ///< REFDIR
-  std::filesystem::path labels;     ///< OUTDIR
+  std::filesystem::path labels;     ///< OUTDIR (or, with `predictions`, PRED)
   std::optional<double>
       max_dist;  ///< d_max [m] for the reference depth; default: GT.MaxDist of OUTDIR/dataset_stats.json
+  /// `labels` is a predictions tree: PRED/<sequence>/<stem>.png, instance ids
+  /// >= segmentation.prediction_first_object are objects. Each frame's
+  /// predicted objects are matched to the reference's (the Hungarian matching
+  /// of the segmentation metrics) and then scored as labels.
+  bool predictions = false;
+  SegmentationMetricsConfig segmentation = {};  ///< the unseen-object segmentation metrics (boundary map, tolerance)
+};
+
+/// One object of a frame scored against the true amodal mask (issue 20).
+struct AmodalInstance {
+  std::uint16_t label = 0;
+  std::size_t age = 0;                ///< frames since it was placed (0: placed in this frame)
+  std::int64_t reference_pixels = 0;  ///< true amodal pixels (non-ignored)
+  std::int64_t predicted_pixels = 0;  ///< predicted amodal pixels (non-ignored)
+  std::int64_t intersection = 0;
+  double iou = 0.0;                  ///< amodal IoU
+  double visible_iou = 0.0;          ///< the instance's (visible) IoU
+  double reference_occlusion = 0.0;  ///< true occluded share of the amodal mask
+  double predicted_occlusion = 0.0;  ///< predicted occluded share
+};
+
+/// Occlusion classes of the true occluded share: 0, (0, 0.25), [0.25, 0.5), >= 0.5.
+constexpr std::size_t kOcclusionBuckets = 4;
+std::size_t occlusion_bucket(double occluded_share);
+/// "none", "<25%", "25-50%", ">=50%".
+const char* occlusion_bucket_name(std::size_t bucket);
+/// Age classes [frames since placed]: 0, 1-2, >= 3.
+constexpr std::size_t kAgeBuckets = 3;
+std::size_t age_bucket(std::size_t age);
+const char* age_bucket_name(std::size_t bucket);
+
+/// Sums over amodal instances.
+struct AmodalTotals {
+  std::int64_t instances = 0;
+  double iou_sum = 0.0, visible_iou_sum = 0.0;
+  double occlusion_error_sum = 0.0;  ///< Σ |predicted − true occluded share|
+  std::int64_t occluded_instances = 0;
+  double occluded_iou_sum = 0.0;  ///< over the instances with a true occluded share > 0
+
+  void add(const AmodalInstance& i);
+  void add(const AmodalTotals& other);
+};
+
+/// Amodal figures with their breakdowns.
+struct AmodalBreakdown {
+  AmodalTotals all;
+  std::array<AmodalTotals, kOcclusionBuckets> by_occlusion;
+  std::array<AmodalTotals, kAgeBuckets> by_age;
+  void add(const AmodalInstance& i);
+  void add(const AmodalBreakdown& other);
 };
 
 /// Instance metrics split by object size and by object kind.
@@ -50,6 +105,8 @@ struct FrameEval {
   std::size_t index = 0;  ///< k: position in the reference sequence, 1-based
   FrameMetrics metrics;
   std::optional<ClusteringMetrics> clustering;  ///< when OUTDIR/<seq>/clusters/<stem>.png exists
+  SegmentationMetrics segmentation;             ///< the unseen-object segmentation metrics of the frame
+  std::vector<AmodalInstance> amodal;           ///< when both trees have amodal masks
 };
 
 struct SequenceEval {
@@ -59,10 +116,14 @@ struct SequenceEval {
   bool depth_masked = false;  ///< the reference has depth/: d_max was applied
   bool has_objects_json = false;
   std::map<std::uint16_t, std::string> kinds;  ///< from objects.json
-  std::vector<FrameEval> frames;               ///< in frame order; empty when !ok
+  std::string reference_layout;   ///< "reference" | "ocid" | "gtbuild": how the reference sequence was read
+  std::vector<FrameEval> frames;  ///< in frame order; empty when !ok
   std::vector<std::string> warnings;
   QualityBreakdown quality;
   ClusteringTotals clustering;
+  SegmentationTotals segmentation;
+  bool amodal_evaluated = false;  ///< both trees have amodal masks
+  AmodalBreakdown amodal;
 };
 
 struct EvalResult {
@@ -75,6 +136,11 @@ struct EvalResult {
   std::vector<std::string> warnings;
   QualityBreakdown quality;     ///< corpus
   ClusteringTotals clustering;  ///< corpus
+  bool predictions = false;     ///< a predictions tree was scored (EvalOptions::predictions)
+  SegmentationMetricsConfig segmentation_config;
+  SegmentationTotals segmentation;  ///< corpus
+  bool amodal_evaluated = false;    ///< some sequence had amodal masks in both trees
+  AmodalBreakdown amodal;           ///< corpus
 
   std::size_t evaluated() const;  ///< sequences evaluated
   /// 0 when every reference sequence was evaluated, 1 otherwise.

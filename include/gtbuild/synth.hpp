@@ -159,6 +159,14 @@ struct RenderedFrame {
 /// Throws std::invalid_argument for k outside 1..frames().
 RenderedFrame render_frame(const SceneSpec& scene, int k);
 
+/// The amodal mask of object `label` in frame k (issue 20): the pixels where it
+/// is the nearest surface when the objects placed after it are removed (the
+/// background and the earlier objects stay, at their poses of frame k). Not
+/// masked by the sensor. Contains the pixels where it is visible in
+/// render_frame(scene, k). Throws std::invalid_argument for k outside
+/// 1..frames() or a label that is no object of frame k.
+Mask amodal_mask(const SceneSpec& scene, int k, std::uint16_t label);
+
 /// Renders the frames of a sequence in order, each from the one before: only the pixels
 /// whose camera or shadow rays may meet what was added or moved are cast again. The
 /// result equals render_frame(scene, k); asking out of order falls back to it.

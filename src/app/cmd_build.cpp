@@ -1,5 +1,5 @@
 // gtbuild build DATASET --out OUT [--config FILE] [--set ITEM=VALUE]... [--edits DIR]
-//               [--force] [--rehash] [--shard I/N|auto] [--reference REFDIR]
+//               [--force] [--rehash] [--shard I/N|auto] [--reference REFDIR] [--layout gtbuild|ocid]
 // gtbuild merge OUT
 #include <cerrno>
 #include <cstdio>
@@ -14,7 +14,7 @@ namespace gtbuild::cli {
 
 namespace {
 struct BuildArgs {
-  std::string dataset, out, edits, shard, reference;
+  std::string dataset, out, edits, shard, reference, layout = "gtbuild";
   bool force = false, rehash = false;
   ConfigArgs config;
 };
@@ -96,11 +96,16 @@ Command add_build_command(CLI::App& app, GlobalArgs& global) {
   cmd->add_option("--reference", args->reference,
                   "reference labels (as for gtbuild eval): evaluate the build, figures in dataset_stats.json and "
                   "the report");
+  cmd->add_option("--layout", args->layout,
+                  "ocid: also write each sequence as the OCID dataset does (rgb/ depth/ label/ pcd/), the same as "
+                  "--set Output.OcidLayout=true")
+      ->check(CLI::IsMember({"gtbuild", "ocid"}));
   return {cmd, [args, &global]() -> int {
             BuildOptions o;
             o.dataset = args->dataset;
             o.out = args->out;
             o.config = args->config.load();
+            if (args->layout == "ocid") o.config.output.ocid_layout = true;
             if (!args->edits.empty()) o.edits_root = args->edits;
             if (!args->reference.empty()) o.reference = args->reference;
             o.progress = !global.quiet;

@@ -1,4 +1,5 @@
-// gtbuild eval --reference REFDIR --labels OUTDIR [--json FILE] [--max-dist D] [--worst N]
+// gtbuild eval --reference REFDIR (--labels OUTDIR | --predictions PRED --objects-from N)
+//              [--json FILE] [--max-dist D] [--worst N] [--boundary-map contour|davis] [--boundary-px R]
 #include <cstdio>
 
 #include "cli_common.hpp"
@@ -10,10 +11,12 @@ namespace gtbuild::cli {
 
 namespace {
 struct EvalArgs {
-  std::string reference, labels, json;
+  std::string reference, labels, predictions, json, boundary_map = "contour";
   double max_dist = 0.0;
   std::size_t worst = 10;
+  int objects_from = 0, boundary_px = -1;
   CLI::Option* max_dist_option = nullptr;
+  CLI::Option* objects_from_option = nullptr;
 };
 }  // namespace
 
@@ -21,10 +24,27 @@ Command add_eval_command(CLI::App& app, GlobalArgs& global) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* cmd = app.add_subcommand("eval", "measure a labels tree (the output of build) against reference labels");
   cmd->add_option("--reference", args->reference,
-                  "reference tree: <sequence>/<stem>.png, optional depth/, objects.json")
+                  "reference tree: <sequence>/<stem>.png (optional depth/, amodal/, objects.json), OCID-layout "
+                  "sequences (<sequence>/label/) or a gtbuild output (<sequence>/labels/)")
       ->required();
-  cmd->add_option("--labels", args->labels, "output directory of gtbuild build (<sequence>/labels/<stem>.png)")
-      ->required();
+  CLI::Option* labels =
+      cmd->add_option("--labels", args->labels, "output directory of gtbuild build (<sequence>/labels/<stem>.png)");
+  CLI::Option* predictions =
+      cmd->add_option("--predictions", args->predictions,
+                      "instead of --labels: a model's instance maps, <sequence>/<stem>.png (needs --objects-from)");
+  labels->excludes(predictions);
+  predictions->excludes(labels);
+  args->objects_from_option =
+      cmd->add_option("--objects-from", args->objects_from,
+                      "--predictions: values >= N are object instances (1: 0 = background as UCN writes them; 2: "
+                      "0 and 1 background as gtbuild and UOIS-Net write them)")
+          ->check(CLI::Range(1, 65535));
+  cmd->add_option("--boundary-map", args->boundary_map,
+                  "boundary pixels of the boundary F-measure: contour (UOIS-Net, default) or davis (UCN)")
+      ->check(CLI::IsMember({"contour", "davis"}));
+  cmd->add_option("--boundary-px", args->boundary_px,
+                  "boundary tolerance [px] (default: ceil(0.003 x image diagonal), 3 px at 640x480)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--json", args->json, "write every figure to this JSON file (atomically)");
   args->max_dist_option =
       cmd->add_option("--max-dist", args->max_dist,
@@ -34,7 +54,21 @@ Command add_eval_command(CLI::App& app, GlobalArgs& global) {
   return {cmd, [args, &global]() -> int {
             EvalOptions o;
             o.reference = args->reference;
-            o.labels = args->labels;
+            if (args->labels.empty() && args->predictions.empty())
+              throw ConfigError("eval: give --labels OUTDIR (a build) or --predictions PRED (a model's label PNGs)");
+            o.predictions = !args->predictions.empty();
+            o.labels = o.predictions ? args->predictions : args->labels;
+            if (o.predictions) {
+              if (args->objects_from_option->count() == 0)
+                throw ConfigError(
+                    "--predictions: give --objects-from N, the first instance id of the predictions (1 when 0 is "
+                    "the only background value, 2 when 1 is background too)");
+              o.segmentation.prediction_first_object = static_cast<std::uint16_t>(args->objects_from);
+            } else if (args->objects_from_option->count() > 0) {
+              throw ConfigError("--objects-from: only with --predictions (gtbuild labels: objects from 2)");
+            }
+            o.segmentation.boundary_map = args->boundary_map == "davis" ? BoundaryMap::kDavis : BoundaryMap::kContour;
+            o.segmentation.boundary_radius = args->boundary_px;
             if (args->max_dist_option->count() > 0) o.max_dist = args->max_dist;
             const EvalResult r = run_eval(o);
             std::fputs(eval_table(r, args->worst).c_str(), stdout);

@@ -254,6 +254,14 @@ std::vector<Item> items() {
                        [](Config& c) -> double& { return c.output.mesh_max_depth_jump; }));
     t.push_back(boolean("Output.Coco", "write coco.json: COCO instance annotations (RLE masks) of the corpus",
                         [](Config& c) -> bool& { return c.output.coco; }));
+    t.push_back(boolean("Output.OcidLayout",
+                        "also write the OCID layout: rgb/<stem>.png, depth/<stem>.png (mm), label/<stem>.png "
+                        "(OCID label values), pcd/<stem>.pcd (organized XYZRGBA)",
+                        [](Config& c) -> bool& { return c.output.ocid_layout; }));
+    t.push_back(boolean("Output.AmodalMasks",
+                        "write amodal/<stem>/<label>.png: each object's amodal mask (its extent with later objects "
+                        "removed; 8-bit, 255 = object)",
+                        [](Config& c) -> bool& { return c.output.amodal_masks; }));
     t.push_back(boolean("Output.Report", "write report/index.html: statistics, plots and a gallery (static, offline)",
                         [](Config& c) -> bool& { return c.output.report; }));
     return t;

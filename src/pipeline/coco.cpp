@@ -97,6 +97,59 @@ std::vector<ObjectMask> object_masks(const LabelImage& labels) {
   return out;
 }
 
+ObjectMask region_rle(std::uint16_t label, const RegionMask& r, int width, int height) {
+  ObjectMask m;
+  m.label = label;
+  const std::int64_t n = static_cast<std::int64_t>(width) * height;
+  if (r.empty()) {
+    m.counts.push_back(static_cast<std::uint32_t>(n));
+    return m;
+  }
+  // Column-major over the whole image; only the box's columns hold ones.
+  std::int64_t end = 0;  // position after the last run of 1s
+  int umin = width, umax = -1, vmin = height, vmax = -1;
+  for (int u = 0; u < r.width; ++u) {
+    const int x = r.u0 + u;
+    if (x < 0 || x >= width) continue;
+    std::int64_t start = -1;
+    auto close = [&](std::int64_t p, int last_row) {
+      m.counts.push_back(static_cast<std::uint32_t>(start - end));
+      m.counts.push_back(static_cast<std::uint32_t>(p - start));
+      m.area += p - start;
+      end = p;
+      umin = std::min(umin, x), umax = std::max(umax, x);
+      vmin = std::min(vmin, static_cast<int>(start % height)), vmax = std::max(vmax, last_row);
+      start = -1;
+    };
+    for (int v = 0; v < r.height; ++v) {
+      const int y = r.v0 + v;
+      if (y < 0 || y >= height) continue;
+      const bool set = r.bits[static_cast<std::size_t>(v) * r.width + u] != 0;
+      const std::int64_t p = static_cast<std::int64_t>(x) * height + y;
+      if (set && start < 0) start = p;
+      if (!set && start >= 0) close(p, y - 1);
+    }
+    if (start >= 0)
+      close(static_cast<std::int64_t>(x) * height + std::min(height, r.v0 + r.height),
+            std::min(height, r.v0 + r.height) - 1);
+  }
+  // Runs never span two columns here (each column's run is closed at its end),
+  // so consecutive runs that touch are merged: COCO's RLE alternates strictly.
+  std::vector<std::uint32_t> merged;
+  for (std::size_t i = 0; i < m.counts.size(); i += 2) {
+    if (i > 0 && m.counts[i] == 0) {
+      merged.back() += m.counts[i + 1];
+      continue;
+    }
+    merged.push_back(m.counts[i]);
+    merged.push_back(m.counts[i + 1]);
+  }
+  if (end < n) merged.push_back(static_cast<std::uint32_t>(n - end));
+  m.counts = std::move(merged);
+  m.bbox = {umin, vmin, umax - umin + 1, vmax - vmin + 1};
+  return m;
+}
+
 std::string rle_to_string(const std::vector<std::uint32_t>& counts) {
   std::string s;
   s.reserve(counts.size() * 2);
@@ -175,7 +228,7 @@ std::string sequence_coco_json(const SequenceResult& s, const std::vector<CocoFr
     im["id"] = image_id;
     if (!f.rgb_file.empty()) {
       im["file_name"] = f.rgb_file;
-      im["file_root"] = "sequence";
+      im["file_root"] = f.rgb_root;
     } else {
       im["file_name"] = (output.overlay ? "overlay/" : "labels/") + f.stem + ".png";
       im["file_root"] = "output";
@@ -186,7 +239,12 @@ std::string sequence_coco_json(const SequenceResult& s, const std::vector<CocoFr
     im["frame"] = f.stem;
     im["frame_index"] = f.index;
     im["labels_file"] = "labels/" + f.stem + ".png";
+    im["depth_file_name"] = f.depth_file;
+    im["depth_file_root"] = f.depth_root;
+    im["depth_scale"] = f.depth_scale;
+    im["intrinsics"] = json{{"fx", s.camera.fx}, {"fy", s.camera.fy}, {"cx", s.camera.cx}, {"cy", s.camera.cy}};
     images.push_back(im.dump());
+    std::size_t next_amodal = 0;
     for (const ObjectMask& m : f.masks) {
       json a;
       a["id"] = ++annotation_id;
@@ -197,6 +255,14 @@ std::string sequence_coco_json(const SequenceResult& s, const std::vector<CocoFr
       a["bbox"] = {m.bbox[0], m.bbox[1], m.bbox[2], m.bbox[3]};
       a["iscrowd"] = 0;
       a["object_label"] = m.label;
+      while (next_amodal < f.amodal.size() && f.amodal[next_amodal].label < m.label) ++next_amodal;
+      if (next_amodal < f.amodal.size() && f.amodal[next_amodal].label == m.label) {
+        const AmodalAnnotation& am = f.amodal[next_amodal];
+        a["amodal_segmentation"] = json{{"size", {s.height, s.width}}, {"counts", rle_to_string(am.mask.counts)}};
+        a["amodal_area"] = am.mask.area;
+        a["amodal_bbox"] = {am.mask.bbox[0], am.mask.bbox[1], am.mask.bbox[2], am.mask.bbox[3]};
+        a["occlusion_rate"] = am.occlusion_rate;
+      }
       annotations.push_back(a.dump());
     }
   }
@@ -252,6 +318,10 @@ std::string corpus_coco_json(const BuildResult& result, const BuildOptions& opti
         im["file_name"] = (in_dataset ? data_prefix : out_prefix) + im.at("file_name").get<std::string>();
         im["file_root"] = in_dataset ? "dataset" : "output";
         im["labels_file"] = out_prefix + im.at("labels_file").get<std::string>();
+        const bool depth_in_dataset = im.at("depth_file_root") == "sequence";
+        im["depth_file_name"] =
+            (depth_in_dataset ? data_prefix : out_prefix) + im.at("depth_file_name").get<std::string>();
+        im["depth_file_root"] = depth_in_dataset ? "dataset" : "output";
         images.push_back(im.dump());
       }
       for (json& a : doc.at("annotations")) {

@@ -11,9 +11,11 @@
 #include <set>
 #include <sstream>
 
+#include "evaluate_internal.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/files.hpp"
 #include "gtbuild/image_io.hpp"
+#include "gtbuild/ocid.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;
@@ -99,38 +101,54 @@ std::string sequence_id(const fs::path& dir, const fs::path& root) {
 struct RefSequence {
   std::string id;
   fs::path dir;
-  std::vector<std::string> stems;  ///< byte-wise sorted
+  fs::path images;                   ///< where its label images are: dir, dir/label (OCID) or dir/labels (gtbuild)
+  std::string layout = "reference";  ///< "reference" | "ocid" | "gtbuild"
+  bool ocid_table = false;           ///< OCID table scene: label values are read back with from_ocid_labels
+  std::vector<std::string> stems;    ///< byte-wise sorted
   bool has_depth = false;
+  bool depth_optional = false;     ///< OCID depth/: applied when a d_max is known, not required
+  std::optional<fs::path> amodal;  ///< dir/amodal: true amodal masks <stem>/<label>.png
   std::optional<fs::path> objects_json;
   std::string error;  ///< a problem found while walking (names the file)
 };
 
-/// A reference sequence is a directory with PNG images directly in it; its
-/// sub-directories (depth/) are not walked further.
+/// A reference sequence is a gtbuild output sequence (a directory with
+/// labels/), an OCID-layout sequence (a directory with label/) or a directory
+/// with PNG images directly in it; the sub-directories of a sequence (depth/,
+/// amodal/, rgb/ ...) are not walked further.
 void walk_reference(const fs::path& dir, const fs::path& root, Visited& visited, std::vector<RefSequence>& out) {
   if (!visited.first_visit(dir)) return;
+  RefSequence s;
+  s.id = sequence_id(dir, root);
+  s.dir = dir;
+  s.images = dir;
+  if (is_dir(dir / "labels")) {
+    s.layout = "gtbuild";
+    s.images = dir / "labels";
+  } else if (is_dir(dir / "label")) {
+    s.layout = "ocid";
+    s.images = dir / "label";
+    s.ocid_table = ocid_table_scene(s.id);
+  }
   std::vector<fs::directory_entry> entries;
   try {
-    entries = list_dir(dir);
+    entries = list_dir(s.images);
   } catch (const InputError& e) {
-    RefSequence s;
-    s.id = sequence_id(dir, root);
-    s.dir = dir;
     s.error = e.what();
     out.push_back(std::move(s));
     return;
   }
-  RefSequence s;
-  s.id = sequence_id(dir, root);
-  s.dir = dir;
   try {
     for (const auto& [stem, file] : pngs_by_stem(entries)) s.stems.push_back(stem);
   } catch (const InputError& e) {
     s.error = e.what();
   }
-  if (!s.stems.empty() || !s.error.empty()) {
-    s.has_depth = is_dir(dir / "depth");
+  if (!s.stems.empty() || !s.error.empty() || s.layout != "reference") {
+    if (s.layout != "gtbuild") s.has_depth = is_dir(dir / "depth");
+    s.depth_optional = s.layout == "ocid";
+    if (is_dir(dir / "amodal")) s.amodal = dir / "amodal";
     if (path_exists(dir / "objects.json")) s.objects_json = dir / "objects.json";
+    if (s.stems.empty() && s.error.empty()) s.error = s.images.string() + ": no label images (<stem>.png)";
     out.push_back(std::move(s));
     return;
   }
@@ -217,20 +235,22 @@ void check_size(const Image<A>& img, const fs::path& file, const Image<B>& ref, 
 }
 
 struct SequencePaths {
-  fs::path labels;                   ///< OUTDIR/<seq>/labels
+  fs::path labels;                   ///< OUTDIR/<seq>/labels (PRED/<seq> for a predictions tree)
   std::optional<fs::path> clusters;  ///< OUTDIR/<seq>/clusters when it exists
+  std::optional<fs::path> amodal;    ///< OUTDIR/<seq>/amodal when it and the reference's exist
 };
 
 FrameEval evaluate_frame(const RefSequence& s, std::size_t i, const SequencePaths& paths,
-                         std::optional<double> max_dist) {
+                         std::optional<double> max_dist, const EvalOptions& options) {
   const std::string name = s.stems[i] + ".png";
   FrameEval out;
   out.stem = s.stems[i];
   out.index = i + 1;
 
-  const fs::path ref_file = s.dir / name;
+  const fs::path ref_file = s.images / name;
   LabelImage reference = decode_label_png(read_file(ref_file), ref_file.string());
-  if (s.has_depth) {
+  from_ocid_labels(reference, s.ocid_table);
+  if (s.has_depth && max_dist) {
     const fs::path depth_file = s.dir / "depth" / name;
     if (!path_exists(depth_file))
       throw InputError(depth_file.string(), "missing: the reference has depth/ but no true depth of frame " + out.stem);
@@ -244,7 +264,14 @@ FrameEval evaluate_frame(const RefSequence& s, std::size_t i, const SequencePath
     throw InputError(label_file.string(), "missing: no label image for the reference frame " + ref_file.string());
   const LabelImage labels = decode_label_png(read_file(label_file), label_file.string());
   check_size(labels, label_file, reference, ref_file);
-  out.metrics = compare_labels(reference, labels);
+  out.segmentation = segmentation_metrics(reference, labels, options.segmentation);
+  if (options.predictions)
+    out.metrics = compare_labels(
+        reference,
+        eval_detail::matched_prediction(labels, out.segmentation, options.segmentation.prediction_first_object));
+  else
+    out.metrics = compare_labels(reference, labels);
+  if (paths.amodal && s.amodal) out.amodal = eval_detail::evaluate_amodal(out, reference, *s.amodal, *paths.amodal);
 
   if (paths.clusters) {
     const fs::path cluster_file = *paths.clusters / name;
@@ -351,6 +378,12 @@ json frame_json(const SequenceEval& s, const FrameEval& f, bool kinds) {
   json spur = json::array();
   for (const SpuriousObject& o : f.metrics.spurious) spur.push_back(json{{"label", o.label}, {"pixels", o.pixels}});
   j["spurious"] = spur;
+  j["segmentation"] = eval_detail::segmentation_frame_json(f.segmentation);
+  if (s.amodal_evaluated) {
+    json am = json::array();
+    for (const AmodalInstance& a : f.amodal) am.push_back(eval_detail::amodal_instance_json(a));
+    j["amodal"] = am;
+  }
   if (f.clustering) {
     const ClusteringMetrics& c = *f.clustering;
     j["clustering"] = json{{"undersegmentation_error", c.undersegmentation_error()},
@@ -440,6 +473,11 @@ EvalResult run_eval(const EvalOptions& options) {
   EvalResult r;
   r.reference = options.reference.string();
   r.labels = options.labels.string();
+  r.predictions = options.predictions;
+  r.segmentation_config = options.segmentation;
+  if (options.segmentation.prediction_first_object < 1)
+    throw ConfigError("--objects-from " + std::to_string(options.segmentation.prediction_first_object) +
+                      ": must be >= 1");
   for (const auto& [path, what] : {std::pair{options.reference, "reference"}, std::pair{options.labels, "labels"}}) {
     if (!path_exists(path)) throw InputError(path.string(), std::string(what) + " directory does not exist");
     if (!is_dir(path)) throw InputError(path.string(), std::string(what) + " path is not a directory");
@@ -458,13 +496,14 @@ EvalResult run_eval(const EvalOptions& options) {
   std::sort(refs.begin(), refs.end(), [](const RefSequence& a, const RefSequence& b) { return a.id < b.id; });
 
   // d_max: --max-dist, else the build's GT.MaxDist; required when the reference has depth.
-  const bool need_dmax =
-      std::any_of(refs.begin(), refs.end(), [](const RefSequence& s) { return s.has_depth && s.error.empty(); });
+  const bool need_dmax = std::any_of(refs.begin(), refs.end(), [](const RefSequence& s) {
+    return s.has_depth && !s.depth_optional && s.error.empty();
+  });
   const fs::path stats = options.labels / "dataset_stats.json";
   if (options.max_dist) {
     r.max_dist = options.max_dist;
     r.max_dist_source = "--max-dist";
-  } else if (path_exists(stats)) {
+  } else if (!options.predictions && path_exists(stats)) {
     r.max_dist = stats_max_dist(stats);
     r.max_dist_source = stats.string();
   } else if (need_dmax) {
@@ -485,11 +524,14 @@ EvalResult run_eval(const EvalOptions& options) {
     const RefSequence& ref = refs[i];
     SequenceEval& s = r.sequences[i];
     s.id = ref.id;
-    s.depth_masked = ref.has_depth;
+    s.depth_masked = ref.has_depth && r.max_dist;
+    s.reference_layout = ref.layout;
     s.error = ref.error;
     const fs::path out_dir = options.labels / ref.id;
-    paths[i].labels = out_dir / "labels";
-    if (is_dir(out_dir / "clusters")) paths[i].clusters = out_dir / "clusters";
+    paths[i].labels = options.predictions ? out_dir : out_dir / "labels";
+    if (!options.predictions && is_dir(out_dir / "clusters")) paths[i].clusters = out_dir / "clusters";
+    if (!options.predictions && ref.amodal && is_dir(out_dir / "amodal")) paths[i].amodal = out_dir / "amodal";
+    s.amodal_evaluated = paths[i].amodal.has_value();
     if (s.error.empty() && ref.objects_json) {
       s.has_objects_json = true;
       try {
@@ -499,7 +541,8 @@ EvalResult run_eval(const EvalOptions& options) {
       }
     }
     if (s.error.empty() && !is_dir(paths[i].labels)) {
-      s.error = paths[i].labels.string() + ": missing: no labels for the reference sequence " + ref.dir.string();
+      s.error = paths[i].labels.string() + ": missing: no " + (options.predictions ? "predictions" : "labels") +
+                " for the reference sequence " + ref.dir.string();
       const std::string name = ref.dir.filename().string();
       if (name == "depth" || name == "filtered" || name == "labels")
         s.error += " (is --reference a recorded dataset or a build output rather than a reference tree?)";
@@ -522,19 +565,19 @@ EvalResult run_eval(const EvalOptions& options) {
 
   std::vector<FrameEval> frames(tasks.size());
   std::vector<std::string> errors(tasks.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tasks.size(), 1),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-                      for (std::size_t t = range.begin(); t != range.end(); ++t) {
-                        const RefSequence& ref = refs[tasks[t].sequence];
-                        try {
-                          frames[t] = evaluate_frame(ref, tasks[t].frame, paths[tasks[t].sequence], r.max_dist);
-                        } catch (const InputError& e) {
-                          errors[t] = e.what();
-                        } catch (const std::exception& e) {
-                          errors[t] = (ref.dir / (ref.stems[tasks[t].frame] + ".png")).string() + ": " + e.what();
-                        }
-                      }
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, tasks.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
+        for (std::size_t t = range.begin(); t != range.end(); ++t) {
+          const RefSequence& ref = refs[tasks[t].sequence];
+          try {
+            frames[t] = evaluate_frame(ref, tasks[t].frame, paths[tasks[t].sequence], r.max_dist, options);
+          } catch (const InputError& e) {
+            errors[t] = e.what();
+          } catch (const std::exception& e) {
+            errors[t] = (ref.dir / (ref.stems[tasks[t].frame] + ".png")).string() + ": " + e.what();
+          }
+        }
+      });
 
   // Aggregate in a fixed order: sequences by id, frames in order.
   std::vector<std::size_t> failed_frames(refs.size(), 0);
@@ -561,9 +604,14 @@ EvalResult run_eval(const EvalOptions& options) {
     for (const FrameEval& f : s.frames) {
       s.quality.add(f.metrics, s.kinds);
       if (f.clustering) s.clustering.add(*f.clustering);
+      s.segmentation.add(f.segmentation);
+      for (const AmodalInstance& a : f.amodal) s.amodal.add(a);
     }
     r.quality.add(s.quality);
     r.clustering.add(s.clustering);
+    r.segmentation.add(s.segmentation);
+    r.amodal.add(s.amodal);
+    r.amodal_evaluated = r.amodal_evaluated || s.amodal_evaluated;
     for (const auto& w : s.warnings) r.warnings.push_back(w);
   }
 
@@ -604,8 +652,12 @@ std::string eval_json(const EvalResult& r, std::size_t worst) {
   j["missed_iou_below"] = kMissedIou;
   j["sequences_found"] = r.sequences.size();
   j["sequences_evaluated"] = r.evaluated();
+  j["mode"] = r.predictions ? "predictions" : "labels";
   j["corpus"] = breakdown_json(r.quality, r.kinds_known);
   j["clustering"] = clustering_totals_json(r.clustering);
+  j["segmentation_config"] = eval_detail::segmentation_config_json(r.segmentation_config);
+  j["segmentation"] = eval_detail::segmentation_totals_json(r.segmentation);
+  j["amodal"] = r.amodal_evaluated ? eval_detail::amodal_breakdown_json(r.amodal) : json(nullptr);
   json w = json::array();
   for (const FrameRef& f : worst_frames(r, worst)) {
     QualityTotals t;
@@ -632,11 +684,14 @@ std::string eval_json(const EvalResult& r, std::size_t worst) {
       continue;
     }
     q["frames"] = s.frames.size();
+    q["reference_layout"] = s.reference_layout;
     q["depth_masked"] = s.depth_masked;
     q["objects_json"] = s.has_objects_json;
     const json breakdown = breakdown_json(s.quality, r.kinds_known);
     for (const auto& [k, v] : breakdown.items()) q[k] = v;
     q["clustering"] = clustering_totals_json(s.clustering);
+    q["segmentation"] = eval_detail::segmentation_totals_json(s.segmentation);
+    q["amodal"] = s.amodal_evaluated ? eval_detail::amodal_breakdown_json(s.amodal) : json(nullptr);
     json fr = json::array();
     for (const FrameEval& f : s.frames) fr.push_back(frame_json(s, f, r.kinds_known));
     q["frame_results"] = fr;
@@ -650,8 +705,9 @@ std::string eval_table(const EvalResult& r, std::size_t worst) {
   std::ostringstream o;
   std::size_t frames = 0;
   for (const SequenceEval& s : r.sequences) frames += s.frames.size();
-  o << "gtbuild eval: " << r.evaluated() << " of " << r.sequences.size() << " sequences evaluated, " << frames
-    << " frames, " << r.quality.all.instances << " object instances; d_max "
+  o << "gtbuild eval" << (r.predictions ? " (predictions, matched to the reference objects)" : "") << ": "
+    << r.evaluated() << " of " << r.sequences.size() << " sequences evaluated, " << frames << " frames, "
+    << r.quality.all.instances << " object instances; d_max "
     << (r.max_dist ? shortest(*r.max_dist) + " m" : std::string("not applied")) << " (" << r.max_dist_source << ")\n";
   o << "object pixels: unlab = left unlabelled, ->bg = given background, ->obj = given another object; "
        "bg->obj = background pixels given an object; missed = IoU < "
@@ -672,6 +728,7 @@ std::string eval_table(const EvalResult& r, std::size_t worst) {
     else
       o << "  " << s.id << ": FAILED: " << s.error << "\n";
   }
+  o << eval_detail::segmentation_table(r);
   if (r.clustering.frames > 0) {
     const ClusteringTotals& c = r.clustering;
     o << "\nclustering (" << c.frames << " frames with clusters/): under-segmentation error "

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "gtbuild/amodal.hpp"
 #include "gtbuild/build.hpp"
 #include "gtbuild/clustering.hpp"
 #include "gtbuild/coco.hpp"
@@ -191,7 +192,13 @@ class SequenceLabeler {
   DepthImage background_;                    ///< the background's last observed depth (Bump.Recover)
   LastObservation last_;                     ///< each pixel's last defined depth and label (GT.FillDropouts)
   std::vector<FrameRecord> records_;
-  std::vector<std::vector<ObjectMask>> masks_;      ///< by frame index (coco.json), filled by write()
+  std::vector<std::vector<ObjectMask>> masks_;   ///< by frame index (coco.json), filled by write()
+  bool amodal_needed_ = false;                   ///< coco.json or amodal/ is written
+  AmodalTracker amodal_;                         ///< object extents, updated by label()
+  std::vector<AmodalTracker::Extents> extents_;  ///< by frame index: the extents as of that frame (label() -> write())
+  std::vector<std::vector<AmodalAnnotation>> amodal_coco_;  ///< by frame index (coco.json), filled by write()
+  std::vector<std::uint8_t> ocid_rgb_;              ///< by frame index: write() wrote rgb/<stem>.png (OCID layout)
+  bool ocid_table_ = false;                         ///< the OCID layout writes table-scene label values
   std::vector<std::optional<ObjectShape>> shapes_;  ///< by frame index (stats.json descriptors), filled by write()
   mutable std::mutex times_mutex_;
   StageTimes times_;

@@ -15,6 +15,7 @@
 #include "gtbuild/image_io.hpp"
 #include "gtbuild/manifest.hpp"
 #include "gtbuild/normals.hpp"
+#include "gtbuild/ocid.hpp"
 #include "gtbuild/pcd_io.hpp"
 #include "gtbuild/ply_io.hpp"
 #include "gtbuild/report.hpp"
@@ -93,6 +94,13 @@ SequenceLabeler::SequenceLabeler(const SequenceSource& sequence, const Config& c
       masks_(sequence.frames.size()),
       shapes_(sequence.frames.size()) {
   records_.reserve(sequence.frames.size());
+  amodal_needed_ = write_labels && (config.output.coco || config.output.amodal_masks);
+  if (amodal_needed_) {
+    extents_.resize(sequence.frames.size());
+    amodal_coco_.resize(sequence.frames.size());
+  }
+  ocid_rgb_.assign(sequence.frames.size(), 0);
+  ocid_table_ = ocid_table_scene(sequence.id);
 }
 
 SequenceLabeler::~SequenceLabeler() = default;
@@ -197,6 +205,14 @@ std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
   edits_.apply(input.index, w->labels, edit_frame, rec);
   if (config_.label.bump.recover) update_background_depth(background_, w->labels, frame.depth);
   if (config_.label.fill_dropouts) last_.update(w->labels, frame.depth);
+  if (amodal_needed_) {
+    // The extents as of this frame, for its writing stage (which may run after later frames are labelled).
+    std::vector<std::uint16_t> bumped;
+    for (const BumpedObject& b : rec.counters.bumps)
+      if (b.accepted) bumped.push_back(b.label);
+    amodal_.frame_labelled(w->labels, k, bumped);
+    extents_[input.index] = amodal_.extents();
+  }
   rec.label_pixels = label_histogram(w->labels, k);
   // Labels above the largest one present have no pixel: dropped, so that a long
   // sequence keeps no histogram of k entries per frame (memory ~ frames^2).
@@ -260,6 +276,34 @@ void SequenceLabeler::write(LabelledFrame& w, const EncodedFrame* encoded) {
     if (out.meshes)
       write_labelled_ply(dir / "meshes" / (stem + ".ply"), frame.depth, frame.rgb, w.labels, result_.camera,
                          out.mesh_max_depth_jump);
+    if (out.ocid_layout) {
+      // OCID's layout (ocid.hpp): the frame's colour, depth in mm, labels in OCID's values, XYZRGBA cloud.
+      if (!frame.rgb.empty()) {
+        write_file_atomic(dir / "rgb" / (stem + ".png"), encode_rgb_png(frame.rgb, out.png_compression));
+        ocid_rgb_[w.input.index] = 1;
+      }
+      write_file_atomic(dir / "depth" / (stem + ".png"), encode_depth_png(frame.depth, 0.001, out.png_compression));
+      write_file_atomic(dir / "label" / (stem + ".png"),
+                        encode_label_png(to_ocid_labels(w.labels, ocid_table_), out.png_compression));
+      write_file_atomic(dir / "pcd" / (stem + ".pcd"), encode_xyzrgba_pcd(frame.depth, frame.rgb, result_.camera));
+    }
+    if (amodal_needed_) {
+      const std::vector<AmodalObject> objects = amodal_objects(w.labels, extents_[w.input.index]);
+      extents_[w.input.index] = {};
+      const int width = w.labels.width(), height = w.labels.height();
+      if (out.amodal_masks)
+        for (const AmodalObject& o : objects) {
+          Mask m = o.amodal.to_mask(width, height);
+          for (std::size_t i = 0; i < m.size(); ++i) m[i] = m[i] ? 255 : 0;
+          write_file_atomic(dir / "amodal" / stem / (std::to_string(o.label) + ".png"),
+                            encode_grey8_png(m, out.png_compression));
+        }
+      if (out.coco) {
+        std::vector<AmodalAnnotation>& coco = amodal_coco_[w.input.index];
+        for (const AmodalObject& o : objects)
+          coco.push_back({o.label, region_rle(o.label, o.amodal, width, height), o.occlusion_rate()});
+      }
+    }
     if (out.coco) masks_[w.input.index] = object_masks(w.labels);
   }
   // The descriptor of the object this frame placed (stats.json), here in the
@@ -285,10 +329,25 @@ void SequenceLabeler::finish() {
     const std::size_t n = sequence_.frames.size();
     std::vector<CocoFrame> coco(n);
     for (std::size_t i = 0; i < n; ++i) {
-      coco[i].stem = result_.frames[i].stem;
-      coco[i].index = result_.frames[i].index;
-      if (sequence_.frames[i].rgb) coco[i].rgb_file = relative_id(*sequence_.frames[i].rgb, sequence_.dir);
-      coco[i].masks = std::move(masks_[i]);
+      const FrameFiles& files = sequence_.frames[i];
+      CocoFrame& c = coco[i];
+      c.stem = result_.frames[i].stem;
+      c.index = result_.frames[i].index;
+      if (config_.output.ocid_layout) {
+        // The output holds the frame's images: the corpus is usable without the dataset.
+        if (ocid_rgb_[i]) c.rgb_file = "rgb/" + c.stem + ".png", c.rgb_root = "output";
+        c.depth_file = "depth/" + c.stem + ".png";
+        c.depth_root = "output";
+        c.depth_scale = 0.001;
+      } else {
+        if (files.rgb) c.rgb_file = relative_id(*files.rgb, sequence_.dir);
+        // The depth the labels were computed from: filtered/, else depth/ (for raw/ bursts: their
+        // first frame; the labels used the burst's average), or the .pcd (metres).
+        c.depth_file = relative_id(files.filtered ? *files.filtered : files.depth, sequence_.dir);
+        c.depth_scale = sequence_.form == SequenceForm::kPcd ? 1.0 : sequence_.camera.depth_scale;
+      }
+      c.masks = std::move(masks_[i]);
+      if (amodal_needed_) c.amodal = std::move(amodal_coco_[i]);
     }
     write_file_atomic(staging_->dir / "coco.json", sequence_coco_json(result_, coco, config_.output));
   }

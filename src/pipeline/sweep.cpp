@@ -591,8 +591,8 @@ SweepResult run_sweep(const SweepOptions& options) {
   std::vector<SweepPoint> points = expand_grid(options.base, options.axes, options.share_cluster_depth);
   if (options.write != SweepWrite::all)
     for (SweepPoint& p : points) {
-      for (const char* item :
-           {"Output.Overlay", "Output.Clusters", "Output.Clouds", "Output.Meshes", "Output.Coco", "Output.Report"}) {
+      for (const char* item : {"Output.Overlay", "Output.Clusters", "Output.Clouds", "Output.Meshes", "Output.Coco",
+                               "Output.OcidLayout", "Output.AmodalMasks", "Output.Report"}) {
         set_config_item(p.config, item, "false");
         p.sets.push_back(std::string(item) + "=false");
       }

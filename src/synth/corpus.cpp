@@ -180,6 +180,15 @@ FrameStats generate_frame(const SynthConfig& config, const SequencePlan& plan, c
   const LabelImage ref = reference_labels(r, filtered);
   write_file_atomic(ref_dir / (stem + ".png"), encode_label_png(ref, level));
   write_file_atomic(ref_dir / "depth" / (stem + ".png"), encode_depth_png(r.depth, scale, level));
+  // The true amodal masks: every object of the frame with the later ones removed.
+  for (int label = 2; label <= k; ++label) {
+    Mask m = amodal_mask(scene, k, static_cast<std::uint16_t>(label));
+    bool any = false;
+    for (std::size_t i = 0; i < m.size(); ++i)
+      if (m[i]) m[i] = 255, any = true;
+    if (any)
+      write_file_atomic(ref_dir / "amodal" / stem / (std::to_string(label) + ".png"), encode_grey8_png(m, level));
+  }
 
   FrameStats s;
   s.reference = histogram(ref, k);

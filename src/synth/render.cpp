@@ -325,6 +325,33 @@ const RenderedFrame& SequenceRenderer::render(int k) {
   return frame_;
 }
 
+Mask amodal_mask(const SceneSpec& scene, int k, std::uint16_t label) {
+  if (label < 2 || label > k)
+    throw std::invalid_argument("amodal_mask: label " + std::to_string(label) + " is no object of frame " +
+                                std::to_string(k));
+  std::vector<Placed> prims = detail::place_frame(scene, k);
+  prims.erase(std::remove_if(prims.begin(), prims.end(), [&](const Placed& p) { return p.label > label; }),
+              prims.end());
+  int u0 = scene.camera.width, u1 = 0, v0 = scene.camera.height, v1 = 0;
+  for (const Placed& p : prims) {
+    if (p.label != label) continue;
+    u0 = std::min(u0, p.u0), u1 = std::max(u1, p.u1);
+    v0 = std::min(v0, p.v0), v1 = std::max(v1, p.v1);
+  }
+  Mask out(scene.camera.width, scene.camera.height, 0);
+  if (u1 <= u0 || v1 <= v0) return out;
+  const Eigen::Vector3d o = scene.camera.pose.translation;
+  tbb::parallel_for(tbb::blocked_range<int>(v0, v1, 8), [&](const tbb::blocked_range<int>& rows) {
+    for (int v = rows.begin(); v != rows.end(); ++v)
+      for (int u = u0; u < u1; ++u) {
+        Hit hit;
+        const int idx = nearest(prims, o, detail::pixel_ray(scene.camera, u, v), u, v, &hit);
+        if (idx >= 0 && prims[static_cast<std::size_t>(idx)].label == label) out(u, v) = 1;
+      }
+  });
+  return out;
+}
+
 namespace detail {
 
 Visibility visibility(const SceneSpec& scene, int k, std::uint16_t label, int step) {

@@ -181,6 +181,16 @@ TEST(CocoJson, MasksDecodeToTheLabelImages) {
   EXPECT_EQ(images[2]["file_name"], "room/a/rgb/0001.png");
   EXPECT_EQ(images[5]["file_name"], "room/b/overlay/0001.png");
   EXPECT_EQ(images[5]["file_root"], "output");
+  // What a trainer needs besides: the depth image (here depth/ of the dataset), its scale, the intrinsics.
+  const CameraIntrinsics cam = test::fixture_camera();
+  for (const auto& [id, im] : images) {
+    EXPECT_EQ(im["depth_file_root"], "dataset");
+    EXPECT_EQ(im["depth_file_name"],
+              im["sequence"].get<std::string>() + "/depth/" + im["frame"].get<std::string>() + ".png");
+    EXPECT_TRUE(fs::exists(t / "data" / im["depth_file_name"].get<std::string>()));
+    EXPECT_EQ(im["depth_scale"], 0.001);
+    EXPECT_EQ(im["intrinsics"], json({{"fx", cam.fx}, {"fy", cam.fy}, {"cx", cam.cx}, {"cy", cam.cy}}));
+  }
 
   // Every object of every label image has exactly one annotation, and its mask is the label's pixels.
   std::map<std::pair<long long, int>, const json*> by_object;
@@ -224,6 +234,86 @@ TEST(CocoJson, MasksDecodeToTheLabelImages) {
   const json& b = *by_object.at({3, 3});
   EXPECT_EQ(b["bbox"], json::array({40, 20, 30, 35}));
   EXPECT_EQ(by_object.at({3, 2})->at("area"), 40 * 30 - 10 * 20);
+}
+
+TEST(CocoJson, AmodalMasksDecodeToTheAmodalPngsAndTheHiddenPart) {
+  TempDir t;
+  test::write_fixture_sequence(t / "data/room/a");
+  BuildOptions o = options(t / "data", t / "out");
+  o.config.output.amodal_masks = true;
+  o.config.output.ocid_layout = true;
+  ASSERT_EQ(run_build(o).exit_code(), 0);
+  const json coco = json::parse(test::slurp(t / "out/coco.json"));
+  std::map<long long, json> images;
+  for (const json& im : coco["images"]) images[im["id"].get<long long>()] = im;
+  std::size_t checked = 0;
+  for (const json& a : coco["annotations"]) {
+    const json& im = images.at(a["image_id"].get<long long>());
+    const std::string stem = im["frame"].get<std::string>();
+    const int label = a["object_label"].get<int>();
+    ASSERT_TRUE(a.contains("amodal_segmentation")) << a.dump();
+    const Mask amodal =
+        decode_mask(decode_counts(a["amodal_segmentation"]["counts"].get<std::string>()), test::kOutH, test::kOutW);
+    // The same mask as amodal/<stem>/<label>.png ...
+    const LabelImage png = test::read_labels(t / "out/room/a/amodal" / stem / (std::to_string(label) + ".png"));
+    const LabelImage labels = test::read_labels(t / "out" / im["labels_file"].get<std::string>());
+    std::int64_t area = 0, visible = 0;
+    for (int v = 0; v < test::kOutH; ++v)
+      for (int u = 0; u < test::kOutW; ++u) {
+        ASSERT_EQ(amodal(u, v) == 1, png(u, v) == 255) << stem << " " << label << " " << u << "," << v;
+        if (labels(u, v) == label) {
+          ASSERT_EQ(amodal(u, v), 1);  // the visible mask is in it
+        }
+        area += amodal(u, v);
+        visible += labels(u, v) == label;
+      }
+    EXPECT_EQ(a["amodal_area"], area);
+    EXPECT_DOUBLE_EQ(a["occlusion_rate"].get<double>(), static_cast<double>(area - visible) / area);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 3u);
+  // Frame 3: box B hides 10 x 20 px of box A (40 x 30 px): A's amodal mask is its whole box.
+  for (const json& a : coco["annotations"])
+    if (images.at(a["image_id"].get<long long>())["frame"] == "0002" && a["object_label"] == 2) {
+      EXPECT_EQ(a["amodal_area"], 40 * 30);
+      EXPECT_EQ(a["amodal_bbox"], json::array({10, 10, 40, 30}));
+      EXPECT_DOUBLE_EQ(a["occlusion_rate"].get<double>(), 200.0 / 1200.0);
+      EXPECT_EQ(a["area"], 1000);
+    }
+  // With the OCID layout the images and depth are in the output: the corpus is usable alone.
+  for (const auto& [id, im] : images) {
+    EXPECT_EQ(im["file_root"], "output");
+    EXPECT_EQ(im["depth_file_root"], "output");
+    EXPECT_EQ(im["file_name"], "room/a/rgb/" + im["frame"].get<std::string>() + ".png");
+    EXPECT_TRUE(fs::exists(t / "out" / im["file_name"].get<std::string>()));
+    EXPECT_TRUE(fs::exists(t / "out" / im["depth_file_name"].get<std::string>()));
+  }
+}
+
+TEST(CocoRle, RegionMasksMatchBruteForce) {
+  std::mt19937 rng(13);
+  for (int trial = 0; trial < 100; ++trial) {
+    const int w = 1 + static_cast<int>(rng() % 25), h = 1 + static_cast<int>(rng() % 25);
+    Mask m(w, h, 0);
+    for (int b = 0; b < 3; ++b) {
+      const int u0 = static_cast<int>(rng() % w), v0 = static_cast<int>(rng() % h);
+      for (int v = v0; v < std::min(h, v0 + 1 + static_cast<int>(rng() % 9)); ++v)
+        for (int u = u0; u < std::min(w, u0 + 1 + static_cast<int>(rng() % 9)); ++u) m(u, v) = 1;
+    }
+    if (trial % 10 == 0) m.fill(0);
+    const RegionMask r = mask_region(m);
+    const ObjectMask rle = region_rle(5, r, w, h);
+    LabelImage as_labels(w, h, 0);
+    for (std::size_t i = 0; i < m.size(); ++i) as_labels[i] = m[i] ? 5 : 0;
+    EXPECT_EQ(rle.counts, reference_runs(as_labels, 5)) << "trial " << trial;
+    if (r.pixels > 0) {
+      const ObjectMask same = object_masks(as_labels).at(0);
+      EXPECT_EQ(rle.bbox, same.bbox);
+      EXPECT_EQ(rle.area, same.area);
+    }
+    const Mask back = decode_mask(decode_counts(rle_to_string(rle.counts)), h, w);
+    EXPECT_EQ(back, m);
+  }
 }
 
 TEST(CocoJson, PerSequenceFilesAndARootThatIsASequence) {

@@ -291,6 +291,64 @@ TEST(SynthRender, BumpedObjectIsSeenAtItsNewPlaceWithItsOwnLabel) {
   EXPECT_EQ(f3.labels(col(0.2, 1.45), 120), 3);
 }
 
+Mask labels_equal(const LabelImage& l, std::uint16_t label) {
+  Mask m(l.width(), l.height(), 0);
+  for (std::size_t i = 0; i < l.size(); ++i) m[i] = l[i] == label;
+  return m;
+}
+
+TEST(SynthAmodal, TheHiddenPartOfAnEarlierObjectIsInItsAmodalMask) {
+  SceneSpec s = empty_scene();
+  s.background.push_back(plane_facing_camera(2.0));
+  s.objects.push_back(box_at({0, 0, 1.5}, {0.1, 0.1, 0.1}));       // label 2
+  s.objects.push_back(box_at({0.1, 0, 1.0}, {0.05, 0.05, 0.05}));  // label 3, hides part of 2
+  const RenderedFrame f2 = render_frame(s, 2), f3 = render_frame(s, 3);
+  const Mask amodal2 = amodal_mask(s, 3, 2);
+  // With object 3 removed, frame 3 is frame 2: object 2's amodal mask is its mask there.
+  EXPECT_EQ(amodal2, labels_equal(f2.labels, 2));
+  const int both = col(0.059, 0.95);
+  EXPECT_EQ(f3.labels(both, 120), 3);
+  EXPECT_EQ(amodal2(both, 120), 1);  // hidden, but in the amodal mask
+  // It contains the visible part, and the newest object's amodal mask is its visible mask.
+  std::int64_t visible = 0, hidden = 0;
+  for (std::size_t i = 0; i < amodal2.size(); ++i) {
+    if (f3.labels[i] == 2) {
+      EXPECT_EQ(amodal2[i], 1);
+    }
+    visible += f3.labels[i] == 2;
+    hidden += amodal2[i] && f3.labels[i] == 3;
+  }
+  EXPECT_GT(visible, 0);
+  EXPECT_GT(hidden, 0);
+  EXPECT_EQ(amodal_mask(s, 3, 3), labels_equal(f3.labels, 3));
+  EXPECT_THROW(amodal_mask(s, 2, 3), std::invalid_argument);  // object 3 is not placed before frame 3
+}
+
+TEST(SynthAmodal, AnEarlierObjectInFrontStillHidesALaterOne) {
+  // The later object 3 stands behind object 2: removing later objects reveals nothing of it.
+  SceneSpec s = empty_scene();
+  s.background.push_back(plane_facing_camera(2.0));
+  s.objects.push_back(box_at({0.1, 0, 1.0}, {0.05, 0.05, 0.05}));  // label 2, near
+  s.objects.push_back(box_at({0, 0, 1.5}, {0.1, 0.1, 0.1}));       // label 3, farther, partly hidden by 2
+  const RenderedFrame f3 = render_frame(s, 3);
+  EXPECT_EQ(amodal_mask(s, 3, 3), labels_equal(f3.labels, 3));
+  EXPECT_EQ(amodal_mask(s, 3, 2), labels_equal(f3.labels, 2));
+}
+
+TEST(SynthAmodal, ABumpedObjectsAmodalMaskIsAtItsNewPlace) {
+  SceneSpec s = empty_scene();
+  s.background.push_back(plane_facing_camera(2.0));
+  s.objects.push_back(box_at({-0.2, 0, 1.5}, {0.05, 0.05, 0.05}));
+  s.objects.push_back(box_at({0.2, 0, 1.5}, {0.05, 0.05, 0.05}));
+  Bump b;
+  b.frame = 3;
+  b.object = 0;
+  b.shift = Eigen::Vector3d(0.04, 0, 0);
+  s.bumps.push_back(b);
+  const RenderedFrame f3 = render_frame(s, 3);
+  EXPECT_EQ(amodal_mask(s, 3, 2), labels_equal(f3.labels, 2));  // nothing hides it; at its new place
+}
+
 TEST(SynthScene, ObjectsRestOnTheSupportOrOnTheObjectBelow) {
   SynthConfig config;
   config.width = 320;
