@@ -5,6 +5,7 @@
 #   scripts/install-deps.sh                    build + test dependencies
 #   scripts/install-deps.sh --compile          only what building the gtbuild program needs
 #                                              (scripts/build.sh --program-only)
+#   scripts/install-deps.sh --python           only what the Python loader (python/gtbuild) needs
 #   scripts/install-deps.sh --runtime          only the shared libraries the binary links
 #   scripts/install-deps.sh --runtime-image    the Dockerfile's runtime stage: --runtime,
 #                                              then purge what Debian's package dependencies
@@ -38,15 +39,21 @@ compile_pkgs=(
   libcli11-dev
   libxxhash-dev         # content hashes of the manifest (incremental builds)
 )
+# What the Python loader of the corpus (python/gtbuild) needs: numpy and OpenCV
+# only (never torch). Not the binary's: the runtime image does not have them.
+python_pkgs=(
+  python3-numpy python3-opencv
+)
 # What the tests, benchmarks and CI's checks of the code need besides.
 test_pkgs=(
+  python3-pytest        # the loader's tests (ctest python.pytest, python/tests)
   libgtest-dev libgmock-dev
   libbenchmark-dev
   clang-14 libclang-rt-14-dev  # CI: the ASan/UBSan/libFuzzer tree (scripts/sanitize.sh, scripts/fuzz.sh)
   chromium              # tests only: the HTML report is opened in headless chromium
                         # (~290 MB installed with its libraries; without it that test is skipped)
 )
-build_pkgs=("${compile_pkgs[@]}" "${test_pkgs[@]}")
+build_pkgs=("${compile_pkgs[@]}" "${python_pkgs[@]}" "${test_pkgs[@]}")
 
 # Exactly the packages of the libraries the binary links (its ELF NEEDED
 # entries; libc6, libstdc++6 and libgcc-s1 are in every Debian image), all
@@ -88,10 +95,11 @@ slurm_tool_pkgs=(
 case "$mode" in
   build|--build) pkgs=("${build_pkgs[@]}") ;;
   --compile) pkgs=("${compile_pkgs[@]}") ;;
+  --python) pkgs=("${python_pkgs[@]}") ;;
   --runtime|--runtime-image) pkgs=("${runtime_pkgs[@]}") ;;
   --container-tools) pkgs=("${container_tool_pkgs[@]}") ;;
   --slurm-tools) pkgs=("${slurm_tool_pkgs[@]}") ;;
-  *) echo "install-deps.sh: unknown mode '$mode' (use --compile, --runtime, --runtime-image, --container-tools, --slurm-tools or nothing)" >&2; exit 2 ;;
+  *) echo "install-deps.sh: unknown mode '$mode' (use --compile, --python, --runtime, --runtime-image, --container-tools, --slurm-tools or nothing)" >&2; exit 2 ;;
 esac
 if [ "${2:-}" = "--list" ]; then
   printf '%s\n' "${pkgs[@]}"
