@@ -6,9 +6,11 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include "gtbuild/amodal.hpp"
 #include "gtbuild/coco.hpp"
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/image_io.hpp"
+#include "gtbuild/ocid.hpp"
 #include "gtbuild/pcd_io.hpp"
 #include "gtbuild/ply_io.hpp"
 #include "gtbuild/process.hpp"
@@ -100,6 +102,45 @@ void BM_CocoMasks(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_CocoMasks)->Unit(benchmark::kMillisecond);
+
+// The amodal annotations of a frame (issue 20): the serial stage records the
+// new object's extent (label_region), the writing stage computes every
+// object's amodal mask and its RLE. Here every box has its own extent, grown
+// by 20 px to the left so that the box left of it covers part of it.
+void BM_CocoAmodal(benchmark::State& st) {
+  Frame& f = frame();
+  AmodalTracker::Extents extents(6);
+  for (std::uint16_t l = 2; l <= 5; ++l) {
+    RegionMask r = label_region(f.labels, l);
+    RegionMask g = r;
+    g.u0 = std::max(0, r.u0 - 20);
+    g.width = r.width + (r.u0 - g.u0);
+    g.bits.assign(static_cast<std::size_t>(g.width) * g.height, 1);
+    g.pixels = static_cast<std::int64_t>(g.bits.size());
+    extents[l] = std::make_shared<const RegionMask>(std::move(g));
+  }
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(label_region(f.labels, 5));
+    std::size_t n = 0;
+    for (const AmodalObject& o : amodal_objects(f.labels, extents))
+      n += rle_to_string(region_rle(o.label, o.amodal, f.labels.width(), f.labels.height()).counts).size();
+    benchmark::DoNotOptimize(n);
+  }
+}
+BENCHMARK(BM_CocoAmodal)->Unit(benchmark::kMillisecond);
+
+// The OCID layout of a frame: rgb, depth (mm) and label PNGs and the XYZRGBA PCD, written.
+void BM_OcidLayout(benchmark::State& st) {
+  Frame& f = frame();
+  for (auto _ : st) {
+    write_file_atomic(f.dir / "rgb.png", encode_rgb_png(f.rgb, 1));
+    write_file_atomic(f.dir / "depth.png", encode_depth_png(f.depth, 0.001, 1));
+    write_file_atomic(f.dir / "label.png", encode_label_png(to_ocid_labels(f.labels, true), 1));
+    write_file_atomic(f.dir / "cloud.pcd", encode_xyzrgba_pcd(f.depth, f.rgb, f.camera));
+  }
+  st.counters["pcd_bytes"] = static_cast<double>(std::filesystem::file_size(f.dir / "cloud.pcd"));
+}
+BENCHMARK(BM_OcidLayout)->Unit(benchmark::kMillisecond);
 
 void BM_CloudPcd(benchmark::State& st) {
   Frame& f = frame();

@@ -20,4 +20,4 @@ common=(--set Motion.Action=warn --set Output.Report=false --set Output.Overlay=
 "$gtbuild" --quiet build "$work/data" --out "$work/ocid" --layout ocid --set Output.AmodalMasks=true "${common[@]}"
 "$gtbuild" --quiet build "$work/data" --out "$work/plain" "${common[@]}"
 cd "$work"
-GTBUILD_TEST_CORPUS="$work" exec "$python" -m pytest -q -p no:cacheprovider "$here"
+PYTHONDONTWRITEBYTECODE=1 GTBUILD_TEST_CORPUS="$work" exec "$python" -m pytest -q -p no:cacheprovider "$here"
