@@ -62,7 +62,8 @@ def f(x, n=3):
     return "-" if x is None else f"{x:.{n}f}"
 c = e["corpus"]["summary"]
 print(f"Corpus: `gtbuild synth --images {images} --seed {seed}`: {e['sequences_evaluated']} sequences, "
-      f"{c['frames']} frames, {c['instances']} object instances; mean IoU {f(c['mean_iou'], 4)}.\n")
+      f"{c['frames']} frames, {c['instances']} object instances; mean (visible) IoU {f(c['mean_iou'], 4)}, "
+      f"{c['missed']} instances missed.\n")
 a, b = e["amodal"], v["amodal"]
 print("| amodal masks | instances | mean amodal IoU | occluded instances | their mean amodal IoU | mean error of the occluded share |")
 print("|---|---:|---:|---:|---:|---:|")

@@ -87,17 +87,23 @@ gtbuild_add_test_program(app LABEL integration
   SLOW "Nightly.KilledBuilds*" "Methods/QualityFloor.*" "Sweep.EveryPointIsByteIdenticalToASeparateBuild"
        "NightlyMerge.*" "SynthCorpus.GtbuildBuildsTheGeneratedCorpus" "Nightly.ShardArguments")
 
-# pytest (label integration): the Python loader of python/ on a corpus that the
-# gtbuild binary builds (python/tests/run_pytest.sh). Debian's python3, which
-# has python3-numpy, python3-opencv and python3-pytest (scripts/install-deps.sh).
-find_program(GTBUILD_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(NOT GTBUILD_PYTHON3)
-  find_program(GTBUILD_PYTHON3 python3)
+# pytest (labels integration, slow): the Python loader of python/ on a corpus that the
+# gtbuild binary builds (python/tests/run_pytest.sh). Slow because it synthesizes three
+# 640x480 sequences (the OCID loader's fixed size) and builds them twice (with and without
+# the OCID layout): about 12 s of CPU in a release build (1 min wall at a load of 17).
+# Debian's python3, which has python3-numpy, python3-opencv and python3-pytest
+# (scripts/install-deps.sh). Not in the sanitizer tree: it tests Python code, and the
+# binary's builds and outputs run under the sanitizers in the app and pipeline tests.
+if(NOT GTBUILD_SANITIZE)
+  find_program(GTBUILD_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT GTBUILD_PYTHON3)
+    find_program(GTBUILD_PYTHON3 python3)
+  endif()
+  if(NOT GTBUILD_PYTHON3)
+    set(GTBUILD_PYTHON3 python3)  # the test fails, saying what to install
+  endif()
+  add_test(NAME python.pytest
+           COMMAND bash ${CMAKE_SOURCE_DIR}/python/tests/run_pytest.sh $<TARGET_FILE:gtbuild> ${GTBUILD_PYTHON3}
+                   ${CMAKE_CURRENT_BINARY_DIR}/pytest-corpus)
+  set_tests_properties(python.pytest PROPERTIES LABELS "integration;slow" TIMEOUT 900 COST 1000)
 endif()
-if(NOT GTBUILD_PYTHON3)
-  set(GTBUILD_PYTHON3 python3)  # the test fails, saying what to install
-endif()
-add_test(NAME python.pytest
-         COMMAND bash ${CMAKE_SOURCE_DIR}/python/tests/run_pytest.sh $<TARGET_FILE:gtbuild> ${GTBUILD_PYTHON3}
-                 ${CMAKE_CURRENT_BINARY_DIR}/pytest-corpus)
-set_tests_properties(python.pytest PROPERTIES LABELS "integration;slow" TIMEOUT 900 COST 1000)

@@ -16,6 +16,9 @@ mkdir -p "$work"
 # loader's fixed size).
 "$gtbuild" --quiet synth --out "$work/data" --reference "$work/ref" --sequences 3 --objects 2-3 --seed 20 \
   --raw-share 0.34
+# A class name for object 2 of indoor-table/seq000 (three objects with this seed), so that the
+# classes are tested (a set_class edit).
+echo '{"edits": [{"op": "set_class", "label": 2, "class": "mug"}]}' >"$work/data/indoor-table/seq000/edits.json"
 common=(--set Motion.Action=warn --set Output.Report=false --set Output.Overlay=false)
 "$gtbuild" --quiet build "$work/data" --out "$work/ocid" --layout ocid --set Output.AmodalMasks=true "${common[@]}"
 "$gtbuild" --quiet build "$work/data" --out "$work/plain" "${common[@]}"

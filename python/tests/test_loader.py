@@ -88,7 +88,7 @@ def test_labels_and_objects_match_the_build(ocid):
             np.testing.assert_array_equal(frame.object_labels, present[present >= 2])
             for label, n in zip(frame.object_labels, frame.object_pixels):
                 assert n == np.count_nonzero(labels == label)
-            assert frame.object_classes == ["object"] * len(frame.object_labels)
+            assert frame.object_classes == [s.class_of(l) for l in frame.object_labels]
             # label/ holds the same labels in OCID's values.
             ocid_values = cv2.imread(os.path.join(s.dir, "label", frame.stem + ".png"), cv2.IMREAD_UNCHANGED)
             shift = 1 if "table" in s.id else 0
@@ -96,6 +96,24 @@ def test_labels_and_objects_match_the_build(ocid):
             expect[labels >= 2] += shift
             np.testing.assert_array_equal(ocid_values, expect)
         assert list(s.objects["label"]) == list(range(2, len(s) + 1))
+
+
+def test_classes_of_set_class_edits(ocid):
+    """run_pytest.sh names object 2 of indoor-table/seq000 "mug" (a set_class edit); the rest are "object"."""
+    named = ocid["indoor-table/seq000"]
+    assert list(named.objects["label"]) == [2, 3, 4]
+    assert named.objects["class"] == ["mug", "object", "object"]
+    frame = named[2]  # k = 3: objects 2 and 3
+    assert list(frame.object_labels) == [2, 3] and frame.object_classes == ["mug", "object"]
+    # COCO: categories from the class names, each annotation in its object's category.
+    for s in ocid:
+        if s is not named:
+            assert all(c == "object" for c in s.objects["class"])
+        doc = json.load(open(os.path.join(s.dir, "coco.json")))
+        names = {c["id"]: c["name"] for c in doc["categories"]}
+        assert sorted(names.values()) == (["mug", "object"] if s is named else ["object"])
+        for a in doc["annotations"]:
+            assert names[a["category_id"]] == ("mug" if s is named and a["object_label"] == 2 else "object")
 
 
 def test_amodal_masks_from_coco_equal_the_amodal_pngs(ocid):
@@ -170,9 +188,10 @@ def test_frame_dataset_is_dataloader_ready(corpus_dir):
     assert first["points"].shape == (480, 640, 3)
     assert first["intrinsics"].shape == (3, 3)
     # What DataLoader needs of a map-style dataset: picklable for its workers, items that stack.
+    items = [first, ds[1], ds[2]]
     copy = pickle.loads(pickle.dumps(ds))
-    np.testing.assert_array_equal(copy[1]["labels"], ds[1]["labels"])
-    batch = {k: np.stack([ds[i][k] for i in range(3)]) for k in ("rgb", "depth", "labels", "points", "intrinsics")}
+    np.testing.assert_array_equal(copy[1]["labels"], items[1]["labels"])
+    batch = {k: np.stack([it[k] for it in items]) for k in ("rgb", "depth", "labels", "points", "intrinsics")}
     assert batch["rgb"].shape == (3, 480, 640, 3)
     no_empty = gtbuild.FrameDataset(os.path.join(corpus_dir, "ocid"), fields=("labels", "objects"), with_empty=False)
     assert len(no_empty) == len(ds) - len(ds.corpus)
