@@ -105,5 +105,5 @@ if(NOT GTBUILD_SANITIZE)
   add_test(NAME python.pytest
            COMMAND bash ${CMAKE_SOURCE_DIR}/python/tests/run_pytest.sh $<TARGET_FILE:gtbuild> ${GTBUILD_PYTHON3}
                    ${CMAKE_CURRENT_BINARY_DIR}/pytest-corpus)
-  set_tests_properties(python.pytest PROPERTIES LABELS "integration;slow" TIMEOUT 900 COST 1000)
+  set_tests_properties(python.pytest PROPERTIES LABELS "integration;slow" TIMEOUT ${GTBUILD_TEST_TIMEOUT} COST 1000)
 endif()
