@@ -69,6 +69,8 @@ add_library(gtbuild_core STATIC
   src/core/descriptor.cpp
   src/core/camera.cpp
   src/core/metrics.cpp
+  src/core/segmentation_metrics.cpp
+  src/core/amodal.cpp
   src/core/edits.cpp
 )
 target_include_directories(gtbuild_core PUBLIC include)
@@ -94,6 +96,7 @@ add_library(gtbuild_io STATIC
   src/io/safe_paths.cpp
   src/io/edits_io.cpp
   src/io/ply_io.cpp
+  src/io/ocid_io.cpp
 )
 target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs PNG::PNG nlohmann_json::nlohmann_json)
 target_link_libraries(gtbuild_io PRIVATE pcl_io)
@@ -115,6 +118,7 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/runlog.cpp
   src/pipeline/merge.cpp
   src/pipeline/evaluate.cpp
+  src/pipeline/evaluate_field.cpp
   src/pipeline/edit_stage.cpp
   src/pipeline/coco.cpp
   src/pipeline/report.cpp
