@@ -89,3 +89,24 @@ gtbuild_add_test_program(app LABEL integration
        "NightlyMerge.*" "SynthCorpus.GtbuildBuildsTheGeneratedCorpus" "Nightly.ShardArguments"
        "FaultCrash.AKillAtAnyCommitPoint*" "FaultCrash.RacingFullAndShardBuildsNeverCollide"
        "Erosion.*" "RealFixtures.*" "MotionCheck.*")  # issue 18: builds of 640x480 sequences and the real fixtures
+
+# pytest (labels integration, slow): the Python loader of python/ on a corpus that the
+# gtbuild binary builds (python/tests/run_pytest.sh). Slow because it synthesizes three
+# 640x480 sequences (the OCID loader's fixed size) and builds them twice (with and without
+# the OCID layout): about 12 s of CPU in a release build (1 min wall at a load of 17).
+# Debian's python3, which has python3-numpy, python3-opencv and python3-pytest
+# (scripts/install-deps.sh). Not in the sanitizer tree: it tests Python code, and the
+# binary's builds and outputs run under the sanitizers in the app and pipeline tests.
+if(NOT GTBUILD_SANITIZE AND NOT GTBUILD_FUZZ)  # neither sanitizer tree (the clang one is GTBUILD_FUZZ)
+  find_program(GTBUILD_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT GTBUILD_PYTHON3)
+    find_program(GTBUILD_PYTHON3 python3)
+  endif()
+  if(NOT GTBUILD_PYTHON3)
+    set(GTBUILD_PYTHON3 python3)  # the test fails, saying what to install
+  endif()
+  add_test(NAME python.pytest
+           COMMAND bash ${CMAKE_SOURCE_DIR}/python/tests/run_pytest.sh $<TARGET_FILE:gtbuild> ${GTBUILD_PYTHON3}
+                   ${CMAKE_CURRENT_BINARY_DIR}/pytest-corpus)
+  set_tests_properties(python.pytest PROPERTIES LABELS "integration;slow" TIMEOUT ${GTBUILD_TEST_TIMEOUT} COST 1000)
+endif()
