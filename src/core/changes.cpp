@@ -76,6 +76,8 @@ Changes detect_changes(const DepthImage& previous, const DepthImage& current, co
   Changes out{ChangeMap(current.width(), current.height(), 0), {}};
   const float dmax = static_cast<float>(config.max_dist);
   const NoiseModel noise = noise_model(config);
+  const bool quadratic = config.depth_quadratic > 0.0;
+  const double tau0 = noise.tau(0.0) + kCompareMargin;
   out.counts = for_rows(current.height(), [&](int v) {
     ChangeCounts c;
     const float* dp = previous.row(v);
@@ -99,7 +101,8 @@ Changes detect_changes(const DepthImage& previous, const DepthImage& current, co
         f |= kComparable;
         ++c.comparable;
         const double diff = static_cast<double>(dp[u]) - static_cast<double>(dk[u]);
-        const double tau = noise.tau(dp[u], dk[u]) + kCompareMargin;
+        // τ(z) is constant unless GT.DepthQuadraticThreshold is set: no per-pixel depth then.
+        const double tau = quadratic ? noise.tau(dp[u], dk[u]) + kCompareMargin : tau0;
         if (diff > tau && (f & kValid)) {
           f |= kChanged;
           ++c.changed;

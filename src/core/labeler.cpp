@@ -166,9 +166,12 @@ Mask real_disturbance(const LabelImage& previous_labels, const DepthImage& surfa
   const NoiseModel noise = noise_model(config);
   Mask out(depth.width(), depth.height(), 0);
   bool any = false;
+  // significant(z) grows with z: nothing below its value at z = 0 can be significant
+  // (a float test that rejects nearly every pixel before the per-depth one).
+  const float lowest = 0.999f * static_cast<float>(noise.significant(0.0));
   for (std::size_t i = 0; i < out.size(); ++i) {
     const float zs = surface[i], zk = depth[i];
-    if (previous_labels[i] == kLabelNone || !(zs > 0.0f) || !(zk > 0.0f)) continue;
+    if (!(zk - zs > lowest) || previous_labels[i] == kLabelNone || !(zs > 0.0f) || !(zk > 0.0f)) continue;
     if (static_cast<double>(zk) - zs > noise.significant(zs, zk)) out[i] = 1, any = true;
   }
   if (any)
@@ -198,6 +201,7 @@ Emission emit_labels(const LabelImage& memory, const DepthImage& depth, const De
   if (known) require_same_size(surface, depth, "emit_labels");
   const NoiseModel noise = noise_model(config);
   const float dmax = static_cast<float>(config.max_dist);
+  const float lowest = 0.999f * static_cast<float>(noise.significant(0.0));
   Emission e;
   e.labels = LabelImage(depth.width(), depth.height(), kLabelNone);
   e.off_surface = Mask(depth.width(), depth.height(), 0);
@@ -208,6 +212,7 @@ Emission emit_labels(const LabelImage& memory, const DepthImage& depth, const De
     e.labels[i] = memory[i];
     if (!known) continue;
     const float r = surface[i];
+    if (!(std::abs(z - r) > lowest)) continue;  // within the smallest significant difference (see real_disturbance)
     if (r > 0.0f && std::abs(static_cast<double>(z) - r) > noise.significant(z, r)) e.off_surface[i] = 1, any = true;
   }
   if (!any) return e;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace gtbuild {
@@ -27,33 +28,43 @@ double chroma_change(const Rgb& a, const Rgb& b) {
 
 namespace {
 
-/// Square dilation of a 0/1 mask by `r` px (Chebyshev distance), separable.
-Mask dilate(const Mask& in, int r, bool value) {
-  const int w = in.width(), h = in.height();
-  Mask rows(w, h, 0), out(w, h, 0);
-  for (int v = 0; v < h; ++v) {
-    // Distance to the last set pixel on the left, then on the right.
-    int last = -1000000;
-    for (int u = 0; u < w; ++u) {
-      if ((in(u, v) != 0) == value) last = u;
-      if (u - last <= r) rows(u, v) = 1;
+/// A window of the image: columns [u0, u1), rows [v0, v1).
+struct Window {
+  int u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+  int width() const { return u1 - u0; }
+  int height() const { return v1 - v0; }
+};
+
+/// Square dilation (Chebyshev distance `r`) of the pixels of `in` equal to
+/// `value` (0 or 1), over the window `w` only: out(u - w.u0, v - w.v0) = 1 when
+/// such a pixel of the window lies within r of (u, v). Separable.
+Mask dilate(const Mask& in, const Window& w, int r, bool value) {
+  const int ww = w.width(), wh = w.height();
+  Mask rows(ww, wh, 0), out(ww, wh, 0);
+  for (int v = 0; v < wh; ++v) {
+    const std::uint8_t* src = in.row(w.v0 + v) + w.u0;
+    std::uint8_t* dst = rows.row(v);
+    int last = -1000000;  // the nearest such pixel on the left, then on the right
+    for (int u = 0; u < ww; ++u) {
+      if ((src[u] != 0) == value) last = u;
+      dst[u] = u - last <= r;
     }
     last = 1000000;
-    for (int u = w - 1; u >= 0; --u) {
-      if ((in(u, v) != 0) == value) last = u;
-      if (last - u <= r) rows(u, v) = 1;
+    for (int u = ww - 1; u >= 0; --u) {
+      if ((src[u] != 0) == value) last = u;
+      dst[u] |= last - u <= r;
     }
   }
-  for (int u = 0; u < w; ++u) {
+  for (int u = 0; u < ww; ++u) {
     int last = -1000000;
-    for (int v = 0; v < h; ++v) {
+    for (int v = 0; v < wh; ++v) {
       if (rows(u, v)) last = v;
-      if (v - last <= r) out(u, v) = 1;
+      out(u, v) = v - last <= r;
     }
     last = 1000000;
-    for (int v = h - 1; v >= 0; --v) {
+    for (int v = wh - 1; v >= 0; --v) {
       if (rows(u, v)) last = v;
-      if (last - v <= r) out(u, v) = 1;
+      out(u, v) |= last - v <= r;
     }
   }
   return out;
@@ -76,40 +87,60 @@ RefineCounters refine_by_colour(Mask& object, const Changes& changes, const Fram
   const RgbImage& a = *colour.previous;
   const RgbImage& b = *colour.current;
   const int t = static_cast<int>(std::floor(config.colour_threshold));
-  const std::size_t n = object.size();
+  const int width = object.width(), height = object.height(), r = config.radius;
 
-  // The band: pixels within Refine.Radius of the other side of the outline.
-  const Mask near_outside = dilate(object, config.radius, false);
-  const Mask near_object = dilate(object, config.radius, true);
-
-  // The frame's own colour stability, away from the new object.
-  std::int64_t quiet = 0, quiet_changed = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t f = changes.map[i];
-    if (near_object[i] || !(f & kComparable) || !(f & kValid) || (f & (kChanged | kDisturbed))) continue;
-    ++quiet;
-    quiet_changed += colour_change(a[i], b[i]) > t;
+  // The object's bounding box grown by the band: nothing outside it is refined.
+  Window box{width, height, -1, -1};
+  for (int v = 0; v < height; ++v) {
+    const std::uint8_t* o = object.row(v);
+    for (int u = 0; u < width; ++u)
+      if (o[u]) box.u0 = std::min(box.u0, u), box.u1 = std::max(box.u1, u), box.v0 = std::min(box.v0, v),
+                box.v1 = std::max(box.v1, v);
   }
+  if (box.u1 < 0) {
+    c.skipped = "no new object";
+    return c;
+  }
+  const Window w{std::max(0, box.u0 - r), std::max(0, box.v0 - r), std::min(width, box.u1 + r + 1),
+                 std::min(height, box.v1 + r + 1)};
+  const Mask near_outside = dilate(object, w, r, false);  // the band: within r of the other side of the outline
+  const Mask near_object = dilate(object, w, r, true);
+  auto in_band = [&](int u, int v) {
+    return u >= w.u0 && u < w.u1 && v >= w.v0 && v < w.v1 && near_object(u - w.u0, v - w.v0);
+  };
+
+  // The frame's own colour stability away from the new object, on every second
+  // row and column (a share, not a per-pixel decision).
+  std::int64_t quiet = 0, quiet_changed = 0;
+  for (int v = 0; v < height; v += 2)
+    for (int u = 0; u < width; u += 2) {
+      const std::uint8_t f = changes.map(u, v);
+      if (!(f & kComparable) || !(f & kValid) || (f & (kChanged | kDisturbed)) || in_band(u, v)) continue;
+      ++quiet;
+      quiet_changed += colour_change(a(u, v), b(u, v)) > t;
+    }
   c.background_changed_share = quiet > 0 ? static_cast<double>(quiet_changed) / static_cast<double>(quiet) : 0.0;
   if (c.background_changed_share > config.max_changed_share) {
     c.skipped = "the colour of the unchanged scene changed (exposure or light)";
     return c;
   }
   c.applied = true;
-  std::vector<std::size_t> add;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (object[i]) {
-      if (config.trim && near_outside[i] && colour_change(a[i], b[i]) <= t) {
-        object[i] = 0;
-        ++c.trimmed;
+  std::vector<std::pair<int, int>> add;
+  for (int v = w.v0; v < w.v1; ++v)
+    for (int u = w.u0; u < w.u1; ++u) {
+      if (object(u, v)) {
+        if (config.trim && near_outside(u - w.u0, v - w.v0) && colour_change(a(u, v), b(u, v)) <= t) {
+          object(u, v) = 0;
+          ++c.trimmed;
+        }
+      } else if (config.extend && near_object(u - w.u0, v - w.v0)) {
+        const std::uint8_t f = changes.map(u, v);
+        if (!(f & kValid) || (f & kDisturbed)) continue;
+        if (colour_change(a(u, v), b(u, v)) > t && chroma_change(a(u, v), b(u, v)) > config.chroma_threshold)
+          add.emplace_back(u, v);
       }
-    } else if (config.extend && near_object[i]) {
-      const std::uint8_t f = changes.map[i];
-      if (!(f & kValid) || (f & kDisturbed)) continue;
-      if (colour_change(a[i], b[i]) > t && chroma_change(a[i], b[i]) > config.chroma_threshold) add.push_back(i);
     }
-  }
-  for (std::size_t i : add) object[i] = 1;
+  for (const auto& [u, v] : add) object(u, v) = 1;
   c.extended = static_cast<std::int64_t>(add.size());
   return c;
 }

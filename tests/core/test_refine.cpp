@@ -186,6 +186,17 @@ TEST(Refine, MatchesAPlainReferenceOnRandomFrames) {
   }
 }
 
+TEST(Refine, NoNewObjectNothingToRefine) {
+  const Pair p = box_pair(10, 8, 22, 20, 0);
+  LabelConfig cfg;
+  const Changes ch = detect_changes(p.d0, p.d1, cfg);
+  Mask none(W, H, 0);
+  const RefineCounters r = refine_by_colour(none, ch, {&p.c0, &p.c1}, cfg.refine);
+  EXPECT_FALSE(r.applied);
+  EXPECT_EQ(0, r.extended);  // the box's colour changed, but no outline from depth to start from
+  EXPECT_EQ(0, std::count(none.data(), none.data() + none.size(), 1));
+}
+
 TEST(Refine, RejectsOutOfRangeSettings) {
   RefineConfig c;
   c.radius = 0;
