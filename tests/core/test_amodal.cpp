@@ -69,7 +69,8 @@ TEST(Amodal, UnlabelledOrBackgroundPixelsOfTheExtentAreNotAdded) {
   s4(2, 2) = 0;  // undefined in frame 4
   s4(3, 2) = 1;  // given the background
   t.frame_labelled(s4, 4);
-  const AmodalObject& a = object(amodal_objects(s4, t.extents()), 2);
+  const std::vector<AmodalObject> objects = amodal_objects(s4, t.extents());
+  const AmodalObject& a = object(objects, 2);
   EXPECT_EQ(a.visible, 10);
   EXPECT_EQ(a.occluded, 4);
   EXPECT_EQ(a.amodal.pixels, 14);
@@ -104,7 +105,8 @@ TEST(Amodal, ABumpedObjectStartsAFreshExtent) {
   fill_box(s4, 4, 4, 4, 4, 3);
   fill_box(s4, 8, 8, 2, 2, 4);
   t.frame_labelled(s4, 4, {2});
-  const AmodalObject& a = object(amodal_objects(s4, t.extents()), 2);
+  const std::vector<AmodalObject> objects = amodal_objects(s4, t.extents());
+  const AmodalObject& a = object(objects, 2);
   // The new extent is its visible mask in frame 4 (rows 2-5, cols 1-4 minus
   // what object 3 covers: rows 4-5, cols 4): the old extent is forgotten.
   EXPECT_EQ(a.visible, 14);
