@@ -42,7 +42,12 @@ endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
-find_package(PNG REQUIRED)  # overlays: libpng directly (encode_picture_png)
+# Image and cloud codecs, linked directly (not through OpenCV's imgcodecs and
+# PCL's io, which bring GDAL, VTK and ~170 other shared libraries into every
+# start of the program: docs/performance.md, "Start-up").
+find_package(PNG REQUIRED)    # PNG (src/io/image_io.cpp)
+find_package(JPEG REQUIRED)   # JPEG rgb input and the report's thumbnails (libjpeg-turbo)
+find_package(liblzf CONFIG REQUIRED)  # LZF of binary_compressed PCD (src/io/pcd_io.cpp, pcd_read.cpp)
 include(cmake/OpenCVComponents.cmake)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -72,10 +77,22 @@ add_library(gtbuild_core STATIC
   src/core/edits.cpp
 )
 target_include_directories(gtbuild_core PUBLIC include)
-target_link_libraries(gtbuild_core PUBLIC TBB::tbb Eigen3::Eigen PRIVATE opencv_core opencv_imgproc)
-# PCL is linked privately: only the VCCS adapter includes its (heavy) headers.
-target_link_libraries(gtbuild_core PRIVATE pcl_segmentation)
+target_link_libraries(gtbuild_core PUBLIC TBB::tbb Eigen3::Eigen PRIVATE opencv_core opencv_imgproc ${CMAKE_DL_LIBS})
 gtbuild_set_warnings(gtbuild_core)
+
+# The VCCS module: pcl::SupervoxelClustering behind one C function
+# (src/core/clustering/vccs_module.hpp), loaded by the vccs clusterer with
+# dlopen. PCL's segmentation and the libraries it brings cost about 10x the
+# start-up of the rest of the program; no process that does not cluster with
+# VCCS loads them (docs/performance.md, "Start-up"). In the build tree it is
+# build/lib/gtbuild/gtbuild-vccs.so, installed PREFIX/lib/gtbuild/.
+add_library(gtbuild_vccs MODULE src/core/clustering/vccs_module.cpp)
+set_target_properties(gtbuild_vccs PROPERTIES PREFIX "" OUTPUT_NAME gtbuild-vccs
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/gtbuild
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_libraries(gtbuild_vccs PRIVATE pcl_segmentation)
+target_link_options(gtbuild_vccs PRIVATE -Wl,--no-undefined)
+gtbuild_set_warnings(gtbuild_vccs)
 
 # ---------------------------------------------------------------- config
 add_library(gtbuild_config STATIC src/config/config_io.cpp)
@@ -94,8 +111,8 @@ add_library(gtbuild_io STATIC
   src/io/edits_io.cpp
   src/io/ply_io.cpp
 )
-target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs PNG::PNG nlohmann_json::nlohmann_json)
-target_link_libraries(gtbuild_io PRIVATE pcl_io)
+target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config
+  PRIVATE PNG::PNG JPEG::JPEG liblzf::liblzf nlohmann_json::nlohmann_json)
 gtbuild_set_warnings(gtbuild_io)
 
 # ---------------------------------------------------------------- pipeline
@@ -159,7 +176,9 @@ add_executable(gtbuild
 target_link_libraries(gtbuild PRIVATE gtbuild_pipeline gtbuild_synth CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core TBB::tbb)
 gtbuild_set_warnings(gtbuild)
 gtbuild_precompile(gtbuild <CLI/CLI.hpp> <filesystem> <string> <vector>)
+add_dependencies(gtbuild gtbuild_vccs)  # building gtbuild builds the program: binary and module
 install(TARGETS gtbuild RUNTIME DESTINATION bin)
+install(TARGETS gtbuild_vccs LIBRARY DESTINATION lib/gtbuild)
 install(DIRECTORY configs/ DESTINATION share/gtbuild/configs)
 
 if(GTBUILD_BUILD_TESTS OR GTBUILD_FUZZ)

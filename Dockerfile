@@ -36,13 +36,14 @@ ARG GTBUILD_VERSION
 ARG GTBUILD_IMAGE_REPRO=1
 # The build (with the test suite, or the program alone); then the
 # reproducibility rebuild; then the stripped install, with the hash of the
-# unstripped binary and the list of the packages (and versions) it was built with.
+# unstripped binary (and VCCS module) and the list of the packages (and versions) it was built with.
 RUN if [ "$GTBUILD_IMAGE_TESTS" = 1 ]; then bash scripts/test.sh --no-install; \
     else bash scripts/build.sh --program-only; fi \
  && if [ "$GTBUILD_IMAGE_REPRO" = 1 ]; then bash scripts/repro-check.sh --reference build/gtbuild; \
     else echo "repro-check: skipped in the image (GTBUILD_IMAGE_REPRO=$GTBUILD_IMAGE_REPRO)"; fi \
  && cmake --install build --prefix /opt/gtbuild --strip \
  && sha256sum build/gtbuild | cut -d' ' -f1 > /opt/gtbuild/share/gtbuild/gtbuild-unstripped.sha256 \
+ && sha256sum build/lib/gtbuild/gtbuild-vccs.so | cut -d' ' -f1 > /opt/gtbuild/share/gtbuild/gtbuild-vccs-unstripped.sha256 \
  && dpkg-query -W -f '${Package} ${Version}\n' > /opt/gtbuild/share/gtbuild/build-packages.txt
 
 # ---------------------------------------------------------------- runtime

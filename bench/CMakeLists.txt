@@ -8,6 +8,7 @@ foreach(src ${GTBUILD_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE gtbuild_pipeline benchmark::benchmark opencv_core)
   target_compile_definitions(${name} PRIVATE GTBUILD_BINARY="$<TARGET_FILE:gtbuild>" GTBUILD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtbuild_set_warnings(${name})
+  add_dependencies(${name} gtbuild_vccs)  # Cluster.Method vccs loads it (build/lib/gtbuild/)
 endforeach()
 # BM_VccsPclExtractOnly calls PCL's SupervoxelClustering directly.
 target_link_libraries(bench_clustering PRIVATE pcl_segmentation)

@@ -61,7 +61,8 @@ BENCHMARK(BM_LabelsPng)->Unit(benchmark::kMillisecond);
 
 void BM_OverlayPng(benchmark::State& st) {
   Frame& f = frame();
-  for (auto _ : st) write_file_atomic(f.dir / "overlay.png", encode_picture_png(make_overlay(f.labels, f.rgb, f.depth), 1));
+  for (auto _ : st)
+    write_file_atomic(f.dir / "overlay.png", encode_picture_png(make_overlay(f.labels, f.rgb, f.depth), 1));
 }
 BENCHMARK(BM_OverlayPng)->Unit(benchmark::kMillisecond);
 
@@ -134,7 +135,6 @@ BENCHMARK(BM_MeshPly)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
   tune_allocator_for_images();
-  quiet_pcl_console();
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

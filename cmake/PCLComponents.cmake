@@ -7,6 +7,8 @@ string(REGEX MATCH "\"([0-9.]+)\"" _m "${_pcl_ver}")
 set(PCL_VERSION "${CMAKE_MATCH_1}")
 find_package(Boost REQUIRED)  # PCL's public headers include a few Boost headers
 set(_pcl_prev "")
+# io: only the tests link it (PCL's PCD reader and writer are the reference
+# of gtbuild's own); gtbuild does not (it brings VTK).
 foreach(_mod common octree kdtree search features segmentation io)
   find_library(PCL_${_mod}_LIBRARY pcl_${_mod} REQUIRED)
   add_library(pcl_${_mod} SHARED IMPORTED)

@@ -8,11 +8,9 @@
 #include <cstdlib>
 #include <memory>
 
-#include "gtbuild/pcd_io.hpp"
 #include "targets/fuzz_targets.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  gtbuild::quiet_pcl_console();
   cv::setNumThreads(0);
   // One worker: reproducible runs, and the fuzzer's own threads stay the only ones.
   static auto parallelism = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, 1);

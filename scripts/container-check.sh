@@ -15,8 +15,9 @@
 #    configs);
 # 4. checks the runtime image: `gtbuild --version` names this commit; ldd
 #    finds every library; the --runtime package list is exactly what the
-#    binary links; no compiler, no -dev package, no PCL visualization;
-#    no chromium; the image's binary is byte-identical to the host's, both
+#    binary and its VCCS module (lib/gtbuild/gtbuild-vccs.so) link; no
+#    compiler, no -dev package, no PCL visualization; no chromium; the
+#    image's binary and module are byte-identical to the host's, both
 #    unstripped and stripped: two builds in other directories, the
 #    reproducible-build check of CI (when not, it names the packages whose
 #    files made the binary and whose versions differ; allowed only if the
@@ -43,6 +44,7 @@ cd "$(dirname "$0")/.."
 image=${GTBUILD_IMAGE:-gtbuild}
 base=${GTBUILD_BASE_IMAGE:-debian:bookworm}
 host_bin=$(readlink -f "${GTBUILD_BIN:-build/gtbuild}")
+host_module=$(dirname "$host_bin")/lib/gtbuild/gtbuild-vccs.so  # the build tree's layout (CMakeLists.txt)
 logdir=$(dirname "$host_bin")  # the image build's log stays there
 t_start=$(date +%s)
 no_build=0
@@ -77,6 +79,7 @@ fi
 bash scripts/install-deps.sh --container-tools
 t_tools=$(($(date +%s) - t_start))
 [ -x "$host_bin" ] || fail "no host build at $host_bin: run scripts/test.sh first (or set GTBUILD_BIN)"
+[ -f "$host_module" ] || fail "no VCCS module $host_module beside the host build"
 if [ -f "$(dirname "$host_bin")/CMakeCache.txt" ]; then
   cmake --build "$(dirname "$host_bin")" --target gtbuild -j"$(nproc)" >"$work/host-build.log" 2>&1 ||
     { tail -30 "$work/host-build.log"; fail "host build"; }
@@ -167,14 +170,18 @@ grep -qx "gtbuild 0*[0-9.]*+$describe" "$work/version-image.txt" || fail "image 
 cmp -s "$work/version-host.txt" "$work/version-image.txt" ||
   { diff "$work/version-host.txt" "$work/version-image.txt" || true; fail "host and image print different versions"; }
 
-# Runtime libraries: none missing; the --runtime list is what the binary links.
-inside sh -c 'ldd /opt/gtbuild/bin/gtbuild' >"$work/ldd.txt"
+# Runtime libraries: none missing; the --runtime list is what the binary and its module link.
+image_module=/opt/gtbuild/lib/gtbuild/gtbuild-vccs.so
+inside sh -c 'ldd /opt/gtbuild/bin/gtbuild' >"$work/ldd-bin.txt"
+inside sh -c "ldd $image_module" >"$work/ldd-module.txt" || fail "no VCCS module $image_module in the image"
+cat "$work/ldd-bin.txt" "$work/ldd-module.txt" >"$work/ldd.txt"
 if grep -q 'not found' "$work/ldd.txt"; then grep 'not found' "$work/ldd.txt"; fail "libraries missing in the runtime image"; fi
-say "ldd: $(grep -c '=>' "$work/ldd.txt") shared libraries, none missing"
-# NEEDED entries (no binutils in the runtime image: read them on the host, same binary)
-needed=$(readelf -d "$host_bin" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p')
+say "ldd: the binary loads $(grep -c '=>' "$work/ldd-bin.txt") shared libraries, its VCCS module" \
+  "$(grep -c '=>' "$work/ldd-module.txt") (with PCL; loaded for Cluster.Method vccs only), none missing"
+# NEEDED entries (no binutils in the runtime image: read them on the host, same files)
+needed=$(readelf -d "$host_bin" "$host_module" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p' | sort -u)
 owners=$(for lib in $needed; do
-  path=$(awk -v l="$lib" '$1 == l {print $3}' "$work/ldd.txt")
+  path=$(awk -v l="$lib" '$1 == l {print $3; exit}' "$work/ldd.txt")
   [ -n "$path" ] || fail "NEEDED $lib not resolved in the image"
   echo "$path"
 done | inside sh -c 'while read -r p; do r=$(readlink -f "$p"); dpkg -S "$r" 2>/dev/null || dpkg -S "${r#/usr}"; done' |
@@ -185,9 +192,9 @@ containers+=("$base_ctr")
 base_pkgs=$(buildah run --isolation chroot "$base_ctr" -- dpkg-query -W -f '${Package}\n' | sort -u)
 missing_list=$(comm -23 <(echo "$owners") <(echo "$base_pkgs") | comm -23 - <(echo "$listed"))
 unneeded_list=$(comm -13 <(echo "$owners") <(echo "$listed"))
-[ -z "$missing_list" ] || fail "the binary links libraries of packages not in install-deps.sh --runtime: $missing_list"
-[ -z "$unneeded_list" ] || fail "install-deps.sh --runtime lists packages the binary does not link: $unneeded_list"
-say "runtime list = the packages of the binary's NEEDED libraries: $(echo $listed)"
+[ -z "$missing_list" ] || fail "the program links libraries of packages not in install-deps.sh --runtime: $missing_list"
+[ -z "$unneeded_list" ] || fail "install-deps.sh --runtime lists packages the program does not link: $unneeded_list"
+say "runtime list = the packages of the NEEDED libraries of the binary and its module: $(echo $listed)"
 
 # Slim: no compiler, no -dev package, no PCL visualization / Qt / GL drivers.
 inside sh -c 'dpkg-query -W -f "\${Package} \${Installed-Size}\n"' >"$work/image-packages.txt"
@@ -210,7 +217,8 @@ host_build=$(dirname "$host_bin")
 toolchain_files() {
   find "$host_build"/CMakeFiles -path "$host_build/CMakeFiles/gtbuild*.dir/*" -name '*.o.d' -exec cat {} + |
     tr -s ' \\' '\n\n' | grep -E '^/(usr|lib)' || true
-  tr ' ' '\n' <"$host_build/CMakeFiles/gtbuild.dir/link.txt" | grep -E '^/(usr|lib)' || true
+  cat "$host_build/CMakeFiles/gtbuild.dir/link.txt" "$host_build/CMakeFiles/gtbuild_vccs.dir/link.txt" | tr ' ' '\n' |
+    grep -E '^/(usr|lib)' || true
   local cxx
   cxx=$(sed -n '1s/ .*//p' "$host_build/CMakeFiles/gtbuild.dir/link.txt")
   command -v "$cxx" || echo "$cxx"
@@ -243,15 +251,24 @@ strip -o "$work/gtbuild-host-stripped" "$host_bin"
 # The build stage built the program in /src/build from sources in /src; the
 # host built it in $host_build from sources in $PWD: other paths and path
 # lengths. The same bytes, unstripped, is the reproducible-build check that CI
-# runs (docs/ci.md); the runtime image's binary is its strip.
+# runs (docs/ci.md); the runtime image's binary is its strip. The same for the
+# VCCS module (`cmake --install --strip` strips it too).
 image_hash=$(inside cat /opt/gtbuild/share/gtbuild/gtbuild-unstripped.sha256)
 host_hash=$(sha256sum <"$host_bin" | cut -d' ' -f1)
+inside cat "$image_module" >"$work/module-image"
+strip -o "$work/module-host-stripped" "$host_module"
+image_module_hash=$(inside cat /opt/gtbuild/share/gtbuild/gtbuild-vccs-unstripped.sha256)
+host_module_hash=$(sha256sum <"$host_module" | cut -d' ' -f1)
 same=0
-if [ "$image_hash" = "$host_hash" ] && cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped"; then same=1; fi
+if [ "$image_hash" = "$host_hash" ] && cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped" &&
+  [ "$image_module_hash" = "$host_module_hash" ] && cmp -s "$work/module-image" "$work/module-host-stripped"; then
+  same=1
+fi
 if [ $same = 1 ]; then
   say "reproducible: the image's build (sources /src, build /src/build) and the host's (sources $PWD," \
     "build $host_build) made the same gtbuild, unstripped ($(stat -c %s "$host_bin") bytes, sha256 $host_hash)" \
-    "and stripped (sha256 $(sha256sum <"$work/gtbuild-image" | cut -d' ' -f1))"
+    "and stripped (sha256 $(sha256sum <"$work/gtbuild-image" | cut -d' ' -f1)), and the same VCCS module" \
+    "(unstripped sha256 $host_module_hash)"
   if [ -z "$toolchain_diff" ]; then
     say "  (the $n_toolchain packages whose files made the binary have the same versions in the image and on the host)"
   else
@@ -260,7 +277,8 @@ if [ $same = 1 ]; then
     say "  )"
   fi
 elif [ -z "$toolchain_diff" ]; then
-  fail "same toolchain, yet the image's gtbuild (unstripped sha256 $image_hash) differs from the host's ($host_hash): not reproducible"
+  fail "same toolchain, yet the image's gtbuild (unstripped sha256 $image_hash) differs from the host's ($host_hash)" \
+    "or its VCCS module ($image_module_hash) from the host's ($host_module_hash): not reproducible"
 elif [ "$image_repro" = 1 ]; then
   say "the image's binary differs from the host's, whose toolchain differs (the image rebuilt its binary" \
     "byte-identically, repro-check above):"
@@ -317,6 +335,19 @@ n_image=$(find "$work/out-image" -type f -not -path '*/logs/*' -not -name '.gtbu
 grep -q "\"git_commit\": \"$commit\"" "$work/out-image/dataset_stats.json" ||
   fail "dataset_stats.json written in the image does not name commit $commit"
 say "demo dataset: $n_labels label images, as many clouds and meshes, COCO, report ($n_host files) byte-identical between host and image; provenance names $commit"
+# The VCCS module loads in the image (PCL from the runtime list) and clusters as on the host.
+mkdir -p "$work/out-host-vccs" "$work/out-image-vccs"
+vccs_set=(--set Motion.Action=warn --set Cluster.Method=vccs --set Output.Overlay=false --set Output.Report=false)
+"$host_bin" --quiet build "$data" --out "$work/out-host-vccs" "${vccs_set[@]}" || fail "host vccs build of the demo dataset (exit $?)"
+buildah run --isolation chroot -v "$data:$data:ro" -v "$work/out-image-vccs:/out" "$ctr" -- \
+  gtbuild --quiet build "$data" --out /out "${vccs_set[@]}" || fail "image vccs build of the demo dataset (exit $?)"
+n_vccs=0
+while IFS= read -r f; do
+  cmp -s "$f" "$work/out-image-vccs/${f#"$work/out-host-vccs/"}" || fail "vccs labels differ between host and image: ${f#"$work/out-host-vccs/"}"
+  n_vccs=$((n_vccs + 1))
+done < <(find "$work/out-host-vccs" -path '*/labels/*.png' | sort)
+[ $n_vccs -gt 0 ] || fail "the host vccs build wrote no label image"
+say "VCCS module: $n_vccs label images of Cluster.Method vccs byte-identical between host and image"
 # The exit status comes through the container: kinect-moved fails by default (camera motion).
 mkdir -p "$work/out-image-fail"
 rc=0

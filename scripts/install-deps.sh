@@ -5,10 +5,10 @@
 #   scripts/install-deps.sh                    build + test dependencies
 #   scripts/install-deps.sh --compile          only what building the gtbuild program needs
 #                                              (scripts/build.sh --program-only)
-#   scripts/install-deps.sh --runtime          only the shared libraries the binary links
+#   scripts/install-deps.sh --runtime          only the shared libraries the program links
 #   scripts/install-deps.sh --runtime-image    the Dockerfile's runtime stage: --runtime,
 #                                              then purge what Debian's package dependencies
-#                                              drag in but the binary never loads (see
+#                                              drag in but the program never loads (see
 #                                              runtime_unused_pkgs; leaves dpkg with unmet
 #                                              dependencies, so it refuses to run outside an
 #                                              image build: GTBUILD_IMAGE_BUILD=1)
@@ -29,11 +29,14 @@ mode=${1:-build}
 # its tests: --compile).
 compile_pkgs=(
   build-essential cmake pkg-config git ca-certificates
-  libpcl-dev            # PCL: SupervoxelClustering, PCD I/O
+  libpcl-dev            # PCL: SupervoxelClustering (the VCCS module); PCD I/O: the tests' reference
   libeigen3-dev
-  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  libopencv-core-dev libopencv-imgproc-dev
+  libopencv-imgcodecs-dev  # the tests' and tools' reference codecs (gtbuild uses libpng, libjpeg); the configure looks for it
   libtbb-dev
-  libpng-dev            # overlays written through libpng directly (the fast setting)
+  libpng-dev            # PNG decoding and encoding
+  libjpeg62-turbo-dev   # JPEG rgb input, the report's thumbnails
+  liblzf-dev            # LZF of binary_compressed PCD (the cloud output and input)
   nlohmann-json3-dev
   libcli11-dev
   libxxhash-dev         # content hashes of the manifest (incremental builds)
@@ -42,33 +45,29 @@ compile_pkgs=(
 test_pkgs=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  hyperfine             # benchmarks only: bench/startup.sh
   clang-14 libclang-rt-14-dev  # CI: the ASan/UBSan/libFuzzer tree (scripts/sanitize.sh, scripts/fuzz.sh)
   chromium              # tests only: the HTML report is opened in headless chromium
                         # (~290 MB installed with its libraries; without it that test is skipped)
 )
 build_pkgs=("${compile_pkgs[@]}" "${test_pkgs[@]}")
 
-# Exactly the packages of the libraries the binary links (its ELF NEEDED
-# entries; libc6, libstdc++6 and libgcc-s1 are in every Debian image), all
-# else comes as their dependencies. scripts/container-check.sh checks this
+# Exactly the packages of the libraries the program links (the ELF NEEDED
+# entries of the binary and of its VCCS module, lib/gtbuild/gtbuild-vccs.so,
+# which brings PCL; libc6, libstdc++6 and libgcc-s1 are in every Debian image),
+# all else comes as their dependencies. scripts/container-check.sh checks this
 # against `ldd` in the runtime image: nothing missing, nothing listed in vain.
 runtime_pkgs=(
-  libpcl-io1.13 libpcl-segmentation1.13 libpcl-common1.13
-  libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406
-  libtbb12 libxxhash0 libpng16-16
+  libopencv-core406 libopencv-imgproc406
+  libtbb12 libxxhash0 libpng16-16 libjpeg62-turbo liblzf1
+  libpcl-segmentation1.13 libpcl-common1.13   # the VCCS module
 )
 
-# Pulled in by Depends of libvtk9.1 (via libpcl-io1.13) and of libgdal32 (via
-# libopencv-imgcodecs406), but never loaded by gtbuild: no library in the
-# binary's ldd closure links them, and we use neither OpenGL, MPI, Tcl/Tk nor
-# GDAL's raster drivers or coordinate systems (OpenCV only calls GDAL for
-# IMREAD_LOAD_GDAL). About 215 MB of the runtime image (docs/container.md).
+# Pulled in by Depends of libglx0 (via libopencv-core406), but never loaded by
+# gtbuild: no library in the program's ldd closure links them, and we use no
+# OpenGL. About 160 MB of the runtime image (docs/container.md).
 runtime_unused_pkgs=(
   libgl1-mesa-dri libglx-mesa0 libllvm15 libz3-4               # Mesa GL drivers and their LLVM
-  libopenmpi3 libpmix2 libucx0 libfabric1 ibverbs-providers    # MPI and its network stacks
-  libpsm-infinipath1 libpsm2-2 librdmacm1 libibverbs1 libnl-route-3-200 libnl-3-200 libmunge2
-  libtk8.6 libtcl8.6                                           # VTK's Tcl/Tk wrapping
-  proj-data gdal-data gdal-plugins                             # GDAL/PROJ data and drivers
 )
 
 # Not a dependency of gtbuild: what CI needs to build the OCI image and run it

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproducible-build check: the gtbuild binary built again from the same
 # sources, in other directories (other source path, other build path, other
-# path lengths), is byte-identical.
+# path lengths), is byte-identical; so is its VCCS module (lib/gtbuild/gtbuild-vccs.so).
 #
 #   bash scripts/repro-check.sh                  build twice, compare the two
 #   bash scripts/repro-check.sh --reference BIN  build once, compare with BIN, a
@@ -107,5 +107,16 @@ if cmp -s "$first" "$second"; then
 else
   echo "repro-check: FAIL, the rebuilt gtbuild differs from $second" >&2
   explain "$first" "$second" >&2
+  exit 1
+fi
+# The VCCS module (built with the gtbuild target, beside it in lib/gtbuild/).
+first_module=$(dirname "$first")/lib/gtbuild/gtbuild-vccs.so
+second_module=$(dirname "$second")/lib/gtbuild/gtbuild-vccs.so
+if cmp -s "$first_module" "$second_module"; then
+  echo "repro-check: OK, byte-identical VCCS module ($(stat -c %s "$first_module") bytes," \
+    "sha256 $(sha256sum <"$first_module" | cut -d' ' -f1)): $second_module"
+else
+  echo "repro-check: FAIL, the rebuilt VCCS module differs from $second_module (or is missing)" >&2
+  [ -f "$second_module" ] && explain "$first_module" "$second_module" >&2
   exit 1
 fi

@@ -75,7 +75,10 @@ gtbuild_set_warnings(gtbuild_test_pch)
 
 gtbuild_add_test_program(core LABEL unit LIBS gtbuild_core gtbuild_config gtbuild_io)
 gtbuild_add_test_program(config LABEL unit LIBS gtbuild_config gtbuild_io)
-gtbuild_add_test_program(io LABEL unit LIBS gtbuild_io pcl_io opencv_core)  # PCL's reader: the reference of ours
+# The references of gtbuild's codecs: PCL's PCD reader and writer, OpenCV's
+# imgcodecs; libpng, libjpeg and liblzf make test files of every layout.
+gtbuild_add_test_program(io LABEL unit
+  LIBS gtbuild_io pcl_io opencv_core opencv_imgcodecs PNG::PNG JPEG::JPEG liblzf::liblzf)
 gtbuild_add_test_program(synth LABEL unit LIBS gtbuild_synth)
 gtbuild_add_test_program(pipeline LABEL pipeline
   LIBS gtbuild_pipeline gtbuild_synth pcl_io opencv_core  # read back clouds and meshes (test_outputs)

@@ -1,5 +1,6 @@
-// PNG / JPEG decoding and encoding of the images of a sequence (OpenCV
-// imgcodecs underneath). Every error names the file and the reason.
+// PNG / JPEG decoding and encoding of the images of a sequence (libpng and
+// libjpeg-turbo underneath, as OpenCV's imgcodecs called them: the same bytes
+// and pixels). Every error names the file and the reason.
 #pragma once
 
 #include <string>

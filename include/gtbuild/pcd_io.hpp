@@ -18,14 +18,11 @@ struct PcdFrame {
 /// Read an organized PointXYZ / PointXYZRGB(A) cloud. Throws InputError(file).
 PcdFrame read_organized_pcd(const std::filesystem::path& file);
 
-/// Write an organized PointXYZRGBL cloud (binary compressed PCD, PCL's writer):
+/// Write an organized PointXYZRGBL cloud (binary compressed PCD as PCL writes it):
 /// `depth` back-projected with `camera`, colour from `rgb` (grey 128 when
 /// empty), label from `labels` (0 when empty); undefined points are NaN.
-/// Atomic (temporary file + rename). Throws std::runtime_error naming the file.
+/// Atomic (write_file_atomic). Throws std::runtime_error naming the file.
 void write_labelled_pcd(const std::filesystem::path& file, const DepthImage& depth, const RgbImage& rgb,
                         const LabelImage& labels, const CameraIntrinsics& camera);
-
-/// Silence PCL's console messages below errors (our errors name the file).
-void quiet_pcl_console();
 
 }  // namespace gtbuild

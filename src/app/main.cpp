@@ -10,7 +10,6 @@
 #include "gtbuild/build.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/lock.hpp"
-#include "gtbuild/pcd_io.hpp"
 #include "gtbuild/process.hpp"
 
 using namespace gtbuild;
@@ -65,7 +64,6 @@ int main(int argc, char** argv) {
   const int threads = global.threads > 0 ? global.threads : tbb::info::default_concurrency();
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   cv::setNumThreads(0);
-  quiet_pcl_console();
 
   try {
     for (const Command& c : commands)

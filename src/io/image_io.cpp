@@ -1,12 +1,24 @@
+// PNG through libpng, JPEG through libjpeg(-turbo), directly: the same
+// libraries and the same calls as OpenCV's imgcodecs made before (which also
+// links GDAL, GDCM, TIFF, WebP, OpenEXR... ~140 shared libraries that every
+// start of the program loaded: docs/performance.md, "Start-up"). The encoders
+// make the bytes OpenCV's made, the decoders the pixels OpenCV's decoded
+// (tests/unit/test_image_codecs.cpp checks both against OpenCV).
+//
+// libpng and libjpeg report errors by longjmp: the functions that call them
+// hold no object with a destructor, and no C++ exception crosses their frames.
 #include "gtbuild/image_io.hpp"
 
 #include <png.h>
 #include <zlib.h>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
+#include <csetjmp>
+#include <cstdio>
 #include <cstring>
+
+#include <jerror.h>
+#include <jpeglib.h>  // after <cstdio>: it uses FILE and size_t
 
 #include "gtbuild/errors.hpp"
 
@@ -93,18 +105,269 @@ void check_dimensions(const ImageHeader& h, const std::string& file) {
                                " pixels exceeds the limit of " + std::to_string(kMaxImageSide) + " per side");
 }
 
-cv::Mat decode(const Bytes& bytes, const std::string& file, const ImageHeader& h) {
-  check_dimensions(h, file);
-  cv::Mat out;
-  try {
-    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<std::uint8_t*>(bytes.data()));
-    out = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError(file, "cannot decode " + h.format + ": " + e.msg);
+// ------------------------------------------------------------ PNG decoding
+
+constexpr std::size_t kCodecMessage = 160;  ///< bytes kept of a libpng / libjpeg error message
+
+struct PngSource {
+  const std::uint8_t* data;
+  std::size_t size;
+  std::size_t pos;
+  char message[kCodecMessage];
+};
+
+void png_read_bytes(png_structp png, png_bytep out, png_size_t n) {
+  auto* s = static_cast<PngSource*>(png_get_io_ptr(png));
+  if (n > s->size - s->pos) png_error(png, "PNG input buffer is incomplete");
+  std::memcpy(out, s->data + s->pos, n);
+  s->pos += n;
+}
+void png_keep_error(png_structp png, png_const_charp message) {
+  auto* s = static_cast<PngSource*>(png_get_error_ptr(png));
+  std::snprintf(s->message, sizeof s->message, "%s", message);
+  png_longjmp(png, 1);
+}
+void png_no_warning(png_structp, png_const_charp) {}  // OpenCV let libpng print them; they change nothing
+
+enum class PngLayout {
+  grey16,  ///< one 16-bit channel, native byte order
+  grey8,   ///< one 8-bit channel
+  rgb8,    ///< packed RGB: grey replicated, palette expanded, alpha dropped
+};
+
+/// Called after row `v` is complete (all passes read), with the row as libpng wrote it.
+using PngRowDone = void (*)(void* context, int v);
+
+/// Decodes `bytes` into `rows[0..height)` in `layout`; `done` (if any) after
+/// each row. With an interlaced image every row is complete only after the
+/// last pass: then `done` runs for all rows at the end. False on a libpng
+/// error (its message in source.message) or when the decoded rows do not
+/// have `row_bytes` bytes.
+bool png_decode_rows(PngSource& source, PngLayout layout, png_uint_32 width, png_uint_32 height, png_bytep* rows,
+                     std::size_t row_bytes, PngRowDone done, void* context) {
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &source, png_keep_error, png_no_warning);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return false;
   }
-  if (out.empty()) throw InputError(file, "corrupt or truncated " + h.format + ": decoding failed");
-  if (out.cols != h.width || out.rows != h.height) throw InputError(file, "decoded size differs from the header");
-  return out;
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_set_read_fn(png, &source, png_read_bytes);
+  png_read_info(png, info);
+  const png_byte colour = png_get_color_type(png, info);
+  const int depth = png_get_bit_depth(png, info);
+  if (png_get_image_width(png, info) != width || png_get_image_height(png, info) != height)
+    png_error(png, "decoded size differs from the header");
+  // The transformations OpenCV's PngDecoder asked for, for the layouts we use.
+  if (depth == 16 && layout != PngLayout::grey16) png_error(png, "16-bit data where 8-bit was expected");
+  if (depth == 16) png_set_swap(png);  // PNG is big-endian
+  if (layout == PngLayout::rgb8) {
+    if (colour == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+    if ((colour & PNG_COLOR_MASK_COLOR) == 0) png_set_gray_to_rgb(png);
+    png_set_strip_alpha(png);  // also the alpha a palette's tRNS expands to
+  } else if ((colour & PNG_COLOR_MASK_COLOR) != 0 || (colour & PNG_COLOR_MASK_ALPHA) != 0) {
+    png_error(png, "colour where one grey channel was expected");
+  }
+  const int passes = png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  if (png_get_rowbytes(png, info) != row_bytes) png_error(png, "decoded row size differs from the header");
+  if (passes == 1) {
+    for (png_uint_32 v = 0; v < height; ++v) {
+      png_read_row(png, rows[v], nullptr);
+      if (done) done(context, static_cast<int>(v));
+    }
+  } else {
+    png_read_image(png, rows);
+    if (done)
+      for (png_uint_32 v = 0; v < height; ++v) done(context, static_cast<int>(v));
+  }
+  png_read_end(png, nullptr);  // the chunks after the image data, to IEND (a cut file fails here too)
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+/// Decodes the PNG of header `h` into `rows`; throws InputError(file) on failure.
+void decode_png(const Bytes& bytes, const std::string& file, const ImageHeader& h, PngLayout layout,
+                std::vector<png_bytep>& rows, std::size_t row_bytes, PngRowDone done = nullptr,
+                void* context = nullptr) {
+  PngSource source{bytes.data(), bytes.size(), 0, {}};
+  if (!png_decode_rows(source, layout, static_cast<png_uint_32>(h.width), static_cast<png_uint_32>(h.height),
+                       rows.data(), row_bytes, done, context))
+    throw InputError(file, "corrupt or truncated png: decoding failed (" +
+                               std::string(source.message[0] ? source.message : "libpng: out of memory") + ")");
+}
+
+template <class T>
+std::vector<png_bytep> row_pointers(Image<T>& image) {
+  std::vector<png_bytep> rows(static_cast<std::size_t>(image.height()));
+  for (int v = 0; v < image.height(); ++v)
+    rows[static_cast<std::size_t>(v)] = reinterpret_cast<png_bytep>(image.row(v));
+  return rows;
+}
+
+/// Depth rows: libpng writes the 16-bit units into the first half of each
+/// float row; they become metres in place, from the right (the float at u
+/// covers the units at 2u and 2u + 1, which are converted by then).
+struct DepthRows {
+  DepthImage* image;
+  double scale;
+};
+void depth_row_done(void* context, int v) {
+  auto* c = static_cast<DepthRows*>(context);
+  float* row = c->image->row(v);
+  const auto* units = reinterpret_cast<const unsigned char*>(row);
+  for (int u = c->image->width() - 1; u >= 0; --u) {
+    std::uint16_t d;
+    std::memcpy(&d, units + 2 * static_cast<std::size_t>(u), sizeof d);
+    row[u] = static_cast<float>(d * c->scale);
+  }
+}
+
+/// 8-bit label rows widened to 16 bits in place, from the right.
+void label8_row_done(void* context, int v) {
+  auto* image = static_cast<LabelImage*>(context);
+  std::uint16_t* row = image->row(v);
+  const auto* bytes = reinterpret_cast<const unsigned char*>(row);
+  for (int u = image->width() - 1; u >= 0; --u) row[u] = bytes[u];
+}
+
+// ------------------------------------------------------------ JPEG decoding
+
+struct JpegErrors {
+  jpeg_error_mgr pub;
+  std::jmp_buf jump;
+  char message[kCodecMessage];  ///< the error, or the first warning about the image data
+  bool damaged;                 ///< libjpeg warned that image data is missing or corrupt
+};
+void jpeg_keep_error(j_common_ptr cinfo) {
+  auto* e = reinterpret_cast<JpegErrors*>(cinfo->err);
+  char text[JMSG_LENGTH_MAX] = {};
+  (*cinfo->err->format_message)(cinfo, text);
+  std::snprintf(e->message, sizeof e->message, "%s", text);
+  std::longjmp(e->jump, 1);
+}
+/// libjpeg's warnings: those that mean the image data is cut or corrupt (it
+/// then decodes grey or garbage for the rest) make the decode fail; the
+/// others (extraneous bytes between markers...) change nothing. None is
+/// printed.
+void jpeg_keep_warning(j_common_ptr cinfo, int level) {
+  if (level >= 0) return;  // trace messages
+  auto* e = reinterpret_cast<JpegErrors*>(cinfo->err);
+  const int code = cinfo->err->msg_code;
+  if (e->damaged ||
+      (code != JWRN_HIT_MARKER && code != JWRN_JPEG_EOF && code != JWRN_HUFF_BAD_CODE && code != JWRN_MUST_RESYNC))
+    return;
+  e->damaged = true;
+  char text[JMSG_LENGTH_MAX] = {};
+  (*cinfo->err->format_message)(cinfo, text);
+  std::snprintf(e->message, sizeof e->message, "%s", text);
+}
+
+/// The whole file is in memory: a source that never suspends. At the end of
+/// the data it hands libjpeg an EOI marker: a file cut inside its image data
+/// then makes the decoder warn (JWRN_HIT_MARKER), one that only lacks its
+/// final EOI decodes completely.
+void jpeg_init_source(j_decompress_ptr) {}
+boolean jpeg_fill_input(j_decompress_ptr cinfo) {
+  static const JOCTET kEoi[2] = {0xFF, JPEG_EOI};
+  cinfo->src->next_input_byte = kEoi;
+  cinfo->src->bytes_in_buffer = 2;
+  return TRUE;
+}
+void jpeg_skip_input(j_decompress_ptr cinfo, long count) {
+  jpeg_source_mgr* s = cinfo->src;
+  if (count <= 0) return;
+  if (static_cast<std::size_t>(count) > s->bytes_in_buffer) {
+    jpeg_fill_input(cinfo);
+    return;
+  }
+  s->next_input_byte += count;
+  s->bytes_in_buffer -= static_cast<std::size_t>(count);
+}
+void jpeg_term_source(j_decompress_ptr) {}
+
+/// OpenCV's CMYK (Adobe: inverted) to RGB.
+void cmyk_to_rgb(const JSAMPLE* cmyk, Rgb* out, int width) {
+  for (int u = 0; u < width; ++u, cmyk += 4) {
+    const int k = cmyk[3];
+    out[u] = {static_cast<std::uint8_t>(k - ((255 - cmyk[0]) * k >> 8)),
+              static_cast<std::uint8_t>(k - ((255 - cmyk[1]) * k >> 8)),
+              static_cast<std::uint8_t>(k - ((255 - cmyk[2]) * k >> 8))};
+  }
+}
+
+enum class JpegResult { ok, failed, size };
+
+/// Decodes a JPEG of `width` x `height` into `out` (RGB; grey replicated;
+/// CMYK/YCCK converted as OpenCV did). libjpeg's defaults (islow DCT, fancy
+/// upsampling) as OpenCV used them. `scanline` holds width x 4 samples.
+JpegResult jpeg_decode_rows(const Bytes& bytes, RgbImage& out, JSAMPLE* scanline, JpegErrors& errors) {
+  jpeg_decompress_struct cinfo;
+  jpeg_source_mgr source;
+  cinfo.err = jpeg_std_error(&errors.pub);
+  errors.pub.error_exit = jpeg_keep_error;
+  errors.pub.emit_message = jpeg_keep_warning;
+  if (setjmp(errors.jump)) {
+    jpeg_destroy_decompress(&cinfo);
+    return JpegResult::failed;
+  }
+  jpeg_create_decompress(&cinfo);
+  source.next_input_byte = bytes.data();
+  source.bytes_in_buffer = bytes.size();
+  source.init_source = jpeg_init_source;
+  source.fill_input_buffer = jpeg_fill_input;
+  source.skip_input_data = jpeg_skip_input;
+  source.resync_to_restart = jpeg_resync_to_restart;
+  source.term_source = jpeg_term_source;
+  cinfo.src = &source;
+  jpeg_read_header(&cinfo, TRUE);
+  if (cinfo.image_width != static_cast<JDIMENSION>(out.width()) ||
+      cinfo.image_height != static_cast<JDIMENSION>(out.height())) {
+    jpeg_destroy_decompress(&cinfo);
+    return JpegResult::size;
+  }
+  const bool cmyk = cinfo.num_components == 4;
+  const bool grey = cinfo.num_components == 1;
+  cinfo.out_color_space = cmyk ? JCS_CMYK : grey ? JCS_GRAYSCALE : JCS_RGB;
+  jpeg_start_decompress(&cinfo);
+  const int w = out.width();
+  while (cinfo.output_scanline < cinfo.output_height) {
+    const int v = static_cast<int>(cinfo.output_scanline);
+    Rgb* row = out.row(v);
+    JSAMPROW target = cmyk || grey ? scanline : reinterpret_cast<JSAMPROW>(row);
+    if (jpeg_read_scanlines(&cinfo, &target, 1) != 1) break;
+    if (cmyk) {
+      cmyk_to_rgb(scanline, row, w);
+    } else if (grey) {
+      for (int u = 0; u < w; ++u) row[u] = {scanline[u], scanline[u], scanline[u]};
+    }
+  }
+  const bool complete = cinfo.output_scanline == cinfo.output_height;
+  if (complete) jpeg_finish_decompress(&cinfo);
+  jpeg_destroy_decompress(&cinfo);
+  return complete && !errors.damaged ? JpegResult::ok : JpegResult::failed;
+}
+
+RgbImage decode_jpeg(const Bytes& bytes, const std::string& file, const ImageHeader& h) {
+  if (h.channels != 1 && h.channels != 3 && h.channels != 4)
+    throw InputError(file, "colour image with " + std::to_string(h.channels) + " channels");
+  RgbImage out(h.width, h.height);
+  std::vector<JSAMPLE> scanline(static_cast<std::size_t>(h.width) * 4);
+  JpegErrors errors{};
+  switch (jpeg_decode_rows(bytes, out, scanline.data(), errors)) {
+    case JpegResult::ok:
+      return out;
+    case JpegResult::size:
+      throw InputError(file, "decoded size differs from the header");
+    case JpegResult::failed:
+      break;
+  }
+  throw InputError(file, "corrupt or truncated jpeg: decoding failed (" +
+                             std::string(errors.message[0] ? errors.message : "the image data ends early") + ")");
 }
 
 }  // namespace
@@ -123,14 +386,11 @@ DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::s
   if (h.channels != 1)
     throw InputError(file, "depth must have one channel, got " + std::to_string(h.channels) + " channels");
   if (h.bit_depth != 16) throw InputError(file, "depth must be 16-bit, got " + std::to_string(h.bit_depth) + "-bit");
-  const cv::Mat m = decode(bytes, file, h);
-  if (m.type() != CV_16UC1) throw InputError(file, "depth did not decode to 16-bit single channel");
-  DepthImage d(m.cols, m.rows, 0.0f);
-  for (int v = 0; v < m.rows; ++v) {
-    const std::uint16_t* src = m.ptr<std::uint16_t>(v);
-    float* dst = d.row(v);
-    for (int u = 0; u < m.cols; ++u) dst[u] = static_cast<float>(src[u] * depth_scale);
-  }
+  check_dimensions(h, file);
+  DepthImage d(h.width, h.height, 0.0f);
+  std::vector<png_bytep> rows = row_pointers(d);
+  DepthRows context{&d, depth_scale};
+  decode_png(bytes, file, h, PngLayout::grey16, rows, 2 * static_cast<std::size_t>(h.width), depth_row_done, &context);
   return d;
 }
 
@@ -138,23 +398,11 @@ RgbImage decode_rgb(const Bytes& bytes, const std::string& file) {
   const ImageHeader h = read_image_header(bytes, file);
   if (h.bit_depth != 8)
     throw InputError(file, "colour image must be 8-bit, got " + std::to_string(h.bit_depth) + "-bit");
-  const cv::Mat m = decode(bytes, file, h);
-  if (m.depth() != CV_8U) throw InputError(file, "colour image must be 8-bit");
-  RgbImage out(m.cols, m.rows);
-  const int ch = m.channels();
-  if (ch != 1 && ch != 3 && ch != 4 && ch != 2)
-    throw InputError(file, "colour image with " + std::to_string(ch) + " channels");
-  for (int v = 0; v < m.rows; ++v) {
-    const std::uint8_t* src = m.ptr<std::uint8_t>(v);
-    Rgb* dst = out.row(v);
-    for (int u = 0; u < m.cols; ++u) {
-      const std::uint8_t* p = src + static_cast<std::ptrdiff_t>(u) * ch;
-      if (ch <= 2)
-        dst[u] = {p[0], p[0], p[0]};
-      else
-        dst[u] = {p[2], p[1], p[0]};  // OpenCV decodes to BGR(A)
-    }
-  }
+  check_dimensions(h, file);
+  if (h.format == "jpeg") return decode_jpeg(bytes, file, h);
+  RgbImage out(h.width, h.height);
+  std::vector<png_bytep> rows = row_pointers(out);
+  decode_png(bytes, file, h, PngLayout::rgb8, rows, 3 * static_cast<std::size_t>(h.width));
   return out;
 }
 
@@ -164,75 +412,17 @@ LabelImage decode_label_png(const Bytes& bytes, const std::string& file) {
   if (h.channels != 1) throw InputError(file, "labels must have one channel, got " + std::to_string(h.channels));
   if (h.bit_depth != 16 && h.bit_depth != 8)
     throw InputError(file, "labels must be 8- or 16-bit, got " + std::to_string(h.bit_depth) + "-bit");
-  const cv::Mat m = decode(bytes, file, h);
-  LabelImage out(m.cols, m.rows, 0);
-  for (int v = 0; v < m.rows; ++v) {
-    std::uint16_t* dst = out.row(v);
-    if (m.type() == CV_16UC1) {
-      std::memcpy(dst, m.ptr<std::uint16_t>(v), sizeof(std::uint16_t) * static_cast<std::size_t>(m.cols));
-    } else {
-      const std::uint8_t* src = m.ptr<std::uint8_t>(v);
-      for (int u = 0; u < m.cols; ++u) dst[u] = src[u];
-    }
-  }
+  check_dimensions(h, file);
+  LabelImage out(h.width, h.height, 0);
+  std::vector<png_bytep> rows = row_pointers(out);
+  if (h.bit_depth == 16)
+    decode_png(bytes, file, h, PngLayout::grey16, rows, 2 * static_cast<std::size_t>(h.width));
+  else
+    decode_png(bytes, file, h, PngLayout::grey8, rows, static_cast<std::size_t>(h.width), label8_row_done, &out);
   return out;
 }
 
-namespace {
-Bytes encode_png(const cv::Mat& m, int compression) {
-  std::vector<uchar> buf;
-  // Level 1 (the default) is OpenCV's speed setting, which it applies when no
-  // level is given: zlib's fastest level with the SUB row filter. An explicit
-  // level makes libpng try all five row filters on every row: for label and
-  // cluster images 4x the time for larger files, for overlays 1.6x the time
-  // for 25% smaller files (docs/performance.md, "PNG encoding").
-  std::vector<int> params;
-  if (compression != 1) params = {cv::IMWRITE_PNG_COMPRESSION, compression};
-  if (!cv::imencode(".png", m, buf, params)) throw std::runtime_error("PNG encoding failed");
-  return Bytes(buf.begin(), buf.end());
-}
-}  // namespace
-
-Bytes encode_label_png(const LabelImage& labels, int compression) {
-  const cv::Mat m(labels.height(), labels.width(), CV_16UC1, const_cast<std::uint16_t*>(labels.data()));
-  return encode_png(m, compression);
-}
-
-Bytes encode_grey8_png(const Image<std::uint8_t>& grey, int compression) {
-  const cv::Mat m(grey.height(), grey.width(), CV_8UC1, const_cast<std::uint8_t*>(grey.data()));
-  return encode_png(m, compression);
-}
-
-Bytes encode_depth_png(const DepthImage& depth, double depth_scale, int compression) {
-  cv::Mat m(depth.height(), depth.width(), CV_16UC1);
-  for (int v = 0; v < depth.height(); ++v) {
-    const float* src = depth.row(v);
-    std::uint16_t* dst = m.ptr<std::uint16_t>(v);
-    for (int u = 0; u < depth.width(); ++u) {
-      const double units = std::round(static_cast<double>(src[u]) / depth_scale);
-      dst[u] = units <= 0.0 ? 0 : units >= 65535.0 ? 65535 : static_cast<std::uint16_t>(units);
-    }
-  }
-  return encode_png(m, compression);
-}
-
-namespace {
-cv::Mat to_bgr(const RgbImage& rgb) {
-  cv::Mat m(rgb.height(), rgb.width(), CV_8UC3);
-  for (int v = 0; v < rgb.height(); ++v) {
-    const Rgb* src = rgb.row(v);
-    std::uint8_t* dst = m.ptr<std::uint8_t>(v);
-    for (int u = 0; u < rgb.width(); ++u) {
-      dst[3 * u + 0] = src[u].b;
-      dst[3 * u + 1] = src[u].g;
-      dst[3 * u + 2] = src[u].r;
-    }
-  }
-  return m;
-}
-}  // namespace
-
-Bytes encode_rgb_png(const RgbImage& rgb, int compression) { return encode_png(to_bgr(rgb), compression); }
+// ------------------------------------------------------------ PNG encoding
 
 namespace {
 static_assert(sizeof(Rgb) == 3, "RgbImage rows are handed to libpng as packed RGB");
@@ -249,9 +439,31 @@ void append_to_bytes(png_structp png, png_bytep data, png_size_t size) {
 }
 void no_flush(png_structp) {}
 
-/// libpng's error path is a longjmp back here: no object with a destructor
-/// lives in this function (the caller owns `out`). False on error.
-bool write_rgb_png_fast(const RgbImage& rgb, Bytes* out) {
+/// How a PNG is compressed.
+struct PngSettings {
+  int level;     ///< zlib level
+  int strategy;  ///< zlib strategy
+  int filters;   ///< libpng row filters (PNG_FILTER_*), 0: libpng's default (adaptive)
+};
+
+/// OpenCV's PngEncoder settings: its speed setting when no level is asked for
+/// (level 1 here: zlib's fastest level, the SUB row filter, the RLE
+/// strategy); an explicit level keeps libpng's adaptive filters with zlib's
+/// default strategy. Level 1 (the default) is that speed setting: an explicit
+/// level makes libpng try all five row filters on every row, for label and
+/// cluster images 4x the time for larger files, for overlays 1.6x the time
+/// for 25% smaller files (docs/performance.md, "PNG encoding").
+PngSettings opencv_png_settings(int compression) {
+  if (compression == 1) return {Z_BEST_SPEED, Z_RLE, PNG_FILTER_SUB};
+  return {compression < 0 ? 0 : compression > 9 ? 9 : compression, Z_DEFAULT_STRATEGY, 0};
+}
+
+/// One PNG of `height` rows of `row(v)`; libpng's error path is a longjmp back
+/// here, so no object with a destructor lives in this function (the caller
+/// owns `out` and `rows`). `colour`: PNG_COLOR_TYPE_GRAY or _RGB; 16-bit
+/// samples in native order. False on error.
+bool write_png(png_uint_32 width, png_uint_32 height, int bit_depth, int colour, const png_bytep* rows,
+               const PngSettings& s, Bytes* out) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
@@ -264,26 +476,64 @@ bool write_rgb_png_fast(const RgbImage& rgb, Bytes* out) {
     return false;
   }
   png_set_write_fn(png, out, append_to_bytes, no_flush);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(rgb.width()), static_cast<png_uint_32>(rgb.height()), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
-  png_set_compression_level(png, Z_BEST_SPEED);
-  png_set_compression_strategy(png, Z_FILTERED);
+  if (s.filters != 0) png_set_filter(png, PNG_FILTER_TYPE_BASE, s.filters);
+  png_set_compression_level(png, s.level);
+  png_set_compression_strategy(png, s.strategy);
+  png_set_IHDR(png, info, width, height, bit_depth, colour, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
-  for (int v = 0; v < rgb.height(); ++v) png_write_row(png, reinterpret_cast<png_const_bytep>(rgb.row(v)));
+  if (bit_depth == 16) png_set_swap(png);  // native little-endian samples to PNG's big-endian
+  png_write_image(png, const_cast<png_bytepp>(rows));
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
   return true;
 }
+
+template <class T>
+Bytes encode_png(const Image<T>& image, int bit_depth, int colour, const PngSettings& s) {
+  if (image.empty()) throw std::runtime_error("PNG encoding failed: empty image");
+  std::vector<png_bytep> rows(static_cast<std::size_t>(image.height()));
+  for (int v = 0; v < image.height(); ++v)
+    rows[static_cast<std::size_t>(v)] = reinterpret_cast<png_bytep>(const_cast<T*>(image.row(v)));
+  Bytes out;
+  out.reserve(image.size() * sizeof(T) / 2);
+  if (!write_png(static_cast<png_uint_32>(image.width()), static_cast<png_uint_32>(image.height()), bit_depth, colour,
+                 rows.data(), s, &out))
+    throw std::runtime_error("PNG encoding failed (libpng)");
+  return out;
+}
 }  // namespace
+
+Bytes encode_label_png(const LabelImage& labels, int compression) {
+  return encode_png(labels, 16, PNG_COLOR_TYPE_GRAY, opencv_png_settings(compression));
+}
+
+Bytes encode_grey8_png(const Image<std::uint8_t>& grey, int compression) {
+  return encode_png(grey, 8, PNG_COLOR_TYPE_GRAY, opencv_png_settings(compression));
+}
+
+Bytes encode_depth_png(const DepthImage& depth, double depth_scale, int compression) {
+  Image<std::uint16_t> units(depth.width(), depth.height());
+  for (int v = 0; v < depth.height(); ++v) {
+    const float* src = depth.row(v);
+    std::uint16_t* dst = units.row(v);
+    for (int u = 0; u < depth.width(); ++u) {
+      const double d = std::round(static_cast<double>(src[u]) / depth_scale);
+      dst[u] = d <= 0.0 ? 0 : d >= 65535.0 ? 65535 : static_cast<std::uint16_t>(d);
+    }
+  }
+  return encode_png(units, 16, PNG_COLOR_TYPE_GRAY, opencv_png_settings(compression));
+}
+
+Bytes encode_rgb_png(const RgbImage& rgb, int compression) {
+  return encode_png(rgb, 8, PNG_COLOR_TYPE_RGB, opencv_png_settings(compression));
+}
 
 Bytes encode_picture_png(const RgbImage& rgb, int compression) {
   if (compression != 1) return encode_rgb_png(rgb, compression);
-  if (rgb.empty()) throw std::runtime_error("PNG encoding failed: empty image");
-  Bytes out;
-  out.reserve(rgb.size());  // about 3x what an overlay takes
-  if (!write_rgb_png_fast(rgb, &out)) throw std::runtime_error("PNG encoding failed (libpng)");
-  return out;
+  // No row filter and zlib's filtered strategy: for these greyed photographs
+  // 30% faster than encode_rgb_png's level 1 and a third smaller.
+  return encode_png(rgb, 8, PNG_COLOR_TYPE_RGB, {Z_BEST_SPEED, Z_FILTERED, PNG_FILTER_NONE});
 }
 
 Bytes encode_cluster_png(const Image<std::int32_t>& ids, int compression) {
@@ -311,11 +561,84 @@ Image<std::int32_t> decode_cluster_png(const Bytes& bytes, const std::string& fi
   return ids;
 }
 
+// ------------------------------------------------------------ JPEG encoding
+
+namespace {
+struct JpegSink {
+  jpeg_destination_mgr pub;
+  Bytes* out;
+  JOCTET buffer[4096];
+};
+void jpeg_init_sink(j_compress_ptr cinfo) {
+  auto* s = reinterpret_cast<JpegSink*>(cinfo->dest);
+  s->pub.next_output_byte = s->buffer;
+  s->pub.free_in_buffer = sizeof s->buffer;
+}
+/// Appends a chunk; false when out of memory (then the caller's longjmp).
+bool append_chunk(JpegSink* s, std::size_t n) {
+  try {
+    s->out->insert(s->out->end(), s->buffer, s->buffer + n);
+  } catch (...) {
+    return false;
+  }
+  return true;
+}
+boolean jpeg_empty_sink(j_compress_ptr cinfo) {
+  auto* s = reinterpret_cast<JpegSink*>(cinfo->dest);
+  if (!append_chunk(s, sizeof s->buffer)) ERREXIT(cinfo, JERR_OUT_OF_MEMORY);
+  s->pub.next_output_byte = s->buffer;
+  s->pub.free_in_buffer = sizeof s->buffer;
+  return TRUE;
+}
+void jpeg_term_sink(j_compress_ptr cinfo) {
+  auto* s = reinterpret_cast<JpegSink*>(cinfo->dest);
+  if (!append_chunk(s, sizeof s->buffer - s->pub.free_in_buffer)) ERREXIT(cinfo, JERR_OUT_OF_MEMORY);
+}
+
+/// OpenCV's JpegEncoder with only a quality given: libjpeg's defaults
+/// (4:2:0, islow DCT, standard Huffman tables, JFIF header), baseline
+/// quantisation tables. False on error.
+bool write_jpeg(const RgbImage& rgb, int quality, JpegSink& sink, JpegErrors& errors) {
+  jpeg_compress_struct cinfo;
+  cinfo.err = jpeg_std_error(&errors.pub);
+  errors.pub.error_exit = jpeg_keep_error;
+  errors.pub.emit_message = jpeg_keep_warning;
+  if (setjmp(errors.jump)) {
+    jpeg_destroy_compress(&cinfo);
+    return false;
+  }
+  jpeg_create_compress(&cinfo);
+  sink.pub.init_destination = jpeg_init_sink;
+  sink.pub.empty_output_buffer = jpeg_empty_sink;
+  sink.pub.term_destination = jpeg_term_sink;
+  cinfo.dest = &sink.pub;
+  cinfo.image_width = static_cast<JDIMENSION>(rgb.width());
+  cinfo.image_height = static_cast<JDIMENSION>(rgb.height());
+  cinfo.input_components = 3;
+  cinfo.in_color_space = JCS_RGB;
+  jpeg_set_defaults(&cinfo);
+  cinfo.restart_interval = 0;
+  jpeg_set_quality(&cinfo, quality < 0 ? 0 : quality > 100 ? 100 : quality, TRUE);
+  jpeg_start_compress(&cinfo, TRUE);
+  while (cinfo.next_scanline < cinfo.image_height) {
+    JSAMPROW row = reinterpret_cast<JSAMPROW>(const_cast<Rgb*>(rgb.row(static_cast<int>(cinfo.next_scanline))));
+    jpeg_write_scanlines(&cinfo, &row, 1);
+  }
+  jpeg_finish_compress(&cinfo);
+  jpeg_destroy_compress(&cinfo);
+  return true;
+}
+}  // namespace
+
 Bytes encode_rgb_jpeg(const RgbImage& rgb, int quality) {
-  std::vector<uchar> buf;
-  const std::vector<int> params = {cv::IMWRITE_JPEG_QUALITY, quality};
-  if (!cv::imencode(".jpg", to_bgr(rgb), buf, params)) throw std::runtime_error("JPEG encoding failed");
-  return Bytes(buf.begin(), buf.end());
+  if (rgb.empty()) throw std::runtime_error("JPEG encoding failed: empty image");
+  Bytes out;
+  JpegSink sink{};
+  sink.out = &out;
+  JpegErrors errors{};
+  if (!write_jpeg(rgb, quality, sink, errors))
+    throw std::runtime_error(std::string("JPEG encoding failed: ") + errors.message);
+  return out;
 }
 
 }  // namespace gtbuild

@@ -7,10 +7,11 @@
 // Our input is narrow - an organized cloud with float x y z and an optional
 // rgb/rgba field - so this file reads it itself: a strict header, then the
 // body (ascii, binary or binary_compressed) with every size checked before it
-// is used. Only the LZF decompressor is PCL's (pcl::lzfDecompress, which
-// checks its input and output bounds). tests/unit/test_pcd_reader.cpp checks
-// it against PCL's reader on clouds PCL wrote.
-#include <pcl/io/lzf.h>
+// is used. The LZF decompressor is liblzf's (lzf_decompress, built with
+// CHECK_INPUT: it checks its input and output bounds), the codec PCL's
+// binary_compressed uses. tests/unit/test_pcd_reader.cpp checks the reader
+// against PCL's on clouds PCL wrote.
+#include <lzf.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -300,7 +301,7 @@ std::vector<unsigned char> read_compressed(std::istream& in, const PcdHeader& h,
     throw fail("the data unpacks to " + std::to_string(uncompressed) + " bytes, the header's points need " +
                std::to_string(expected));
   const std::uintmax_t after_sizes = h.body_size - std::min<std::uintmax_t>(h.body_size, 8);
-  if (compressed == 0) throw fail("no compressed bytes");  // also: lzfDecompress reads a byte of an empty input
+  if (compressed == 0) throw fail("no compressed bytes");  // also: lzf_decompress reads a byte of an empty input
   if (compressed > after_sizes) throw fail(std::to_string(compressed) + " compressed bytes, more than the file holds");
   // LZF expands by 88x at most (3 bytes of back reference for 264): refuse before allocating.
   if (expected > 100 * compressed)
@@ -309,8 +310,8 @@ std::vector<unsigned char> read_compressed(std::istream& in, const PcdHeader& h,
   if (!in.read(reinterpret_cast<char*>(packed.data()), static_cast<std::streamsize>(packed.size())))
     throw fail(std::to_string(compressed) + " compressed bytes, more than the file holds");
   std::vector<unsigned char> body(expected);
-  const unsigned int got = pcl::lzfDecompress(packed.data(), static_cast<unsigned int>(packed.size()), body.data(),
-                                              static_cast<unsigned int>(body.size()));
+  const unsigned int got = lzf_decompress(packed.data(), static_cast<unsigned int>(packed.size()), body.data(),
+                                          static_cast<unsigned int>(body.size()));
   if (got != expected) throw data_error(name, "the LZF data does not unpack to " + std::to_string(expected) + " bytes");
   return body;
 }

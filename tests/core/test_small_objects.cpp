@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
 #include <cmath>
 #include <cstdint>
 

@@ -1,6 +1,7 @@
 // Labelled clouds (PCD) and meshes (PLY) of every frame, read back with PCL.
 #include <gtest/gtest.h>
 #include <pcl/PolygonMesh.h>
+#include <pcl/console/print.h>
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
@@ -38,7 +39,7 @@ TEST(OutputsCloud, OrganizedWithIntrinsicsColourLabelsAndNaN) {
   test::write_fixture_sequence(t / "data/seq");
   BuildOptions o = fixture_options(t / "data", t / "out");
   o.config.output.clouds = true;
-  quiet_pcl_console();
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // the reference reader below
   const BuildResult r = run_build(o);
   ASSERT_EQ(r.exit_code(), 0);
   const CameraIntrinsics cam = test::fixture_camera();

@@ -1,17 +1,65 @@
 // `vccs`: Voxel Cloud Connectivity Segmentation (Papon et al. 2013) through
-// pcl::SupervoxelClustering. The only translation unit of the core that sees PCL.
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl/segmentation/supervoxel_clustering.h>
+// pcl::SupervoxelClustering, which lives in the VCCS module (gtbuild-vccs.so,
+// vccs_module.cpp): loaded here, with dlopen, when a vccs clusterer is made.
+//
+// Where the module is: lib/gtbuild/ beside the executable (the build tree:
+// build/gtbuild and build/lib/gtbuild/) or ../lib/gtbuild/ (an installation,
+// PREFIX/bin and PREFIX/lib/gtbuild; the test and benchmark programs in the
+// build tree's subdirectories). It stays loaded (RTLD_NODELETE): every
+// sequence's clusterer opens it again at no cost.
+#include <dlfcn.h>
 
+#include <algorithm>
 #include <cmath>
-#include <map>
+#include <filesystem>
+#include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include "methods.hpp"
+#include "vccs_module.hpp"
 
 namespace gtbuild {
 namespace {
+
+/// The module's handle and function; throws std::runtime_error naming where it looked.
+class VccsModule {
+ public:
+  VccsModule() {
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    std::vector<std::filesystem::path> tried;
+    if (!ec)
+      for (const std::filesystem::path& dir :
+           {exe.parent_path() / "lib" / "gtbuild", exe.parent_path().parent_path() / "lib" / "gtbuild"}) {
+        const std::filesystem::path file = dir / kVccsModuleFile;
+        tried.push_back(file);
+        if (!std::filesystem::exists(file, ec)) continue;
+        handle_ = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
+        if (!handle_) throw std::runtime_error(file.string() + ": cannot load the VCCS module: " + dlerror());
+        supervoxels_ = reinterpret_cast<GtbuildVccsSupervoxels>(dlsym(handle_, kVccsModuleSymbol));
+        if (!supervoxels_)
+          throw std::runtime_error(file.string() + ": not a VCCS module of this gtbuild (no " + kVccsModuleSymbol +
+                                   ")");
+        return;
+      }
+    std::string where;
+    for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t.string();
+    throw std::runtime_error(std::string("Cluster.Method vccs: the VCCS module ") + kVccsModuleFile +
+                             " is not installed (looked for " + (where.empty() ? "the executable" : where) + ")");
+  }
+  ~VccsModule() {
+    if (handle_) dlclose(handle_);
+  }
+  VccsModule(const VccsModule&) = delete;
+  VccsModule& operator=(const VccsModule&) = delete;
+
+  GtbuildVccsSupervoxels supervoxels() const { return supervoxels_; }
+
+ private:
+  void* handle_ = nullptr;
+  GtbuildVccsSupervoxels supervoxels_ = nullptr;
+};
 
 class VccsClusterer final : public Clusterer {
  public:
@@ -29,6 +77,7 @@ class VccsClusterer final : public Clusterer {
     non_negative(config.color_importance, "VCCS.ColorImportance");
     non_negative(config.spatial_importance, "VCCS.SpatialImportance");
     non_negative(config.normal_importance, "VCCS.NormalImportance");
+    module_ = std::make_unique<VccsModule>();
   }
 
   std::string name() const override { return "vccs"; }
@@ -41,56 +90,39 @@ class VccsClusterer final : public Clusterer {
 
     // A dense cloud of the valid pixels only (no NaNs reach PCL), with the
     // pixel index of each point to map the labels back.
-    auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGBA>>();
+    std::vector<GtbuildVccsPoint> cloud;
     std::vector<std::int32_t> pixel_of_point;
-    cloud->reserve(frame.valid.size());
+    cloud.reserve(frame.valid.size());
     pixel_of_point.reserve(frame.valid.size());
     const bool has_rgb = !frame.rgb.empty();
     for (int v = 0; v < h; ++v) {
       for (int u = 0; u < w; ++u) {
         if (!frame.valid(u, v)) continue;
         const Eigen::Vector3f p = frame.camera.unproject(u, v, frame.depth(u, v));
-        pcl::PointXYZRGBA q;
-        q.x = p.x();
-        q.y = p.y();
-        q.z = p.z();
         const Rgb c = has_rgb ? frame.rgb(u, v) : Rgb{128, 128, 128};
-        q.r = c.r;
-        q.g = c.g;
-        q.b = c.b;
-        q.a = 255;
-        cloud->push_back(q);
+        cloud.push_back({p.x(), p.y(), p.z(), c.r, c.g, c.b, 255});
         pixel_of_point.push_back(v * w + u);
       }
     }
-    if (cloud->empty()) return map;
-    cloud->width = static_cast<std::uint32_t>(cloud->size());
-    cloud->height = 1;
-    cloud->is_dense = true;
+    if (cloud.empty()) return map;
 
-    pcl::SupervoxelClustering<pcl::PointXYZRGBA> vccs(static_cast<float>(config_.voxel_resolution),
-                                                     static_cast<float>(config_.seed_resolution));
-    vccs.setUseSingleCameraTransform(config_.single_camera_transform);
-    vccs.setInputCloud(cloud);
-    vccs.setColorImportance(static_cast<float>(config_.color_importance));
-    vccs.setSpatialImportance(static_cast<float>(config_.spatial_importance));
-    vccs.setNormalImportance(static_cast<float>(config_.normal_importance));
-    std::map<std::uint32_t, pcl::Supervoxel<pcl::PointXYZRGBA>::Ptr> supervoxels;
-    vccs.extract(supervoxels);
-    const pcl::PointCloud<pcl::PointXYZL>::Ptr labeled = vccs.getLabeledCloud();
-    if (labeled->size() != cloud->size())
-      throw std::logic_error("vccs: labelled cloud has " + std::to_string(labeled->size()) + " points, expected " +
-                             std::to_string(cloud->size()));
+    const GtbuildVccsParams params{
+        static_cast<float>(config_.voxel_resolution),  static_cast<float>(config_.seed_resolution),
+        static_cast<float>(config_.color_importance),  static_cast<float>(config_.spatial_importance),
+        static_cast<float>(config_.normal_importance), config_.single_camera_transform ? 1 : 0};
+    std::vector<std::uint32_t> labels(cloud.size());
+    char error[256] = {};
+    if (module_->supervoxels()(&params, cloud.data(), cloud.size(), labels.data(), error, sizeof error) != 0)
+      throw std::runtime_error(error[0] ? error : "vccs: supervoxel clustering failed");
 
     // Supervoxel labels start at 1; points of voxels no supervoxel reached
     // (label 0) become clusters of their own: they vote like plain Algorithm 1.
     std::uint32_t max_label = 0;
-    for (const auto& p : labeled->points) max_label = std::max(max_label, p.label);
+    for (const std::uint32_t label : labels) max_label = std::max(max_label, label);
     std::int32_t next = static_cast<std::int32_t>(max_label) + 1;
-    for (std::size_t i = 0; i < labeled->size(); ++i) {
-      const std::uint32_t label = labeled->points[i].label;
-      map.ids[static_cast<std::size_t>(pixel_of_point[i])] =
-          label > 0 ? static_cast<std::int32_t>(label) : next++;
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      const std::uint32_t label = labels[i];
+      map.ids[static_cast<std::size_t>(pixel_of_point[i])] = label > 0 ? static_cast<std::int32_t>(label) : next++;
     }
     map.count = next;
     canonicalize(map, frame.valid);
@@ -99,6 +131,7 @@ class VccsClusterer final : public Clusterer {
 
  private:
   VccsConfig config_;
+  std::unique_ptr<VccsModule> module_;  ///< loaded once the configuration is valid
 };
 
 }  // namespace
