@@ -112,9 +112,11 @@ struct SweepResult {
   int exit_code() const;
 };
 
-/// Best first. With a reference: mean IoU (higher first; points without one
-/// last), then fewer missed objects. Without: more complete sequences, then
-/// more objects found. Ties keep the grid order.
+/// Best first. Fewer failed sequences first (a point that failed a sequence
+/// ranks below every point that failed none); then, with a reference: mean
+/// IoU (higher first; points without one last), then fewer missed objects;
+/// without: more complete sequences, then more objects found. Ties keep the
+/// grid order.
 std::vector<std::size_t> rank_sweep(const std::vector<SweepPointResult>& points, bool by_reference);
 
 /// Run the sweep: OUT/<point>/ per point, OUT/configs/<point>.json (the point's

@@ -243,6 +243,11 @@ std::vector<std::size_t> rank_sweep(const std::vector<SweepPointResult>& points,
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     const SweepPointResult& x = points[a];
     const SweepPointResult& y = points[b];
+    // A point scored over fewer sequences is not comparable with one scored
+    // over all of them (its mean IoU leaves the failed ones out): fewer failed
+    // sequences first, so every point that failed one ranks below every point
+    // that failed none.
+    if (x.sequences_failed != y.sequences_failed) return x.sequences_failed < y.sequences_failed;
     if (by_reference) {
       if (x.mean_iou.has_value() != y.mean_iou.has_value()) return x.mean_iou.has_value();
       if (x.mean_iou && *x.mean_iou != *y.mean_iou) return *x.mean_iou > *y.mean_iou;
@@ -783,10 +788,12 @@ SweepResult run_sweep(const SweepOptions& options) {
   result.ranking = rank_sweep(result.points, options.reference.has_value());
   char eval_depth[32];
   std::snprintf(eval_depth, sizeof eval_depth, "%g", result.eval_max_dist);
-  result.ranked_by = options.reference ? std::string("mean IoU against the reference within d_max = ") + eval_depth +
-                                             " m for every point (higher first), then fewer missed objects"
-                                       : "no reference: more complete sequences, then more objects found (a proxy; "
-                                         "give --reference to rank by quality)";
+  const std::string by_iou =
+      "fewer failed sequences, then mean IoU against the reference within d_max = " + std::string(eval_depth) +
+      " m for every point (higher first), then fewer missed objects";
+  result.ranked_by = options.reference ? by_iou
+                                       : "no reference: fewer failed sequences, more complete sequences, then more "
+                                         "objects found (a proxy; give --reference to rank by quality)";
   result.shared.discover = t_discover;
   result.wall_seconds = seconds_since(t_start);
   result.finished_utc = utc_now();

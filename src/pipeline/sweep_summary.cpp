@@ -183,6 +183,19 @@ std::string sweep_summary_md(const SweepResult& r, const SweepOptions& o) {
         << (p.missed ? std::to_string(*p.missed) : "n/a") << " |";
     s << " " << fixed(p.seconds, 1) << " |\n";
   }
+  bool any_failed = false;
+  for (const SweepPointResult& p : r.points) any_failed = any_failed || !p.build.failures.empty();
+  if (any_failed) {
+    s << "\n## Failed sequences\n\nA point that failed a sequence ranks below every point that failed none (its "
+         "figures leave that sequence out).\n\n";
+    for (std::size_t i : r.ranking) {
+      const SweepPointResult& p = r.points[i];
+      if (p.build.failures.empty()) continue;
+      s << "- " << p.point.name << ": " << p.build.failures.size() << " sequence"
+        << (p.build.failures.size() == 1 ? "" : "s") << " failed\n";
+      for (const SequenceFailure& f : p.build.failures) s << "  - `" << f.id << "`: " << f.message << "\n";
+    }
+  }
   s << "\n*seconds*: the point's own work (Algorithm 1 and writing), summed over frames. Shared by all points, once: "
     << r.loads << " decode" << (r.loads == 1 ? "" : "s") << " and " << r.clusterings << " clustering"
     << (r.clusterings == 1 ? "" : "s") << " per frame, " << fixed(r.shared.load, 1) << " s loading and "
@@ -205,6 +218,8 @@ std::string sweep_summary_html(const SweepResult& r, const SweepOptions& o) {
   SweepReport rep;
   rep.title = "sweep of " + o.dataset.string();
   for (const GridAxis& a : o.axes) rep.axes.push_back(a.item);
+  // The first figure, by which the page orders its points (stably): rank_sweep's first key.
+  rep.figures.push_back({"sequences failed", false, false});
   if (o.reference) {
     rep.figures.push_back({"mean IoU", true, false});
     rep.figures.push_back({"missed objects", false, false});
@@ -222,6 +237,7 @@ std::string sweep_summary_html(const SweepResult& r, const SweepOptions& o) {
     const SweepPointResult& p = r.points[i];
     SweepReportPoint x;
     x.values = p.point.values;
+    x.figures.push_back(static_cast<double>(p.sequences_failed));
     if (o.reference) {
       x.figures.push_back(p.mean_iou);
       x.figures.push_back(p.missed ? std::optional<double>(static_cast<double>(*p.missed)) : std::nullopt);
