@@ -2,12 +2,42 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <string>
 
 #include "pipeline_internal.hpp"
 
 namespace gtbuild {
+
+namespace {
+/// "42 s", "3 min 05 s", "2 h 07 min": whole seconds, rounded up.
+std::string duration_text(double seconds) {
+  const auto s = static_cast<long long>(std::ceil(seconds));
+  char buf[48];
+  if (s < 60)
+    std::snprintf(buf, sizeof buf, "%lld s", s);
+  else if (s < 3600)
+    std::snprintf(buf, sizeof buf, "%lld min %02lld s", s / 60, s % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%lld h %02lld min", s / 3600, (s % 3600) / 60);
+  return buf;
+}
+}  // namespace
+
+std::string progress_line(std::int64_t done, std::int64_t total, double elapsed_seconds, bool final) {
+  const double rate = elapsed_seconds > 0 ? static_cast<double>(done) / elapsed_seconds : 0.0;
+  const int pct = total > 0 ? static_cast<int>(100 * done / total) : 100;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "gtbuild: %lld/%lld frames (%d%%), %.1f frames/s, %.1f s",
+                static_cast<long long>(done), static_cast<long long>(total), pct, rate, elapsed_seconds);
+  std::string line = buf;
+  // The time left at the rate so far; none before the first frame, nor in the final line.
+  if (!final && done > 0 && done < total && rate > 0)
+    line += ", ETA " + duration_text(static_cast<double>(total - done) / rate);
+  return line;
+}
 
 struct Progress::State {
   std::int64_t total = 0;
@@ -22,12 +52,10 @@ struct Progress::State {
   void line(bool final) {
     const auto now = std::chrono::steady_clock::now();
     const double el = std::chrono::duration<double>(now - start).count();
-    const std::int64_t d = done.load();
-    const double rate = el > 0 ? static_cast<double>(d) / el : 0.0;
-    const int pct = total > 0 ? static_cast<int>(100 * d / total) : 100;
-    std::fprintf(stderr, "%sgtbuild: %lld/%lld frames (%d%%), %.1f frames/s, %.1f s%s", tty ? "\r" : "",
-                 static_cast<long long>(d), static_cast<long long>(total), pct, rate, el,
-                 (tty && !final) ? "" : "\n");
+    // A terminal's line is rewritten in place: \r, the line, then erase what is
+    // left of a longer previous one (ESC [K).
+    std::fprintf(stderr, "%s%s%s%s", tty ? "\r" : "", progress_line(done.load(), total, el, final).c_str(),
+                 tty ? "\033[K" : "", (tty && !final) ? "" : "\n");
     std::fflush(stderr);
     printed = true;
     last = now;
