@@ -10,5 +10,9 @@ foreach(src ${GTBUILD_BENCH_SOURCES})
   gtbuild_set_warnings(${name})
   add_dependencies(${name} gtbuild_vccs)  # Cluster.Method vccs loads it (build/lib/gtbuild/)
 endforeach()
+# bench_png: libspng and OpenCV's imgcodecs against gtbuild's libpng codecs.
+find_library(SPNG_LIBRARY spng REQUIRED)
+target_link_libraries(bench_png PRIVATE ${SPNG_LIBRARY} opencv_imgcodecs)
+add_dependencies(bench_png gtbuild)  # it makes its images with `gtbuild synth` and `gtbuild build`
 # BM_VccsPclExtractOnly calls PCL's SupervoxelClustering directly.
 target_link_libraries(bench_clustering PRIVATE pcl_segmentation)

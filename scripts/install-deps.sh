@@ -46,6 +46,7 @@ test_pkgs=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   hyperfine             # benchmarks only: bench/startup.sh
+  libspng-dev           # benchmarks only: bench/bench_png measures it against libpng and OpenCV
   clang-14 libclang-rt-14-dev  # CI: the ASan/UBSan/libFuzzer tree (scripts/sanitize.sh, scripts/fuzz.sh)
   chromium              # tests only: the HTML report is opened in headless chromium
                         # (~290 MB installed with its libraries; without it that test is skipped)

@@ -3,7 +3,7 @@
 // links GDAL, GDCM, TIFF, WebP, OpenEXR... ~140 shared libraries that every
 // start of the program loaded: docs/performance.md, "Start-up"). The encoders
 // make the bytes OpenCV's made, the decoders the pixels OpenCV's decoded
-// (tests/unit/test_image_codecs.cpp checks both against OpenCV).
+// (tests/io/test_image_codecs.cpp checks both against OpenCV).
 //
 // libpng and libjpeg report errors by longjmp: the functions that call them
 // hold no object with a destructor, and no C++ exception crosses their frames.

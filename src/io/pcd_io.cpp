@@ -2,7 +2,7 @@
 // PCDWriter::writeBinaryCompressed makes for a pcl::PointCloud<PointXYZRGBL>
 // (the same header, field layout and LZF codec; only the compressor's choice
 // of back references may differ, which any LZF decoder reads alike).
-// tests/unit/test_pcd_writer.cpp reads the files back with PCL's reader and
+// tests/io/test_pcd_writer.cpp reads the files back with PCL's reader and
 // compares them with PCL's writer. Not linking libpcl_io keeps VTK and ~150
 // other shared libraries out of the process (docs/performance.md, "Start-up").
 //

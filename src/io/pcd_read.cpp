@@ -9,7 +9,7 @@
 // body (ascii, binary or binary_compressed) with every size checked before it
 // is used. The LZF decompressor is liblzf's (lzf_decompress, built with
 // CHECK_INPUT: it checks its input and output bounds), the codec PCL's
-// binary_compressed uses. tests/unit/test_pcd_reader.cpp checks the reader
+// binary_compressed uses. tests/io/test_pcd_reader.cpp checks the reader
 // against PCL's on clouds PCL wrote.
 #include <lzf.h>
 

@@ -303,7 +303,7 @@ TEST(ImageCodecs, PngEncodersMakeOpenCVsBytesAtEveryLevel) {
     depth[1] = -1.0f;  // negative: 0
     Image<std::int32_t> ids(w, h);
     for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<std::int32_t>(units[i]) * 4099 - 1;
-    for (const int level : {0, 1, 2, 6, 9}) {
+    for (const int level : {0, 1, 2, 9}) {  // stored; SUB filter; adaptive filters (2-9, one code path) at both ends
       SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + " level " + std::to_string(level));
       const std::vector<int> p = cv_png_params(level);
       EXPECT_TRUE(encode_label_png(labels, level) ==
