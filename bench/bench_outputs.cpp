@@ -177,7 +177,6 @@ BENCHMARK(BM_MeshPly)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
   tune_allocator_for_images();
-  quiet_pcl_console();
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
