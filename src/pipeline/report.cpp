@@ -311,31 +311,26 @@ std::string quality_section(const BuildResult& r, const BuildOptions& o, const L
   s << card("q_spurious", std::to_string(q.spurious_objects), "spurious objects");
   s << card("q_labelled", opt_share(q.labelled_share()), "reference pixels labelled");
   s << "</div><div class=\"plots\">";
-  Plot p;
-  p.id = "iou-per-sequence";
-  p.title = "Mean IoU per sequence";
-  p.unit = "IoU";
-  p.decimals = 3;
-  p.colour = "#2f7d6d";
+  // The IoU plots: one style, their own bars.
+  auto iou_plot = [](const char* id, const char* title) {
+    Plot plot;
+    plot.id = id;
+    plot.title = title;
+    plot.unit = "IoU";
+    plot.decimals = 3;
+    plot.colour = "#2f7d6d";
+    return plot;
+  };
+  Plot p = iou_plot("iou-per-sequence", "Mean IoU per sequence");
   for (const SequenceEval& se : e.sequences)
     p.bars.push_back({se.id, se.ok ? se.quality.all.mean_iou() : std::nullopt, se.ok ? "" : "failed"});
   s << report::horizontal_bars(p);
-  Plot b;
-  b.id = "iou-by-size";
-  b.title = "Mean IoU by object size";
-  b.unit = "IoU";
-  b.decimals = 3;
-  b.colour = "#2f7d6d";
+  Plot b = iou_plot("iou-by-size", "Mean IoU by object size");
   for (std::size_t i = 0; i < kSizeBuckets; ++i)
     b.bars.push_back({std::string(size_bucket_name(i)) + " px", e.quality.by_size[i].mean_iou(),
                       std::to_string(e.quality.by_size[i].instances) + " objects"});
   s << report::vertical_bars(b);
-  Plot a;
-  a.id = "iou-by-age";
-  a.title = "Mean IoU by object age";
-  a.unit = "IoU";
-  a.decimals = 3;
-  a.colour = "#2f7d6d";
+  Plot a = iou_plot("iou-by-age", "Mean IoU by object age");
   for (std::size_t i = 0; i < kAgeClasses; ++i)
     a.bars.push_back({std::string(age_class_name(i)) == "placed" ? "placed in the frame" : "placed earlier",
                       e.quality.by_age[i].mean_iou(), std::to_string(e.quality.by_age[i].instances) + " objects"});

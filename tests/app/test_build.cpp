@@ -214,14 +214,26 @@ TEST(Build, RealKinectCameraMotionFailsInBothInputForms) {
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("png: "), std::string::npos);
   EXPECT_NE(r.output.find("pcd: "), std::string::npos);
-  const json ds = json::parse(test::slurp(t / "out/dataset_stats.json"));
-  ASSERT_EQ(ds["failures"].size(), 2u);
-  for (const auto& f : ds["failures"]) {
-    const std::string why = f["reason"];
-    EXPECT_NE(why.find("0001"), std::string::npos) << why;
-    EXPECT_NE(why.find("camera or scene moved"), std::string::npos) << why;
+  // Both forms fail at frame 0001 with the reason, nothing of them written.
+  auto expect_refused = [](const fs::path& out, const std::string& what) {
+    const json ds = json::parse(test::slurp(out / "dataset_stats.json"));
+    ASSERT_EQ(ds["failures"].size(), 2u) << what;
+    for (const auto& f : ds["failures"]) {
+      const std::string why = f["reason"];
+      EXPECT_NE(why.find("0001"), std::string::npos) << what << ": " << why;
+      EXPECT_NE(why.find("camera or scene moved"), std::string::npos) << what << ": " << why;
+    }
+    EXPECT_FALSE(fs::exists(out / "png/labels")) << what;
+  };
+  expect_refused(t / "out", "handmade");
+  // The defaults (configs/default.json: the motion check against the noise model,
+  // issue 18) refuse it too, also with the smallest τ of issue 18's range.
+  for (const std::string& sets : {std::string(), std::string(" --set GT.DifferenceThreshold=0.003")}) {
+    const fs::path out = t / (sets.empty() ? "out-defaults" : "out-3mm");
+    const RunResult d = run_gtbuild("build " + q(t / "data") + " --out " + q(out) + " -q" + sets);
+    EXPECT_EQ(d.status, 1) << d.output;
+    expect_refused(out, sets.empty() ? "defaults" : sets);
   }
-  EXPECT_FALSE(fs::exists(t / "out/png/labels"));
   // Flagged instead of failed when configured so; the bogus object is still reported in the warnings.
   const RunResult w = run_gtbuild("build " + q(t / "data") + test::handmade() + " --out " + q(t / "out2") +
                                   " --set Motion.Action=warn -q");

@@ -81,33 +81,5 @@ TEST(RealFixtures, StaticPairsLoseBackgroundWithTheReportsRule) {
   EXPECT_LT(worst, 0.9995);
 }
 
-TEST(RealFixtures, KinectMovedIsRefusedInBothInputFormsWithTheDefaults) {
-  TempDir t;
-  const fs::path src = fs::path(GTBUILD_SOURCE_DIR) / "tests/data/kinect-moved";
-  fs::create_directories(t / "data/png");
-  fs::copy(src, t / "data/png", fs::copy_options::recursive);
-  CameraIntrinsics cam;
-  cam.cx = 320;
-  cam.cy = 240;
-  for (const char* stem : {"0000", "0001", "0002"}) {
-    const fs::path png = t / "data/png/depth" / (std::string(stem) + ".png");
-    const DepthImage d = decode_depth_png(read_file(png), 0.001, png.string());
-    write_labelled_pcd(t / "data/pcd" / (std::string(stem) + ".pcd"), d, RgbImage{}, LabelImage{}, cam);
-  }
-  // The defaults (configs/default.json), and the defaults with the smallest τ of issue 18's range.
-  for (const std::string& sets : {std::string(), std::string(" --set GT.DifferenceThreshold=0.003")}) {
-    const fs::path out = t / (sets.empty() ? "out" : "out-3mm");
-    const auto r = test::run_gtbuild("build " + q(t / "data") + " --out " + q(out) + " -q" + sets);
-    EXPECT_EQ(r.status, 1) << r.output;
-    const json ds = json::parse(test::slurp(out / "dataset_stats.json"));
-    ASSERT_EQ(ds["failures"].size(), 2u) << sets;
-    for (const auto& f : ds["failures"]) {
-      const std::string why = f["reason"];
-      EXPECT_NE(why.find("0001"), std::string::npos) << why;
-      EXPECT_NE(why.find("camera or scene moved"), std::string::npos) << why;
-    }
-  }
-}
-
 }  // namespace
 }  // namespace gtbuild
