@@ -3,6 +3,7 @@
 // XYZRGBA), read back with PCL's PCD reader and gtbuild's own.
 #include <gtest/gtest.h>
 
+#include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
@@ -37,7 +38,7 @@ TEST(OcidLayout, EverySequenceHasTheFourFoldersWithTheSameStems) {
   test::write_fixture_sequence(t / "data/floor/seq01");
   test::write_fixture_sequence(t / "data/table/seq02");
   ASSERT_EQ(run_build(ocid_options(t / "data", t / "out")).exit_code(), 0);
-  quiet_pcl_console();
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // the reference reader below
   const CameraIntrinsics cam = test::fixture_camera();
   const std::vector<DepthImage> depth = test::fixture_frames();
   for (const std::string seq : {"floor/seq01", "table/seq02"}) {
