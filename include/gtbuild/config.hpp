@@ -31,6 +31,9 @@ struct RefineConfig {
                                    ///< (r, g, b)/(r + g + b) in one component (a shadow keeps it)
   double max_changed_share = 0.2;  ///< Refine.MaxChangedShare [fraction]: above this share of unchanged comparable
                                    ///< background pixels with changed colour (exposure, light) the frame is not refined
+  double min_object_changed_share = 0.5;  ///< Refine.MinObjectChangedShare [fraction]: below this share of the new
+                                          ///< object's pixels with changed colour (a frozen or unregistered rgb, an
+                                          ///< object the colour of its background) the frame is not refined
 };
 
 /// Algorithm 1 (SPEC §3): GT.* items of the technical report's Table 1 and ours.

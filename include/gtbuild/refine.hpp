@@ -16,11 +16,15 @@
 //     (a cast shadow darkens a surface but keeps its hue) and that did not get
 //     farther joins it.
 // A frame whose unchanged background changed colour in more than
-// `Refine.MaxChangedShare` of its pixels (exposure, lighting) is left as it is.
+// `Refine.MaxChangedShare` of its pixels (exposure, lighting), or whose new
+// object changed colour in less than `Refine.MinObjectChangedShare` of its
+// pixels (a frozen or unregistered rgb stream, a camouflaged object), is left
+// as it is.
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "gtbuild/changes.hpp"
 #include "gtbuild/image.hpp"
@@ -51,8 +55,10 @@ struct RefineCounters {
 
 /// Refines `object` (the new object of frame k after growth) in place.
 /// `changes` = the frame's classes; the colour images must have its size.
+/// `trimmed` (optional) receives the indices of the pixels trimmed: the object's
+/// edge, which got nearer in depth (the camera-motion check counts them as explained).
 RefineCounters refine_by_colour(Mask& object, const Changes& changes, const FrameColour& colour,
-                                const RefineConfig& config);
+                                const RefineConfig& config, std::vector<std::size_t>* trimmed = nullptr);
 
 /// The colour change of one pixel: max over r, g, b of |a − b| [8-bit levels].
 inline int colour_change(const Rgb& a, const Rgb& b) {

@@ -218,6 +218,10 @@ std::vector<Item> items() {
                        "a frame whose unchanged comparable pixels changed colour in more than this share "
                        "(exposure, lighting) is not refined",
                        [](Config& c) -> double& { return c.label.refine.max_changed_share; }));
+    t.push_back(number("Refine.MinObjectChangedShare", "fraction", 0.0, 1.0, false,
+                       "a frame whose new object changed colour in less than this share of its pixels (a frozen "
+                       "or unregistered rgb stream, an object the colour of its background) is not refined",
+                       [](Config& c) -> double& { return c.label.refine.min_object_changed_share; }));
     t.push_back(number("Filter.OutlierDistance", "m", 0.0, 10.0, true,
                        "burst filter: samples farther than this from the pixel's median are rejected",
                        [](Config& c) -> double& { return c.filter.outlier_distance; }));

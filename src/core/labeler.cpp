@@ -333,13 +333,15 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
                                              label_config.min_component_area * 1e-4, depth, camera.fx, camera.fy);
   step.counters.insignificant = remove_insignificant_components(votes.object, cc, previous_depth, depth, label_config);
   step.counters.grown_pixels = grow_object(votes.object, step.changes, previous_depth, depth, label_config);
-  step.counters.refine = refine_by_colour(votes.object, step.changes, colour, label_config.refine);  // outline
+  std::vector<std::size_t> trimmed;  // the object's edge in depth, not its outline in colour
+  step.counters.refine = refine_by_colour(votes.object, step.changes, colour, label_config.refine, &trimmed);
   step.labels = previous_labels;  // step 5
   if (memory)
     update_memory(step.labels, votes.object, released, k);
   else
     update_labels(step.labels, votes.object, step.changes, k);
   apply_bumps(step.labels, bumps, previous_labels, depth, background_depth, label_config);
+  for (std::size_t i : trimmed) votes.object[i] = 1;  // got nearer because of the new object: explained
   step.counters.motion = check_motion(step.changes, votes.object, previous_labels, previous_depth, depth,
                                       noise_model(label_config), motion_config, bumps.moved);
   if (memory)

@@ -16,6 +16,8 @@ void validate(const RefineConfig& c) {
     throw std::invalid_argument("Refine.ChromaThreshold must be in [0, 1]");
   if (!(c.max_changed_share >= 0.0 && c.max_changed_share <= 1.0))
     throw std::invalid_argument("Refine.MaxChangedShare must be in [0, 1]");
+  if (!(c.min_object_changed_share >= 0.0 && c.min_object_changed_share <= 1.0))
+    throw std::invalid_argument("Refine.MinObjectChangedShare must be in [0, 1]");
 }
 
 double chroma_change(const Rgb& a, const Rgb& b) {
@@ -73,7 +75,7 @@ Mask dilate(const Mask& in, const Window& w, int r, bool value) {
 }  // namespace
 
 RefineCounters refine_by_colour(Mask& object, const Changes& changes, const FrameColour& colour,
-                                const RefineConfig& config) {
+                                const RefineConfig& config, std::vector<std::size_t>* trimmed) {
   RefineCounters c;
   if (!config.trim && !config.extend) return c;
   if (!colour.previous || !colour.current || colour.previous->empty() || colour.current->empty()) {
@@ -124,6 +126,19 @@ RefineCounters refine_by_colour(Mask& object, const Changes& changes, const Fram
     c.skipped = "the colour of the unchanged scene changed (exposure or light)";
     return c;
   }
+  // The colour must show the new object: a frozen or unregistered rgb stream
+  // (or an object the colour of its background) would trim it for nothing.
+  std::int64_t object_pixels = 0, object_changed = 0;
+  for (int v = box.v0; v <= box.v1; ++v)
+    for (int u = box.u0; u <= box.u1; ++u)
+      if (object(u, v)) {
+        ++object_pixels;
+        object_changed += colour_change(a(u, v), b(u, v)) > t;
+      }
+  if (static_cast<double>(object_changed) < config.min_object_changed_share * static_cast<double>(object_pixels)) {
+    c.skipped = "the colour does not show the new object";
+    return c;
+  }
   c.applied = true;
   std::vector<std::pair<int, int>> add;
   for (int v = w.v0; v < w.v1; ++v)
@@ -132,6 +147,7 @@ RefineCounters refine_by_colour(Mask& object, const Changes& changes, const Fram
         if (config.trim && near_outside(u - w.u0, v - w.v0) && colour_change(a(u, v), b(u, v)) <= t) {
           object(u, v) = 0;
           ++c.trimmed;
+          if (trimmed) trimmed->push_back(static_cast<std::size_t>(v) * width + u);
         }
       } else if (config.extend && near_object(u - w.u0, v - w.v0)) {
         const std::uint8_t f = changes.map(u, v);

@@ -217,7 +217,7 @@ TEST(FaultLimits, ATruncatedJpegIsRefused) {
   const RunResult r = run_gtbuild("build " + q(t / "data") + " --out " + q(t / "out") + kFaultSets);
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("cut/rgb/0001.jpg: truncated JPEG: no end-of-image marker"));
-  EXPECT_TRUE(fs::exists(t / "out" / "whole" / "stats.json"));
+  EXPECT_TRUE(fs::exists(t / "out" / "whole" / "stats.json")) << r.output;
 }
 
 TEST(FaultLimits, SynthRefusesZeroSequences) {

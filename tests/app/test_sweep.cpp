@@ -2,6 +2,8 @@
 // to a separate `gtbuild build` of its configuration, the ranking on a reference.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "gtbuild/config_io.hpp"
@@ -236,8 +238,9 @@ Bytes labels_of(const fs::path& dir, const std::string& seq, const std::string& 
 
 /// A τ × d_max sweep with planar clustering (whose segments depend on the depth
 /// the clustering covers) and the cluster maps written: every point equals
-/// `gtbuild build --config OUT/configs/<point>.json`, also the point whose
-/// bumped sequence fails the camera-motion check.
+/// `gtbuild build --config OUT/configs/<point>.json`. (Until issue 18 the
+/// bumped sequence failed the camera-motion check at τ = 5 mm; judged against
+/// the noise model it is labelled at every point.)
 TEST(Sweep, EveryPointIsByteIdenticalToASeparateBuild) {
   TempDir t;
   make_dataset(t / "data");
@@ -245,7 +248,7 @@ TEST(Sweep, EveryPointIsByteIdenticalToASeparateBuild) {
       " --set GT.minConnectedComponentSize=50 --set Cluster.Method=planar --set Output.Clusters=true";
   const RunResult sweep = run_gtbuild("--threads 2 sweep " + q(t / "data") + " --out " + q(t / "sw") + sets +
                                       " --grid GT.DifferenceThreshold=0.005,0.020 --grid GT.MaxDist=1.4,3.0 -q");
-  EXPECT_EQ(sweep.status, 1) << sweep.output;  // the bumped sequence fails at τ = 5 mm
+  EXPECT_EQ(sweep.status, 0) << sweep.output;
   const json s = summary(t / "sw");
   EXPECT_EQ(s["shared_work"]["decodes_per_frame"], 1);
   EXPECT_EQ(s["shared_work"]["clusterings_per_frame"], 1);  // Cluster.MaxDepth = 3.0 for every point
@@ -256,19 +259,19 @@ TEST(Sweep, EveryPointIsByteIdenticalToASeparateBuild) {
     const fs::path build = t / ("build-" + name);
     const RunResult r = run_gtbuild("--threads 1 build " + q(t / "data") + " --out " + q(build) + " --config " +
                                     q(t / "sw/configs" / (name + ".json")) + " -q");
-    EXPECT_EQ(r.status, name.rfind("tau=0.005", 0) == 0 ? 1 : 0) << r.output;
+    EXPECT_EQ(r.status, 0) << r.output;
     expect_same_outputs(t / "sw" / name, build);
     // The sweep's point is a complete build output: an incremental build of it has nothing to do.
     const RunResult again = run_gtbuild("build " + q(t / "data") + " --out " + q(t / "sw" / name) + " --config " +
                                         q(t / "sw/configs" / (name + ".json")));
     EXPECT_TRUE(has(again.output, "0 built")) << again.output;
   }
-  // The grid matters: τ decides box A, d_max box B, τ the bumped sequence.
+  // The grid matters: τ decides box A, d_max box B.
   EXPECT_NE(labels_of(t / "sw/tau=0.005_dmax=3.0", "lab/a", "0001"),
             labels_of(t / "sw/tau=0.020_dmax=3.0", "lab/a", "0001"));
   EXPECT_NE(labels_of(t / "sw/tau=0.020_dmax=1.4", "lab/a", "0002"),
             labels_of(t / "sw/tau=0.020_dmax=3.0", "lab/a", "0002"));
-  EXPECT_FALSE(fs::exists(t / "sw/tau=0.005_dmax=3.0/lab/bumped"));
+  EXPECT_TRUE(fs::exists(t / "sw/tau=0.005_dmax=3.0/lab/bumped/labels/0002.png"));
   EXPECT_TRUE(fs::exists(t / "sw/tau=0.020_dmax=3.0/lab/bumped/labels/0002.png"));
 }
 
@@ -300,9 +303,9 @@ TEST(Sweep, WriteLabelsAndStatsKeepTheFigures) {
   make_dataset(t / "data");
   const std::string common = "sweep " + q(t / "data") + " --set GT.minConnectedComponentSize=50 " +
                              "--grid GT.DifferenceThreshold=0.005,0.020 -q --out ";
-  EXPECT_EQ(run_gtbuild(common + q(t / "all")).status, 1);
-  EXPECT_EQ(run_gtbuild(common + q(t / "labels") + " --write labels").status, 1);
-  EXPECT_EQ(run_gtbuild(common + q(t / "stats") + " --write stats").status, 1);
+  EXPECT_EQ(run_gtbuild(common + q(t / "all")).status, 0);
+  EXPECT_EQ(run_gtbuild(common + q(t / "labels") + " --write labels").status, 0);
+  EXPECT_EQ(run_gtbuild(common + q(t / "stats") + " --write stats").status, 0);
   const std::string p = "tau=0.020";
   EXPECT_EQ(labels_of(t / "all" / p, "lab/a", "0003"), labels_of(t / "labels" / p, "lab/a", "0003"));
   EXPECT_FALSE(fs::exists(t / "labels" / p / "lab/a/overlay"));
@@ -388,15 +391,26 @@ TEST(Sweep, WithoutAReferenceTheDocumentedOrder) {
   const RunResult r = run_gtbuild("sweep " + q(t / "data") + " --out " + q(t / "sw") +
                                   " --set GT.minConnectedComponentSize=50 --grid GT.DifferenceThreshold=0.005,0.020"
                                   " --grid GT.MaxDist=1.4,3.0 -q");
-  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.status, 0) << r.output;  // since issue 18 no point fails the bumped sequence (the motion check
+                                       // judges against the noise model): the ranking is by objects found
   const json s = summary(t / "sw");
-  // τ = 20 mm completes the bumped sequence: first; then more objects found (d_max = 3.0 finds B).
+  ASSERT_EQ(s["points"].size(), 4u);
+  // The documented order: fewer failed, more complete, more objects found, then the grid order.
   std::vector<std::string> names;
   for (const auto& p : s["points"]) names.push_back(p["name"]);
-  EXPECT_EQ(names, (std::vector<std::string>{"tau=0.020_dmax=3.0", "tau=0.020_dmax=1.4", "tau=0.005_dmax=3.0",
-                                             "tau=0.005_dmax=1.4"}));
-  EXPECT_EQ(s["points"][0]["sequences_complete"], 3);
-  EXPECT_EQ(s["points"][2]["sequences_complete"], 2);
+  const std::vector<std::string> grid{"tau=0.005_dmax=1.4", "tau=0.005_dmax=3.0", "tau=0.020_dmax=1.4",
+                                      "tau=0.020_dmax=3.0"};
+  auto grid_index = [&](const std::string& n) { return std::find(grid.begin(), grid.end(), n) - grid.begin(); };
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(s["points"][i]["sequences_complete"], 3) << names[i];
+  for (std::size_t i = 0; i + 1 < 4; ++i) {
+    const int a = s["points"][i]["objects_found"], b = s["points"][i + 1]["objects_found"];
+    EXPECT_GE(a, b) << names[i] << " before " << names[i + 1];
+    if (a == b) {
+      EXPECT_LT(grid_index(names[i]), grid_index(names[i + 1])) << names[i] << " before " << names[i + 1];
+    }
+  }
+  // The grid matters: τ = 5 mm finds box A's small changes that τ = 20 mm does not.
+  EXPECT_GT(s["points"][0]["objects_found"].get<int>(), s["points"][3]["objects_found"].get<int>());
   EXPECT_TRUE(s["points"][0]["mean_iou"].is_null());
   EXPECT_TRUE(has(s["ranked_by"].get<std::string>(), "no reference"));
 }

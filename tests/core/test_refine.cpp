@@ -96,12 +96,25 @@ TEST(Refine, FarFromTheOutlineNothingChangesAndNoColourMeansNoRefinement) {
   const Pair p = box_pair(10, 8, 22, 20, 2);
   LabelConfig cfg;
   const Changes ch = detect_changes(p.d0, p.d1, cfg);
-  // A camouflaged object (the floor's colour): only its outline band is trimmed, never its inside.
+  // A camouflaged object (the floor's colour), or a frozen rgb stream: the colour
+  // does not show the new object, and the frame is not refined at all.
   RgbImage same = p.c0;
   Mask object = changed_mask(ch);
   const RefineCounters r = refine_by_colour(object, ch, {&p.c0, &same}, cfg.refine);
-  EXPECT_EQ(12 * 12, std::count(object.data(), object.data() + object.size(), 1));  // 16x16 less its 2 px band
-  EXPECT_EQ(16 * 16 - 12 * 12, r.trimmed);
+  EXPECT_FALSE(r.applied);
+  EXPECT_EQ("the colour does not show the new object", r.skipped);
+  EXPECT_TRUE(object == changed_mask(ch));
+  // Half of the object changed colour (above Refine.MinObjectChangedShare): refined, and
+  // never beyond the band: the unchanged inside of the box stays.
+  RgbImage half = p.c0;
+  for (int v = 6; v < 22; ++v)
+    for (int u = 8; u < 24; ++u)
+      if (v < 16) half(u, v) = kRed;
+  Mask object2 = changed_mask(ch);
+  const RefineCounters r2 = refine_by_colour(object2, ch, {&p.c0, &half}, cfg.refine);
+  EXPECT_TRUE(r2.applied);
+  for (int v = 10; v < 18; ++v)
+    for (int u = 12; u < 20; ++u) EXPECT_EQ(1, object2(u, v)) << u << "," << v;  // the inside, 2 px from the outline
   // No colour in either frame: skipped, the mask as it was.
   Mask untouched = changed_mask(ch);
   const RgbImage none;
