@@ -93,7 +93,13 @@ set_target_properties(gtbuild_vccs PROPERTIES PREFIX "" OUTPUT_NAME gtbuild-vccs
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/gtbuild
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(gtbuild_vccs PRIVATE pcl_segmentation)
-target_link_options(gtbuild_vccs PRIVATE -Wl,--no-undefined)
+# Every symbol resolved at link time: a module that dlopen fails on at run time
+# is caught by the build. Not in the sanitizer trees: there the ASan runtime is
+# the executable's, and a shared object's references to it stay undefined until
+# it is loaded (clang: "undefined reference to __asan_report_store16").
+if(NOT GTBUILD_FUZZ AND NOT GTBUILD_SANITIZE)
+  target_link_options(gtbuild_vccs PRIVATE -Wl,--no-undefined)
+endif()
 gtbuild_set_warnings(gtbuild_vccs)
 
 # ---------------------------------------------------------------- config
