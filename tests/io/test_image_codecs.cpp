@@ -299,8 +299,8 @@ TEST(ImageCodecs, PngEncodersMakeOpenCVsBytesAtEveryLevel) {
     DepthImage depth(w, h);
     const auto units = patchy<std::uint16_t>(w, h, 4, 4000);
     for (std::size_t i = 0; i < depth.size(); ++i) depth[i] = units[i] * 0.001f;
-    depth[0] = 70.0f;  // beyond 16 bits: clamped to 65535
-    depth[1] = -1.0f;  // negative: 0
+    depth[0] = 70.0f;                        // beyond 16 bits: clamped to 65535
+    if (depth.size() > 1) depth[1] = -1.0f;  // negative: 0 (the 1x1 image has no second pixel)
     Image<std::int32_t> ids(w, h);
     for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<std::int32_t>(units[i]) * 4099 - 1;
     for (const int level : {0, 1, 2, 9}) {  // stored; SUB filter; adaptive filters (2-9, one code path) at both ends
