@@ -43,10 +43,12 @@ endif()
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(PNG REQUIRED)  # overlays: libpng directly (encode_picture_png)
+find_package(TIFF REQUIRED)  # float depth: libtiff directly (decode_depth_tiff)
 include(cmake/OpenCVComponents.cmake)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 include(cmake/PCLComponents.cmake)
+include(cmake/Rosbag.cmake)
 
 # ---------------------------------------------------------------- core
 # The labelling core: images, Algorithm 1, clustering, metrics. No file formats,
@@ -68,6 +70,7 @@ add_library(gtbuild_core STATIC
   src/core/normals.cpp
   src/core/descriptor.cpp
   src/core/camera.cpp
+  src/core/registration.cpp
   src/core/metrics.cpp
   src/core/edits.cpp
 )
@@ -94,8 +97,14 @@ add_library(gtbuild_io STATIC
   src/io/edits_io.cpp
   src/io/ply_io.cpp
 )
-target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs PNG::PNG nlohmann_json::nlohmann_json)
+target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config PRIVATE opencv_core opencv_imgcodecs PNG::PNG TIFF::TIFF nlohmann_json::nlohmann_json)
 target_link_libraries(gtbuild_io PRIVATE pcl_io)
+if(GTBUILD_ROSBAG)  # ROS bag input (cmake/Rosbag.cmake): the one file that includes ROS headers
+  target_sources(gtbuild_io PRIVATE src/io/bag.cpp)
+  target_link_libraries(gtbuild_io PRIVATE gtbuild_rosbag)
+else()
+  target_sources(gtbuild_io PRIVATE src/io/bag_stub.cpp)
+endif()
 gtbuild_set_warnings(gtbuild_io)
 
 # ---------------------------------------------------------------- pipeline

@@ -13,7 +13,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
-options=(-DCMAKE_BUILD_TYPE=Release -DGTBUILD_WERROR=ON)
+# GTBUILD_ROSBAG: ROS 1 bag input, off in CMakeLists.txt (an optional component,
+# docs/input.md), on here: CI builds and tests it, the container image has it.
+# GTBUILD_ROSBAG=OFF bash scripts/build.sh builds without it.
+options=(-DCMAKE_BUILD_TYPE=Release -DGTBUILD_WERROR=ON "-DGTBUILD_ROSBAG=${GTBUILD_ROSBAG:-ON}")
 target=()
 case "${1:-}" in
   "") ;;

@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
 if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
-  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DGTBUILD_WERROR=ON >/dev/null
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DGTBUILD_WERROR=ON -DGTBUILD_ROSBAG=ON >/dev/null
 fi
 if [ $# -eq 0 ]; then
   cmake --build "$BUILD_DIR" -j"$JOBS" --target gtbuild_core_tests gtbuild_config_tests gtbuild_io_tests gtbuild_synth_tests

@@ -34,6 +34,8 @@ compile_pkgs=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libtbb-dev
   libpng-dev            # overlays written through libpng directly (the fast setting)
+  libtiff-dev           # float depth (32-bit TIFF in metres) read through libtiff directly
+  librosbag-storage-dev libsensor-msgs-dev  # ROS 1 bag input (GTBUILD_ROSBAG, on in scripts/build.sh; docs/input.md)
   nlohmann-json3-dev
   libcli11-dev
   libxxhash-dev         # content hashes of the manifest (incremental builds)
@@ -55,7 +57,8 @@ build_pkgs=("${compile_pkgs[@]}" "${test_pkgs[@]}")
 runtime_pkgs=(
   libpcl-io1.13 libpcl-segmentation1.13 libpcl-common1.13
   libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406
-  libtbb12 libxxhash0 libpng16-16
+  libtbb12 libxxhash0 libpng16-16 libtiff6
+  librosbag-storage4d librostime1d libroscpp-serialization0d libconsole-bridge1.0 libcpp-common0d  # GTBUILD_ROSBAG
 )
 
 # Pulled in by Depends of libvtk9.1 (via libpcl-io1.13) and of libgdal32 (via

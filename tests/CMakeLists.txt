@@ -29,6 +29,12 @@ target_compile_options(gtbuild_test_support INTERFACE $<$<NOT:$<CONFIG:Debug>>:-
 target_compile_definitions(gtbuild_test_support INTERFACE
   GTBUILD_SOURCE_DIR="${CMAKE_SOURCE_DIR}" GTBUILD_BINARY="$<TARGET_FILE:gtbuild>"
   GTBUILD_MAKE_BAD_CORPUS="$<TARGET_FILE:make_bad_corpus>")
+# ROS bag input (cmake/Rosbag.cmake): the bag tests write their bags with the
+# same library (tests/support/bag_writer.hpp); without it they test the refusal.
+if(GTBUILD_ROSBAG)
+  target_compile_definitions(gtbuild_test_support INTERFACE GTBUILD_ROSBAG=1)
+  target_link_libraries(gtbuild_test_support INTERFACE gtbuild_rosbag)
+endif()
 
 # gtbuild_add_test_program(<folder> LABEL <label> LIBS <libs...> [DEPENDS <targets...>] [SLOW <gtest patterns...>])
 # Every tests/<folder>/*.cpp goes into gtbuild_<folder>_tests.
@@ -75,7 +81,7 @@ gtbuild_set_warnings(gtbuild_test_pch)
 
 gtbuild_add_test_program(core LABEL unit LIBS gtbuild_core gtbuild_config gtbuild_io)
 gtbuild_add_test_program(config LABEL unit LIBS gtbuild_config gtbuild_io)
-gtbuild_add_test_program(io LABEL unit LIBS gtbuild_io pcl_io opencv_core)  # PCL's reader: the reference of ours
+gtbuild_add_test_program(io LABEL unit LIBS gtbuild_io pcl_io opencv_core TIFF::TIFF)  # PCL's reader: the reference of ours; libtiff writes the TIFFs of other layouts
 gtbuild_add_test_program(synth LABEL unit LIBS gtbuild_synth)
 gtbuild_add_test_program(pipeline LABEL pipeline
   LIBS gtbuild_pipeline gtbuild_synth pcl_io opencv_core  # read back clouds and meshes (test_outputs)

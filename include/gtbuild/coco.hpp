@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,7 @@ struct CocoFrame {
   std::string stem;
   std::uint16_t index = 0;        ///< k
   std::string rgb_file;           ///< rgb image relative to the sequence's input directory (empty: none)
+  std::string output_rgb_file;    ///< else: the colour registered to the depth, relative to the output (rgb/<stem>.png)
   std::vector<ObjectMask> masks;  ///< object_masks of its label image
 };
 
@@ -52,11 +54,17 @@ struct CocoFrame {
 /// frame order), one annotation per object mask (ids in order), categories
 /// from the sequence's set_class edits (sorted by name, then "object" for
 /// objects without a class). Image "file_name": the rgb image relative to the
-/// sequence's input directory ("file_root": "sequence"), else the overlay
+/// sequence's input directory ("file_root": "sequence"), else the registered
+/// colour the build wrote (rgb/<stem>.png, "file_root": "output"), else the overlay
 /// (when `output.overlay`), else the label image, relative to the directory
 /// of this file ("file_root": "output").
 std::string sequence_coco_json(const SequenceResult& sequence, const std::vector<CocoFrame>& frames,
                                const OutputConfig& output);
+
+/// What a coco.json written by sequence_coco_json or corpus_coco_json
+/// annotates: "sequence <id>" or "corpus"; "" when the file is missing or not
+/// such a file. Reads only the head of the file.
+std::string coco_scope(const std::filesystem::path& file);
 
 /// OUT/coco.json: the coco.json files of the complete sequences of `result`
 /// (read from options.out/<id>/), in id order, renumbered: image and

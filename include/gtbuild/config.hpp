@@ -102,10 +102,27 @@ struct OutputConfig {
   bool report = true;        ///< Output.Report: write report/index.html (statistics, plots, gallery of thumbnails)
 };
 
+/// ROS 1 bag input (bag.hpp, docs/input.md): which topics hold the depth and
+/// colour images and their cameras, and how the depth images group into
+/// acquisitions. An empty topic is found in the bag: the one image topic of a
+/// depth (or colour) encoding, the camera_info beside an image topic.
+struct BagConfig {
+  std::string depth_topic;        ///< Bag.DepthTopic: sensor_msgs/Image, 16UC1 | mono16 (× Bag.DepthScale) or 32FC1 [m]; "" = the bag's one depth image topic
+  std::string colour_topic;       ///< Bag.ColourTopic: sensor_msgs/Image, rgb8 | bgr8 | rgba8 | bgra8 | mono8; "" = the bag's one colour image topic (or none), "none" = no colour
+  std::string depth_info_topic;   ///< Bag.DepthInfoTopic: sensor_msgs/CameraInfo of the depth camera; "" = beside Bag.DepthTopic
+  std::string colour_info_topic;  ///< Bag.ColourInfoTopic: sensor_msgs/CameraInfo of the colour camera; "" = beside Bag.ColourTopic
+  std::string grouping = "pause"; ///< Bag.Grouping: pause (a gap of Bag.Pause between depth images starts an acquisition) | marker (each message on Bag.MarkerTopic starts one)
+  double pause = 1.0;             ///< Bag.Pause [s]: a gap at least this long between two depth images separates acquisitions
+  std::string marker_topic;       ///< Bag.MarkerTopic: any message type; required with Bag.Grouping = marker
+  int burst_frames = 0;           ///< Bag.BurstFrames [frames]: an acquisition's burst is its first this many depth images; 0 = all of them
+  double depth_scale = 0.0;       ///< Bag.DepthScale [m per unit] of 16-bit depth; 0 = the recording's (RealSense "Depth Units"), else 0.001 (ROS REP 118: millimetres)
+};
+
 /// The whole configuration of a build.
 struct Config {
   LabelConfig label;
   FilterConfig filter;
+  BagConfig bag;
   ClusterConfig cluster;
   MotionConfig motion;
   OutputConfig output;

@@ -9,16 +9,21 @@
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/filter.hpp"
 #include "gtbuild/image.hpp"
+#include "gtbuild/registration.hpp"
 
 namespace gtbuild {
 
 struct Frame {
   std::string stem;
   DepthImage depth;          ///< filtered depth D_k [m]
-  RgbImage rgb;              ///< empty when the sequence has no colour
-  std::string depth_source;  ///< filtered | raw | depth | pcd
-  FilterCounters filter;     ///< when computed from raw/
+  RgbImage rgb;              ///< on the depth's pixels; empty when the sequence has no colour
+  std::string depth_source;  ///< filtered | raw | depth | pcd | bag | bag-burst
+  FilterCounters filter;     ///< when computed from raw/ (or a bag's burst)
   std::optional<CameraIntrinsics> fitted_camera;  ///< PCD form: intrinsics fitted to the cloud's points
+  /// The colour was registered to the depth (registration.hpp) or decoded from
+  /// a bag: no input file holds `rgb` as it is (the build writes it, rgb/<stem>.png).
+  bool rgb_registered = false;
+  RegistrationCounts registration;  ///< when registered through a colour camera
 };
 
 /// Decode frame `index` of `sequence`. Throws InputError naming the file.

@@ -1,5 +1,6 @@
 // PNG / JPEG decoding and encoding of the images of a sequence (OpenCV
-// imgcodecs underneath). Every error names the file and the reason.
+// imgcodecs underneath), and float depth in TIFF (libtiff directly). Every
+// error names the file and the reason.
 #pragma once
 
 #include <string>
@@ -15,18 +16,26 @@ constexpr int kMaxImageSide = 16384;
 constexpr long long kMaxImagePixels = 64LL * 1024 * 1024;
 
 struct ImageHeader {
-  std::string format;  ///< "png" | "jpeg"
+  std::string format;  ///< "png" | "jpeg" | "tiff"
   int width = 0;
   int height = 0;
   int bit_depth = 0;  ///< bits per channel
   int channels = 0;
 };
 
-/// Header of a PNG or JPEG in memory, without decoding. Throws InputError(file).
+/// Header of a PNG, JPEG or TIFF in memory, without decoding. Throws InputError(file).
 ImageHeader read_image_header(const Bytes& bytes, const std::string& file);
 
 /// A 16-bit single-channel depth PNG -> metres (value × depth_scale; 0 stays undefined).
 DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::string& file);
+/// A single-channel depth TIFF (libtiff; strips or tiles, any compression
+/// libtiff reads): 32-bit float in metres (0 or NaN = undefined; a negative or
+/// infinite value is an error naming the pixel), or 16-bit unsigned × depth_scale.
+DepthImage decode_depth_tiff(const Bytes& bytes, double depth_scale, const std::string& file);
+/// A depth image in either form, told apart by its first bytes: TIFF or PNG.
+DepthImage decode_depth(const Bytes& bytes, double depth_scale, const std::string& file);
+/// 32-bit float TIFF of a depth image in metres (deflate with the floating-point predictor).
+Bytes encode_depth_tiff(const DepthImage& depth);
 
 /// An 8-bit colour PNG or JPEG (grey, RGB or RGBA) -> RGB.
 RgbImage decode_rgb(const Bytes& bytes, const std::string& file);

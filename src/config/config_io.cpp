@@ -101,6 +101,34 @@ Item choice(const std::string& name, std::vector<std::string> choices, const std
   return it;
 }
 
+/// A free string; `check` returns "" when it is acceptable, else why not.
+template <class Ref>
+Item text(const std::string& name, const std::string& range, const std::string& description, Ref ref,
+          std::function<std::string(const std::string&)> check = {}) {
+  Item it;
+  it.info = {name, "string", "", range, description};
+  it.set = [=](Config& c, const json& v) {
+    if (!v.is_string()) fail(name, "expected a string, got " + show(v));
+    const std::string s = v.get<std::string>();
+    if (check) {
+      const std::string why = check(s);
+      if (!why.empty()) fail(name, "'" + s + "': " + why);
+    }
+    ref(c) = s;
+  };
+  it.get = [=](const Config& c) { return json(ref(const_cast<Config&>(c))); };
+  return it;
+}
+
+/// A ROS topic name: "" (found in the bag) or an absolute name without spaces.
+std::string topic_problem(const std::string& s, bool none_allowed) {
+  if (s.empty() || (none_allowed && s == "none")) return "";
+  if (s[0] != '/') return "a topic name starts with '/' (as rosbag info shows it)";
+  for (const char ch : s)
+    if (static_cast<unsigned char>(ch) < 0x20) return "a topic name has no control characters";
+  return "";
+}
+
 // The table. Order = documentation order = order in written configurations.
 // Built on each call (a few microseconds): no static state in the library.
 std::vector<Item> items() {
@@ -168,6 +196,52 @@ std::vector<Item> items() {
     t.push_back(number("Filter.MinValidFraction", "fraction", 0.0, 1.0, true,
                        "burst filter: a pixel needs at least this share of the burst defined (after outliers)",
                        [](Config& c) -> double& { return c.filter.min_valid_fraction; }));
+    t.push_back(text(
+        "Bag.DepthTopic", "topic | \"\"",
+        "ROS bag input: topic of the depth images (sensor_msgs/Image 16UC1, mono16 or 32FC1); \"\" = the bag's one "
+        "topic of such images",
+        [](Config& c) -> std::string& { return c.bag.depth_topic; },
+        [](const std::string& v) { return topic_problem(v, false); }));
+    t.push_back(text(
+        "Bag.ColourTopic", "topic | \"\" | none",
+        "ROS bag input: topic of the colour images (rgb8, bgr8, rgba8, bgra8, mono8); \"\" = the bag's one topic of "
+        "such images, if any; none = no colour",
+        [](Config& c) -> std::string& { return c.bag.colour_topic; },
+        [](const std::string& v) { return topic_problem(v, true); }));
+    t.push_back(text(
+        "Bag.DepthInfoTopic", "topic | \"\"",
+        "ROS bag input: sensor_msgs/CameraInfo of the depth camera; \"\" = camera_info beside the depth "
+        "topic (ROS or RealSense layout)",
+        [](Config& c) -> std::string& { return c.bag.depth_info_topic; },
+        [](const std::string& v) { return topic_problem(v, false); }));
+    t.push_back(text(
+        "Bag.ColourInfoTopic", "topic | \"\"",
+        "ROS bag input: sensor_msgs/CameraInfo of the colour camera; \"\" = camera_info beside the colour "
+        "topic",
+        [](Config& c) -> std::string& { return c.bag.colour_info_topic; },
+        [](const std::string& v) { return topic_problem(v, false); }));
+    t.push_back(choice("Bag.Grouping", {"pause", "marker"},
+                       "ROS bag input: how depth images group into acquisitions: pause = a gap of Bag.Pause between "
+                       "two of them starts the next; marker = each message on Bag.MarkerTopic starts the next",
+                       [](Config& c) -> std::string& { return c.bag.grouping; }));
+    t.push_back(number("Bag.Pause", "s", 0.0, 86400.0, true,
+                       "ROS bag input: a gap at least this long between two depth images separates acquisitions "
+                       "(Bag.Grouping = pause)",
+                       [](Config& c) -> double& { return c.bag.pause; }));
+    t.push_back(text(
+        "Bag.MarkerTopic", "topic | \"\"",
+        "ROS bag input: each message on this topic (any type) starts an acquisition (Bag.Grouping = "
+        "marker); the depth images before the first marker are not used",
+        [](Config& c) -> std::string& { return c.bag.marker_topic; },
+        [](const std::string& v) { return topic_problem(v, false); }));
+    t.push_back(integer("Bag.BurstFrames", "frames", 0, 10000,
+                        "ROS bag input: an acquisition's burst is its first this many depth images (averaged like "
+                        "raw/); 0 = all of them",
+                        [](Config& c) -> int& { return c.bag.burst_frames; }));
+    t.push_back(number("Bag.DepthScale", "m", 0.0, 1.0, false,
+                       "ROS bag input: metres per unit of 16-bit depth images; 0 = the recording's (RealSense "
+                       "\"Depth Units\"), else 0.001 (ROS REP 118: millimetres)",
+                       [](Config& c) -> double& { return c.bag.depth_scale; }));
     t.push_back(choice("Cluster.Method", clustering_methods(), "over-segmentation used by the cluster vote",
                        [](Config& c) -> std::string& { return c.cluster.method; }));
     t.push_back(number("Cluster.MaxDepth", "m", 0.0, 100.0, false,
@@ -373,6 +447,8 @@ void validate_config(const Config& config) {
   // JSON) gets the same validation.
   Config scratch = config;
   for (const Item& it : items()) it.set(scratch, it.get(config));
+  if (config.bag.grouping == "marker" && config.bag.marker_topic.empty())
+    fail("Bag.MarkerTopic", "required with Bag.Grouping = marker (the topic whose messages start the acquisitions)");
 }
 
 std::string config_to_json(const Config& config, int indent) {

@@ -69,8 +69,8 @@ class ObjectFit {
     for (std::size_t i = 0; i < points_.size(); i += stride) {
       const Eigen::Vector3f y = t * points_[i];
       if (y.z() <= 0.0f) continue;
-      const int u = static_cast<int>(std::lround(cam_.fx * y.x() / y.z() + cam_.cx));
-      const int v = static_cast<int>(std::lround(cam_.fy * y.y() / y.z() + cam_.cy));
+      const Eigen::Vector2d q = cam_.project(y.cast<double>());
+      const int u = static_cast<int>(std::lround(q.x())), v = static_cast<int>(std::lround(q.y()));
       if (u < 0 || v < 0 || u >= depth_.width() || v >= depth_.height()) continue;
       const float d = depth_(u, v);
       if (d <= 0.0f) continue;
@@ -194,8 +194,9 @@ class ObjectFit {
       if ((i & 31) == 0 && score + (n - i) < floor) return std::numeric_limits<std::int64_t>::min();
       const Eigen::Vector3f y = t * sample[static_cast<std::size_t>(i)];
       if (y.z() <= 0.0f) continue;
-      const int u = pixel_index(cam_.fx * y.x() / y.z() + cam_.cx, w);
-      const int v = pixel_index(cam_.fy * y.y() / y.z() + cam_.cy, h);
+      const Eigen::Vector2d px = cam_.project(y.cast<double>());
+      const int u = pixel_index(px.x(), w);
+      const int v = pixel_index(px.y(), h);
       if (u < 0 || v < 0) continue;
       const float d = depth_(u, v);
       if (d <= 0.0f) continue;
@@ -337,8 +338,8 @@ BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, co
       for (const Eigen::Vector3f& p : pts) {
         const Eigen::Vector3f y = t * p;
         if (y.z() <= 0.0f) continue;
-        const int u = static_cast<int>(std::lround(in.camera.fx * y.x() / y.z() + in.camera.cx));
-        const int v = static_cast<int>(std::lround(in.camera.fy * y.y() / y.z() + in.camera.cy));
+        const Eigen::Vector2d q = in.camera.project(y.cast<double>());
+        const int u = static_cast<int>(std::lround(q.x())), v = static_cast<int>(std::lround(q.y()));
         qa = std::min(qa, u), qb = std::max(qb, u), ra = std::min(ra, v), rb = std::max(rb, v);
       }
       qa = std::max(0, qa - 3), qb = std::min(w - 1, qb + 3), ra = std::max(0, ra - 3), rb = std::min(h - 1, rb + 3);
@@ -348,8 +349,8 @@ BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, co
           if (!(in.changes.map(u, v) & kValid) || result.moved(u, v) != 0) continue;
           const Eigen::Vector3f x = back * in.camera.unproject(u, v, in.depth(u, v));
           if (x.z() <= 0.0f) continue;
-          const int pu = static_cast<int>(std::lround(in.camera.fx * x.x() / x.z() + in.camera.cx));
-          const int pv = static_cast<int>(std::lround(in.camera.fy * x.y() / x.z() + in.camera.cy));
+          const Eigen::Vector2d q = in.camera.project(x.cast<double>());
+          const int pu = static_cast<int>(std::lround(q.x())), pv = static_cast<int>(std::lround(q.y()));
           if (pu < 0 || pv < 0 || pu >= w || pv >= h || in.previous_labels(pu, pv) != j) continue;
           const float z = in.previous_depth(pu, pv);
           if (z > 0.0f && std::abs(static_cast<double>(z) - x.z()) <= change_threshold(label_config, x.z())) {

@@ -214,6 +214,7 @@ SurfaceMaps estimate_surface(const DepthImage& depth, const CameraIntrinsics& ca
   std::vector<float> ray_u(static_cast<std::size_t>(w)), ray_v(static_cast<std::size_t>(h));
   for (int u = 0; u < w; ++u) ray_u[static_cast<std::size_t>(u)] = static_cast<float>((u - camera.cx) / camera.fx);
   for (int v = 0; v < h; ++v) ray_v[static_cast<std::size_t>(v)] = static_cast<float>((v - camera.cy) / camera.fy);
+  const bool distorted = !camera.distortion.none();  // then the rays are not separable
   Mask mark(w, h, 1);
   tbb::parallel_for(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& rows) {
     for (int v = rows.begin(); v != rows.end(); ++v) {
@@ -224,8 +225,9 @@ SurfaceMaps estimate_surface(const DepthImage& depth, const CameraIntrinsics& ca
       Eigen::Vector3f* pts = s.points.row(v);
       for (int u = 0; u < w; ++u) {
         if (!ok[u]) continue;
-        pts[u] =
-            Eigen::Vector3f(ray_u[static_cast<std::size_t>(u)] * z[u], ray_v[static_cast<std::size_t>(v)] * z[u], z[u]);
+        pts[u] = distorted ? camera.unproject(u, v, z[u])
+                           : Eigen::Vector3f(ray_u[static_cast<std::size_t>(u)] * z[u],
+                                             ray_v[static_cast<std::size_t>(v)] * z[u], z[u]);
         const bool linked = (u + 1 >= w || (l[u] & kLinkRight)) && (u == 0 || (l[u - 1] & kLinkRight)) &&
                             (v + 1 >= h || (l[u] & kLinkDown)) && (v == 0 || (l_above[u] & kLinkDown));
         if (linked) {

@@ -1,12 +1,18 @@
 #include "gtbuild/image_io.hpp"
 
 #include <png.h>
+#include <tiffio.h>
 #include <zlib.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <cstring>
+#include <memory>
+#include <vector>
 
 #include "gtbuild/errors.hpp"
 
@@ -109,12 +115,228 @@ cv::Mat decode(const Bytes& bytes, const std::string& file, const ImageHeader& h
 
 }  // namespace
 
+// ---------------------------------------------------------------- TIFF
+// Float depth (issue 21) through libtiff directly, from and to memory: its own
+// functions, independent of the PNG/JPEG codecs above. libtiff's messages go to
+// the file being read (TIFFOpenOptions handlers, no global handler).
+namespace {
+
+bool is_tiff(const Bytes& b) {
+  return b.size() >= 4 && ((b[0] == 'I' && b[1] == 'I' && b[2] == 42 && b[3] == 0) ||
+                           (b[0] == 'M' && b[1] == 'M' && b[2] == 0 && b[3] == 42));
+}
+
+/// The memory a TIFF is read from or written to, and libtiff's last message.
+struct TiffMemory {
+  const Bytes* in = nullptr;
+  Bytes* out = nullptr;
+  toff_t pos = 0;
+  std::string error;
+};
+
+tmsize_t tiff_read(thandle_t h, void* buf, tmsize_t n) {
+  auto* m = static_cast<TiffMemory*>(h);
+  if (!m->in || n < 0 || m->pos >= m->in->size()) return 0;
+  const tmsize_t k = std::min<tmsize_t>(n, static_cast<tmsize_t>(m->in->size() - m->pos));
+  std::memcpy(buf, m->in->data() + m->pos, static_cast<std::size_t>(k));
+  m->pos += static_cast<toff_t>(k);
+  return k;
+}
+tmsize_t tiff_write(thandle_t h, void* buf, tmsize_t n) {
+  auto* m = static_cast<TiffMemory*>(h);
+  if (!m->out || n < 0) return -1;
+  const std::size_t end = static_cast<std::size_t>(m->pos) + static_cast<std::size_t>(n);
+  if (end > m->out->size()) m->out->resize(end);
+  std::memcpy(m->out->data() + m->pos, buf, static_cast<std::size_t>(n));
+  m->pos = end;
+  return n;
+}
+toff_t tiff_size(thandle_t h) {
+  auto* m = static_cast<TiffMemory*>(h);
+  return m->in ? m->in->size() : m->out->size();
+}
+toff_t tiff_seek(thandle_t h, toff_t off, int whence) {
+  auto* m = static_cast<TiffMemory*>(h);
+  const toff_t base = whence == SEEK_SET ? 0 : whence == SEEK_CUR ? m->pos : tiff_size(h);
+  m->pos = base + off;
+  return m->pos;
+}
+int tiff_close(thandle_t) { return 0; }
+int tiff_map(thandle_t, void**, toff_t*) { return 0; }
+void tiff_unmap(thandle_t, void*, toff_t) {}
+int tiff_error(TIFF*, void* user, const char* module, const char* fmt, va_list ap) {
+  char buf[512];
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  auto* m = static_cast<TiffMemory*>(user);
+  if (m->error.empty()) m->error = (module && *module ? std::string(module) + ": " : std::string()) + buf;
+  return 1;  // handled: libtiff's global handler (stderr) is not called
+}
+int tiff_warning(TIFF*, void*, const char*, const char*, va_list) { return 1; }  // unknown tags and the like
+
+struct TiffCloser {
+  void operator()(TIFF* t) const { TIFFClose(t); }
+};
+using TiffPtr = std::unique_ptr<TIFF, TiffCloser>;
+
+TiffPtr tiff_open(TiffMemory& m, const char* mode, const std::string& file) {
+  TIFFOpenOptions* opts = TIFFOpenOptionsAlloc();
+  if (!opts) throw std::bad_alloc();
+  TIFFOpenOptionsSetErrorHandlerExtR(opts, tiff_error, &m);
+  TIFFOpenOptionsSetWarningHandlerExtR(opts, tiff_warning, &m);
+  // A hostile header must not make libtiff allocate more than the largest image.
+  TIFFOpenOptionsSetMaxSingleMemAlloc(opts, static_cast<tmsize_t>(kMaxImagePixels * 8));
+  TIFF* t = TIFFClientOpenExt(file.c_str(), mode, &m, tiff_read, tiff_write, tiff_seek, tiff_close, tiff_size, tiff_map,
+                              tiff_unmap, opts);
+  TIFFOpenOptionsFree(opts);
+  if (!t) throw InputError(file, "corrupt TIFF" + (m.error.empty() ? std::string() : ": " + m.error));
+  return TiffPtr(t);
+}
+
+struct TiffLayout {
+  ImageHeader header;
+  int sample_format = SAMPLEFORMAT_UINT;
+  bool tiled = false;
+};
+
+TiffLayout tiff_layout(TIFF* t, const std::string& file) {
+  TiffLayout l;
+  std::uint32_t w = 0, h = 0;
+  std::uint16_t bits = 1, spp = 1, fmt = SAMPLEFORMAT_UINT, planar = PLANARCONFIG_CONTIG;
+  if (!TIFFGetField(t, TIFFTAG_IMAGEWIDTH, &w) || !TIFFGetField(t, TIFFTAG_IMAGELENGTH, &h))
+    throw InputError(file, "corrupt TIFF: no image size");
+  TIFFGetFieldDefaulted(t, TIFFTAG_BITSPERSAMPLE, &bits);
+  TIFFGetFieldDefaulted(t, TIFFTAG_SAMPLESPERPIXEL, &spp);
+  TIFFGetFieldDefaulted(t, TIFFTAG_SAMPLEFORMAT, &fmt);
+  TIFFGetFieldDefaulted(t, TIFFTAG_PLANARCONFIG, &planar);
+  if (w > 0x7fffffffu || h > 0x7fffffffu) throw InputError(file, "corrupt TIFF: image size out of range");
+  l.header.format = "tiff";
+  l.header.width = static_cast<int>(w);
+  l.header.height = static_cast<int>(h);
+  l.header.bit_depth = bits;
+  l.header.channels = spp;
+  l.sample_format = fmt;
+  l.tiled = TIFFIsTiled(t) != 0;
+  if (spp > 1 && planar != PLANARCONFIG_CONTIG) throw InputError(file, "TIFF with separate colour planes");
+  return l;
+}
+
+}  // namespace
+
 ImageHeader read_image_header(const Bytes& b, const std::string& file) {
   static constexpr std::uint8_t kPng[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
   if (b.empty()) throw InputError(file, "empty file");
   if (b.size() >= 8 && std::memcmp(b.data(), kPng, 8) == 0) return png_header(b, file);
   if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return jpeg_header(b, file);
-  throw InputError(file, "not a PNG or JPEG file");
+  if (is_tiff(b)) {
+    TiffMemory m;
+    m.in = &b;
+    const TiffPtr t = tiff_open(m, "rm", file);
+    return tiff_layout(t.get(), file).header;
+  }
+  throw InputError(file, "not a PNG, JPEG or TIFF file");
+}
+
+DepthImage decode_depth_tiff(const Bytes& bytes, double depth_scale, const std::string& file) {
+  if (!is_tiff(bytes)) throw InputError(file, bytes.empty() ? "empty file" : "not a TIFF file");
+  TiffMemory m;
+  m.in = &bytes;
+  const TiffPtr t = tiff_open(m, "rm", file);
+  const TiffLayout l = tiff_layout(t.get(), file);
+  const ImageHeader& h = l.header;
+  if (h.channels != 1)
+    throw InputError(file, "depth must have one channel, got " + std::to_string(h.channels) + " channels");
+  const bool is_float = l.sample_format == SAMPLEFORMAT_IEEEFP && h.bit_depth == 32;
+  const bool is_u16 = l.sample_format == SAMPLEFORMAT_UINT && h.bit_depth == 16;
+  if (!is_float && !is_u16)
+    throw InputError(file, "depth TIFF must be 32-bit float (metres) or 16-bit unsigned (× depth_scale), got " +
+                               std::to_string(h.bit_depth) + "-bit " +
+                               (l.sample_format == SAMPLEFORMAT_IEEEFP ? "float"
+                                : l.sample_format == SAMPLEFORMAT_INT  ? "signed"
+                                                                       : "unsigned"));
+  check_dimensions(h, file);
+  DepthImage d(h.width, h.height, 0.0f);
+  const std::size_t bps = is_float ? 4 : 2;
+  auto convert_row = [&](const std::uint8_t* src, int v, int u0, int n) {
+    float* dst = d.row(v) + u0;
+    for (int i = 0; i < n; ++i) {
+      float z;
+      if (is_float) {
+        std::memcpy(&z, src + 4 * static_cast<std::size_t>(i), 4);  // libtiff gives the host's byte order
+      } else {
+        std::uint16_t x;
+        std::memcpy(&x, src + 2 * static_cast<std::size_t>(i), 2);
+        z = static_cast<float>(x * depth_scale);
+      }
+      if (std::isnan(z) || z == 0.0f) {
+        dst[i] = 0.0f;  // undefined
+      } else if (!(z > 0.0f) || std::isinf(z)) {
+        throw InputError(file, "pixel (" + std::to_string(u0 + i) + ", " + std::to_string(v) + "): depth " +
+                                   std::to_string(z) + " m; a depth is positive and finite, 0 or NaN when undefined");
+      } else {
+        dst[i] = z;
+      }
+    }
+  };
+  auto failed = [&](const char* what) {
+    throw InputError(
+        file, std::string("corrupt or truncated TIFF: ") + what + (m.error.empty() ? std::string() : ": " + m.error));
+  };
+  if (l.tiled) {
+    std::uint32_t tw = 0, th = 0;
+    if (!TIFFGetField(t.get(), TIFFTAG_TILEWIDTH, &tw) || !TIFFGetField(t.get(), TIFFTAG_TILELENGTH, &th) || tw == 0 ||
+        th == 0)
+      failed("no tile size");
+    std::vector<std::uint8_t> tile(static_cast<std::size_t>(TIFFTileSize(t.get())));
+    if (tile.size() < static_cast<std::size_t>(tw) * th * bps) failed("tile size");
+    for (std::uint32_t y = 0; y < static_cast<std::uint32_t>(h.height); y += th)
+      for (std::uint32_t x = 0; x < static_cast<std::uint32_t>(h.width); x += tw) {
+        if (TIFFReadTile(t.get(), tile.data(), x, y, 0, 0) < 0) failed("tile");
+        const int n = static_cast<int>(std::min<std::uint32_t>(tw, static_cast<std::uint32_t>(h.width) - x));
+        for (std::uint32_t r = 0; r < th && y + r < static_cast<std::uint32_t>(h.height); ++r)
+          convert_row(tile.data() + static_cast<std::size_t>(r) * tw * bps, static_cast<int>(y + r),
+                      static_cast<int>(x), n);
+      }
+  } else {
+    std::vector<std::uint8_t> row(static_cast<std::size_t>(TIFFScanlineSize(t.get())));
+    if (row.size() < static_cast<std::size_t>(h.width) * bps) failed("scanline size");
+    for (int v = 0; v < h.height; ++v) {
+      if (TIFFReadScanline(t.get(), row.data(), static_cast<std::uint32_t>(v), 0) < 0) failed("row");
+      convert_row(row.data(), v, 0, h.width);
+    }
+  }
+  return d;
+}
+
+Bytes encode_depth_tiff(const DepthImage& depth) {
+  if (depth.empty()) throw std::runtime_error("TIFF encoding failed: empty image");
+  Bytes out;
+  TiffMemory m;
+  m.out = &out;
+  {
+    const TiffPtr t = tiff_open(m, "w", "(memory)");
+    TIFFSetField(t.get(), TIFFTAG_IMAGEWIDTH, static_cast<std::uint32_t>(depth.width()));
+    TIFFSetField(t.get(), TIFFTAG_IMAGELENGTH, static_cast<std::uint32_t>(depth.height()));
+    TIFFSetField(t.get(), TIFFTAG_SAMPLESPERPIXEL, 1);
+    TIFFSetField(t.get(), TIFFTAG_BITSPERSAMPLE, 32);
+    TIFFSetField(t.get(), TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_IEEEFP);
+    TIFFSetField(t.get(), TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
+    TIFFSetField(t.get(), TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
+    TIFFSetField(t.get(), TIFFTAG_COMPRESSION, COMPRESSION_ADOBE_DEFLATE);
+    TIFFSetField(t.get(), TIFFTAG_PREDICTOR, PREDICTOR_FLOATINGPOINT);
+    TIFFSetField(t.get(), TIFFTAG_ROWSPERSTRIP, TIFFDefaultStripSize(t.get(), 0));
+    std::vector<float> row(static_cast<std::size_t>(depth.width()));
+    for (int v = 0; v < depth.height(); ++v) {
+      std::memcpy(row.data(), depth.row(v), row.size() * sizeof(float));  // libtiff may modify the buffer
+      if (TIFFWriteScanline(t.get(), row.data(), static_cast<std::uint32_t>(v), 0) < 0)
+        throw std::runtime_error("TIFF encoding failed: " + m.error);
+    }
+  }
+  return out;
+}
+
+DepthImage decode_depth(const Bytes& bytes, double depth_scale, const std::string& file) {
+  if (is_tiff(bytes)) return decode_depth_tiff(bytes, depth_scale, file);
+  return decode_depth_png(bytes, depth_scale, file);
 }
 
 DepthImage decode_depth_png(const Bytes& bytes, double depth_scale, const std::string& file) {

@@ -217,8 +217,8 @@ void check_paths(const BuildOptions& options) {
   if (options.out.empty()) throw ConfigError("--out: an output directory is required");
   // Before anything is created: a wrong dataset path must leave no output directory behind.
   if (!fs::exists(options.dataset, ec)) throw InputError(options.dataset.string(), "dataset directory does not exist");
-  if (!fs::is_directory(options.dataset, ec))
-    throw InputError(options.dataset.string(), "dataset path is not a directory");
+  if (!fs::is_directory(options.dataset, ec) && !is_bag_file(options.dataset))
+    throw InputError(options.dataset.string(), "dataset path is not a directory (nor a ROS .bag file)");
   const fs::path data_abs = fs::weakly_canonical(options.dataset, ec);
   const fs::path out_abs = fs::weakly_canonical(options.out, ec);
   const std::string d = data_abs.string() + "/", o = out_abs.string() + "/";
@@ -241,6 +241,28 @@ void check_paths(const BuildOptions& options) {
 SequenceResult read_sequence_result(const fs::path& dir) {
   const fs::path f = dir / "stats.json";
   return parse_sequence_stats(read_text_file(f), f.string());
+}
+
+/// Why the up-to-date output OUT/<id> (its manifest entry matches) cannot be
+/// reused as it is, or "" when it can. A later build into a part of OUT
+/// (`gtbuild build D/outdoor --out N/outdoor`) rewrites the sequence
+/// directories below that part with its own ids ("seq1" for "outdoor/seq1"),
+/// and a build of one sequence into its directory writes its corpus coco.json
+/// over the sequence's: the manifest of OUT still matches (same inputs, same
+/// configuration), but the files read back are another build's.
+std::string foreign_output(const SequenceResult& stats, const SequenceSource& s, const fs::path& dir,
+                           const Config& config) {
+  if (stats.id != s.id)
+    return (dir / "stats.json").string() + ": written for sequence '" + stats.id +
+           "' by another build into this directory";
+  if (config.output.coco) {
+    const fs::path f = dir / "coco.json";
+    const std::string scope = coco_scope(f);
+    if (scope != "sequence " + s.id)
+      return f.string() + ": written for " + (scope.empty() ? std::string("an unknown scope") : "'" + scope + "'") +
+             " by another build into this directory";
+  }
+  return "";
 }
 
 }  // namespace
@@ -293,6 +315,7 @@ BuildResult run_build(const BuildOptions& options) {
   DiscoveryOptions dopt;
   dopt.exclude.push_back(options.out);
   dopt.edits_root = options.edits_root;
+  dopt.bag = options.config.bag;
   Discovery found = discover_dataset(options.dataset, dopt);
   out.times.discover = seconds_since(t0);
   out.warnings = found.warnings;
@@ -350,6 +373,11 @@ BuildResult run_build(const BuildOptions& options) {
       if (skip) {
         try {
           r = read_sequence_result(dir);
+          const std::string foreign = foreign_output(r, s, dir, options.config);
+          if (!foreign.empty()) {
+            unreadable_stats = foreign + ": the sequence is built again";
+            skip = false;
+          }
         } catch (const InputError& e) {
           unreadable_stats = std::string(e.what()) + ": the sequence is built again";
           skip = false;
@@ -377,7 +405,7 @@ BuildResult run_build(const BuildOptions& options) {
       r.ok = false;
       r.error = e.what();
     }
-    log.sequence(s.id, !r.ok ? "failed" : r.skipped ? "skipped" : "built", seconds_since(t_seq), r.error);
+    log.sequence(s.id, !r.ok ? "failed" : r.skipped ? "skipped" : "built", seconds_since(t_seq), r.error, r.warnings);
   });
   progress.finish();
 

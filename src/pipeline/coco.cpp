@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 
 #include <algorithm>
+#include <fstream>
 #include <map>
 #include <set>
 
@@ -176,6 +177,9 @@ std::string sequence_coco_json(const SequenceResult& s, const std::vector<CocoFr
     if (!f.rgb_file.empty()) {
       im["file_name"] = f.rgb_file;
       im["file_root"] = "sequence";
+    } else if (!f.output_rgb_file.empty()) {
+      im["file_name"] = f.output_rgb_file;
+      im["file_root"] = "output";
     } else {
       im["file_name"] = (output.overlay ? "overlay/" : "labels/") + f.stem + ".png";
       im["file_root"] = "output";
@@ -201,6 +205,23 @@ std::string sequence_coco_json(const SequenceResult& s, const std::vector<CocoFr
     }
   }
   return document(info_json("sequence " + s.id), images, annotations, categories);
+}
+
+std::string coco_scope(const std::filesystem::path& file) {
+  // document(): "{", then the info object on the second line.
+  std::ifstream in(file, std::ios::binary);
+  std::string first, second;
+  if (!std::getline(in, first) || first != "{" || !std::getline(in, second)) return "";
+  const std::string key = "\"info\": ";
+  if (second.rfind(key, 0) != 0 || second.empty() || second.back() != ',') return "";
+  try {
+    const json info = json::parse(second.substr(key.size(), second.size() - key.size() - 1));
+    const std::string d = info.at("description").get<std::string>();
+    const std::string prefix = info_json("").at("description").get<std::string>();
+    return d.rfind(prefix, 0) == 0 ? d.substr(prefix.size()) : "";
+  } catch (const json::exception&) {
+    return "";
+  }
 }
 
 std::string corpus_coco_json(const BuildResult& result, const BuildOptions& options) {

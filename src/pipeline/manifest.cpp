@@ -1,12 +1,17 @@
 #include "gtbuild/manifest.hpp"
 #include "gtbuild/json_checks.hpp"
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <xxhash.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "gtbuild/errors.hpp"
 #include "gtbuild/files.hpp"
@@ -25,6 +30,39 @@ std::string content_hash(const void* data, std::size_t size) {
 
 namespace {
 
+/// XXH3-128 of a file's content, read in pieces: a recording (a ROS bag) may
+/// be larger than read_file takes. Same digest as content_hash of the bytes.
+std::string hash_file(const fs::path& file) {
+  // As read_file: O_NONBLOCK, and only a regular file (a FIFO must not hang the build).
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) throw InputError(file.string(), std::string("cannot open: ") + std::strerror(errno));
+  struct Closer {
+    int fd;
+    XXH3_state_t* state;
+    ~Closer() {
+      ::close(fd);
+      XXH3_freeState(state);
+    }
+  } closer{fd, XXH3_createState()};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) throw InputError(file.string(), "not a regular file");
+  if (!closer.state) throw std::bad_alloc();
+  XXH3_128bits_reset(closer.state);
+  std::vector<char> buf(1 << 20);
+  for (;;) {
+    const ssize_t n = ::read(fd, buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw InputError(file.string(), std::string("read error: ") + std::strerror(errno));
+    if (n == 0) break;
+    XXH3_128bits_update(closer.state, buf.data(), static_cast<std::size_t>(n));
+  }
+  const XXH128_hash_t h = XXH3_128bits_digest(closer.state);
+  char out[33];
+  std::snprintf(out, sizeof out, "%016llx%016llx", static_cast<unsigned long long>(h.high64),
+                static_cast<unsigned long long>(h.low64));
+  return out;
+}
+
 InputFile stamp(const fs::path& file, const fs::path& root, const std::map<std::string, const InputFile*>& old,
                 bool rehash) {
   struct stat st {};
@@ -38,8 +76,7 @@ InputFile stamp(const fs::path& file, const fs::path& root, const std::map<std::
       !it->second->hash.empty()) {
     f.hash = it->second->hash;
   } else {
-    const Bytes b = read_file(file);
-    f.hash = content_hash(b.data(), b.size());
+    f.hash = hash_file(file);
   }
   return f;
 }
@@ -60,6 +97,9 @@ SequenceEntry describe_sequence(const SequenceSource& s, const fs::path& root, c
   }
   if (!s.camera_file.empty()) files.push_back(s.camera_file);
   if (s.edits) files.push_back(*s.edits);
+  // Every acquisition of a bag is in the same file: stamped once.
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
   SequenceEntry e;
   e.frames = s.frames.size();
   for (const auto& p : files) e.inputs.push_back(stamp(p, root, old, rehash));

@@ -210,7 +210,8 @@ class RunLog {
   RunLog(const RunLog&) = delete;
   RunLog& operator=(const RunLog&) = delete;
   void start(const BuildOptions& options, const std::string& interrupted_holder);
-  void sequence(const std::string& id, const std::string& status, double seconds, const std::string& reason);
+  void sequence(const std::string& id, const std::string& status, double seconds, const std::string& reason,
+                const std::vector<std::string>& warnings = {});
   void end(const BuildResult& result);
   const std::filesystem::path& path() const { return path_; }
 

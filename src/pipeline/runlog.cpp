@@ -68,9 +68,11 @@ void RunLog::start(const BuildOptions& o, const std::string& interrupted_holder)
   line(j.dump(-1, ' ', false, json::error_handler_t::replace));  // paths need not be UTF-8
 }
 
-void RunLog::sequence(const std::string& id, const std::string& status, double seconds, const std::string& reason) {
+void RunLog::sequence(const std::string& id, const std::string& status, double seconds, const std::string& reason,
+                      const std::vector<std::string>& warnings) {
   json j{{"time", iso_time()}, {"event", status}, {"sequence", id}, {"seconds", seconds}};
   if (!reason.empty()) j["reason"] = reason;
+  if (!warnings.empty()) j["warnings"] = warnings;
   line(j.dump(-1, ' ', false, json::error_handler_t::replace));  // reasons may quote invalid UTF-8
 }
 

@@ -29,6 +29,13 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+/// Whether frame `index`'s colour, as labelled, is in no input file (registered
+/// to the depth, or decoded from a bag): the build writes it, rgb/<stem>.png.
+bool colour_in_output(const SequenceSource& s, std::size_t index) {
+  if (s.form == SequenceForm::kBag) return s.bag && !s.bag->colour_topic.empty();
+  return s.colour_camera && s.frames[index].rgb;
+}
+
 std::string frame_file(const SequenceSource& s, std::size_t index) {
   const FrameFiles& f = s.frames[index];
   if (f.filtered) return f.filtered->string();
@@ -73,7 +80,9 @@ SequenceResult start_sequence_result(const SequenceSource& sequence) {
   SequenceResult result;
   result.id = sequence.id;
   result.camera = sequence.camera;
-  result.camera_source = sequence.camera_file.empty() ? "default (Kinect v1)" : sequence.camera_file;
+  result.camera_source = !sequence.camera_source.empty() ? sequence.camera_source
+                         : sequence.camera_file.empty()  ? "default (Kinect v1)"
+                                                         : sequence.camera_file;
   return result;
 }
 
@@ -163,6 +172,8 @@ std::shared_ptr<LabelledFrame> SequenceLabeler::label(const FrameInput& input) {
     if (sequence_.camera_file.empty() && frame.fitted_camera) {
       result_.camera = *frame.fitted_camera;
       result_.camera_source = "fitted to the points of " + sequence_.frames[0].depth.filename().string();
+    } else if (sequence_.camera_origin == CameraOrigin::kDefault) {
+      result_.warnings.push_back(default_camera_warning(sequence_));  // no silent defaults (issue 21)
     }
     const Changes first = classify_first(frame.depth, config_.label);
     w->labels = first_labels(first);
@@ -261,6 +272,8 @@ void SequenceLabeler::write(LabelledFrame& w, const EncodedFrame* encoded) {
       write_labelled_ply(dir / "meshes" / (stem + ".ply"), frame.depth, frame.rgb, w.labels, result_.camera,
                          out.mesh_max_depth_jump);
     if (out.coco) masks_[w.input.index] = object_masks(w.labels);
+    if (frame.rgb_registered && !frame.rgb.empty())
+      write_file_atomic(dir / "rgb" / (stem + ".png"), encode_rgb_png(frame.rgb, out.png_compression));
   }
   // The descriptor of the object this frame placed (stats.json), here in the
   // parallel stage rather than in the serial one.
@@ -287,7 +300,10 @@ void SequenceLabeler::finish() {
     for (std::size_t i = 0; i < n; ++i) {
       coco[i].stem = result_.frames[i].stem;
       coco[i].index = result_.frames[i].index;
-      if (sequence_.frames[i].rgb) coco[i].rgb_file = relative_id(*sequence_.frames[i].rgb, sequence_.dir);
+      if (colour_in_output(sequence_, i))
+        coco[i].output_rgb_file = "rgb/" + coco[i].stem + ".png";
+      else if (sequence_.frames[i].rgb)
+        coco[i].rgb_file = relative_id(*sequence_.frames[i].rgb, sequence_.dir);
       coco[i].masks = std::move(masks_[i]);
     }
     write_file_atomic(staging_->dir / "coco.json", sequence_coco_json(result_, coco, config_.output));

@@ -90,8 +90,15 @@ json frame_json(const FrameRecord& f) {
 }
 
 json camera_json(const CameraIntrinsics& c, const std::string& source) {
-  return json{{"fx", c.fx},      {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"depth_scale", c.depth_scale},
-              {"source", source}};
+  json j{{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"depth_scale", c.depth_scale}, {"source", source}};
+  // Lens distortion (issue 21; only when there is one: the files of a pinhole camera are unchanged).
+  if (!c.distortion.none())
+    j["distortion"] = json{{"k1", c.distortion.k1},
+                           {"k2", c.distortion.k2},
+                           {"p1", c.distortion.p1},
+                           {"p2", c.distortion.p2},
+                           {"k3", c.distortion.k3}};
+  return j;
 }
 
 std::string csv_field(const std::string& s) {

@@ -552,7 +552,8 @@ void check_sweep_paths(const SweepOptions& o) {
   std::error_code ec;
   if (o.out.empty()) throw ConfigError("--out: an output directory is required");
   if (!fs::exists(o.dataset, ec)) throw InputError(o.dataset.string(), "dataset directory does not exist");
-  if (!fs::is_directory(o.dataset, ec)) throw InputError(o.dataset.string(), "dataset path is not a directory");
+  if (!fs::is_directory(o.dataset, ec) && !is_bag_file(o.dataset))
+    throw InputError(o.dataset.string(), "dataset path is not a directory (nor a ROS .bag file)");
   const std::string d = fs::weakly_canonical(o.dataset, ec).string() + "/";
   const std::string out = fs::weakly_canonical(o.out, ec).string() + "/";
   if (out.compare(0, d.size(), d) == 0)
@@ -612,6 +613,7 @@ SweepResult run_sweep(const SweepOptions& options) {
   DiscoveryOptions dopt;
   dopt.exclude.push_back(options.out);
   dopt.edits_root = options.edits_root;
+  dopt.bag = options.base.bag;
   const Discovery found = discover_dataset(options.dataset, dopt);
   const double t_discover = seconds_since(t0);
   std::vector<std::string> discovery_warnings = found.warnings;
