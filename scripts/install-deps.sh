@@ -58,7 +58,7 @@ runtime_pkgs=(
   libpcl-io1.13 libpcl-segmentation1.13 libpcl-common1.13
   libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406
   libtbb12 libxxhash0 libpng16-16 libtiff6
-  librosbag-storage4d librostime1d libroscpp-serialization0d libconsole-bridge1.0 libcpp-common0d  # GTBUILD_ROSBAG
+  librosbag-storage4d librostime1d libroscpp-serialization0d libcpp-common0d  # GTBUILD_ROSBAG (console_bridge comes with rosbag_storage: the binary does not link it)
 )
 
 # Pulled in by Depends of libvtk9.1 (via libpcl-io1.13) and of libgdal32 (via
