@@ -48,10 +48,12 @@ find_package(TBB REQUIRED)
 find_package(PNG REQUIRED)    # PNG (src/io/image_io.cpp)
 find_package(JPEG REQUIRED)   # JPEG rgb input and the report's thumbnails (libjpeg-turbo)
 find_package(liblzf CONFIG REQUIRED)  # LZF of binary_compressed PCD (src/io/pcd_io.cpp, pcd_read.cpp)
+find_package(TIFF REQUIRED)   # float depth: libtiff directly (decode_depth_tiff)
 include(cmake/OpenCVComponents.cmake)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 include(cmake/PCLComponents.cmake)
+include(cmake/Rosbag.cmake)
 
 # ---------------------------------------------------------------- core
 # The labelling core: images, Algorithm 1, clustering, metrics. No file formats,
@@ -75,11 +77,13 @@ add_library(gtbuild_core STATIC
   src/core/refine.cpp
   src/core/descriptor.cpp
   src/core/camera.cpp
+  src/core/registration.cpp
   src/core/metrics.cpp
   src/core/segmentation_metrics.cpp
   src/core/amodal.cpp
   src/core/edits.cpp
   src/core/sequence_labeler.cpp
+  src/core/module.cpp
 )
 target_include_directories(gtbuild_core PUBLIC include)
 target_link_libraries(gtbuild_core PUBLIC TBB::tbb Eigen3::Eigen PRIVATE opencv_core opencv_imgproc ${CMAKE_DL_LIBS})
@@ -125,8 +129,29 @@ add_library(gtbuild_io STATIC
   src/io/ocid_io.cpp
 )
 target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config
-  PRIVATE PNG::PNG JPEG::JPEG liblzf::liblzf nlohmann_json::nlohmann_json)
+  PRIVATE PNG::PNG JPEG::JPEG TIFF::TIFF liblzf::liblzf nlohmann_json::nlohmann_json)
+target_sources(gtbuild_io PRIVATE src/io/bag_client.cpp)  # ROS bags through the bag module below
 gtbuild_set_warnings(gtbuild_io)
+
+# The bag module (src/io/bag_module.hpp): ROS 1 bag input through
+# rosbag_storage (cmake/Rosbag.cmake), the one file that includes ROS headers.
+# rosbag_storage brings Boost, class_loader and the Python runtime: about 25
+# shared libraries that no process without a bag loads. Built with
+# GTBUILD_ROSBAG=ON (scripts/build.sh); build/lib/gtbuild/gtbuild-bag.so,
+# installed PREFIX/lib/gtbuild/. camera.cpp is compiled into it too (the
+# cameras of a bag are validated there).
+if(GTBUILD_ROSBAG)
+  add_library(gtbuild_bag MODULE src/io/bag.cpp src/core/camera.cpp)
+  set_target_properties(gtbuild_bag PROPERTIES PREFIX "" OUTPUT_NAME gtbuild-bag
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/gtbuild
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_include_directories(gtbuild_bag PRIVATE include)
+  target_link_libraries(gtbuild_bag PRIVATE gtbuild_rosbag Eigen3::Eigen)
+  if(NOT GTBUILD_FUZZ AND NOT GTBUILD_SANITIZE)
+    target_link_options(gtbuild_bag PRIVATE -Wl,--no-undefined)
+  endif()
+  gtbuild_set_warnings(gtbuild_bag)
+endif()
 
 # ---------------------------------------------------------------- pipeline
 add_library(gtbuild_pipeline STATIC
@@ -192,8 +217,14 @@ target_link_libraries(gtbuild PRIVATE gtbuild_pipeline gtbuild_synth CLI11::CLI1
 gtbuild_set_warnings(gtbuild)
 gtbuild_precompile(gtbuild <CLI/CLI.hpp> <filesystem> <string> <vector>)
 add_dependencies(gtbuild gtbuild_vccs)  # building gtbuild builds the program: binary and module
+if(GTBUILD_ROSBAG)
+  add_dependencies(gtbuild gtbuild_bag)  # and the bag module
+endif()
 install(TARGETS gtbuild RUNTIME DESTINATION bin)
 install(TARGETS gtbuild_vccs LIBRARY DESTINATION lib/gtbuild)
+if(GTBUILD_ROSBAG)
+  install(TARGETS gtbuild_bag LIBRARY DESTINATION lib/gtbuild)
+endif()
 install(DIRECTORY configs/ DESTINATION share/gtbuild/configs)
 
 if(GTBUILD_BUILD_TESTS OR GTBUILD_FUZZ)

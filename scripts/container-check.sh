@@ -44,7 +44,10 @@ cd "$(dirname "$0")/.."
 image=${GTBUILD_IMAGE:-gtbuild}
 base=${GTBUILD_BASE_IMAGE:-debian:bookworm}
 host_bin=$(readlink -f "${GTBUILD_BIN:-build/gtbuild}")
-host_module=$(dirname "$host_bin")/lib/gtbuild/gtbuild-vccs.so  # the build tree's layout (CMakeLists.txt)
+# The loadable modules beside it (the build tree's layout, CMakeLists.txt):
+# VCCS always, the bag module when built with GTBUILD_ROSBAG (scripts/build.sh).
+host_modules=("$(dirname "$host_bin")/lib/gtbuild/gtbuild-vccs.so")
+[ -f "$(dirname "$host_bin")/lib/gtbuild/gtbuild-bag.so" ] && host_modules+=("$(dirname "$host_bin")/lib/gtbuild/gtbuild-bag.so")
 logdir=$(dirname "$host_bin")  # the image build's log stays there
 t_start=$(date +%s)
 no_build=0
@@ -79,7 +82,7 @@ fi
 bash scripts/install-deps.sh --container-tools
 t_tools=$(($(date +%s) - t_start))
 [ -x "$host_bin" ] || fail "no host build at $host_bin: run scripts/test.sh first (or set GTBUILD_BIN)"
-[ -f "$host_module" ] || fail "no VCCS module $host_module beside the host build"
+[ -f "${host_modules[0]}" ] || fail "no VCCS module ${host_modules[0]} beside the host build"
 if [ -f "$(dirname "$host_bin")/CMakeCache.txt" ]; then
   cmake --build "$(dirname "$host_bin")" --target gtbuild -j"$(nproc)" >"$work/host-build.log" 2>&1 ||
     { tail -30 "$work/host-build.log"; fail "host build"; }
@@ -170,16 +173,21 @@ grep -qx "gtbuild 0*[0-9.]*+$describe" "$work/version-image.txt" || fail "image 
 cmp -s "$work/version-host.txt" "$work/version-image.txt" ||
   { diff "$work/version-host.txt" "$work/version-image.txt" || true; fail "host and image print different versions"; }
 
-# Runtime libraries: none missing; the --runtime list is what the binary and its module link.
-image_module=/opt/gtbuild/lib/gtbuild/gtbuild-vccs.so
+# Runtime libraries: none missing; the --runtime list is what the binary and its modules link.
 inside sh -c 'ldd /opt/gtbuild/bin/gtbuild' >"$work/ldd-bin.txt"
-inside sh -c "ldd $image_module" >"$work/ldd-module.txt" || fail "no VCCS module $image_module in the image"
-cat "$work/ldd-bin.txt" "$work/ldd-module.txt" >"$work/ldd.txt"
+cp "$work/ldd-bin.txt" "$work/ldd.txt"
+module_counts=""
+for m in "${host_modules[@]}"; do
+  name=$(basename "$m")
+  inside sh -c "ldd /opt/gtbuild/lib/gtbuild/$name" >"$work/ldd-$name.txt" || fail "no module $name in the image"
+  cat "$work/ldd-$name.txt" >>"$work/ldd.txt"
+  module_counts="$module_counts, $name $(grep -c '=>' "$work/ldd-$name.txt")"
+done
 if grep -q 'not found' "$work/ldd.txt"; then grep 'not found' "$work/ldd.txt"; fail "libraries missing in the runtime image"; fi
-say "ldd: the binary loads $(grep -c '=>' "$work/ldd-bin.txt") shared libraries, its VCCS module" \
-  "$(grep -c '=>' "$work/ldd-module.txt") (with PCL; loaded for Cluster.Method vccs only), none missing"
+say "ldd: the binary loads $(grep -c '=>' "$work/ldd-bin.txt") shared libraries; its modules (loaded only when" \
+  "needed: VCCS for Cluster.Method vccs, bag for ROS bags)${module_counts}; none missing"
 # NEEDED entries (no binutils in the runtime image: read them on the host, same files)
-needed=$(readelf -d "$host_bin" "$host_module" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p' | sort -u)
+needed=$(readelf -d "$host_bin" "${host_modules[@]}" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p' | sort -u)
 owners=$(for lib in $needed; do
   path=$(awk -v l="$lib" '$1 == l {print $3; exit}' "$work/ldd.txt")
   [ -n "$path" ] || fail "NEEDED $lib not resolved in the image"
@@ -194,7 +202,7 @@ missing_list=$(comm -23 <(echo "$owners") <(echo "$base_pkgs") | comm -23 - <(ec
 unneeded_list=$(comm -13 <(echo "$owners") <(echo "$listed"))
 [ -z "$missing_list" ] || fail "the program links libraries of packages not in install-deps.sh --runtime: $missing_list"
 [ -z "$unneeded_list" ] || fail "install-deps.sh --runtime lists packages the program does not link: $unneeded_list"
-say "runtime list = the packages of the NEEDED libraries of the binary and its module: $(echo $listed)"
+say "runtime list = the packages of the NEEDED libraries of the binary and its modules: $(echo $listed)"
 
 # Slim: no compiler, no -dev package, no PCL visualization / Qt / GL drivers.
 inside sh -c 'dpkg-query -W -f "\${Package} \${Installed-Size}\n"' >"$work/image-packages.txt"
@@ -217,7 +225,8 @@ host_build=$(dirname "$host_bin")
 toolchain_files() {
   find "$host_build"/CMakeFiles -path "$host_build/CMakeFiles/gtbuild*.dir/*" -name '*.o.d' -exec cat {} + |
     tr -s ' \\' '\n\n' | grep -E '^/(usr|lib)' || true
-  cat "$host_build/CMakeFiles/gtbuild.dir/link.txt" "$host_build/CMakeFiles/gtbuild_vccs.dir/link.txt" | tr ' ' '\n' |
+  cat "$host_build/CMakeFiles/gtbuild.dir/link.txt" "$host_build"/CMakeFiles/gtbuild_{vccs,bag}.dir/link.txt 2>/dev/null |
+    tr ' ' '\n' |
     grep -E '^/(usr|lib)' || true
   local cxx
   cxx=$(sed -n '1s/ .*//p' "$host_build/CMakeFiles/gtbuild.dir/link.txt")
@@ -255,20 +264,24 @@ strip -o "$work/gtbuild-host-stripped" "$host_bin"
 # VCCS module (`cmake --install --strip` strips it too).
 image_hash=$(inside cat /opt/gtbuild/share/gtbuild/gtbuild-unstripped.sha256)
 host_hash=$(sha256sum <"$host_bin" | cut -d' ' -f1)
-inside cat "$image_module" >"$work/module-image"
-strip -o "$work/module-host-stripped" "$host_module"
-image_module_hash=$(inside cat /opt/gtbuild/share/gtbuild/gtbuild-vccs-unstripped.sha256)
-host_module_hash=$(sha256sum <"$host_module" | cut -d' ' -f1)
-same=0
-if [ "$image_hash" = "$host_hash" ] && cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped" &&
-  [ "$image_module_hash" = "$host_module_hash" ] && cmp -s "$work/module-image" "$work/module-host-stripped"; then
-  same=1
-fi
+same=1
+[ "$image_hash" = "$host_hash" ] && cmp -s "$work/gtbuild-image" "$work/gtbuild-host-stripped" || same=0
+module_hashes=""
+for m in "${host_modules[@]}"; do
+  name=$(basename "$m")
+  inside cat "/opt/gtbuild/lib/gtbuild/$name" >"$work/module-image-$name"
+  strip -o "$work/module-host-stripped-$name" "$m"
+  image_module_hash=$(inside cat "/opt/gtbuild/share/gtbuild/${name%.so}-unstripped.sha256")
+  host_module_hash=$(sha256sum <"$m" | cut -d' ' -f1)
+  [ "$image_module_hash" = "$host_module_hash" ] && cmp -s "$work/module-image-$name" "$work/module-host-stripped-$name" ||
+    same=0
+  module_hashes="$module_hashes, $name image $image_module_hash host $host_module_hash"
+done
 if [ $same = 1 ]; then
   say "reproducible: the image's build (sources /src, build /src/build) and the host's (sources $PWD," \
     "build $host_build) made the same gtbuild, unstripped ($(stat -c %s "$host_bin") bytes, sha256 $host_hash)" \
-    "and stripped (sha256 $(sha256sum <"$work/gtbuild-image" | cut -d' ' -f1)), and the same VCCS module" \
-    "(unstripped sha256 $host_module_hash)"
+    "and stripped (sha256 $(sha256sum <"$work/gtbuild-image" | cut -d' ' -f1)), and the same modules" \
+    "(unstripped sha256${module_hashes})"
   if [ -z "$toolchain_diff" ]; then
     say "  (the $n_toolchain packages whose files made the binary have the same versions in the image and on the host)"
   else
@@ -278,7 +291,7 @@ if [ $same = 1 ]; then
   fi
 elif [ -z "$toolchain_diff" ]; then
   fail "same toolchain, yet the image's gtbuild (unstripped sha256 $image_hash) differs from the host's ($host_hash)" \
-    "or its VCCS module ($image_module_hash) from the host's ($host_module_hash): not reproducible"
+    "or one of its modules from the host's (${module_hashes#, }): not reproducible"
 elif [ "$image_repro" = 1 ]; then
   say "the image's binary differs from the host's, whose toolchain differs (the image rebuilt its binary" \
     "byte-identically, repro-check above):"

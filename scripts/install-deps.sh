@@ -38,6 +38,8 @@ compile_pkgs=(
   libpng-dev            # PNG decoding and encoding
   libjpeg62-turbo-dev   # JPEG rgb input, the report's thumbnails
   liblzf-dev            # LZF of binary_compressed PCD (the cloud output and input)
+  libtiff-dev           # float depth (32-bit TIFF in metres) read through libtiff directly
+  librosbag-storage-dev libsensor-msgs-dev  # ROS 1 bag input (GTBUILD_ROSBAG, on in scripts/build.sh; docs/input.md)
   nlohmann-json3-dev
   libcli11-dev
   libxxhash-dev         # content hashes of the manifest (incremental builds)
@@ -67,8 +69,9 @@ build_pkgs=("${compile_pkgs[@]}" "${python_pkgs[@]}" "${test_pkgs[@]}")
 # against `ldd` in the runtime image: nothing missing, nothing listed in vain.
 runtime_pkgs=(
   libopencv-core406 libopencv-imgproc406
-  libtbb12 libxxhash0 libpng16-16 libjpeg62-turbo liblzf1
+  libtbb12 libxxhash0 libpng16-16 libjpeg62-turbo liblzf1 libtiff6
   libpcl-segmentation1.13 libpcl-common1.13   # the VCCS module
+  librosbag-storage4d librostime1d libroscpp-serialization0d libcpp-common0d  # GTBUILD_ROSBAG (console_bridge comes with rosbag_storage: the binary does not link it)
 )
 
 # Pulled in by Depends of libglx0 (via libopencv-core406), but never loaded by

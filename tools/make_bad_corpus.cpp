@@ -214,7 +214,7 @@ void wrong_format(const Corpus& c) {
          err("depth-3-channels", "@DATA/depth-3-channels/depth/0001.png",
              "depth must have one channel, got 3 channels"),
          err("depth-jpeg", "@DATA/depth-jpeg/depth/0001.png", "depth must be a PNG, got jpeg"),
-         err("depth-not-an-image", "@DATA/depth-not-an-image/depth/0001.png", "not a PNG or JPEG file"),
+         err("depth-not-an-image", "@DATA/depth-not-an-image/depth/0001.png", "not a PNG, JPEG or TIFF file"),
          err("depth-empty", "@DATA/depth-empty/depth/0001.png", "empty file"),
          err("rgb-16bit", "@DATA/rgb-16bit/rgb/0002.png", "colour image must be 8-bit, got 16-bit")}},
        {"built", {"good"}},
@@ -292,10 +292,10 @@ void missing_frames(const Corpus& c) {
        {"exit", 1},
        {"errors",
         {err("filtered-missing", "@DATA/filtered-missing/filtered/0001.png", "missing (filtered/ lacks this frame)"),
-         err("depth-missing", "@DATA/depth-missing/filtered/0003.png", "has no depth frame depth/0003.png"),
+         err("depth-missing", "@DATA/depth-missing/filtered/0003.png", "has no depth frame depth/0003.*"),
          err("raw-missing", "@DATA/raw-missing/raw/0002", "missing burst (raw/ lacks this frame)"),
          err("rgb-missing", "@DATA/rgb-missing/rgb/0001.png", "missing (rgb/ lacks this frame)"),
-         err("empty-depth", "@DATA/empty-depth/depth", "no depth frames (depth/<stem>.png)")}},
+         err("empty-depth", "@DATA/empty-depth/depth", "no depth frames (depth/<stem>.png or .tif)")}},
        {"built", {"good"}},
        {"failed", {"filtered-missing", "depth-missing", "raw-missing", "rgb-missing", "empty-depth"}}});
 }
@@ -308,7 +308,7 @@ void rgb_without_depth(const Corpus& c) {
   c.expect("rgb-without-depth",
            {{"what", "a colour image whose frame has no depth image"},
             {"exit", 1},
-            {"errors", {err("bad", "@DATA/bad/rgb/0003.png", "has no depth frame depth/0003.png")}},
+            {"errors", {err("bad", "@DATA/bad/rgb/0003.png", "has no depth frame depth/0003.*")}},
             {"built", {"good"}},
             {"failed", {"bad"}}});
 }

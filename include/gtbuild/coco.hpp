@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -68,8 +69,10 @@ struct CocoFrame {
 /// frame order), one annotation per object mask (ids in order), categories
 /// from the sequence's set_class edits (sorted by name, then "object" for
 /// objects without a class). Image "file_name": the rgb image relative to the
-/// sequence's input directory ("file_root": "sequence") or, with the OCID
-/// layout, its copy in the output ("file_root": "output"), else the overlay
+/// sequence's input directory ("file_root": "sequence") or, when no input
+/// file holds the frame's colour as labelled (the OCID layout's copy, colour
+/// registered to the depth, a bag's colour), the build's rgb/<stem>.png
+/// ("file_root": "output"), else the overlay
 /// (when `output.overlay`), else the label image, relative to the directory
 /// of this file ("file_root": "output"); "depth_file_name" likewise
 /// ("depth_file_root"), with "depth_scale" and the sequence's "intrinsics".
@@ -78,6 +81,11 @@ struct CocoFrame {
 /// "occlusion_rate".
 std::string sequence_coco_json(const SequenceResult& sequence, const std::vector<CocoFrame>& frames,
                                const OutputConfig& output);
+
+/// What a coco.json written by sequence_coco_json or corpus_coco_json
+/// annotates: "sequence <id>" or "corpus"; "" when the file is missing or not
+/// such a file. Reads only the head of the file.
+std::string coco_scope(const std::filesystem::path& file);
 
 /// OUT/coco.json: the coco.json files of the complete sequences of `result`
 /// (read from options.out/<id>/), in id order, renumbered: image and

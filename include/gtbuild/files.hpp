@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -17,6 +18,11 @@ constexpr std::uintmax_t kMaxInputFileBytes = std::uintmax_t{1} << 30;
 /// Read a whole regular file of at most kMaxInputFileBytes. Throws InputError
 /// naming the file and the reason (the OS's, or the size).
 Bytes read_file(const std::filesystem::path& path);
+/// Every byte of a regular file, in pieces of at most 1 MiB, in order, to
+/// `piece`: for files of any size (a ROS bag is hashed this way). The same
+/// checks and messages as read_file, without its size limit.
+void read_file_in_pieces(const std::filesystem::path& path,
+                         const std::function<void(const std::uint8_t*, std::size_t)>& piece);
 std::string read_text_file(const std::filesystem::path& path);
 
 /// How durable a file is when write_file_atomic returns.

@@ -35,21 +35,51 @@ const char* file_kind(mode_t mode) {
 }
 }  // namespace
 
-Bytes read_file(const fs::path& path) {
-  // O_NONBLOCK: opening a FIFO must not wait for a writer (a hang of the whole
-  // build); it is refused below like every file that is not a regular one.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  if (fd < 0) throw InputError(path.string(), std::string("cannot open: ") + std::strerror(errno));
-  Bytes out;
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{fd};
+namespace {
+/// An open regular file, closed on scope exit. Throws InputError naming the
+/// path when it cannot be opened or is not a regular file.
+struct RegularFile {
+  int fd = -1;
   struct stat st {};
-  if (::fstat(fd, &st) != 0) throw InputError(path.string(), std::string("cannot stat: ") + std::strerror(errno));
-  // A directory's "size" (lseek SEEK_END) can be 2^63: never trust it as a length.
-  if (!S_ISREG(st.st_mode))
-    throw InputError(path.string(), std::string("not a regular file (") + file_kind(st.st_mode) + ")");
+  explicit RegularFile(const fs::path& path) {
+    // O_NONBLOCK: opening a FIFO must not wait for a writer (a hang of the whole
+    // build); it is refused below like every file that is not a regular one.
+    fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0) throw InputError(path.string(), std::string("cannot open: ") + std::strerror(errno));
+    if (::fstat(fd, &st) != 0) {
+      const int e = errno;
+      ::close(fd);
+      throw InputError(path.string(), std::string("cannot stat: ") + std::strerror(e));
+    }
+    // A directory's "size" (lseek SEEK_END) can be 2^63: never trust it as a length.
+    if (!S_ISREG(st.st_mode)) {
+      ::close(fd);
+      throw InputError(path.string(), std::string("not a regular file (") + file_kind(st.st_mode) + ")");
+    }
+  }
+  ~RegularFile() { ::close(fd); }
+  RegularFile(const RegularFile&) = delete;
+  RegularFile& operator=(const RegularFile&) = delete;
+};
+}  // namespace
+
+void read_file_in_pieces(const fs::path& path, const std::function<void(const std::uint8_t*, std::size_t)>& piece) {
+  const RegularFile file(path);
+  std::vector<std::uint8_t> buf(std::size_t{1} << 20);
+  for (;;) {
+    const ssize_t n = ::read(file.fd, buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw InputError(path.string(), std::string("read error: ") + std::strerror(errno));
+    if (n == 0) return;
+    piece(buf.data(), static_cast<std::size_t>(n));
+  }
+}
+
+Bytes read_file(const fs::path& path) {
+  const RegularFile file(path);
+  const int fd = file.fd;
+  const struct stat& st = file.st;
+  Bytes out;
   // No input gtbuild reads whole (a frame, a JSON file) comes near this; a
   // damaged or sparse file of that size would exhaust memory before any
   // format check could refuse it.

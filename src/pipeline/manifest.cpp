@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "gtbuild/errors.hpp"
 #include "gtbuild/files.hpp"
@@ -16,15 +17,31 @@ namespace gtbuild {
 namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 
-std::string content_hash(const void* data, std::size_t size) {
-  const XXH128_hash_t h = XXH3_128bits(data, size);
+namespace {
+std::string hex(const XXH128_hash_t& h) {
   char buf[33];
   std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(h.high64),
                 static_cast<unsigned long long>(h.low64));
   return buf;
 }
+}  // namespace
+
+std::string content_hash(const void* data, std::size_t size) { return hex(XXH3_128bits(data, size)); }
 
 namespace {
+
+/// XXH3-128 of a file's content, read in pieces: a recording (a ROS bag) may
+/// be larger than read_file takes. Same digest as content_hash of the bytes.
+std::string hash_file(const fs::path& file) {
+  struct State {
+    XXH3_state_t* s = XXH3_createState();
+    ~State() { XXH3_freeState(s); }
+  } state;
+  if (!state.s) throw std::bad_alloc();
+  XXH3_128bits_reset(state.s);
+  read_file_in_pieces(file, [&](const std::uint8_t* data, std::size_t n) { XXH3_128bits_update(state.s, data, n); });
+  return hex(XXH3_128bits_digest(state.s));
+}
 
 InputFile stamp(const fs::path& file, const fs::path& root, const std::map<std::string, const InputFile*>& old,
                 bool rehash) {
@@ -39,8 +56,7 @@ InputFile stamp(const fs::path& file, const fs::path& root, const std::map<std::
       !it->second->hash.empty()) {
     f.hash = it->second->hash;
   } else {
-    const Bytes b = read_file(file);
-    f.hash = content_hash(b.data(), b.size());
+    f.hash = hash_file(file);
   }
   return f;
 }
@@ -61,6 +77,9 @@ SequenceEntry describe_sequence(const SequenceSource& s, const fs::path& root, c
   }
   if (!s.camera_file.empty()) files.push_back(s.camera_file);
   if (s.edits) files.push_back(*s.edits);
+  // Every acquisition of a bag is in the same file: stamped once.
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
   SequenceEntry e;
   e.frames = s.frames.size();
   for (const auto& p : files) e.inputs.push_back(stamp(p, root, old, rehash));

@@ -250,7 +250,8 @@ class SequenceWriter {
   AmodalTracker amodal_;                         ///< object extents, updated by label()
   std::vector<AmodalTracker::Extents> extents_;  ///< by frame index: the extents as of that frame (label() -> write())
   std::vector<std::vector<AmodalAnnotation>> amodal_coco_;  ///< by frame index (coco.json), filled by write()
-  std::vector<std::uint8_t> ocid_rgb_;              ///< by frame index: write() wrote rgb/<stem>.png (OCID layout)
+  std::vector<std::uint8_t> rgb_in_output_;    ///< by frame index: write() wrote rgb/<stem>.png
+  std::vector<std::uint8_t> depth_in_output_;  ///< by frame index: write() wrote depth/<stem>.png
   bool ocid_table_ = false;                         ///< the OCID layout writes table-scene label values
   std::vector<std::optional<ObjectShape>> shapes_;  ///< by frame index (stats.json descriptors), filled by write()
   mutable std::mutex times_mutex_;
@@ -290,7 +291,8 @@ class RunLog {
   RunLog(const RunLog&) = delete;
   RunLog& operator=(const RunLog&) = delete;
   void start(const BuildOptions& options, const std::string& interrupted_holder);
-  void sequence(const std::string& id, const std::string& status, double seconds, const std::string& reason);
+  void sequence(const std::string& id, const std::string& status, double seconds, const std::string& reason,
+                const std::vector<std::string>& warnings = {});
   void end(const BuildResult& result);
   const std::filesystem::path& path() const { return path_; }
 

@@ -45,7 +45,9 @@ SequenceResult start_sequence_result(const SequenceSource& sequence) {
   SequenceResult result;
   result.id = sequence.id;
   result.camera = sequence.camera;
-  result.camera_source = sequence.camera_file.empty() ? "default (Kinect v1)" : sequence.camera_file;
+  result.camera_source = !sequence.camera_source.empty() ? sequence.camera_source
+                         : sequence.camera_file.empty()  ? "default (Kinect v1)"
+                                                         : sequence.camera_file;
   return result;
 }
 
@@ -71,7 +73,8 @@ SequenceWriter::SequenceWriter(const SequenceSource& sequence, const Config& con
     extents_.resize(sequence.frames.size());
     amodal_coco_.resize(sequence.frames.size());
   }
-  ocid_rgb_.assign(sequence.frames.size(), 0);
+  rgb_in_output_.assign(sequence.frames.size(), 0);
+  depth_in_output_.assign(sequence.frames.size(), 0);
   ocid_table_ = ocid_table_scene(sequence.id);
 }
 
@@ -143,6 +146,8 @@ std::shared_ptr<LabelledFrame> SequenceWriter::label(const FrameInput& input) {
     if (sequence_.camera_file.empty() && frame.fitted_camera) {
       result_.camera = *frame.fitted_camera;
       result_.camera_source = "fitted to the points of " + sequence_.frames[0].depth.filename().string();
+    } else if (sequence_.camera_origin == CameraOrigin::kDefault) {
+      result_.warnings.push_back(default_camera_warning(sequence_));  // no silent defaults (issue 21)
     }
   } else if (!frame.depth.same_size(result_.width, result_.height)) {
     throw InputError(frame_file(sequence_, input.index),
@@ -232,15 +237,20 @@ void SequenceWriter::write(LabelledFrame& w, const EncodedFrame* encoded) {
     if (out.meshes)
       write_labelled_ply(dir / "meshes" / (stem + ".ply"), frame.depth, frame.rgb, w.labels, result_.camera,
                          out.mesh_max_depth_jump);
-    if (out.ocid_layout) {
-      // OCID's layout (ocid.hpp): the frame's colour, depth in mm, labels in OCID's values, XYZRGBA cloud.
-      if (!frame.rgb.empty()) {
-        write_file_atomic(dir / "rgb" / (stem + ".png"), encode_rgb_png(frame.rgb, out.png_compression),
-                          Sync::writeback);
-        ocid_rgb_[w.input.index] = 1;
-      }
+    // The frame's colour as labelled, when no input file holds it (registered to the
+    // depth, or a bag's) or the OCID layout asks for it; likewise its depth in mm.
+    if (!frame.rgb.empty() && (out.ocid_layout || frame.rgb_registered)) {
+      write_file_atomic(dir / "rgb" / (stem + ".png"), encode_rgb_png(frame.rgb, out.png_compression),
+                        Sync::writeback);
+      rgb_in_output_[w.input.index] = 1;
+    }
+    if (out.ocid_layout || (out.coco && sequence_.form == SequenceForm::kBag)) {
       write_file_atomic(dir / "depth" / (stem + ".png"), encode_depth_png(frame.depth, 0.001, out.png_compression),
                         Sync::writeback);
+      depth_in_output_[w.input.index] = 1;
+    }
+    if (out.ocid_layout) {
+      // OCID's layout (ocid.hpp): besides rgb/ and depth/, labels in OCID's values and an XYZRGBA cloud.
       write_file_atomic(dir / "label" / (stem + ".png"),
                         encode_label_png(to_ocid_labels(w.labels, ocid_table_), out.png_compression), Sync::writeback);
       write_file_atomic(dir / "pcd" / (stem + ".pcd"), encode_xyzrgba_pcd(frame.depth, frame.rgb, result_.camera),
@@ -291,14 +301,16 @@ void SequenceWriter::finish() {
       CocoFrame& c = coco[i];
       c.stem = result_.frames[i].stem;
       c.index = result_.frames[i].index;
-      if (config_.output.ocid_layout) {
-        // The output holds the frame's images: the corpus is usable without the dataset.
-        if (ocid_rgb_[i]) c.rgb_file = "rgb/" + c.stem + ".png", c.rgb_root = "output";
+      if (rgb_in_output_[i])
+        c.rgb_file = "rgb/" + c.stem + ".png", c.rgb_root = "output";
+      else if (files.rgb)
+        c.rgb_file = relative_id(*files.rgb, sequence_.dir);
+      if (depth_in_output_[i]) {
+        // The output holds the depth: the OCID layout, or a bag (no input file holds its frames).
         c.depth_file = "depth/" + c.stem + ".png";
         c.depth_root = "output";
         c.depth_scale = 0.001;
       } else {
-        if (files.rgb) c.rgb_file = relative_id(*files.rgb, sequence_.dir);
         // The depth the labels were computed from: filtered/, else depth/ (for raw/ bursts: their
         // first frame; the labels used the burst's average), or the .pcd (metres).
         c.depth_file = relative_id(files.filtered ? *files.filtered : files.depth, sequence_.dir);

@@ -565,12 +565,8 @@ void check_sweep_paths(const SweepOptions& o) {
   std::error_code ec;
   if (o.out.empty()) throw ConfigError("--out: an output directory is required");
   if (!fs::exists(o.dataset, ec)) throw InputError(o.dataset.string(), "dataset directory does not exist");
-  if (!fs::is_directory(o.dataset, ec)) throw InputError(o.dataset.string(), "dataset path is not a directory");
-  const std::string d = fs::weakly_canonical(o.dataset, ec).string() + "/";
-  const std::string out = fs::weakly_canonical(o.out, ec).string() + "/";
-  if (out.compare(0, d.size(), d) == 0)
-    throw ConfigError("--out " + o.out.string() + ": the output directory is inside the dataset " + o.dataset.string() +
-                      " (write it elsewhere: the recordings stay read-only)");
+  if (!fs::is_directory(o.dataset, ec) && !is_bag_file(o.dataset))
+    throw InputError(o.dataset.string(), "dataset path is not a directory (nor a ROS .bag file)");
   require_apart(o.out, "--out", o.dataset, "the dataset");
   if (o.edits_root && !fs::is_directory(*o.edits_root, ec))
     throw ConfigError("--edits " + o.edits_root->string() + ": not a directory (no edit would be applied)");
@@ -639,6 +635,7 @@ SweepResult run_sweep(const SweepOptions& options) {
   DiscoveryOptions dopt;
   dopt.exclude.push_back(options.out);
   dopt.edits_root = options.edits_root;
+  dopt.bag = options.base.bag;
   const Discovery found = discover_dataset(options.dataset, dopt);
   const double t_discover = seconds_since(t0);
   std::vector<std::string> discovery_warnings = found.warnings;

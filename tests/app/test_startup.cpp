@@ -1,9 +1,11 @@
 // What the gtbuild process loads: PCL only when it clusters with VCCS (the
-// VCCS module, lib/gtbuild/gtbuild-vccs.so, dlopen'ed then), never VTK, GDAL or
+// VCCS module, lib/gtbuild/gtbuild-vccs.so, dlopen'ed then), ROS's
+// rosbag_storage (and the Python runtime it brings) only when a dataset has a
+// bag (the bag module, lib/gtbuild/gtbuild-bag.so), never VTK, GDAL or
 // OpenCV's imgcodecs (docs/performance.md, "Start-up"). The dynamic loader
-// itself says what it loads (LD_DEBUG=libs). A binary without its module
-// fails a vccs build with a message that names the module and where it was
-// looked for, and still builds with the other methods.
+// itself says what it loads (LD_DEBUG=libs). A binary without its modules
+// fails a vccs build, and a bag sequence, with a message that names the
+// module and where it was looked for, and still builds the rest.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -48,6 +50,9 @@ TEST(Startup, PclOnlyWithVccsNeverVtkGdalOrImgcodecs) {
     EXPECT_FALSE(any_contains(libs, "libgdal"));
     EXPECT_FALSE(any_contains(libs, "libopencv_imgcodecs"));
     EXPECT_FALSE(any_contains(libs, "libpcl_io"));
+    EXPECT_FALSE(any_contains(libs, "librosbag"));
+    EXPECT_FALSE(any_contains(libs, "libpython"));
+    EXPECT_FALSE(any_contains(libs, "gtbuild-bag.so"));
   }
   EXPECT_FALSE(any_contains(loaded(version.output), "libpcl_"));
   EXPECT_FALSE(any_contains(loaded(plain.output), "libpcl_"));
@@ -71,7 +76,29 @@ TEST(Startup, WithoutItsModuleAVccsBuildFailsByNameOthersBuild) {
   const RunResult plain = run_command(bin + " --quiet build " + q(t / "data") + " --out " + q(t / "out") + " 2>&1");
   EXPECT_EQ(plain.status, 0) << plain.output;
   EXPECT_TRUE(fs::exists(t / "out/seq/labels/0002.png"));
+  // A bag needs the bag module: that sequence fails by name (exit 1), the other is built.
+  write_text(t / "data/rec.bag", "#ROSBAG V2.0\n");
+  const RunResult bag = run_command(bin + " --quiet build " + q(t / "data") + " --out " + q(t / "out-bag") + " 2>&1");
+  EXPECT_EQ(bag.status, 1) << bag.output;
+  EXPECT_NE(bag.output.find("the module gtbuild-bag.so is not installed"), std::string::npos) << bag.output;
+  EXPECT_NE(bag.output.find((t / "bin/lib/gtbuild/gtbuild-bag.so").string()), std::string::npos) << bag.output;
+  EXPECT_TRUE(fs::exists(t / "out-bag/seq/labels/0002.png"));
 }
+
+#ifdef GTBUILD_ROSBAG
+TEST(Startup, ABagLoadsTheBagModuleAndRosbag) {
+  TempDir t;
+  write_fixture_sequence(t / "data/seq");
+  write_text(t / "data/rec.bag", "#ROSBAG V2.0\nnot a bag\n");  // the module opens it, rosbag refuses it
+  const RunResult r = run_gtbuild_env("LD_DEBUG=libs", "--quiet build " + q(t / "data") + " --out " + q(t / "out"));
+  EXPECT_EQ(r.status, 1) << r.output;
+  const std::vector<std::string> libs = loaded(r.output);
+  EXPECT_TRUE(any_contains(libs, "gtbuild-bag.so"));
+  EXPECT_TRUE(any_contains(libs, "librosbag_storage"));
+  EXPECT_NE(r.output.find("cannot read the ROS bag"), std::string::npos) << r.output.substr(r.output.size() > 3000 ? r.output.size() - 3000 : 0);
+  EXPECT_TRUE(fs::exists(t / "out/seq/labels/0002.png"));
+}
+#endif
 
 }  // namespace
 }  // namespace gtbuild::test

@@ -197,7 +197,7 @@ TEST(Loader, NotAnImage) {
   TempDir t;
   make_png_sequence(t / "s");
   write_text(t / "s/depth/0001.png", "hello");
-  EXPECT_NE(load_error(t / "s", 1).find("not a PNG or JPEG"), std::string::npos);
+  EXPECT_NE(load_error(t / "s", 1).find("not a PNG, JPEG or TIFF"), std::string::npos);
   write_text(t / "s/depth/0001.png", "");
   EXPECT_NE(load_error(t / "s", 1).find("empty file"), std::string::npos);
 }

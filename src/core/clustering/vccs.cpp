@@ -2,13 +2,7 @@
 // pcl::SupervoxelClustering, which lives in the VCCS module (gtbuild-vccs.so,
 // vccs_module.cpp): loaded here, with dlopen, when a vccs clusterer is made.
 //
-// Where the module is: lib/gtbuild/ beside the executable (the build tree:
-// build/gtbuild and build/lib/gtbuild/) or ../lib/gtbuild/ (an installation,
-// PREFIX/bin and PREFIX/lib/gtbuild; the test and benchmark programs in the
-// build tree's subdirectories). It stays loaded (RTLD_NODELETE): every
-// sequence's clusterer opens it again at no cost.
-#include <dlfcn.h>
-
+// Where the module is: gtbuild/module.hpp.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -16,50 +10,21 @@
 #include <stdexcept>
 #include <vector>
 
+#include "gtbuild/module.hpp"
 #include "methods.hpp"
 #include "vccs_module.hpp"
 
 namespace gtbuild {
 namespace {
 
-/// The module's handle and function; throws std::runtime_error naming where it looked.
-class VccsModule {
- public:
-  VccsModule() {
-    std::error_code ec;
-    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    std::vector<std::filesystem::path> tried;
-    if (!ec)
-      for (const std::filesystem::path& dir :
-           {exe.parent_path() / "lib" / "gtbuild", exe.parent_path().parent_path() / "lib" / "gtbuild"}) {
-        const std::filesystem::path file = dir / kVccsModuleFile;
-        tried.push_back(file);
-        if (!std::filesystem::exists(file, ec)) continue;
-        handle_ = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
-        if (!handle_) throw std::runtime_error(file.string() + ": cannot load the VCCS module: " + dlerror());
-        supervoxels_ = reinterpret_cast<GtbuildVccsSupervoxels>(dlsym(handle_, kVccsModuleSymbol));
-        if (!supervoxels_)
-          throw std::runtime_error(file.string() + ": not a VCCS module of this gtbuild (no " + kVccsModuleSymbol +
-                                   ")");
-        return;
-      }
-    std::string where;
-    for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t.string();
+/// The module's function; throws std::runtime_error naming where it looked.
+GtbuildVccsSupervoxels load_vccs_module() {
+  void* f = find_module_symbol(kVccsModuleFile, kVccsModuleSymbol);
+  if (!f)
     throw std::runtime_error(std::string("Cluster.Method vccs: the VCCS module ") + kVccsModuleFile +
-                             " is not installed (looked for " + (where.empty() ? "the executable" : where) + ")");
-  }
-  ~VccsModule() {
-    if (handle_) dlclose(handle_);
-  }
-  VccsModule(const VccsModule&) = delete;
-  VccsModule& operator=(const VccsModule&) = delete;
-
-  GtbuildVccsSupervoxels supervoxels() const { return supervoxels_; }
-
- private:
-  void* handle_ = nullptr;
-  GtbuildVccsSupervoxels supervoxels_ = nullptr;
-};
+                             " is not installed (looked for " + module_search_text(kVccsModuleFile) + ")");
+  return reinterpret_cast<GtbuildVccsSupervoxels>(f);
+}
 
 class VccsClusterer final : public Clusterer {
  public:
@@ -77,7 +42,7 @@ class VccsClusterer final : public Clusterer {
     non_negative(config.color_importance, "VCCS.ColorImportance");
     non_negative(config.spatial_importance, "VCCS.SpatialImportance");
     non_negative(config.normal_importance, "VCCS.NormalImportance");
-    module_ = std::make_unique<VccsModule>();
+    supervoxels_ = load_vccs_module();
   }
 
   std::string name() const override { return "vccs"; }
@@ -112,7 +77,7 @@ class VccsClusterer final : public Clusterer {
         static_cast<float>(config_.normal_importance), config_.single_camera_transform ? 1 : 0};
     std::vector<std::uint32_t> labels(cloud.size());
     char error[256] = {};
-    if (module_->supervoxels()(&params, cloud.data(), cloud.size(), labels.data(), error, sizeof error) != 0)
+    if (supervoxels_(&params, cloud.data(), cloud.size(), labels.data(), error, sizeof error) != 0)
       throw std::runtime_error(error[0] ? error : "vccs: supervoxel clustering failed");
 
     // Supervoxel labels start at 1; points of voxels no supervoxel reached
@@ -131,7 +96,7 @@ class VccsClusterer final : public Clusterer {
 
  private:
   VccsConfig config_;
-  std::unique_ptr<VccsModule> module_;  ///< loaded once the configuration is valid
+  GtbuildVccsSupervoxels supervoxels_ = nullptr;  ///< the module's, loaded once the configuration is valid
 };
 
 }  // namespace
