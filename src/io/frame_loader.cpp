@@ -89,8 +89,8 @@ Frame load_frame(const SequenceSource& sequence, std::size_t index, const Filter
     for (const auto& p : files.raw) {
       burst.push_back(decode_depth(read_file(p), scale, p.string(), &input));
       if (!burst.back().same_size(burst.front()))
-        throw InputError(p.string(), "raw frame size differs from " + files.raw.front().filename().string() +
-                                         " of the same burst");
+        throw InputError(p.string(),
+                         "raw frame size differs from " + files.raw.front().filename().string() + " of the same burst");
     }
     f.depth = filter_burst(burst, filter, &f.filter);
     f.depth_source = "raw";

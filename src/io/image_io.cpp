@@ -635,8 +635,7 @@ Bytes encode_depth_tiff(const DepthImage& depth) {
   return out;
 }
 
-DepthImage decode_depth(const Bytes& bytes, double depth_scale, const std::string& file,
-                        const InputConfig* limits) {
+DepthImage decode_depth(const Bytes& bytes, double depth_scale, const std::string& file, const InputConfig* limits) {
   if (is_tiff(bytes)) return decode_depth_tiff(bytes, depth_scale, file, limits);
   return decode_depth_png(bytes, depth_scale, file, limits);
 }

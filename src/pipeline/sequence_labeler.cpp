@@ -240,8 +240,7 @@ void SequenceWriter::write(LabelledFrame& w, const EncodedFrame* encoded) {
     // The frame's colour as labelled, when no input file holds it (registered to the
     // depth, or a bag's) or the OCID layout asks for it; likewise its depth in mm.
     if (!frame.rgb.empty() && (out.ocid_layout || frame.rgb_registered)) {
-      write_file_atomic(dir / "rgb" / (stem + ".png"), encode_rgb_png(frame.rgb, out.png_compression),
-                        Sync::writeback);
+      write_file_atomic(dir / "rgb" / (stem + ".png"), encode_rgb_png(frame.rgb, out.png_compression), Sync::writeback);
       rgb_in_output_[w.input.index] = 1;
     }
     if (out.ocid_layout || (out.coco && sequence_.form == SequenceForm::kBag)) {

@@ -268,7 +268,8 @@ TEST(EditsBuild, EditsTreeGivenWithEditsDir) {
   const BuildResult r3 = build(t / "data", t / "out3", scene_config(0.010), t / "edits");
   // (The scene has no camera.json: its default-camera warning is the other one, issue 21.)
   ASSERT_EQ(r3.warnings.size(), 2u);
-  const std::string& edit_warning = r3.warnings[0].find("edit file") != std::string::npos ? r3.warnings[0] : r3.warnings[1];
+  const std::string& edit_warning =
+      r3.warnings[0].find("edit file") != std::string::npos ? r3.warnings[0] : r3.warnings[1];
   const std::string& camera_warning = &edit_warning == &r3.warnings[0] ? r3.warnings[1] : r3.warnings[0];
   EXPECT_THAT(edit_warning, HasSubstr("seq4.json: edit file of no sequence"));
   EXPECT_THAT(camera_warning, HasSubstr("the Kinect v1 default intrinsics are used"));

@@ -3,6 +3,8 @@
 // ROS bags, no silent default camera, and `gtbuild config --explain`.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "gtbuild/dataset.hpp"
@@ -253,6 +255,19 @@ TEST(Inputs, BagBuildsLikeItsRawPngSequence) {
   const json stats = json::parse(test::slurp(t / "a/rec/stats.json"));
   EXPECT_EQ(stats["camera"]["source"], "camera_info topic /camera/depth/camera_info of rec.bag");
   EXPECT_EQ(stats["frame_stats"][1]["depth_source"], "bag-burst");
+  // No input file holds a bag's depth: the output does (depth/<stem>.png, mm), and COCO points at it.
+  const json coco = json::parse(test::slurp(t / "a/rec/coco.json"));
+  EXPECT_EQ(coco["images"][1]["depth_file_name"], "depth/0001.png");
+  EXPECT_EQ(coco["images"][1]["depth_file_root"], "output");
+  EXPECT_EQ(coco["images"][1]["depth_scale"], 0.001);
+  const DepthImage written = decode_depth_png(read_file(t / "a/rec/depth/0001.png"), 0.001, "depth/0001.png");
+  const DepthImage truth = two_boxes()[1];  // the burst's offsets average to zero
+  ASSERT_TRUE(written.same_size(truth));
+  double worst = 0.0;
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) worst = std::max(worst, std::abs(static_cast<double>(written(u, v) - truth(u, v))));
+  EXPECT_LE(worst, 0.0011) << "the labelled (burst-averaged) depth, in millimetres";
+  EXPECT_FALSE(fs::exists(t / "b/rec/depth")) << "a PNG sequence's depth stays in the dataset";
   // A directory of bags: one sequence each; the second build reuses both.
   write_bag(t / "D/site/rec1.bag");
   write_bag(t / "D/site/rec2.bag");

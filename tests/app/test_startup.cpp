@@ -95,7 +95,8 @@ TEST(Startup, ABagLoadsTheBagModuleAndRosbag) {
   const std::vector<std::string> libs = loaded(r.output);
   EXPECT_TRUE(any_contains(libs, "gtbuild-bag.so"));
   EXPECT_TRUE(any_contains(libs, "librosbag_storage"));
-  EXPECT_NE(r.output.find("cannot read the ROS bag"), std::string::npos) << r.output.substr(r.output.size() > 3000 ? r.output.size() - 3000 : 0);
+  EXPECT_NE(r.output.find("cannot read the ROS bag"), std::string::npos)
+      << r.output.substr(r.output.size() > 3000 ? r.output.size() - 3000 : 0);
   EXPECT_TRUE(fs::exists(t / "out/seq/labels/0002.png"));
 }
 #endif
