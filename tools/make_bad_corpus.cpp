@@ -682,6 +682,7 @@ void write_seeds(const fs::path& root) {
   text("camera_json", "huge.json", R"({"fx": 1e999, "fy": -1e-320, "cx": 1, "cy": 1})");
   // image: every PNG colour type and depth we read, a JPEG, crafted headers.
   seed("image", "depth16.png", depth_png(scene(2)));
+  seed("image", "depth32f.tif", gtbuild::encode_depth_tiff(scene(2)));
   seed("image", "label16.png", gtbuild::encode_label_png(LabelImage(kW, kH, 3), 1));
   seed("image", "grey8.png", imencode(cv::Mat(kH, kW, CV_8UC1, cv::Scalar(7)), ".png"));
   seed("image", "rgb8.png", gtbuild::encode_rgb_png(colour(), 1));

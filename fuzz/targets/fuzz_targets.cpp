@@ -317,6 +317,8 @@ void fuzz_image(const std::uint8_t* data, std::size_t size) {
     }
   };
   check("decode_depth_png", [&] { return decode_depth_png(bytes, 0.001, file); });
+  check("decode_depth_tiff", [&] { return decode_depth_tiff(bytes, 0.001, file); });
+  check("decode_depth", [&] { return decode_depth(bytes, 0.001, file); });
   check("decode_rgb", [&] { return decode_rgb(bytes, file); });
   check("decode_label_png", [&] { return decode_label_png(bytes, file); });
   check("decode_cluster_png", [&] { return decode_cluster_png(bytes, file); });

@@ -463,7 +463,10 @@ toff_t tiff_seek(thandle_t h, toff_t off, int whence) {
 int tiff_close(thandle_t) { return 0; }
 int tiff_map(thandle_t, void**, toff_t*) { return 0; }
 void tiff_unmap(thandle_t, void*, toff_t) {}
-int tiff_error(TIFF*, void* user, const char* module, const char* fmt, va_list ap) {
+// libtiff's messages are printf formats with their arguments (the attribute
+// lets the compiler check vsnprintf's use of them).
+__attribute__((format(printf, 4, 0))) int tiff_error(TIFF*, void* user, const char* module, const char* fmt,
+                                                     va_list ap) {
   char buf[512];
   std::vsnprintf(buf, sizeof buf, fmt, ap);
   auto* m = static_cast<TiffMemory*>(user);
