@@ -13,7 +13,8 @@
 # Threads: GTBUILD_THREADS (default 2). Repetitions: GTBUILD_REPEAT (default
 # 1): the build and the sweep run alternately that many times and the table
 # gives each one's fastest run (wall and CPU minimum, peak RSS maximum), which
-# on a shared VM is the least disturbed figure. Prints one Markdown table.
+# on a shared VM is the least disturbed figure. Prints one Markdown table,
+# with the number of points that failed a sequence (the sweep's summary.json).
 set -euo pipefail
 dataset=${1:-/work/corpus/data}
 gtbuild=${2:-build/gtbuild}
@@ -21,7 +22,8 @@ work=${3:-$(mktemp -d /tmp/gtbuild-sweep-bench-XXXXXX)}
 modes=${4:-all labels}
 threads=${GTBUILD_THREADS:-2}
 repeat=${GTBUILD_REPEAT:-1}
-grid=(--grid GT.DifferenceThreshold=0.005,0.010,0.020 --grid GT.MaxDist=1.4,2.0,3.0)
+# GTBUILD_GRID: the --grid arguments (default: τ = 5, 10, 20 mm × d_max = 1.4, 2, 3 m).
+read -r -a grid <<<"${GTBUILD_GRID:---grid GT.DifferenceThreshold=0.005,0.010,0.020 --grid GT.MaxDist=1.4,2.0,3.0}"
 labels_only=(--set Output.Overlay=false --set Output.Clusters=false --set Output.Clouds=false
              --set Output.Meshes=false --set Output.Coco=false --set Output.Report=false)
 mkdir -p "$work"
@@ -61,12 +63,17 @@ for mode in $modes; do
       --write "$mode"
   done
   read -r sw sc sm < <(best "sweep-$mode")
+  # How many points failed a sequence (summary.json of the last sweep run).
+  failing=$(python3 -c 'import json, sys
+p = json.load(open(sys.argv[1]))["points"]
+print("%d of %d points failed a sequence" % (sum(1 for x in p if x["sequences_failed"] > 0), len(p)))' \
+    "$work/sweep-$mode/summary.json" 2>/dev/null || echo "no summary")
   if [ "$mode" = stats ]; then
-    echo "| sweep 3x3 --write stats | $sw | $sc | $sm | | |"
+    echo "| sweep 3x3 --write stats ($failing) | $sw | $sc | $sm | | |"
   else
     read -r bw bc bm < <(best "build-$mode")
     echo "| build ($mode outputs) | $bw | $bc | $bm | 1.00 | 1.00 |"
-    echo "| sweep 3x3 --write $mode | $sw | $sc | $sm | $(awk -v a="$sw" -v b="$bw" 'BEGIN{printf "%.2f", a/b}') |" \
+    echo "| sweep 3x3 --write $mode ($failing) | $sw | $sc | $sm | $(awk -v a="$sw" -v b="$bw" 'BEGIN{printf "%.2f", a/b}') |" \
          "$(awk -v a="$sc" -v b="$bc" 'BEGIN{printf "%.2f", a/b}') |"
   fi
   rm -rf "${work:?}/build-$mode" "${work:?}/sweep-$mode"

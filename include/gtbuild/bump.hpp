@@ -10,6 +10,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
 #include <vector>
 
 #include "gtbuild/camera.hpp"
@@ -41,6 +44,38 @@ struct BumpResult {
   std::int64_t moved_pixels = 0;  ///< non-zero pixels of `moved`
 };
 
+/// The motions the bump search found in one frame k, for other labellings of
+/// the same frame (a sweep's points, which share frame k's depth D_k): the
+/// search depends only on the object's points in frame k-1, its support's
+/// normal, D_k, the camera, τ(z) and the searched ranges, so a labelling whose
+/// object j has the very same points (e.g. the same τ with another d_max)
+/// finds the same motion, bit for bit, and takes it from here instead of
+/// searching again. Keys are compared in full (no hash is trusted).
+/// Thread-safe. One memo per frame k and D_k: D_k is not part of the key.
+class BumpMemo {
+ public:
+  /// Everything the search reads but D_k: the search's parameters, the normal, the points.
+  struct Key {
+    std::vector<double> params;  ///< τ_GT, τ's quadratic term, Bump.MaxShift, Bump.MaxRotation, fx, fy, cx, cy
+    std::vector<float> points;   ///< the support normal (3), then the object's points (x, y, z each)
+    bool operator==(const Key& o) const { return params == o.params && points == o.points; }
+  };
+  /// The motion found: translation a, b, h [m] and rotation θ [rad] (bump.cpp's Motion).
+  struct Found {
+    double a = 0, b = 0, h = 0, theta = 0;
+  };
+  std::optional<Found> find(const Key& key, std::uint64_t hash) const;
+  void put(Key key, std::uint64_t hash, const Found& found);
+  /// Searches saved / done (for the benchmarks and tests).
+  std::int64_t hits() const;
+  std::int64_t misses() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::multimap<std::uint64_t, std::pair<Key, Found>> entries_;
+  mutable std::int64_t hits_ = 0, misses_ = 0;
+};
+
 /// The inputs of one frame k (all images of one size).
 struct BumpInputs {
   const LabelImage& previous_labels;  ///< S_{k-1}
@@ -51,6 +86,8 @@ struct BumpInputs {
   /// The disturbed pixels that count (GT.LabelMemory: the real disturbance,
   /// labeler.hpp real_disturbance); null = every kDisturbed pixel of `changes`.
   const Mask* disturbed = nullptr;
+  /// Motions already found in this frame k by another labelling (null: none kept).
+  BumpMemo* memo = nullptr;
 };
 
 /// Find the earlier objects that moved between k-1 and k and where they are now.

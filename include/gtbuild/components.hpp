@@ -1,7 +1,9 @@
 // Connected components of a mask (SPEC §3 step 4, and the C key of the editor).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "gtbuild/image.hpp"
@@ -11,6 +13,17 @@ namespace gtbuild {
 struct Components {
   Image<std::int32_t> ids;          ///< component id per pixel, -1 outside the mask; ids in row-major first-pixel order
   std::vector<std::int64_t> sizes;  ///< pixel count per component; 0: removed by a filter (pixels cleared, id kept)
+  /// The rows [row0, row1) of `ids` that hold every id >= 0 (connected_components
+  /// labels the mask's bounding box only): the filters go over these rows, not
+  /// the whole frame. Default: all of them.
+  int row0 = 0, row1 = std::numeric_limits<int>::max();
+  int first_row() const { return std::max(0, row0); }
+  int end_row() const { return std::min(ids.height(), row1); }
+  /// The pixel range [begin, end) of those rows in `ids` (row-major).
+  std::size_t begin_index() const { return static_cast<std::size_t>(first_row()) * ids.width(); }
+  std::size_t end_index() const {
+    return end_row() > first_row() ? static_cast<std::size_t>(end_row()) * ids.width() : begin_index();
+  }
 };
 
 /// Components of the non-zero pixels of `mask` (connectivity 4 or 8).
@@ -44,7 +57,7 @@ ComponentFilterResult remove_components_if(Mask& mask, Components& cc, Drop&& dr
   if (r.removed_components == 0) return r;
   std::uint8_t* m = mask.data();
   const std::int32_t* id = cc.ids.data();
-  for (std::size_t i = 0; i < mask.size(); ++i)
+  for (std::size_t i = cc.begin_index(), end = cc.end_index(); i < end; ++i)
     if (id[i] >= 0 && gone[static_cast<std::size_t>(id[i])]) m[i] = 0;
   return r;
 }

@@ -171,12 +171,13 @@ struct LabelStep {
 /// (update_background_depth; empty: vacated pixels stay 0); `surface` is each
 /// pixel's owner surface for GT.LabelMemory (empty: previous_depth);
 /// `colour` the rgb of frames k-1 and k for the outline's refinement (Refine.*;
-/// none: not refined).
+/// none: not refined); `bump_memo` the motions other labellings of frame k
+/// found (BumpMemo; null: none).
 LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth, const DepthImage& depth,
                      const ClusterMap& clusters, const LabelConfig& label_config, const MotionConfig& motion_config,
                      std::uint16_t k, const CameraIntrinsics& camera = CameraIntrinsics::kinect_v1(),
                      const DepthImage& background_depth = DepthImage(), const DepthImage& surface = DepthImage(),
-                     const FrameColour& colour = FrameColour{});
+                     const FrameColour& colour = FrameColour{}, BumpMemo* bump_memo = nullptr);
 
 /// Pixel count per label value 0..max_label of `labels`.
 std::vector<std::int64_t> label_histogram(const LabelImage& labels, std::uint16_t max_label);

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 
 #include "gtbuild/camera.hpp"
 #include "gtbuild/clustering.hpp"
@@ -28,6 +29,10 @@ struct SequenceFrame {
   const CameraIntrinsics& camera;  ///< the sequence's intrinsics
   bool burst = false;              ///< D_k is a burst mean (filtered/, raw/): σ(z) is scaled by Noise.BurstScale
   const RgbImage* rgb = nullptr;   ///< the colour of frame k registered to depth (null or empty: none; Refine.*)
+  BumpMemo* bump_memo = nullptr;   ///< motions other labellings of this frame found (a sweep's points; null: none)
+  /// The owner of *rgb, when the caller shares it: the labeler then keeps it
+  /// for frame k+1's colour step instead of copying the image (null: copied).
+  std::shared_ptr<const RgbImage> rgb_owner = nullptr;
 };
 
 /// Step 6: the frame's edits, applied to `memory` = M_k after the automatic
@@ -58,15 +63,17 @@ class SequenceLabeler {
   const LabelImage& memory() const { return memory_; }
 
  private:
+  void keep_colour(const SequenceFrame& frame);  ///< frame k's colour for the colour step of k+1
+
   LabelConfig label_;
   MotionConfig motion_;
   std::uint16_t k_ = 0;
-  LabelImage memory_;          ///< M_k (memory off: S_k)
-  DepthImage previous_depth_;  ///< D_k as given (the report's comparison)
-  LastObservation last_;       ///< GT.FillDropouts: last defined depth (and label, memory off)
-  DepthImage surface_;         ///< GT.LabelMemory: the owner surface of each pixel [m], 0 = unknown
-  DepthImage background_;      ///< Bump.Recover: the background's last observed depth
-  RgbImage previous_rgb_;      ///< Refine.*: the colour of frame k-1 (empty: none)
+  LabelImage memory_;                             ///< M_k (memory off: S_k)
+  DepthImage previous_depth_;                     ///< D_k as given (the report's comparison)
+  LastObservation last_;                          ///< GT.FillDropouts: last defined depth (and label, memory off)
+  DepthImage surface_;                            ///< GT.LabelMemory: the owner surface of each pixel [m], 0 = unknown
+  DepthImage background_;                         ///< Bump.Recover: the background's last observed depth
+  std::shared_ptr<const RgbImage> previous_rgb_;  ///< Refine.*: the colour of frame k-1 (null or empty: none)
 };
 
 }  // namespace gtbuild

@@ -10,9 +10,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
+#include <string_view>
 
 namespace gtbuild {
 namespace {
@@ -311,9 +313,40 @@ BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, co
     const double max_theta = config.max_rotation_deg * kPi / 180.0;
     const std::size_t coarse_stride = std::max<std::size_t>(1, pts.size() / 600);
     const std::size_t fine_stride = std::max<std::size_t>(1, pts.size() / 3000);
-    Motion m = fit.search(Motion{}, config.max_shift, 0.01, 0.01, 0.01, max_theta, 3.0 * kPi / 180.0, coarse_stride,
-                          false, exhaustive);
-    m = fit.search(m, 0.01, 0.0025, 0.005, 0.0025, 2.0 * kPi / 180.0, 1.0 * kPi / 180.0, fine_stride, true, exhaustive);
+    // The same points, normal, τ and ranges in this frame (another labelling of it): the same motion.
+    std::optional<BumpMemo::Key> key;
+    std::uint64_t hash = 0;
+    std::optional<BumpMemo::Found> known;
+    if (in.memo && !exhaustive) {
+      key.emplace();
+      key->params = {label_config.difference_threshold,
+                     label_config.depth_quadratic,
+                     config.max_shift,
+                     config.max_rotation_deg,
+                     in.camera.fx,
+                     in.camera.fy,
+                     in.camera.cx,
+                     in.camera.cy};
+      key->points.reserve(3 + 3 * pts.size());
+      key->points.insert(key->points.end(), {normal.x(), normal.y(), normal.z()});
+      for (const Eigen::Vector3f& p : pts) key->points.insert(key->points.end(), {p.x(), p.y(), p.z()});
+      const auto bytes = [](const auto& v) {
+        return std::hash<std::string_view>{}(
+            std::string_view(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(v[0])));
+      };
+      hash = bytes(key->points) ^ (bytes(key->params) * 0x9e3779b97f4a7c15ull);
+      known = in.memo->find(*key, hash);
+    }
+    Motion m;
+    if (known) {
+      m.a = known->a, m.b = known->b, m.h = known->h, m.theta = known->theta;
+    } else {
+      m = fit.search(Motion{}, config.max_shift, 0.01, 0.01, 0.01, max_theta, 3.0 * kPi / 180.0, coarse_stride, false,
+                     exhaustive);
+      m = fit.search(m, 0.01, 0.0025, 0.005, 0.0025, 2.0 * kPi / 180.0, 1.0 * kPi / 180.0, fine_stride, true,
+                     exhaustive);
+      if (key) in.memo->put(std::move(*key), hash, BumpMemo::Found{m.a, m.b, m.h, m.theta});
+    }
 
     std::int64_t in_fit = 0, in_identity = 0, viol_fit = 0;
     const std::int64_t score_fit = fit.score(m, 1, &in_fit, &viol_fit);
@@ -366,6 +399,36 @@ BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, co
 }
 
 }  // namespace
+
+std::optional<BumpMemo::Found> BumpMemo::find(const Key& key, std::uint64_t hash) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto [first, last] = entries_.equal_range(hash);
+  for (auto it = first; it != last; ++it)
+    if (it->second.first == key) {
+      ++hits_;
+      return it->second.second;
+    }
+  ++misses_;
+  return std::nullopt;
+}
+
+void BumpMemo::put(Key key, std::uint64_t hash, const Found& found) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto [first, last] = entries_.equal_range(hash);
+  for (auto it = first; it != last; ++it)
+    if (it->second.first == key) return;  // found meanwhile by another labelling: the same motion
+  entries_.emplace(hash, std::make_pair(std::move(key), found));
+}
+
+std::int64_t BumpMemo::hits() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return hits_;
+}
+
+std::int64_t BumpMemo::misses() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return misses_;
+}
 
 BumpResult find_bumped_objects(const BumpInputs& in, const LabelConfig& label_config, const BumpConfig& config) {
   return find_bumped(in, label_config, config, false);

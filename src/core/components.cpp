@@ -28,7 +28,12 @@ Components connected_components(const Mask& mask, int connectivity) {
     v0 = std::min(v0, v), v1 = v;
     u0 = std::min(u0, first), u1 = std::max(u1, last);
   }
-  if (v1 < 0) return out;  // no component
+  if (v1 < 0) {  // no component
+    out.row0 = out.row1 = 0;
+    return out;
+  }
+  out.row0 = v0;
+  out.row1 = v1 + 1;
   // Views on our buffers: no copies. OpenCV labels background 0, components 1..n
   // in raster order of their first pixel (sequential algorithm: CCL_WU).
   const cv::Rect box(u0, v0, u1 - u0 + 1, v1 - v0 + 1);
@@ -72,7 +77,7 @@ ComponentFilterResult remove_small_components(Mask& mask, Components& cc, std::i
     area.assign(cc.sizes.size(), 0.0);
     const float* z = depth.data();
     const double inv = 1.0 / (fx * fy);
-    for (std::size_t i = 0; i < mask.size(); ++i)
+    for (std::size_t i = cc.begin_index(), end = cc.end_index(); i < end; ++i)
       if (id[i] >= 0 && z[i] > 0.0f) area[static_cast<std::size_t>(id[i])] += static_cast<double>(z[i]) * z[i] * inv;
   }
   // min_size <= 1 without an area: every component stays, counted.

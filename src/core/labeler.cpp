@@ -77,7 +77,7 @@ ComponentFilterResult remove_insignificant_components(Mask& object, Components& 
   require_same_size(cc.ids, depth, "remove_insignificant_components");
   const std::size_t n = cc.sizes.size();
   std::vector<std::vector<float>> decrease(n), z(n);
-  for (std::size_t i = 0; i < object.size(); ++i) {
+  for (std::size_t i = cc.begin_index(), end = cc.end_index(); i < end; ++i) {
     const std::int32_t c = cc.ids[i];
     if (c < 0 || !object[i] || !(previous_depth[i] > 0.0f && depth[i] > 0.0f)) continue;
     decrease[static_cast<std::size_t>(c)].push_back(previous_depth[i] - depth[i]);
@@ -310,7 +310,7 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
 LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth, const DepthImage& depth,
                      const ClusterMap& clusters, const LabelConfig& label_config, const MotionConfig& motion_config,
                      std::uint16_t k, const CameraIntrinsics& camera, const DepthImage& background_depth,
-                     const DepthImage& surface, const FrameColour& colour) {
+                     const DepthImage& surface, const FrameColour& colour, BumpMemo* bump_memo) {
   if (k < 2) throw std::invalid_argument("label_step: frame index must be >= 2");
   require_same_size(previous_labels, depth, "label_step");
   LabelStep step;
@@ -324,8 +324,8 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
   BumpResult bumps;                                               // bumped objects
   if (label_config.bump.recover) {
     bumps = find_bumped_objects(
-        {previous_labels, previous_depth, depth, step.changes, camera, memory ? &released : nullptr}, label_config,
-        label_config.bump);
+        {previous_labels, previous_depth, depth, step.changes, camera, memory ? &released : nullptr, bump_memo},
+        label_config, label_config.bump);
     release_moved_pixels(votes.object, bumps);
   }
   Components cc = connected_components(votes.object, label_config.connectivity);  // step 4, one labelling

@@ -17,6 +17,20 @@ SequenceLabeler::SequenceLabeler(const LabelConfig& label, const MotionConfig& m
     throw std::invalid_argument("Motion.Action must be fail, warn or ignore");
 }
 
+void SequenceLabeler::keep_colour(const SequenceFrame& frame) {
+  // The colour of frame k for the refinement of frame k+1: shared with the
+  // caller when it says so (a sweep's points keep one image), else a copy
+  // (the caller's image is not ours to keep).
+  if (label_.refine.trim || label_.refine.extend) {
+    if (!frame.rgb || frame.rgb->empty())
+      previous_rgb_.reset();
+    else if (frame.rgb_owner && frame.rgb_owner.get() == frame.rgb)
+      previous_rgb_ = frame.rgb_owner;
+    else
+      previous_rgb_ = std::make_shared<const RgbImage>(*frame.rgb);
+  }
+}
+
 SequenceStep SequenceLabeler::push(const SequenceFrame& frame, const EditHook& edits) {
   const DepthImage& depth = frame.depth;
   // The noise of this frame: a burst mean is quieter than a single frame.
@@ -41,9 +55,9 @@ SequenceStep SequenceLabeler::push(const SequenceFrame& frame, const EditHook& e
     // its last label); with the memory on they are the owners M_{k-1}.
     const LabelImage& base_labels = (fill && !memory_on) ? last_.labels : memory_;
     const DepthImage& base_depth = fill ? last_.depth : previous_depth_;
-    const FrameColour colour{&previous_rgb_, frame.rgb};
+    const FrameColour colour{previous_rgb_.get(), frame.rgb};
     LabelStep step = label_step(base_labels, base_depth, depth, *frame.clusters, cfg, motion_, k, frame.camera,
-                                background_, surface_, colour);
+                                background_, surface_, colour, frame.bump_memo);
     out.counters = std::move(step.counters);
     if (out.counters.motion.moved) {
       if (motion_.action == "fail") {
@@ -72,6 +86,33 @@ SequenceStep SequenceLabeler::push(const SequenceFrame& frame, const EditHook& e
     Emission e = emit_labels(memory_, depth, surface_, cfg, frame.camera);
     out.counters.off_surface_pixels = e.off_surface_pixels;
     out.labels = std::move(e.labels);
+    if (label_.bump.recover && label_.fill_dropouts && !background_.empty() && !last_.labels.empty()) {
+      // The defaults: follow_surface, update_background_depth and
+      // LastObservation::update in one pass over D_k (each pixel's rules are
+      // theirs, and none reads what another writes).
+      require_same_size(surface_, depth, "SequenceLabeler::push");
+      require_same_size(background_, depth, "SequenceLabeler::push");
+      require_same_size(last_.labels, depth, "SequenceLabeler::push");
+      const std::uint8_t* off = e.off_surface.data();
+      const std::uint16_t* emitted = out.labels.data();
+      const std::uint16_t* owner = memory_.data();
+      float* surface = surface_.data();
+      float* background = background_.data();
+      float* last_depth = last_.depth.data();
+      std::uint16_t* last_labels = last_.labels.data();
+      const float* d = depth.data();
+      for (std::size_t i = 0, n = depth.size(); i < n; ++i) {
+        const float z = d[i];
+        if (!(z > 0.0f)) continue;
+        if (!off[i]) surface[i] = z;
+        if (emitted[i] == kLabelBackground) background[i] = z;
+        last_depth[i] = z;
+        last_labels[i] = owner[i];
+      }
+      k_ = k;
+      keep_colour(frame);
+      return out;
+    }
     follow_surface(surface_, depth, e.off_surface);
   } else {
     out.labels = memory_;
@@ -82,14 +123,7 @@ SequenceStep SequenceLabeler::push(const SequenceFrame& frame, const EditHook& e
   } else {
     previous_depth_ = depth;
   }
-  // The colour of frame k for the refinement of frame k+1 (one copy per frame:
-  // the caller's image is not ours to keep).
-  if (label_.refine.trim || label_.refine.extend) {
-    if (frame.rgb && !frame.rgb->empty())
-      previous_rgb_ = *frame.rgb;
-    else
-      previous_rgb_ = RgbImage();
-  }
+  keep_colour(frame);
   k_ = k;
   return out;
 }

@@ -152,8 +152,9 @@ class EditStage {
 struct FrameInput {
   std::size_t index = 0;
   std::shared_ptr<const Frame> frame;
-  std::shared_ptr<const Mask> valid;           ///< valid pixels (for the edits); null when the frame needs none
-  std::shared_ptr<const ClusterMap> clusters;  ///< clustering within d_max; null when the frame needs none
+  std::shared_ptr<const Mask> valid;              ///< valid pixels (for the edits); null when the frame needs none
+  std::shared_ptr<const ClusterMap> clusters;     ///< clustering within d_max; null when the frame needs none
+  std::shared_ptr<BumpMemo> bump_memo = nullptr;  ///< shared with the other points of a sweep (same D_k); null: none
 };
 
 /// A frame of one configuration after the serial stage.

@@ -158,7 +158,9 @@ std::shared_ptr<LabelledFrame> SequenceWriter::label(const FrameInput& input) {
     edits_.apply(input.index, memory, edit_frame, rec);
   };
   const bool burst = frame.depth_source == "filtered" || frame.depth_source == "raw";
-  SequenceStep step = core_.push({frame.depth, clusters, result_.camera, burst, &frame.rgb}, edits);
+  SequenceFrame in{frame.depth, clusters, result_.camera, burst, &frame.rgb, input.bump_memo.get()};
+  in.rgb_owner = std::shared_ptr<const RgbImage>(input.frame, &frame.rgb);  // kept, not copied, for frame k+1
+  SequenceStep step = core_.push(in, edits);
   rec.counters = std::move(step.counters);
   if (step.refused) throw InputError(frame_file(sequence_, input.index), rec.counters.motion.reason);
   if (!step.warning.empty()) result_.warnings.push_back("frame " + frame.stem + ": " + step.warning);
@@ -273,6 +275,7 @@ void SequenceWriter::write(LabelledFrame& w, const EncodedFrame* encoded) {
   // Free the big buffers now; frame k-1 stays with the labeler until k is labelled.
   w.input.clusters.reset();
   w.input.valid.reset();
+  w.input.bump_memo.reset();
   std::lock_guard<std::mutex> lock(times_mutex_);
   times_.write += encoding_seconds + seconds_since(t0);
 }

@@ -333,7 +333,8 @@ struct SweepFrame {
   std::vector<std::shared_ptr<const Frame>> frames;         ///< per load group
   std::vector<std::shared_ptr<const Mask>> valid;           ///< per valid group
   std::vector<std::shared_ptr<const ClusterMap>> clusters;  ///< per restricted group
-  std::vector<std::shared_ptr<LabelledFrame>> labelled;     ///< per point
+  std::vector<std::shared_ptr<BumpMemo>> bump_memos;     ///< per load group: motions found by one point, for the others
+  std::vector<std::shared_ptr<LabelledFrame>> labelled;  ///< per point
 };
 using SweepFramePtr = std::shared_ptr<SweepFrame>;
 
@@ -453,6 +454,9 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
                         w->frames.push_back(std::make_shared<const Frame>(load_frame(sequence, w->index, f, in)));
                       const double t_load = seconds_since(t0);
                       t0 = Clock::now();
+                      if (n_points > 1)
+                        for (std::size_t l = 0; l < groups.loads.size(); ++l)
+                          w->bump_memos.push_back(std::make_shared<BumpMemo>());
                       w->valid.resize(groups.valids.size());
                       if (any->frame_needs_valid(w->index))
                         for (std::size_t v = 0; v < groups.valids.size(); ++v)
@@ -496,7 +500,8 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
                       const WorkGroups::OfPoint& g = groups.of_point[p];
                       try {
                         w->labelled[p] = labelers[p]->label(
-                            FrameInput{w->index, w->frames[g.load], w->valid[g.valid], w->clusters[g.restricted]});
+                            FrameInput{w->index, w->frames[g.load], w->valid[g.valid], w->clusters[g.restricted],
+                                       w->bump_memos.empty() ? nullptr : w->bump_memos[g.load]});
                       } catch (const std::exception& e) {
                         failures.fail(p, sequence, e);
                       }
@@ -505,6 +510,7 @@ std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const
                     w->frames.clear();
                     w->valid.clear();
                     w->clusters.clear();
+                    w->bump_memos.clear();
                     return w;
                   }) &
               // Writing per point.

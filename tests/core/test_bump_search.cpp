@@ -65,5 +65,34 @@ TEST(BumpSearch, PrunedSearchEqualsTheExhaustiveReference) {
   EXPECT_LT(accepted, examined);
 }
 
+// A sweep's points share one BumpMemo per frame: a point whose object has the
+// same points (same τ, another d_max) takes the motion found by another. The
+// result must be the search's own, bit for bit, and a point with another τ
+// must search again (τ(z) decides the inliers).
+TEST(BumpSearch, MemoGivesTheSearchsOwnResultAndOnlyForTheSameTau) {
+  const test::BumpScene scene = test::noisy_bump_scene();
+  BumpMemo memo;
+  std::int64_t searched = 0;
+  for (const double tau : {0.005, 0.010}) {
+    LabelConfig label;
+    label.difference_threshold = tau;
+    label.max_dist = 3.5;
+    const Changes changes = detect_changes(scene.previous, scene.current, label);
+    const BumpInputs plain{scene.previous_labels, scene.previous, scene.current, changes, scene.camera};
+    const BumpResult own = find_bumped_objects(plain, label, label.bump);
+    for (const BumpedObject& o : own.objects) searched += o.source_points >= label.bump.min_disturbed_pixels;
+    const BumpInputs with_memo{scene.previous_labels, scene.previous, scene.current, changes,
+                               scene.camera,          nullptr,        &memo};
+    const std::int64_t hits_before = memo.hits(), misses_before = memo.misses();
+    expect_same(find_bumped_objects(with_memo, label, label.bump), own, "first, tau " + std::to_string(tau));
+    EXPECT_EQ(memo.hits(), hits_before) << "another tau must not reuse a motion";
+    EXPECT_GT(memo.misses(), misses_before);
+    expect_same(find_bumped_objects(with_memo, label, label.bump), own, "again, tau " + std::to_string(tau));
+    EXPECT_EQ(memo.hits() - hits_before, memo.misses() - misses_before) << "the second run searches nothing";
+  }
+  EXPECT_GE(searched, 4);  // the memo was used for real searches
+  EXPECT_EQ(memo.hits(), memo.misses());
+}
+
 }  // namespace
 }  // namespace gtbuild
