@@ -150,6 +150,7 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/report.cpp
   src/pipeline/report_svg.cpp
   src/pipeline/report_sweep.cpp
+  src/pipeline/review.cpp
 )
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)

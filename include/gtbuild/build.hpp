@@ -39,6 +39,24 @@ struct ObjectShape {
   std::int64_t points = 0;  ///< points with a normal that entered the angles
 };
 
+/// An object's region in a frame (the review queue).
+struct LabelledRegion {
+  std::uint16_t label = 0;
+  std::int64_t before = 0;  ///< lost pixels: the object's pixels in S_{k-1}
+  PixelRegion region;       ///< lost pixels: its pixels of S_{k-1} that S_k gives neither to it nor to object k
+};
+
+/// What the review queue and the per-object account read of frame k >= 2
+/// in its labels S_k after the edits (docs/review.md).
+struct FrameReview {
+  PixelRegion object;                     ///< object k: all its pixels
+  std::int32_t object_components = 0;     ///< its connected components (GT.Connectivity)
+  std::vector<PixelRegion> object_parts;  ///< the largest of them (at most kMaxRegions)
+  std::int64_t object_border_pixels = 0;  ///< its pixels in the first or last row or column
+  std::vector<LabelledRegion> lost;       ///< earlier objects that lost pixels, most pixels first (at most kMaxRegions)
+  std::vector<LabelledRegion> bumped;     ///< the objects found at a new place (Bump.Recover), where they are now
+};
+
 struct FrameRecord {
   std::string stem;
   std::uint16_t index = 0;                 ///< k (1 = empty scene)
@@ -51,6 +69,7 @@ struct FrameRecord {
   std::int32_t edits_stale = 0;          ///< edits of this frame that changed nothing
   std::int64_t edit_pixels_changed = 0;  ///< pixels changed by this frame's edits
   std::optional<ObjectShape> shape;      ///< k >= 2: object k's descriptor; none when it has no pixel with a normal
+  FrameReview review;                    ///< k >= 2: the review queue's figures
 };
 
 /// The edits of one sequence as applied by its build (SPEC §4).

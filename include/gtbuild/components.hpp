@@ -1,6 +1,7 @@
 // Connected components of a mask (SPEC §3 step 4, and the C key of the editor).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -51,6 +52,60 @@ ComponentFilterResult remove_components_if(Mask& mask, Components& cc, Drop&& dr
 
 /// Clear the components of `mask` smaller than `min_size` pixels.
 ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, int connectivity);
+
+/// A set of pixels, as the review queue shows it (docs/review.md): where it is,
+/// how large and how far.
+struct PixelRegion {
+  int x = 0, y = 0, width = 0, height = 0;  ///< bounding box of its pixels [px]
+  std::int64_t pixels = 0;                  ///< its pixels
+  double area_m2 = 0.0;                     ///< its surface Σ z²/(fx·fy) over its pixels with depth [m²]
+  double depth_m = 0.0;                     ///< mean depth of its pixels with depth [m], 0 when none has one
+};
+
+/// Sums of the pixels of one region, added one by one in raster order.
+class RegionSums {
+ public:
+  /// Pixel (u, v), with depth z [m] (0: none).
+  void add(int u, int v, float z) {
+    if (pixels_++ == 0) x0_ = x1_ = u, y0_ = y1_ = v;
+    if (u < x0_) x0_ = u;
+    if (u > x1_) x1_ = u;
+    if (v < y0_) y0_ = v;
+    if (v > y1_) y1_ = v;
+    if (z > 0.0f) {
+      ++with_depth_;
+      depth_ += z;
+      z2_ += static_cast<double>(z) * z;
+    }
+  }
+  std::int64_t pixels() const { return pixels_; }
+  /// The region, its surface for focal lengths fx, fy [px].
+  PixelRegion region(double fx, double fy) const {
+    PixelRegion r;
+    if (pixels_ == 0) return r;
+    r.x = x0_, r.y = y0_, r.width = x1_ - x0_ + 1, r.height = y1_ - y0_ + 1;
+    r.pixels = pixels_;
+    r.area_m2 = fx > 0.0 && fy > 0.0 ? z2_ / (fx * fy) : 0.0;
+    r.depth_m = with_depth_ > 0 ? depth_ / static_cast<double>(with_depth_) : 0.0;
+    return r;
+  }
+
+ private:
+  int x0_ = 0, y0_ = 0, x1_ = -1, y1_ = -1;
+  std::int64_t pixels_ = 0, with_depth_ = 0;
+  double depth_ = 0.0, z2_ = 0.0;
+};
+
+/// How many regions a list of regions keeps (the largest).
+constexpr std::size_t kMaxRegions = 8;
+
+/// The regions of the components c of `ids` (ids 0..count-1, -1 outside)
+/// with `take[c]`, largest first (ties: the lower id first), at most `limit`.
+/// `depth` (may be empty: area and depth 0) gives their surface with focal
+/// lengths fx, fy [px].
+std::vector<PixelRegion> component_regions(const Image<std::int32_t>& ids, std::size_t count,
+                                           const std::vector<char>& take, const Image<float>& depth, double fx,
+                                           double fy, std::size_t limit = kMaxRegions);
 
 /// The surface a pixel at depth z [m] covers, seen by a camera of focal
 /// lengths fx, fy [px]: z²/(fx·fy) [m²] (fronto-parallel; slanted surfaces are larger).

@@ -152,7 +152,26 @@ struct FrameCounters {
   std::int64_t released_pixels = 0;     ///< GT.LabelMemory: owned pixels released by a real disturbance
   std::int64_t off_surface_pixels = 0;  ///< GT.LabelMemory: owned valid pixels emitted 0, off their owner's surface
   MotionCheck motion;
+  // Where the frame's doubtful pixels are (the review queue, docs/review.md):
+  // regions of at most kMaxRegions each, largest first, with their totals.
+  std::vector<PixelRegion> size_dropped;           ///< components of the voted object cleared by the size filter
+                                                   ///< (GT.MinComponentSize / GT.MinComponentArea)
+  std::vector<PixelRegion> insignificant_dropped;  ///< components cleared by GT.MinSignificance
+  std::vector<PixelRegion>
+      beyond_max_dist;  ///< regions of object size beyond d_max in frame k that got nearer beyond the noise
+  std::int64_t beyond_max_dist_pixels = 0;  ///< all their pixels
+  std::vector<PixelRegion> unassigned;  ///< regions of object size of MotionCheck's unexplained pixels (nearer beyond
+                                        ///< the noise, outside the new object)
+  std::int64_t unassigned_pixels = 0;   ///< all their pixels
+  std::vector<PixelRegion> disturbed_background;  ///< regions of object size of MotionCheck's disturbed background
+  std::int64_t disturbed_background_pixels = 0;   ///< all their pixels
 };
+
+/// The regions of `mask` of object size (what step 4's size filter keeps:
+/// GT.MinComponentSize px and GT.MinComponentArea of surface at `depth`),
+/// largest first (at most kMaxRegions), and all their pixels in `total`.
+std::vector<PixelRegion> object_size_regions(const Mask& mask, const DepthImage& depth, const LabelConfig& config,
+                                             const CameraIntrinsics& camera, std::int64_t& total);
 
 /// The result of labelling one frame k >= 2 (before its edits).
 struct LabelStep {

@@ -19,7 +19,7 @@ std::string relative_name_problem(const std::string& name);
 /// The names a build (and merge) writes in OUT itself: a sequence whose id
 /// starts with one of them would be overwritten by them, or overwrite them.
 inline constexpr const char* kBuildOwnNames[] = {
-    "report", "logs", "shards", "manifest.json", "dataset_stats.json", "frames.csv", "coco.json"};
+    "report", "logs", "shards", "manifest.json", "dataset_stats.json", "frames.csv", "coco.json", "review.json"};
 /// The names a sweep writes in its OUT itself (beside the point directories).
 inline constexpr const char* kSweepOwnNames[] = {"configs", "summary.csv", "summary.json", "summary.md",
                                                  "summary.html"};

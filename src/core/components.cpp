@@ -80,4 +80,32 @@ ComponentFilterResult remove_small_components(Mask& mask, Components& cc, std::i
                               [&](std::size_t c) { return cc.sizes[c] < min_size || (by_area && area[c] < min_area); });
 }
 
+std::vector<PixelRegion> component_regions(const Image<std::int32_t>& ids, std::size_t count,
+                                           const std::vector<char>& take, const Image<float>& depth, double fx,
+                                           double fy, std::size_t limit) {
+  if (take.size() != count) throw std::invalid_argument("component_regions: one flag per component");
+  const bool with_depth = !depth.empty();
+  if (with_depth) require_same_size(ids, depth, "component_regions");
+  std::vector<RegionSums> sums(count);
+  for (int v = 0; v < ids.height(); ++v) {
+    const std::int32_t* id = ids.row(v);
+    const float* z = with_depth ? depth.row(v) : nullptr;
+    for (int u = 0; u < ids.width(); ++u) {
+      const std::int32_t c = id[u];
+      if (c < 0 || static_cast<std::size_t>(c) >= count || !take[static_cast<std::size_t>(c)]) continue;
+      sums[static_cast<std::size_t>(c)].add(u, v, z ? z[u] : 0.0f);
+    }
+  }
+  std::vector<std::size_t> order;
+  for (std::size_t c = 0; c < count; ++c)
+    if (sums[c].pixels() > 0) order.push_back(c);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return sums[a].pixels() > sums[b].pixels(); });
+  if (order.size() > limit) order.resize(limit);
+  std::vector<PixelRegion> out;
+  out.reserve(order.size());
+  for (std::size_t c : order) out.push_back(sums[c].region(fx, fy));
+  return out;
+}
+
 }  // namespace gtbuild

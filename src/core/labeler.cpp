@@ -307,6 +307,64 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
   return m;
 }
 
+std::vector<PixelRegion> object_size_regions(const Mask& mask, const DepthImage& depth, const LabelConfig& config,
+                                             const CameraIntrinsics& camera, std::int64_t& total) {
+  Mask kept = mask;
+  Components cc = connected_components(kept, config.connectivity);
+  remove_small_components(kept, cc, config.min_component_size, config.min_component_area * 1e-4, depth, camera.fx,
+                          camera.fy);
+  total = 0;
+  std::vector<char> take(cc.sizes.size(), 0);
+  for (std::size_t c = 0; c < cc.sizes.size(); ++c) {
+    take[c] = cc.sizes[c] > 0;
+    total += cc.sizes[c];
+  }
+  return component_regions(cc.ids, cc.sizes.size(), take, depth, camera.fx, camera.fy);
+}
+
+namespace {
+
+/// The review queue's regions of frame k (FrameCounters): what got nearer
+/// beyond d_max, the changed pixels left outside the new object and the
+/// disturbed background (check_motion's pixels), each in regions of object size.
+void doubtful_regions(FrameCounters& c, const Changes& changes, const Mask& object, const LabelImage& previous_labels,
+                      const DepthImage& previous_depth, const DepthImage& depth, const LabelConfig& config,
+                      const CameraIntrinsics& camera, const LabelImage& moved) {
+  const NoiseModel noise = noise_model(config);
+  const float lowest = 0.999f * static_cast<float>(noise.significant(0.0));
+  const int w = depth.width(), h = depth.height();
+  Mask beyond, unassigned, disturbed;  // allocated when a pixel needs them
+  auto set = [w, h](Mask& m, std::size_t i) {
+    if (m.empty()) m = Mask(w, h, 0);
+    m[i] = 1;
+  };
+  const std::uint8_t* cls = changes.map.data();
+  for (std::size_t i = 0; i < changes.map.size(); ++i) {
+    const std::uint8_t f = cls[i];
+    if (!(f & kComparable)) continue;
+    const float zp = previous_depth[i], zk = depth[i];
+    if (!(std::abs(zp - zk) > lowest)) continue;
+    const double significant = noise.significant(zp, zk);
+    if (static_cast<double>(zp) - zk > significant) {
+      if (!(f & kValid))
+        set(beyond, i);  // nearer, and beyond d_max in frame k: what an object placed beyond d_max leaves
+      else if ((f & kChanged) && !object[i] && !(!moved.empty() && moved[i]))
+        set(unassigned, i);
+    } else if ((f & kDisturbed) && (f & (kValid | kValidPrev)) && previous_labels[i] == kLabelBackground &&
+               static_cast<double>(zk) - zp > significant) {
+      set(disturbed, i);
+    }
+  }
+  if (!beyond.empty()) c.beyond_max_dist = object_size_regions(beyond, depth, config, camera, c.beyond_max_dist_pixels);
+  if (!unassigned.empty()) c.unassigned = object_size_regions(unassigned, depth, config, camera, c.unassigned_pixels);
+  // Disturbed pixels are farther in frame k: their surface is frame k-1's.
+  if (!disturbed.empty())
+    c.disturbed_background =
+        object_size_regions(disturbed, previous_depth, config, camera, c.disturbed_background_pixels);
+}
+
+}  // namespace
+
 LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previous_depth, const DepthImage& depth,
                      const ClusterMap& clusters, const LabelConfig& label_config, const MotionConfig& motion_config,
                      std::uint16_t k, const CameraIntrinsics& camera, const DepthImage& background_depth,
@@ -329,9 +387,24 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
     release_moved_pixels(votes.object, bumps);
   }
   Components cc = connected_components(votes.object, label_config.connectivity);  // step 4, one labelling
+  const std::vector<std::int64_t> voted_sizes = cc.sizes;
   step.counters.cc = remove_small_components(votes.object, cc, label_config.min_component_size,
                                              label_config.min_component_area * 1e-4, depth, camera.fx, camera.fy);
+  const std::vector<std::int64_t> sized = cc.sizes;
   step.counters.insignificant = remove_insignificant_components(votes.object, cc, previous_depth, depth, label_config);
+  if (step.counters.cc.removed_components > 0 || step.counters.insignificant.removed_components > 0) {
+    // The dropped components, for the review queue: by the size filter (size 0 after it) or by significance.
+    std::vector<char> by_size(cc.sizes.size(), 0), by_significance(cc.sizes.size(), 0);
+    for (std::size_t c = 0; c < cc.sizes.size(); ++c) {
+      by_size[c] = voted_sizes[c] > 0 && sized[c] == 0;
+      by_significance[c] = sized[c] > 0 && cc.sizes[c] == 0;
+    }
+    if (step.counters.cc.removed_components > 0)
+      step.counters.size_dropped = component_regions(cc.ids, cc.sizes.size(), by_size, depth, camera.fx, camera.fy);
+    if (step.counters.insignificant.removed_components > 0)
+      step.counters.insignificant_dropped =
+          component_regions(cc.ids, cc.sizes.size(), by_significance, depth, camera.fx, camera.fy);
+  }
   step.counters.grown_pixels = grow_object(votes.object, step.changes, previous_depth, depth, label_config);
   std::vector<std::size_t> trimmed;  // the object's edge in depth, not its outline in colour
   step.counters.refine = refine_by_colour(votes.object, step.changes, colour, label_config.refine, &trimmed);
@@ -347,6 +420,8 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
   if (memory)
     for (std::size_t i = 0; i < released.size(); ++i)
       step.counters.released_pixels += released[i] && step.labels[i] == kLabelNone;
+  doubtful_regions(step.counters, step.changes, votes.object, previous_labels, previous_depth, depth, label_config,
+                   camera, bumps.moved);
 
   FrameCounters& c = step.counters;
   c.changes = step.changes.counts;

@@ -264,6 +264,7 @@ void write_corpus_outputs(BuildResult& result, const BuildOptions& options, cons
   StagedFiles files;
   files.add(dir / "frames.csv", frames_csv(result));
   files.add(dir / "dataset_stats.json", dataset_stats_json(result, options));
+  files.add(dir / "review.json", review_json(review_queue(result, options.config), options.config.output.overlay));
   if (options.config.output.coco) files.add(dir / "coco.json", corpus_coco_json(result, options));
   std::unique_ptr<StagingDir> report;
   if (options.config.output.report) report = stage_build_report(dir, result, options);

@@ -29,6 +29,7 @@ using json = nlohmann::ordered_json;
 
 constexpr int kThumbnailJpegQuality = 85;
 constexpr std::size_t kWorstFrames = 10;
+constexpr std::size_t kReviewShown = 100;  ///< entries of the review queue on the page (review.json has all)
 
 // ---------------------------------------------------------------- figures of a sequence
 
@@ -374,6 +375,8 @@ std::string quality_section(const BuildResult& r, const BuildOptions& o, const L
   return s.str();
 }
 
+std::string account_html(const SequenceResult& q);
+
 std::string gallery_section(const BuildResult& r, const Links& links) {
   std::ostringstream s;
   s << "<section id=\"gallery\"><h2>Gallery</h2><p class=\"muted\">The overlay of every frame: objects in their "
@@ -387,6 +390,7 @@ std::string gallery_section(const BuildResult& r, const Links& links) {
     s << "<span class=\"muted\">" << f.frames << " frames, " << f.objects_found << " objects, " << q.width << "\u00d7"
       << q.height << ", labelled " << opt_share(f.share(f.labelled)) << "</span></summary>";
     for (const auto& w : q.warnings) s << "<p class=\"warn\">" << html(w) << "</p>";
+    s << account_html(q);
     s << "<div class=\"gallery\">";
     for (const FrameRecord& fr : q.frames) {
       if (!links.has_thumb(q.id, fr.stem)) continue;
@@ -402,6 +406,115 @@ std::string gallery_section(const BuildResult& r, const Links& links) {
     s << "</div></details>";
   }
   s << "</section>\n";
+  return s.str();
+}
+
+/// The review queue: the frames to check, ranked, each with its reasons and
+/// its overlay with the reasons' pixels outlined (docs/review.md).
+std::string review_section(const ReviewQueue& q, const Links& links) {
+  std::ostringstream s;
+  s << "<section id=\"review\"><h2>Frames to check</h2>";
+  if (q.entries.empty()) {
+    s << "<p id=\"review-none\">Nothing to check: no frame of the " << q.frames
+      << " frames has a reason to be looked at (docs/review.md lists the reasons).</p>";
+  } else {
+    s << "<p id=\"review-count\"><b>" << q.entries.size() << "</b> of " << q.frames
+      << " frames to check, highest score first (score = \u03a3 weight \u00d7 severity over the frame's reasons, "
+         "docs/review.md); "
+      << (q.entries.size() > kReviewShown ? "the first " + std::to_string(kReviewShown) + " here, " : std::string())
+      << "all of them in <a href=\"" << html(url_path(links.to_out)) << "review.json\">review.json</a>. Each picture "
+      << "is the frame's overlay with the pixels of its reasons outlined in the reason's colour; click it for the "
+         "full overlay.</p><ol class=\"review\" id=\"review-queue\">";
+    std::size_t rank = 0;
+    for (const ReviewEntry& e : q.entries) {
+      if (rank >= kReviewShown) break;
+      ++rank;
+      s << "<li class=\"review-entry\" id=\"review-" << html(url_path(e.sequence + "-" + e.stem))
+        << "\" data-sequence=\"" << html(e.sequence) << "\" data-frame=\"" << html(e.stem) << "\" data-score=\""
+        << report::fixed(e.score, 3) << "\">";
+      const std::string target = links.overlays ? links.overlay(e.sequence, e.stem) : links.thumb(e.sequence, e.stem);
+      const std::string img = links.overlays ? target : links.thumb(e.sequence, e.stem);
+      if (links.has_thumb(e.sequence, e.stem) && e.width > 0 && e.height > 0) {
+        s << "<a class=\"outlined\" href=\"" << html(url_path(target)) << "\"><img src=\"" << html(url_path(img))
+          << "\" width=\"320\" height=\"" << (320 * e.height + e.width / 2) / e.width << "\" alt=\""
+          << html(e.sequence + " " + e.stem) << "\"><svg viewBox=\"0 0 " << e.width << " " << e.height
+          << "\" preserveAspectRatio=\"none\">";
+        for (std::size_t i = 0; i < e.reasons.size(); ++i)
+          for (const PixelRegion& g : e.reasons[i].regions)
+            s << "<rect class=\"r" << i % 6 << "\" data-reason=\"" << html(e.reasons[i].code) << "\" x=\"" << g.x
+              << "\" y=\"" << g.y << "\" width=\"" << g.width << "\" height=\"" << g.height << "\"><title>"
+              << html(e.reasons[i].code + ": " + std::to_string(g.pixels) + " px") << "</title></rect>";
+        s << "</svg></a>";
+      }
+      s << "<div><b>" << rank << ".</b> <code>" << html(e.sequence) << "</code> frame <b>" << html(e.stem)
+        << "</b> (k=" << e.index << ") \u00b7 score " << report::fixed(e.score, 3) << "<ul>";
+      for (std::size_t i = 0; i < e.reasons.size(); ++i) {
+        const ReviewReason& r = e.reasons[i];
+        s << "<li class=\"reason\" data-reason=\"" << html(r.code) << "\"><span class=\"swatch r" << i % 6
+          << "\"></span><b>" << html(r.code) << "</b> (" << report::fixed(r.severity, 2) << " \u00d7 "
+          << report::fixed(r.weight, 2) << "): " << html(r.text);
+        if (!r.regions.empty()) s << " <span class=\"muted\">outlined: " << html(r.outline) << "</span>";
+        s << "</li>";
+      }
+      s << "</ul></div></li>";
+    }
+    s << "</ol>";
+  }
+  s << "<h3>Sequences</h3><ul id=\"review-sequences\">";
+  for (const ReviewQueue::Sequence& q2 : q.sequences) {
+    s << "<li data-sequence=\"" << html(q2.id) << "\"><code>" << html(q2.id) << "</code>: ";
+    if (!q2.failure.empty())
+      s << "<span class=\"bad\">failed</span> \u2014 " << html(q2.failure);
+    else if (q2.to_check == 0)
+      s << "<span class=\"review-clean\">nothing to check</span> (" << q2.frames << " frames, " << q2.found << "/"
+        << q2.placed << " objects found)";
+    else
+      s << q2.to_check << " of " << q2.frames << " frames to check, " << q2.found << "/" << q2.placed
+        << " objects found";
+    s << "</li>";
+  }
+  s << "</ul>";
+  if (!q.sequence_edits.empty()) {
+    s << "<h3 class=\"warn\">Stale edits of no frame</h3><ul>";
+    for (const auto& e : q.sequence_edits)
+      s << "<li><code>" << html(e.file) << "</code> edits[" << e.index << "] " << html(e.op) << ": " << html(e.reason)
+        << "</li>";
+    s << "</ul>";
+  }
+  s << "</section>\n";
+  return s.str();
+}
+
+/// What became of every placed object of a sequence: "16/20 found" and why not the others.
+std::string account_html(const SequenceResult& q) {
+  const std::vector<ObjectAccount> accounts = object_account(q);
+  std::map<std::string, int> by;
+  int found = 0;
+  for (const ObjectAccount& a : accounts) {
+    if (a.status == "found" || a.status == "corrected") ++found;
+    ++by[a.cause.empty() ? a.status : a.status + " (" + a.cause + ")"];
+  }
+  std::ostringstream s;
+  s << "<div class=\"account\" data-sequence=\"" << html(q.id) << "\"><p><b data-stat=\"found\">" << found << "/"
+    << accounts.size() << " found</b>";
+  for (const auto& [k, n] : by)
+    if (k != "found") s << " \u00b7 " << n << " " << html(k);
+  s << "</p>";
+  if (!accounts.empty()) {
+    s << "<details><summary>Objects</summary><table class=\"objects\"><tr><th class=\"num\">object</th><th>frame"
+         "</th><th>status</th><th class=\"num\">pixels</th><th class=\"num\">area</th><th class=\"num\">depth</th>"
+         "<th>reason</th></tr>";
+    for (const ObjectAccount& a : accounts)
+      s << "<tr data-object=\"" << a.label << "\" data-status=\"" << html(a.status) << "\"><td class=\"num\">"
+        << a.label << "</td><td>" << html(a.frame) << "</td><td>" << html(a.status)
+        << (a.cause.empty() ? "" : " (" + html(a.cause) + ")") << "</td><td class=\"num\">"
+        << (a.region.pixels > 0 ? report::count(a.region.pixels) : "") << "</td><td class=\"num\">"
+        << (a.region.pixels > 0 ? report::fixed(a.region.area_m2 * 1e4, 1) + " cm\u00b2" : "")
+        << "</td><td class=\"num\">" << (a.region.depth_m > 0 ? report::fixed(a.region.depth_m, 2) + " m" : "")
+        << "</td><td>" << html(a.reason) << "</td></tr>";
+    s << "</table></details>";
+  }
+  s << "</div>";
   return s.str();
 }
 
@@ -471,12 +584,14 @@ std::string build_report_html(const BuildResult& r, const BuildOptions& o, const
   s << page_head("gtbuild report \u2014 " + o.dataset.string()) << "<body>\n";
   s << "<header><h1>gtbuild report</h1><p><code>" << html(o.dataset.string()) << "</code> \u00b7 gtbuild "
     << html(provenance().version) << "</p></header>\n";
-  s << "<nav><a href=\"#summary\">Corpus</a><a href=\"#plots\">Statistics</a>"
+  const ReviewQueue queue = review_queue(r, o.config);
+  s << "<nav><a href=\"#review\">Frames to check (" << queue.entries.size()
+    << ")</a><a href=\"#summary\">Corpus</a><a href=\"#plots\">Statistics</a>"
     << (o.reference ? "<a href=\"#quality\">Quality</a>" : "") << "<a href=\"#problems\">Failures and warnings ("
     << r.failures.size() << " / " << r.warnings.size()
     << ")</a><a href=\"#gallery\">Gallery</a><a href=\"#parameters\">Parameters</a>"
        "<a href=\"#provenance\">Provenance and this run</a></nav>\n<main>\n";
-  s << summary_section(r, c) << plots_section(r, c);
+  s << review_section(queue, links) << summary_section(r, c) << plots_section(r, c);
   if (o.reference) s << quality_section(r, o, links);
   s << problems_section(r) << gallery_section(r, links) << parameters_section(o) << provenance_section(o, links);
   s << "</main></body></html>\n";

@@ -327,6 +327,16 @@ tr.best td { background: #e6f2e6; font-weight: 600; }
 .muted { color: var(--muted); }
 code { font-size: 12px; }
 .gallery { display: flex; flex-wrap: wrap; gap: 8px; }
+ol.review { padding-left: 0; list-style: none; }
+li.review-entry { display: flex; gap: 14px; align-items: flex-start; border-bottom: 1px solid var(--line); padding: 8px 0; }
+a.outlined { position: relative; display: block; flex: none; line-height: 0; }
+a.outlined img { display: block; background: #222; }
+a.outlined svg { position: absolute; left: 0; top: 0; width: 100%; height: 100%; }
+a.outlined rect { fill: none; stroke-width: 2; vector-effect: non-scaling-stroke; }
+.swatch { display: inline-block; width: 10px; height: 10px; border: 2px solid; margin-right: 5px; vertical-align: -1px; }
+.r0 { stroke: #ff3b30; border-color: #ff3b30; } .r1 { stroke: #ffcc00; border-color: #ffcc00; }
+.r2 { stroke: #34c7ff; border-color: #34c7ff; } .r3 { stroke: #ff8ad8; border-color: #ff8ad8; }
+.r4 { stroke: #7dff6b; border-color: #7dff6b; } .r5 { stroke: #ffffff; border-color: #999; }
 figure { margin: 0; font-size: 11px; color: var(--muted); }
 figure img { display: block; border: 1px solid var(--line); background: #222; }
 figcaption { max-width: 160px; }

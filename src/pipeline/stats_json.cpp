@@ -31,6 +31,101 @@ std::int64_t placed_pixels(const FrameRecord& f) {
   return f.index < f.label_pixels.size() && f.index >= 2 ? f.label_pixels[f.index] : 0;
 }
 
+json region_json(const PixelRegion& r) {
+  return json{
+      {"bbox", {r.x, r.y, r.width, r.height}}, {"pixels", r.pixels}, {"area_m2", r.area_m2}, {"depth_m", r.depth_m}};
+}
+
+PixelRegion parse_region(const json& j) {
+  PixelRegion r;
+  const json& b = j.at("bbox");
+  if (!b.is_array() || b.size() != 4) throw std::invalid_argument("a region's bbox is not [x, y, width, height]");
+  r.x = b[0].get<int>(), r.y = b[1].get<int>(), r.width = b[2].get<int>(), r.height = b[3].get<int>();
+  r.pixels = j.at("pixels").get<std::int64_t>();
+  r.area_m2 = j.at("area_m2").get<double>();
+  r.depth_m = j.at("depth_m").get<double>();
+  return r;
+}
+
+json regions_json(const std::vector<PixelRegion>& v) {
+  json a = json::array();
+  for (const PixelRegion& r : v) a.push_back(region_json(r));
+  return a;
+}
+
+std::vector<PixelRegion> parse_regions(const json& j) {
+  std::vector<PixelRegion> v;
+  for (const json& r : j) v.push_back(parse_region(r));
+  return v;
+}
+
+json labelled_regions_json(const std::vector<LabelledRegion>& v, bool before) {
+  json a = json::array();
+  for (const LabelledRegion& l : v) {
+    json x{{"label", l.label}};
+    if (before) x["pixels_before"] = l.before;
+    x["region"] = region_json(l.region);
+    a.push_back(x);
+  }
+  return a;
+}
+
+std::vector<LabelledRegion> parse_labelled_regions(const json& j) {
+  std::vector<LabelledRegion> v;
+  for (const json& x : j)
+    v.push_back(
+        {x.at("label").get<std::uint16_t>(), x.value("pixels_before", std::int64_t{0}), parse_region(x.at("region"))});
+  return v;
+}
+
+/// The review queue's figures of frame k >= 2 (FrameReview and the core's regions).
+json review_json_of(const FrameRecord& f) {
+  const FrameReview& r = f.review;
+  const FrameCounters& c = f.counters;
+  json j;
+  j["automatic_object_pixels"] = c.object_pixels;
+  j["motion_flag"] = c.motion.moved ? json(c.motion.reason) : json();
+  j["object"] = region_json(r.object);
+  j["object_components"] = r.object_components;
+  j["object_parts"] = regions_json(r.object_parts);
+  j["object_border_pixels"] = r.object_border_pixels;
+  j["lost"] = labelled_regions_json(r.lost, true);
+  j["bumped"] = labelled_regions_json(r.bumped, false);
+  j["size_dropped"] = regions_json(c.size_dropped);
+  j["insignificant_dropped"] = regions_json(c.insignificant_dropped);
+  j["beyond_max_dist_pixels"] = c.beyond_max_dist_pixels;
+  j["beyond_max_dist"] = regions_json(c.beyond_max_dist);
+  j["unassigned_pixels"] = c.unassigned_pixels;
+  j["unassigned"] = regions_json(c.unassigned);
+  j["disturbed_background_pixels"] = c.disturbed_background_pixels;
+  j["disturbed_background"] = regions_json(c.disturbed_background);
+  return j;
+}
+
+void parse_review(const json& j, FrameRecord& f) {
+  FrameReview& r = f.review;
+  FrameCounters& c = f.counters;
+  c.object_pixels = j.at("automatic_object_pixels").get<std::int64_t>();
+  if (!j.at("motion_flag").is_null()) {
+    c.motion.moved = true;
+    c.motion.reason = j.at("motion_flag").get<std::string>();
+  }
+  r.object = parse_region(j.at("object"));
+  r.object_components = j.at("object_components").get<std::int32_t>();
+  r.object_parts = parse_regions(j.at("object_parts"));
+  r.object_border_pixels = j.at("object_border_pixels").get<std::int64_t>();
+  r.lost = parse_labelled_regions(j.at("lost"));
+  r.bumped = parse_labelled_regions(j.at("bumped"));
+  c.size_dropped = parse_regions(j.at("size_dropped"));
+  c.insignificant_dropped = parse_regions(j.at("insignificant_dropped"));
+  c.beyond_max_dist_pixels = j.at("beyond_max_dist_pixels").get<std::int64_t>();
+  c.beyond_max_dist = parse_regions(j.at("beyond_max_dist"));
+  c.unassigned_pixels = j.at("unassigned_pixels").get<std::int64_t>();
+  c.unassigned = parse_regions(j.at("unassigned"));
+  c.disturbed_background_pixels = j.at("disturbed_background_pixels").get<std::int64_t>();
+  c.disturbed_background = parse_regions(j.at("disturbed_background"));
+}
+
 json frame_json(const FrameRecord& f) {
   const FrameCounters& c = f.counters;
   json j;
@@ -91,6 +186,7 @@ json frame_json(const FrameRecord& f) {
   for (std::size_t l = 0; l < f.label_pixels.size(); ++l)
     if (f.label_pixels[l] > 0) per[std::to_string(l)] = f.label_pixels[l];
   j["pixels_per_label"] = per;
+  if (f.index >= 2) j["review"] = review_json_of(f);
   return j;
 }
 
@@ -133,6 +229,15 @@ json edits_json(const SequenceEdits& e) {
   return j;
 }
 
+/// The counts of an object by key, in key order.
+json sorted_counts(const json& counts) {
+  std::map<std::string, std::int64_t> sorted;
+  for (const auto& [k, v] : counts.items()) sorted[k] = v.get<std::int64_t>();
+  json out = json::object();
+  for (const auto& [k, v] : sorted) out[k] = v;
+  return out;
+}
+
 double quantile(std::vector<std::int64_t> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -154,6 +259,8 @@ std::string sequence_stats_json(const SequenceResult& r, const Config& config) {
   j["camera"] = camera_json(r.camera, r.camera_source);
   json objects = json::array();
   const FrameRecord* last = r.frames.empty() ? nullptr : &r.frames.back();
+  const std::vector<ObjectAccount> accounts = object_account(r);
+  std::size_t account = 0;
   std::int64_t changed = 0, disturbed = 0, cc_removed = 0, newly = 0;
   for (const FrameRecord& f : r.frames) {
     changed += f.counters.changes.changed;
@@ -165,6 +272,11 @@ std::string sequence_stats_json(const SequenceResult& r, const Config& config) {
     o["label"] = f.index;
     o["placed_in"] = f.stem;
     o["pixels_placed"] = placed_pixels(f);
+    const ObjectAccount& a = accounts[account++];
+    o["status"] = a.status;
+    o["cause"] = a.cause.empty() ? json() : json(a.cause);
+    o["reason"] = a.reason.empty() ? json() : json(a.reason);
+    o["region"] = a.region.pixels > 0 ? region_json(a.region) : json();
     o["pixels_last_frame"] = last && f.index < last->label_pixels.size() ? last->label_pixels[f.index] : 0;
     const auto cls = r.edits.classes.find(f.index);
     o["class"] = cls == r.edits.classes.end() ? json() : json(cls->second);
@@ -268,6 +380,7 @@ SequenceResult parse_sequence_stats(const std::string& text, const std::string& 
           o.restored_background = b.at("restored_background").get<std::int64_t>();
           c.bumps.push_back(o);
         }
+      if (f.contains("review")) parse_review(f.at("review"), rec);
       if (f.contains("filter_outliers")) rec.filter_outliers = f.at("filter_outliers").get<std::int64_t>();
       rec.edits_applied = f.at("edits_applied").get<std::int32_t>();
       rec.edits_stale = f.at("edits_stale").get<std::int32_t>();
@@ -329,6 +442,7 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   std::int64_t total_px = 0, labelled_px = 0, object_px = 0, disturbed = 0, cc_removed = 0, changed = 0;
   std::int64_t edit_files = 0, edits = 0, edits_applied = 0, edits_stale = 0, edit_pixels = 0;
   json stale_edits = json::array();
+  json account = json::object();  // objects by status (and cause)
   std::map<std::int64_t, std::int64_t> per_image;
   std::vector<std::int64_t> sizes;
   // One row per sequence found: complete ones with their figures, failed ones
@@ -359,6 +473,12 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
     ps["edits"] = s.edits.outcomes.size();
     ps["stale_edits"] = seq_stale;
     std::int64_t seq_objects = 0;
+    json seq_account = json::object();
+    for (const ObjectAccount& a : object_account(s)) {
+      const std::string key = a.cause.empty() ? a.status : a.status + "_" + a.cause;
+      seq_account[key] = seq_account.value(key, std::int64_t{0}) + 1;
+      account[key] = account.value(key, std::int64_t{0}) + 1;
+    }
     for (const FrameRecord& f : s.frames) {
       ++frames;
       disturbed += f.counters.changes.disturbed;
@@ -380,6 +500,7 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
       object_px += lab - (f.label_pixels.size() > 1 ? f.label_pixels[1] : 0);
     }
     ps["objects"] = seq_objects;
+    ps["objects_account"] = sorted_counts(seq_account);
     per_sequence_rows[s.id] = std::move(ps);
   }
   json per_sequence = json::array();
@@ -389,6 +510,8 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
   j["images_with_objects"] = images;
   j["objects_placed"] = objects_placed;
   j["objects_found"] = objects_found;
+  j["objects_account"] = sorted_counts(account);
+  j["frames_to_check"] = review_queue(r, options.config).entries.size();
   json hist = json::object();
   for (const auto& [n, c] : per_image) hist[std::to_string(n)] = c;
   j["objects_per_image"] = hist;

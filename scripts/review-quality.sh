@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# The review queue's measurement of docs/quality.md (issue 19): on synthetic
+# corpora with an exact reference, are the frames whose labels are worst near
+# the top of review.json? The score's weights are chosen on seed 1 (CHOOSE=1
+# prints the weights a coordinate search finds there; they are then written
+# into src/pipeline/review.cpp by hand) and reported on seed 2 and on seed 3
+# (the gaussian noise profile), which they were not chosen on.
+#   bash scripts/review-quality.sh [WORK_DIR]   (default /tmp/gtbuild-review; GTBUILD=, THREADS=, SEQUENCES=)
+# Corpora already generated in WORK_DIR are reused; builds are redone.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+W=${1:-/tmp/gtbuild-review}
+BIN=${GTBUILD:-build/gtbuild}
+T="--threads ${THREADS:-2}"
+S=${SEQUENCES:-40}
+mkdir -p "$W"
+
+synth() {  # NAME SYNTH-OPTIONS...
+  local name=$1
+  shift
+  [ -f "$W/$name/ref/corpus.json" ] || $BIN -q $T synth --out "$W/$name/data" --reference "$W/$name/ref" "$@"
+}
+build_eval() {  # CORPUS
+  local out="$W/$1/out"
+  rm -rf "$out"
+  # Motion.Action=warn: a sequence flagged as moved is still labelled, scored and queued (camera_motion).
+  $BIN -q $T build "$W/$1/data" --out "$out" --set Motion.Action=warn --set Output.Overlay=false \
+    --set Output.Coco=false --set Output.Report=false
+  $BIN -q $T eval --reference "$W/$1/ref" --labels "$out" --json "$out/eval.json" > /dev/null
+}
+
+synth choose1 --seed 1 --sequences "$S" --noise kinect
+synth report2 --seed 2 --sequences "$S" --noise kinect
+synth report3 --seed 3 --sequences "$S" --noise gaussian
+for c in choose1 report2 report3; do build_eval "$c"; done
+if [ "${CHOOSE:-0}" = 1 ]; then python3 scripts/review-quality.py choose "$W/choose1/out"; fi
+python3 scripts/review-quality.py report "$W/choose1/out" "$W/report2/out" "$W/report3/out"

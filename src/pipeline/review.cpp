@@ -1,0 +1,480 @@
+// The review queue (review.json, the report's "Frames to check") and the
+// per-object account: which frames a person should look at, why, and what
+// became of every placed object. Read from the frames' records only (a
+// skipped or merged sequence has them from its stats.json), so the queue is
+// the same whichever run built the sequence. docs/review.md writes it down.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "pipeline_internal.hpp"
+
+namespace gtbuild {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+// The score's weights, chosen on seed 1 of gtbuild synth (scripts/review-quality.sh
+// --choose) and reported on seed 2 (docs/quality.md, docs/review.md).
+const std::vector<std::pair<std::string, double>> kWeights = {
+    {"no_object", 1.0},
+    {"split", 0.5},
+    {"border", 0.5},
+    {"disturbance", 0.5},
+    {"bump", 0.5},
+    {"camera_motion", 1.0},
+    {"dropped_max_dist", 1.0},
+    {"dropped_size", 0.5},
+    {"dropped_significance", 0.5},
+    {"vote", 0.5},
+    {"lost_pixels", 1.0},
+    {"stale_edit", 1.0},
+    {"unassigned", 0.5},
+};
+
+double weight_of(const std::string& code) {
+  for (const auto& [c, w] : kWeights)
+    if (c == code) return w;
+  return 0.0;
+}
+
+std::string num(double v, int decimals) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  return b;
+}
+std::string pct(double share) { return num(100.0 * share, 1) + "%"; }
+std::string px(std::int64_t n) { return std::to_string(n) + " px"; }
+
+std::int64_t placed_pixels(const FrameRecord& f) {
+  return f.index >= 2 && f.index < f.label_pixels.size() ? f.label_pixels[f.index] : 0;
+}
+
+/// The regions together: the box around them, their pixels and surface, their pixel-weighted mean depth.
+PixelRegion union_of(const std::vector<PixelRegion>& regions, std::int64_t total_pixels) {
+  PixelRegion u;
+  if (regions.empty()) return u;
+  int x1 = -1, y1 = -1;
+  double depth = 0.0;
+  std::int64_t n = 0;
+  u.x = regions.front().x, u.y = regions.front().y;
+  for (const PixelRegion& r : regions) {
+    u.x = std::min(u.x, r.x), u.y = std::min(u.y, r.y);
+    x1 = std::max(x1, r.x + r.width - 1), y1 = std::max(y1, r.y + r.height - 1);
+    u.area_m2 += r.area_m2;
+    depth += r.depth_m * static_cast<double>(r.pixels);
+    n += r.pixels;
+  }
+  u.width = x1 - u.x + 1, u.height = y1 - u.y + 1;
+  u.pixels = std::max(total_pixels, n);
+  u.depth_m = n > 0 ? depth / static_cast<double>(n) : 0.0;
+  return u;
+}
+
+std::string where(const PixelRegion& r) {
+  return px(r.pixels) + ", " + num(r.area_m2 * 1e4, 1) + " cm\u00b2 at " + num(r.depth_m, 2) + " m";
+}
+
+ObjectAccount account_of(const SequenceResult& s, const FrameRecord& f) {
+  ObjectAccount a;
+  a.label = f.index;
+  a.frame = f.stem;
+  a.edits = f.edits_applied;
+  const FrameCounters& c = f.counters;
+  const std::int64_t final_px = placed_pixels(f);
+  const auto merged = s.edits.merged_into.find(f.index);
+  if (merged != s.edits.merged_into.end()) {
+    a.status = "merged";
+    a.merged_into = merged->second;
+    a.reason = "merged into object " + std::to_string(merged->second) + " by an edit";
+    return a;
+  }
+  if (final_px > 0) {
+    a.region = f.review.object;
+    if (f.edit_pixels_changed > 0) {
+      a.status = "corrected";
+      a.reason = c.object_pixels > 0
+                     ? "corrected by " + std::to_string(f.edits_applied) + " edit" + (f.edits_applied == 1 ? "" : "s") +
+                           " (" + std::to_string(f.edit_pixels_changed) + " px changed)"
+                     : "added by an edit (the automatic labels had no pixel of it)";
+    } else {
+      a.status = "found";
+    }
+    return a;
+  }
+  if (c.object_pixels > 0 && f.edit_pixels_changed > 0) {
+    a.status = "removed_by_edit";
+    a.reason = "found (" + px(c.object_pixels) + "), removed by an edit";
+    return a;
+  }
+  // Not found: the largest share of dropped pixels names the cause.
+  struct Cause {
+    const char* name;
+    std::int64_t pixels;
+    const std::vector<PixelRegion>* regions;
+    std::string text;
+  };
+  const Cause causes[] = {
+      {"max_dist", c.beyond_max_dist_pixels, &c.beyond_max_dist,
+       "beyond d_max (GT.MaxDist): pixels that got nearer lie farther than d_max"},
+      {"size", c.cc.removed_pixels, &c.size_dropped,
+       "by the size filter (GT.minConnectedComponentSize / GT.MinComponentArea): " +
+           std::to_string(c.cc.removed_components) + " component" + (c.cc.removed_components == 1 ? "" : "s") +
+           " too small"},
+      {"significance", c.insignificant.removed_pixels, &c.insignificant_dropped,
+       "by the significance filter (GT.MinSignificance): its depth change is within the noise"},
+  };
+  const Cause* best = nullptr;
+  for (const Cause& k : causes)
+    if (k.pixels > 0 && (!best || k.pixels > best->pixels)) best = &k;
+  if (best) {
+    a.status = "dropped";
+    a.cause = best->name;
+    a.region = union_of(*best->regions, best->pixels);
+    a.reason = "dropped " + best->text + " (" + where(a.region) + ")";
+    return a;
+  }
+  std::int64_t moved = 0;
+  for (const BumpedObject& b : c.bumps)
+    if (b.accepted) moved += b.moved_pixels;
+  if (moved > 0 || c.motion.moved) {
+    a.status = "dropped";
+    a.cause = "motion";
+    a.reason = moved > 0 ? "dropped by the motion policy: the changed pixels are earlier objects found at a new "
+                           "place (Bump.Recover, " +
+                               px(moved) + ")"
+                         : "dropped by the motion policy: " + c.motion.reason;
+    return a;
+  }
+  a.status = "not_found";
+  a.reason =
+      "not found: " + std::to_string(c.changes.changed) + " changed pixels, " + std::to_string(c.candidate_clusters) +
+      " clusters with changes, " + std::to_string(c.voting_clusters) + " voted (GT.PercThreshold)" +
+      (c.unassigned_pixels > 0 ? ", " + px(c.unassigned_pixels) + " changed in regions of object size left out" : "");
+  return a;
+}
+
+// ---------------------------------------------------------------- reasons
+
+struct Builder {
+  ReviewEntry& entry;
+  ReviewReason& add(const std::string& code, double severity, std::string text, std::string outline,
+                    std::vector<PixelRegion> regions) {
+    ReviewReason r;
+    r.code = code;
+    r.severity = std::clamp(severity, 0.0, 1.0);
+    r.weight = weight_of(code);
+    r.text = std::move(text);
+    r.outline = std::move(outline);
+    r.regions = std::move(regions);
+    entry.reasons.push_back(std::move(r));
+    return entry.reasons.back();
+  }
+};
+
+void figure(ReviewReason& r, const std::string& name, double v) { r.figures.push_back({name, v, false}); }
+void count(ReviewReason& r, const std::string& name, std::int64_t v) {
+  r.figures.push_back({name, static_cast<double>(v), true});
+}
+
+void frame_reasons(const SequenceResult& s, const FrameRecord& f, const ObjectAccount& account, const Config& config,
+                   ReviewEntry& e) {
+  Builder b{e};
+  const FrameCounters& c = f.counters;
+  const FrameReview& v = f.review;
+  const std::int64_t object = v.object.pixels;
+  const std::int64_t min_size = config.label.min_component_size;
+  if (account.status == "dropped" || account.status == "not_found") {
+    auto& r = b.add("no_object", 1.0, "no new object found: " + account.reason, "the dropped or left-out pixels",
+                    account.status == "dropped" ? std::vector<PixelRegion>{account.region}
+                    : !c.unassigned.empty()     ? c.unassigned
+                                                : std::vector<PixelRegion>{});
+    count(r, "changed_pixels", c.changes.changed);
+    count(r, "candidate_clusters", c.candidate_clusters);
+    count(r, "voting_clusters", c.voting_clusters);
+  }
+  if (v.object_components >= 2 && object > 0) {
+    const std::int64_t largest = v.object_parts.empty() ? object : v.object_parts.front().pixels;
+    const double outside = 1.0 - static_cast<double>(largest) / static_cast<double>(object);
+    auto& r = b.add("split", 2.0 * outside,
+                    "the new object is split into " + std::to_string(v.object_components) + " components; " +
+                        pct(outside) + " of its " + px(object) + " lie outside the largest",
+                    "its components", v.object_parts);
+    count(r, "components", v.object_components);
+    count(r, "object_pixels", object);
+    figure(r, "outside_largest_share", outside);
+  }
+  if (v.object_border_pixels > 0 && object > 0) {
+    const double sev = static_cast<double>(v.object_border_pixels) / std::sqrt(static_cast<double>(object));
+    auto& r = b.add("border", sev,
+                    "the new object touches the image border with " + px(v.object_border_pixels) +
+                        " (it may continue outside the image)",
+                    "the new object", {v.object});
+    count(r, "border_pixels", v.object_border_pixels);
+    count(r, "object_pixels", object);
+  }
+  const double dlimit = config.motion.max_disturbed_share;
+  if (c.disturbed_background_pixels > 0) {
+    const double sev = dlimit > 0.0 ? c.motion.disturbed_share / dlimit : 1.0;
+    auto& r = b.add("disturbance", sev,
+                    px(c.disturbed_background_pixels) + " of background moved away from the camera (" +
+                        pct(c.motion.disturbed_share) + " of the comparable pixels, limit " + pct(dlimit) +
+                        ", Motion.MaxDisturbedShare)",
+                    "the disturbed background", c.disturbed_background);
+    count(r, "disturbed_background_pixels", c.disturbed_background_pixels);
+    figure(r, "disturbed_share", c.motion.disturbed_share);
+  }
+  {
+    std::int64_t accepted = 0, rejected = 0;
+    std::string labels;
+    for (const BumpedObject& o : c.bumps) {
+      (o.accepted ? accepted : rejected) += 1;
+      if (o.accepted)
+        labels += (labels.empty() ? "" : ", ") + std::to_string(o.label) + " (moved " + num(o.shift_m * 100.0, 1) +
+                  " cm, " + num(o.rotation_deg, 1) + "\u00b0)";
+    }
+    if (accepted + rejected > 0) {
+      std::vector<PixelRegion> where;
+      for (const LabelledRegion& l : v.bumped) where.push_back(l.region);
+      auto& r = b.add("bump", accepted > 0 ? 1.0 : 0.5,
+                      accepted > 0 ? "earlier object" + std::string(accepted == 1 ? " " : "s ") + labels +
+                                         " found at a new place (Bump.Recover)"
+                                   : std::to_string(rejected) + " disturbed earlier object" +
+                                         (rejected == 1 ? "" : "s") + " examined for a bump, not recovered",
+                      "the objects found at a new place", where);
+      count(r, "accepted", accepted);
+      count(r, "rejected", rejected);
+    }
+  }
+  if (c.motion.moved) {
+    std::vector<PixelRegion> where = c.disturbed_background;
+    where.insert(where.end(), c.unassigned.begin(), c.unassigned.end());
+    auto& r = b.add("camera_motion", 1.0, c.motion.reason + " (Motion.Action warn: labelled anyway)",
+                    "the disturbed and the left-out changed pixels", where);
+    figure(r, "disturbed_share", c.motion.disturbed_share);
+    figure(r, "unexplained_share", c.motion.unexplained_share);
+  }
+  if (c.beyond_max_dist_pixels > 0) {
+    const double sev =
+        static_cast<double>(c.beyond_max_dist_pixels) / static_cast<double>(c.beyond_max_dist_pixels + object);
+    auto& r = b.add("dropped_max_dist", sev,
+                    px(c.beyond_max_dist_pixels) + " got nearer beyond d_max (GT.MaxDist " +
+                        num(config.label.max_dist, 2) + " m): an object or a part of one there is not labelled",
+                    "the pixels beyond d_max", c.beyond_max_dist);
+    count(r, "pixels", c.beyond_max_dist_pixels);
+    figure(r, "max_dist_m", config.label.max_dist);
+  }
+  if (c.cc.removed_pixels > 0) {
+    const double sev = static_cast<double>(c.cc.removed_pixels) / static_cast<double>(c.cc.removed_pixels + object);
+    auto& r =
+        b.add("dropped_size", sev,
+              px(c.cc.removed_pixels) + " in " + std::to_string(c.cc.removed_components) +
+                  " components dropped by the size filter (GT.minConnectedComponentSize " + std::to_string(min_size) +
+                  " px, GT.MinComponentArea " + num(config.label.min_component_area, 1) + " cm\u00b2)",
+              "the dropped components", c.size_dropped);
+    count(r, "pixels", c.cc.removed_pixels);
+    count(r, "components", c.cc.removed_components);
+  }
+  if (c.insignificant.removed_pixels > 0) {
+    const double sev = static_cast<double>(c.insignificant.removed_pixels) /
+                       static_cast<double>(c.insignificant.removed_pixels + object);
+    auto& r = b.add("dropped_significance", sev,
+                    px(c.insignificant.removed_pixels) + " in " + std::to_string(c.insignificant.removed_components) +
+                        " components dropped as within the noise (GT.MinSignificance)",
+                    "the dropped components", c.insignificant_dropped);
+    count(r, "pixels", c.insignificant.removed_pixels);
+    count(r, "components", c.insignificant.removed_components);
+  }
+  if (c.voted_pixels > 0 && c.object_pixels > 0) {
+    const double taken = static_cast<double>(c.voted_unchanged) / static_cast<double>(c.voted_pixels);
+    const double ratio = static_cast<double>(c.object_pixels) / static_cast<double>(c.voted_pixels);
+    const double sev = std::max(taken, std::min(1.0, std::abs(std::log(ratio))));
+    if (sev >= 0.2) {
+      auto& r = b.add("vote", sev,
+                      "the new object (" + px(c.object_pixels) + ") differs from the clusters that voted for it (" +
+                          px(c.voted_pixels) + ", " + pct(taken) + " of them unchanged): a vote that nearly failed",
+                      "the new object", {v.object});
+      count(r, "object_pixels", c.object_pixels);
+      count(r, "voted_pixels", c.voted_pixels);
+      count(r, "voted_unchanged_pixels", c.voted_unchanged);
+      count(r, "rejected_changed_pixels", c.rejected_changed);
+    }
+  }
+  {
+    double worst = 0.0;
+    const LabelledRegion* at = nullptr;
+    std::vector<PixelRegion> where;
+    for (const LabelledRegion& l : v.lost) {
+      if (l.region.pixels < min_size || l.before <= 0) continue;
+      const double share = static_cast<double>(l.region.pixels) / static_cast<double>(l.before);
+      if (share < 0.05) continue;
+      where.push_back(l.region);
+      if (share > worst) worst = share, at = &l;
+    }
+    if (at) {
+      auto& r =
+          b.add("lost_pixels", worst,
+                "object " + std::to_string(at->label) + " lost " + pct(worst) + " of its " + px(at->before) + " (" +
+                    px(at->region.pixels) + " not given to the new object)" +
+                    (where.size() > 1 ? "; " + std::to_string(where.size() - 1) + " more objects lost pixels" : ""),
+                "the lost pixels", where);
+      count(r, "label", at->label);
+      count(r, "pixels_before", at->before);
+      count(r, "pixels_lost", at->region.pixels);
+      figure(r, "lost_share", worst);
+    }
+  }
+  if (f.edits_stale > 0) {
+    std::string list;
+    for (const EditOutcome& o : s.edits.outcomes)
+      if (o.stale && o.frame == f.stem)
+        list += (list.empty() ? "" : "; ") + ("edits[" + std::to_string(o.index) + "] " + o.op + ": " + o.stale_reason);
+    auto& r = b.add("stale_edit", 1.0,
+                    std::to_string(f.edits_stale) + " stale edit" + (f.edits_stale == 1 ? "" : "s") + " in " +
+                        s.edits.file + ": " + list,
+                    "", {});
+    count(r, "stale_edits", f.edits_stale);
+  }
+  if (c.unassigned_pixels > 0) {
+    const double sev = static_cast<double>(c.unassigned_pixels) / static_cast<double>(c.unassigned_pixels + object);
+    auto& r = b.add("unassigned", sev,
+                    px(c.unassigned_pixels) +
+                        " got nearer beyond the noise in regions of object size outside the new "
+                        "object (" +
+                        pct(c.motion.unexplained_share) + " of the comparable pixels)",
+                    "the changed pixels left unassigned", c.unassigned);
+    count(r, "pixels", c.unassigned_pixels);
+    figure(r, "unexplained_share", c.motion.unexplained_share);
+  }
+}
+
+json region_json(const PixelRegion& r) {
+  return json{
+      {"bbox", {r.x, r.y, r.width, r.height}}, {"pixels", r.pixels}, {"area_m2", r.area_m2}, {"depth_m", r.depth_m}};
+}
+
+}  // namespace
+
+const std::vector<std::pair<std::string, double>>& review_weights() { return kWeights; }
+
+std::vector<ObjectAccount> object_account(const SequenceResult& s) {
+  std::vector<ObjectAccount> out;
+  for (const FrameRecord& f : s.frames)
+    if (f.index >= 2) out.push_back(account_of(s, f));
+  return out;
+}
+
+ReviewQueue review_queue(const BuildResult& r, const Config& config) {
+  ReviewQueue q;
+  std::map<std::string, ReviewQueue::Sequence> seqs;
+  for (const SequenceFailure& f : r.failures) seqs[f.id] = ReviewQueue::Sequence{f.id, 0, 0, 0, 0, f.message};
+  for (const SequenceResult& s : r.sequences) {
+    if (!s.ok) continue;
+    ReviewQueue::Sequence& row = seqs[s.id];
+    row = ReviewQueue::Sequence{s.id, static_cast<std::int64_t>(s.frames.size()), 0, 0, 0, ""};
+    q.frames += row.frames;
+    const std::vector<ObjectAccount> accounts = object_account(s);
+    std::size_t a = 0;
+    for (const FrameRecord& f : s.frames) {
+      if (f.index < 2 && f.edits_stale == 0) continue;
+      ReviewEntry e;
+      e.sequence = s.id;
+      e.stem = f.stem;
+      e.index = f.index;
+      e.width = s.width;
+      e.height = s.height;
+      if (f.index >= 2) {
+        const ObjectAccount& acc = accounts[a++];
+        ++row.placed;
+        row.found += acc.status == "found" || acc.status == "corrected";
+        frame_reasons(s, f, acc, config, e);
+      } else {
+        ObjectAccount none;
+        none.status = "found";
+        frame_reasons(s, f, none, config, e);
+      }
+      if (e.reasons.empty()) continue;
+      for (const ReviewReason& x : e.reasons) e.score += x.weight * x.severity;
+      ++row.to_check;
+      q.entries.push_back(std::move(e));
+    }
+    for (const EditOutcome& o : s.edits.outcomes)
+      if (o.stale && o.frame.empty()) q.sequence_edits.push_back({s.id, s.edits.file, o.op, o.stale_reason, o.index});
+  }
+  for (auto& [id, row] : seqs) q.sequences.push_back(std::move(row));
+  std::stable_sort(q.entries.begin(), q.entries.end(), [](const ReviewEntry& x, const ReviewEntry& y) {
+    if (x.score != y.score) return x.score > y.score;
+    if (x.sequence != y.sequence) return x.sequence < y.sequence;
+    return x.index < y.index;
+  });
+  return q;
+}
+
+std::string review_json(const ReviewQueue& q, bool overlays) {
+  json j;
+  j["frames"] = q.frames;
+  j["frames_to_check"] = q.entries.size();
+  json weights = json::object();
+  for (const auto& [code, w] : kWeights) weights[code] = w;
+  j["score"] = json{{"rule", "sum over the frame's reasons of weight x severity (severity in [0, 1]; docs/review.md)"},
+                    {"weights", weights}};
+  json entries = json::array();
+  std::size_t rank = 0;
+  for (const ReviewEntry& e : q.entries) {
+    json x;
+    x["rank"] = ++rank;
+    x["sequence"] = e.sequence;
+    x["frame"] = e.stem;
+    x["index"] = e.index;
+    x["score"] = e.score;
+    x["overlay"] = overlays ? json(e.sequence + "/overlay/" + e.stem + ".png") : json();
+    x["labels"] = e.sequence + "/labels/" + e.stem + ".png";
+    json reasons = json::array();
+    for (const ReviewReason& r : e.reasons) {
+      json y{{"reason", r.code}, {"severity", r.severity}, {"weight", r.weight}, {"text", r.text}};
+      json figs = json::object();
+      for (const ReviewFigure& f : r.figures)
+        if (f.integer)
+          figs[f.name] = static_cast<std::int64_t>(f.value);
+        else
+          figs[f.name] = f.value;
+      y["figures"] = figs;
+      y["outline"] = r.outline;
+      json regions = json::array();
+      for (const PixelRegion& g : r.regions) regions.push_back(region_json(g));
+      y["regions"] = regions;
+      reasons.push_back(y);
+    }
+    x["reasons"] = reasons;
+    entries.push_back(x);
+  }
+  j["queue"] = entries;
+  json seqs = json::array();
+  for (const ReviewQueue::Sequence& s : q.sequences) {
+    json x{{"sequence", s.id}};
+    if (!s.failure.empty()) {
+      x["status"] = "failed";
+      x["reason"] = s.failure;
+    } else {
+      x["status"] = "complete";
+      x["frames"] = s.frames;
+      x["frames_to_check"] = s.to_check;
+      x["objects_placed"] = s.placed;
+      x["objects_found"] = s.found;
+      if (s.to_check == 0) x["note"] = "nothing to check";
+    }
+    seqs.push_back(x);
+  }
+  j["sequences"] = seqs;
+  json stale = json::array();
+  for (const auto& e : q.sequence_edits)
+    stale.push_back(
+        json{{"sequence", e.sequence}, {"file", e.file}, {"index", e.index}, {"op", e.op}, {"reason", e.reason}});
+  j["sequence_edits_stale"] = stale;
+  return j.dump(1, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+}  // namespace gtbuild
