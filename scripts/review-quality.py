@@ -8,8 +8,9 @@ object IoU < 0.8 ("bad"), the share among the first N entries, N = 10% of the
 corpus's frames.
 
   python3 scripts/review-quality.py report OUT [OUT...]   the program's own ranking, one table row per OUT
-  python3 scripts/review-quality.py choose OUT            choose the weights on OUT (seed 1 only): a coordinate
-                                                          search over the reasons' weights, by the recall at N
+  python3 scripts/review-quality.py choose OUT [OUT...]   choose the weights on OUT (seed 1 only): a coordinate
+                                                          search over the reasons' weights, by the bad frames
+                                                          among the first N of each OUT
 
 OUT is a build output with review.json and eval.json (scripts/review-quality.sh).
 """
@@ -74,24 +75,30 @@ def report(outs):
         print("  reasons of the bad frames:", dict(sorted(c.items())))
 
 
-def choose(out):
-    review, iou = load(out)
-    frames = review["frames"]
-    n = max(1, round(SHARE * frames))
-    entries = [((e["sequence"], e["frame"]), {r["reason"]: r["severity"] for r in e["reasons"]}) for e in review["queue"]]
-    bad = [k for k, v in iou.items() if v < BAD]
-    codes = list(review["score"]["weights"].keys())
-    w = dict(review["score"]["weights"])
+def choose(outs):
+    data = []
+    for out in outs:
+        review, iou = load(out)
+        n = max(1, round(SHARE * review["frames"]))
+        entries = [((e["sequence"], e["frame"]), {r["reason"]: r["severity"] for r in e["reasons"]})
+                   for e in review["queue"]]
+        bad = [k for k, v in iou.items() if v < BAD]
+        data.append((entries, iou, bad, n))
+        codes = list(review["score"]["weights"].keys())
+        w = dict(review["score"]["weights"])
 
     def score(weights):
-        ranked = sorted(entries, key=lambda e: (-sum(weights[c] * s for c, s in e[1].items()), e[0]))
-        order = [k for k, _ in ranked]
-        # The recall at N, then the mean IoU of the first N (lower is better) to break ties.
-        top = order[:n]
-        m = sum(iou.get(k, 1.0) for k in top) / max(1, len(top))
-        return recall(order, bad, n), -m
+        hits, worst = 0, 0.0
+        for entries, iou, bad, n in data:
+            ranked = sorted(entries, key=lambda e: (-sum(weights[c] * s for c, s in e[1].items()), e[0]))
+            top = [k for k, _ in ranked[:n]]
+            hits += sum(1 for b in bad if b in set(top))
+            worst += sum(iou.get(k, 1.0) for k in top) / max(1, len(top))
+        # The bad frames in the first N, then the mean IoU of the first N (lower is better) to break ties.
+        return hits, -worst
 
     best = score(w)
+    print(f"start: {best[0]} of {sum(len(d[2]) for d in data)} bad frames in the first N")
     grid = [0.0, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0]
     for _ in range(3):
         for c in codes:
@@ -101,7 +108,7 @@ def choose(out):
                 s = score(t)
                 if s > best:
                     best, w = s, t
-    print(f"{out}: {len(bad)} bad frames, N = {n}; recall at N {best[0]:.3f}, mean IoU of the first N {-best[1]:.3f}")
+    print(f"chosen: {best[0]} of {sum(len(d[2]) for d in data)} bad frames in the first N")
     print("weights:", json.dumps(w))
 
 
@@ -111,4 +118,4 @@ if __name__ == "__main__":
     if sys.argv[1] == "report":
         report(sys.argv[2:])
     else:
-        choose(sys.argv[2])
+        choose(sys.argv[2:])

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The review queue's measurement of docs/quality.md (issue 19): on synthetic
 # corpora with an exact reference, are the frames whose labels are worst near
-# the top of review.json? The score's weights are chosen on seed 1 (CHOOSE=1
-# prints the weights a coordinate search finds there; they are then written
-# into src/pipeline/review.cpp by hand) and reported on seed 2 and on seed 3
-# (the gaussian noise profile), which they were not chosen on.
+# the top of review.json? The score's weights are chosen on seed 1 (both noise
+# profiles; CHOOSE=1 prints the weights a coordinate search finds there, which
+# are then written into src/pipeline/review.cpp by hand) and reported on seed 2
+# (kinect noise) and seed 3 (gaussian noise), which they were not chosen on.
 #   bash scripts/review-quality.sh [WORK_DIR]   (default /tmp/gtbuild-review; GTBUILD=, THREADS=, SEQUENCES=)
 # Corpora already generated in WORK_DIR are reused; builds are redone.
 set -euo pipefail
@@ -30,8 +30,9 @@ build_eval() {  # CORPUS
 }
 
 synth choose1 --seed 1 --sequences "$S" --noise kinect
+synth choose1g --seed 1 --sequences "$S" --noise gaussian
 synth report2 --seed 2 --sequences "$S" --noise kinect
 synth report3 --seed 3 --sequences "$S" --noise gaussian
-for c in choose1 report2 report3; do build_eval "$c"; done
-if [ "${CHOOSE:-0}" = 1 ]; then python3 scripts/review-quality.py choose "$W/choose1/out"; fi
-python3 scripts/review-quality.py report "$W/choose1/out" "$W/report2/out" "$W/report3/out"
+for c in choose1 choose1g report2 report3; do build_eval "$c"; done
+if [ "${CHOOSE:-0}" = 1 ]; then python3 scripts/review-quality.py choose "$W/choose1/out" "$W/choose1g/out"; fi
+python3 scripts/review-quality.py report "$W"/{choose1,choose1g,report2,report3}/out

@@ -33,7 +33,12 @@ const std::vector<std::pair<std::string, double>> kWeights = {
     {"lost_pixels", 1.0},
     {"stale_edit", 1.0},
     {"unassigned", 0.5},
+    {"missing_earlier", 1.0},
+    {"earlier_doubtful", 1.0},
 };
+
+/// A reason of lower severity is not listed (a few noisy pixels dropped, a split off speck).
+constexpr double kMinSeverity = 0.1;
 
 double weight_of(const std::string& code) {
   for (const auto& [c, w] : kWeights)
@@ -72,6 +77,15 @@ PixelRegion union_of(const std::vector<PixelRegion>& regions, std::int64_t total
   u.pixels = std::max(total_pixels, n);
   u.depth_m = n > 0 ? depth / static_cast<double>(n) : 0.0;
   return u;
+}
+
+/// How near d_max what got nearer beyond it lies: 1 at d_max, 0 from 10% of d_max
+/// beyond it on. An object well beyond d_max is what the configuration leaves
+/// out; one just beyond may be within d_max in truth (the noise put it beyond).
+double closeness_to_max_dist(const FrameCounters& c, double max_dist) {
+  if (c.beyond_max_dist.empty() || !(max_dist > 0.0)) return 0.0;
+  const double depth = union_of(c.beyond_max_dist, c.beyond_max_dist_pixels).depth_m;
+  return std::clamp(1.0 - (depth - max_dist) / (0.1 * max_dist), 0.0, 1.0);
 }
 
 std::string where(const PixelRegion& r) {
@@ -161,8 +175,10 @@ ObjectAccount account_of(const SequenceResult& s, const FrameRecord& f) {
 
 struct Builder {
   ReviewEntry& entry;
+  ReviewReason ignored;  ///< a reason below kMinSeverity: filled, not listed
   ReviewReason& add(const std::string& code, double severity, std::string text, std::string outline,
                     std::vector<PixelRegion> regions) {
+    if (std::clamp(severity, 0.0, 1.0) < kMinSeverity) return ignored = ReviewReason{};
     ReviewReason r;
     r.code = code;
     r.severity = std::clamp(severity, 0.0, 1.0);
@@ -180,21 +196,63 @@ void count(ReviewReason& r, const std::string& name, std::int64_t v) {
   r.figures.push_back({name, static_cast<double>(v), true});
 }
 
-void frame_reasons(const SequenceResult& s, const FrameRecord& f, const ObjectAccount& account, const Config& config,
-                   ReviewEntry& e) {
-  Builder b{e};
+/// Whether an object that was not found counts as missing: anything but an
+/// object dropped well beyond d_max (closeness < 0.5).
+bool missing(const ObjectAccount& a, const FrameRecord& f, const Config& config) {
+  if (a.status == "not_found") return true;
+  if (a.status != "dropped") return false;
+  return a.cause != "max_dist" || closeness_to_max_dist(f.counters, config.label.max_dist) >= 0.5;
+}
+
+/// The reasons that are doubts about the outline of the object placed in the
+/// frame (which later frames keep).
+bool object_doubt(const std::string& code) {
+  return code == "split" || code == "border" || code == "vote" || code == "unassigned" || code == "dropped_size" ||
+         code == "dropped_significance" || code == "lost_pixels";
+}
+
+void frame_reasons(const SequenceResult& s, const FrameRecord& f, const std::vector<ObjectAccount>& accounts,
+                   std::size_t at, const Config& config, ReviewEntry& e) {
+  Builder b{e, {}};
+  const ObjectAccount none{};
+  const ObjectAccount& account = f.index >= 2 ? accounts[at] : none;
   const FrameCounters& c = f.counters;
   const FrameReview& v = f.review;
   const std::int64_t object = v.object.pixels;
   const std::int64_t min_size = config.label.min_component_size;
+  const double near_dmax = closeness_to_max_dist(c, config.label.max_dist);
   if (account.status == "dropped" || account.status == "not_found") {
-    auto& r = b.add("no_object", 1.0, "no new object found: " + account.reason, "the dropped or left-out pixels",
+    const double sev = account.cause == "max_dist" ? 0.1 + 0.9 * near_dmax : 1.0;
+    auto& r = b.add("no_object", sev, "no new object found: " + account.reason, "the dropped or left-out pixels",
                     account.status == "dropped" ? std::vector<PixelRegion>{account.region}
                     : !c.unassigned.empty()     ? c.unassigned
                                                 : std::vector<PixelRegion>{});
     count(r, "changed_pixels", c.changes.changed);
     count(r, "candidate_clusters", c.candidate_clusters);
     count(r, "voting_clusters", c.voting_clusters);
+  }
+  if (f.index >= 3) {
+    // The objects placed before frame k that were not found: their pixels are unlabelled here too.
+    std::int64_t missed = 0;
+    std::string labels;
+    std::vector<PixelRegion> where;
+    for (std::size_t i = 0; i < at; ++i) {
+      const FrameRecord& g = s.frames[i + 1];  // accounts[i] is of frames[i + 1] (frames[0] is k = 1)
+      if (!missing(accounts[i], g, config)) continue;
+      ++missed;
+      labels += (labels.empty() ? "" : ", ") + std::to_string(accounts[i].label);
+      if (accounts[i].region.pixels > 0) where.push_back(accounts[i].region);
+    }
+    if (missed > 0) {
+      const std::int64_t earlier = f.index - 2;
+      auto& r =
+          b.add("missing_earlier", static_cast<double>(missed) / static_cast<double>(earlier),
+                std::to_string(missed) + " of the " + std::to_string(earlier) +
+                    " objects placed before this frame were not found (" + labels + "): they are unlabelled here too",
+                "where they were dropped", where);
+      count(r, "missing", missed);
+      count(r, "placed_before", earlier);
+    }
   }
   if (v.object_components >= 2 && object > 0) {
     const std::int64_t largest = v.object_parts.empty() ? object : v.object_parts.front().pixels;
@@ -258,14 +316,15 @@ void frame_reasons(const SequenceResult& s, const FrameRecord& f, const ObjectAc
     figure(r, "unexplained_share", c.motion.unexplained_share);
   }
   if (c.beyond_max_dist_pixels > 0) {
-    const double sev =
-        static_cast<double>(c.beyond_max_dist_pixels) / static_cast<double>(c.beyond_max_dist_pixels + object);
+    const double sev = static_cast<double>(c.beyond_max_dist_pixels) /
+                       static_cast<double>(c.beyond_max_dist_pixels + object) * (0.1 + 0.9 * near_dmax);
     auto& r = b.add("dropped_max_dist", sev,
                     px(c.beyond_max_dist_pixels) + " got nearer beyond d_max (GT.MaxDist " +
                         num(config.label.max_dist, 2) + " m): an object or a part of one there is not labelled",
                     "the pixels beyond d_max", c.beyond_max_dist);
     count(r, "pixels", c.beyond_max_dist_pixels);
     figure(r, "max_dist_m", config.label.max_dist);
+    figure(r, "closeness_to_max_dist", near_dmax);
   }
   if (c.cc.removed_pixels > 0) {
     const double sev = static_cast<double>(c.cc.removed_pixels) / static_cast<double>(c.cc.removed_pixels + object);
@@ -305,25 +364,25 @@ void frame_reasons(const SequenceResult& s, const FrameRecord& f, const ObjectAc
   }
   {
     double worst = 0.0;
-    const LabelledRegion* at = nullptr;
+    const LabelledRegion* worst_at = nullptr;
     std::vector<PixelRegion> where;
     for (const LabelledRegion& l : v.lost) {
       if (l.region.pixels < min_size || l.before <= 0) continue;
       const double share = static_cast<double>(l.region.pixels) / static_cast<double>(l.before);
       if (share < 0.05) continue;
       where.push_back(l.region);
-      if (share > worst) worst = share, at = &l;
+      if (share > worst) worst = share, worst_at = &l;
     }
-    if (at) {
+    if (worst_at) {
       auto& r =
           b.add("lost_pixels", worst,
-                "object " + std::to_string(at->label) + " lost " + pct(worst) + " of its " + px(at->before) + " (" +
-                    px(at->region.pixels) + " not given to the new object)" +
+                "object " + std::to_string(worst_at->label) + " lost " + pct(worst) + " of its " +
+                    px(worst_at->before) + " (" + px(worst_at->region.pixels) + " not given to the new object)" +
                     (where.size() > 1 ? "; " + std::to_string(where.size() - 1) + " more objects lost pixels" : ""),
                 "the lost pixels", where);
-      count(r, "label", at->label);
-      count(r, "pixels_before", at->before);
-      count(r, "pixels_lost", at->region.pixels);
+      count(r, "label", worst_at->label);
+      count(r, "pixels_before", worst_at->before);
+      count(r, "pixels_lost", worst_at->region.pixels);
       figure(r, "lost_share", worst);
     }
   }
@@ -377,24 +436,55 @@ ReviewQueue review_queue(const BuildResult& r, const Config& config) {
     row = ReviewQueue::Sequence{s.id, static_cast<std::int64_t>(s.frames.size()), 0, 0, 0, ""};
     q.frames += row.frames;
     const std::vector<ObjectAccount> accounts = object_account(s);
+    std::vector<ReviewEntry> frames(s.frames.size());
+    std::vector<double> doubt(s.frames.size() + 2, 0.0);  // by label: the doubt about object k's own outline
     std::size_t a = 0;
-    for (const FrameRecord& f : s.frames) {
-      if (f.index < 2 && f.edits_stale == 0) continue;
-      ReviewEntry e;
+    for (std::size_t i = 0; i < s.frames.size(); ++i) {
+      const FrameRecord& f = s.frames[i];
+      ReviewEntry& e = frames[i];
       e.sequence = s.id;
       e.stem = f.stem;
       e.index = f.index;
       e.width = s.width;
       e.height = s.height;
       if (f.index >= 2) {
-        const ObjectAccount& acc = accounts[a++];
+        const ObjectAccount& acc = accounts[a];
         ++row.placed;
         row.found += acc.status == "found" || acc.status == "corrected";
-        frame_reasons(s, f, acc, config, e);
+        frame_reasons(s, f, accounts, a++, config, e);
       } else {
-        ObjectAccount none;
-        none.status = "found";
-        frame_reasons(s, f, none, config, e);
+        frame_reasons(s, f, accounts, 0, config, e);
+      }
+      if (f.index < doubt.size())
+        for (const ReviewReason& x : e.reasons)
+          if (object_doubt(x.code)) doubt[f.index] = std::max(doubt[f.index], x.severity);
+    }
+    // Objects placed earlier stay labelled as they were placed: a frame where
+    // they are visible inherits the doubts about their outlines.
+    for (std::size_t i = 0; i < s.frames.size(); ++i) {
+      const FrameRecord& f = s.frames[i];
+      ReviewEntry& e = frames[i];
+      if (f.index >= 3) {
+        double sum = 0.0;
+        std::int64_t visible = 0;
+        std::string labels;
+        for (std::size_t l = 2; l < f.label_pixels.size(); ++l) {
+          if (f.label_pixels[l] <= 0) continue;
+          ++visible;
+          if (l == f.index || l >= doubt.size() || doubt[l] < kMinSeverity) continue;
+          sum += doubt[l];
+          labels += (labels.empty() ? "" : ", ") + std::to_string(l) + " (" + num(doubt[l], 2) + ")";
+        }
+        if (sum > 0.0 && visible > 0) {
+          Builder b{e, {}};
+          auto& why = b.add("earlier_doubtful", sum / static_cast<double>(visible),
+                            "objects placed earlier with doubts about their outline in their own frame are visible "
+                            "here: " +
+                                labels + " of the " + std::to_string(visible) + " objects visible",
+                            "", {});
+          count(why, "visible_objects", visible);
+          figure(why, "doubt_sum", sum);
+        }
       }
       if (e.reasons.empty()) continue;
       for (const ReviewReason& x : e.reasons) e.score += x.weight * x.severity;

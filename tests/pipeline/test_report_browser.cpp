@@ -66,6 +66,29 @@ window.addEventListener('load', function () {
   try { run = document.getElementById('run').contentDocument; } catch (e) {}
   d.setAttribute('data-run-plots', run ? run.querySelectorAll('svg.plot').length : -1);
   d.setAttribute('data-run-facts', run && run.getElementById('run-facts') ? 'yes' : 'no');
+  // The review queue: each entry's overlay decoded, the SVG of outlines laid exactly over it, every outline inside it.
+  var entries = document.querySelectorAll('#review li.review-entry'), overlaid = 0, rects = 0, inside = 0;
+  entries.forEach(function (li) {
+    var a = li.querySelector('a.outlined');
+    if (!a) return;
+    var img = a.querySelector('img'), svg = a.querySelector('svg');
+    var bi = img.getBoundingClientRect(), bs = svg.getBoundingClientRect();
+    if (img.complete && img.naturalWidth > 0 && bi.width > 100 && Math.abs(bi.width - bs.width) < 1 &&
+        Math.abs(bi.height - bs.height) < 1 && Math.abs(bi.left - bs.left) < 1 && Math.abs(bi.top - bs.top) < 1)
+      ++overlaid;
+    svg.querySelectorAll('rect').forEach(function (r) {
+      var b = r.getBoundingClientRect();
+      ++rects;
+      if (b.width > 0 && b.height > 0 && b.left >= bs.left - 1 && b.right <= bs.right + 1 && b.top >= bs.top - 1 &&
+          b.bottom <= bs.bottom + 1)
+        ++inside;
+    });
+  });
+  d.setAttribute('data-review', entries.length);
+  d.setAttribute('data-review-overlaid', overlaid);
+  d.setAttribute('data-review-rects', rects);
+  d.setAttribute('data-review-rects-inside', inside);
+  d.setAttribute('data-nav-first', document.querySelector('nav a').getAttribute('href'));
   d.setAttribute('data-frames', document.querySelector('[data-stat=frames]').textContent);
   d.setAttribute('data-objects', document.querySelector('[data-stat=objects_found]').textContent);
   d.setAttribute('data-failed', document.querySelector('[data-stat=sequences_failed]').textContent);
@@ -88,6 +111,14 @@ TEST(ReportBrowser, HeadlessChromiumShowsStatisticsPlotsAndGallery) {
   test::write_fixture_sequence(t / "data/lab/a");
   test::write_fixture_sequence(t / "data/lab/b b");
   test::write_fixture_sequence(t / "data/broken");
+  // An object at the image border: a frame to check.
+  {
+    std::vector<DepthImage> f = test::fixture_frames();
+    f.resize(2);
+    f[1] = f[0];
+    test::paint(f[1], 0, 30, 20, 50, 1.2f);
+    test::write_sequence(t / "data/lab/edge", f);
+  }
   test::write_depth(t / "data/broken/depth/0001.png", test::flat(test::kOutW, test::kOutH + 2, 1.5f));
   BuildOptions o;
   o.dataset = t / "data";
@@ -116,10 +147,16 @@ TEST(ReportBrowser, HeadlessChromiumShowsStatisticsPlotsAndGallery) {
   const std::string dom = run(cmd);
   ASSERT_NE(dom.find("id=\"browser-check\""), std::string::npos) << "chromium printed no checked DOM:\n"
                                                                  << dom.substr(0, 2000);
-  // 2 built sequences x 3 frames: every gallery thumbnail decoded by the browser.
-  EXPECT_EQ(attribute(dom, "data-gallery"), "6");
-  EXPECT_EQ(attribute(dom, "data-images"), "6");
-  EXPECT_EQ(attribute(dom, "data-loaded"), "6");
+  // 2 built sequences x 3 frames + 2: every gallery thumbnail decoded by the browser, and the review's overlay.
+  EXPECT_EQ(attribute(dom, "data-gallery"), "8");
+  EXPECT_EQ(attribute(dom, "data-images"), "9");
+  EXPECT_EQ(attribute(dom, "data-loaded"), "9");
+  // The review queue first in the navigation: the border frame, its outline over its overlay.
+  EXPECT_EQ(attribute(dom, "data-nav-first"), "#review");
+  EXPECT_EQ(attribute(dom, "data-review"), "1");
+  EXPECT_EQ(attribute(dom, "data-review-overlaid"), "1");
+  EXPECT_EQ(attribute(dom, "data-review-rects"), "1");
+  EXPECT_EQ(attribute(dom, "data-review-rects-inside"), "1");
   // The five corpus plots, laid out with their bars; the time per stage in the run's frame.
   EXPECT_EQ(attribute(dom, "data-svg"), "5");
   EXPECT_EQ(attribute(dom, "data-svg-laid-out"), "5");
@@ -127,8 +164,8 @@ TEST(ReportBrowser, HeadlessChromiumShowsStatisticsPlotsAndGallery) {
   EXPECT_EQ(attribute(dom, "data-run-plots"), "1");
   EXPECT_EQ(attribute(dom, "data-run-facts"), "yes");
   // The corpus numbers, and nothing fetched from outside file://.
-  EXPECT_EQ(attribute(dom, "data-frames"), "6");
-  EXPECT_EQ(attribute(dom, "data-objects"), "4 / 4");
+  EXPECT_EQ(attribute(dom, "data-frames"), "8");
+  EXPECT_EQ(attribute(dom, "data-objects"), "5 / 5");
   EXPECT_EQ(attribute(dom, "data-failed"), "1");
   EXPECT_EQ(attribute(dom, "data-external"), "0");
   // The failure's reason is on the page the browser rendered.

@@ -105,7 +105,10 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   const json* dmax = reason(*far, "dropped_max_dist");
   ASSERT_NE(dmax, nullptr);
   EXPECT_EQ(dmax->at("figures").at("pixels"), 100);
-  EXPECT_DOUBLE_EQ(dmax->at("severity").get<double>(), 1.0);  // all of what changed
+  // All of what changed, but 0.6 m beyond d_max (more than 10% of it): what d_max is for, the lowest severity.
+  EXPECT_DOUBLE_EQ(dmax->at("figures").at("closeness_to_max_dist").get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(dmax->at("severity").get<double>(), 0.1);
+  EXPECT_DOUBLE_EQ(reason(*far, "no_object")->at("severity").get<double>(), 0.1);
   ASSERT_EQ(dmax->at("regions").size(), 1u);
   EXPECT_EQ(bbox(dmax->at("regions")[0]), (std::vector<int>{48, 4, 10, 10}));
   EXPECT_NEAR(dmax->at("regions")[0].at("depth_m").get<double>(), 2.6, 1e-3);
@@ -117,7 +120,8 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   EXPECT_EQ(size->at("figures").at("pixels"), 9);
   EXPECT_EQ(size->at("figures").at("components"), 1);
   EXPECT_EQ(bbox(size->at("regions")[0]), (std::vector<int>{20, 30, 3, 3}));
-  EXPECT_NE(reason(*tiny, "no_object"), nullptr);
+  EXPECT_DOUBLE_EQ(reason(*tiny, "no_object")->at("severity").get<double>(), 1.0);
+  EXPECT_EQ(reason(*tiny, "missing_earlier"), nullptr);  // object 3 lies well beyond d_max: not missing
 
   const json* split = entry(review, "mixed", "0004");
   ASSERT_NE(split, nullptr);
@@ -130,6 +134,13 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   EXPECT_EQ(bbox(parts->at("regions")[0]), (std::vector<int>{20, 16, 6, 6}));  // equal sizes: raster order
   EXPECT_EQ(bbox(parts->at("regions")[1]), (std::vector<int>{30, 16, 6, 6}));
   EXPECT_EQ(reason(*split, "no_object"), nullptr);
+  // Object 4 (the 9 px one) was not found: one of the 3 objects placed before frame 0004 is missing there.
+  const json* missing = reason(*split, "missing_earlier");
+  ASSERT_NE(missing, nullptr);
+  EXPECT_EQ(missing->at("figures").at("missing"), 1);
+  EXPECT_EQ(missing->at("figures").at("placed_before"), 3);
+  EXPECT_DOUBLE_EQ(missing->at("severity").get<double>(), 1.0 / 3.0);
+  EXPECT_EQ(bbox(missing->at("regions")[0]), (std::vector<int>{20, 30, 3, 3}));
 
   const json* border = entry(review, "mixed", "0005");
   ASSERT_NE(border, nullptr);
@@ -138,7 +149,13 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   EXPECT_EQ(edge->at("figures").at("border_pixels"), 8);
   EXPECT_DOUBLE_EQ(edge->at("severity").get<double>(), 1.0);  // 8 / sqrt(64)
   EXPECT_EQ(bbox(edge->at("regions")[0]), (std::vector<int>{0, 36, 8, 8}));
-  EXPECT_EQ(border->at("reasons").size(), 1u) << border->dump(1);
+  // And object 4 missing, and the split object 5 visible: of the 3 objects visible, one with a doubt of 1.
+  EXPECT_EQ(border->at("reasons").size(), 3u) << border->dump(1);
+  ASSERT_NE(reason(*border, "missing_earlier"), nullptr);
+  const json* inherited = reason(*border, "earlier_doubtful");
+  ASSERT_NE(inherited, nullptr);
+  EXPECT_EQ(inherited->at("figures").at("visible_objects"), 3);
+  EXPECT_DOUBLE_EQ(inherited->at("severity").get<double>(), 1.0 / 3.0);
 
   const json* gone = entry(review, "mixed", "0006");
   ASSERT_NE(gone, nullptr);
@@ -149,6 +166,9 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   EXPECT_EQ(lost->at("figures").at("pixels_before"), 100);
   EXPECT_EQ(lost->at("figures").at("pixels_lost"), 100);
   EXPECT_EQ(bbox(lost->at("regions")[0]), (std::vector<int>{4, 4, 10, 10}));
+  // Objects 5 (split) and 6 (border) are the two visible: both in doubt.
+  ASSERT_NE(reason(*gone, "earlier_doubtful"), nullptr);
+  EXPECT_DOUBLE_EQ(reason(*gone, "earlier_doubtful")->at("severity").get<double>(), 1.0);
 
   // Every entry: score = sum of weight x severity; ranked by score, then sequence and frame.
   double previous = 1e9;
