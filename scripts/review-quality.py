@@ -99,7 +99,7 @@ def choose(outs):
 
     best = score(w)
     print(f"start: {best[0]} of {sum(len(d[2]) for d in data)} bad frames in the first N")
-    grid = [0.0, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0]
+    grid = [0.1, 0.25, 0.5, 1.0, 2.0, 4.0]  # no reason the issue lists counts nothing
     for _ in range(3):
         for c in codes:
             for g in grid:

@@ -150,6 +150,18 @@ Corpus corpus_of(const BuildResult& r) {
   return c;
 }
 
+/// "2 dropped (max_dist) · 1 not_found": the objects not found, by status and cause ("" when all were).
+std::string not_found_summary(const std::vector<const SequenceResult*>& sequences) {
+  std::map<std::string, int> by;
+  for (const SequenceResult* q : sequences)
+    for (const ObjectAccount& a : object_account(*q))
+      if (a.status != "found" && a.status != "corrected")
+        ++by[a.cause.empty() ? a.status : a.status + " (" + a.cause + ")"];
+  std::string out;
+  for (const auto& [k, n] : by) out += (out.empty() ? "" : " \u00b7 ") + std::to_string(n) + " " + k;
+  return out;
+}
+
 std::string summary_section(const BuildResult& r, const Corpus& c) {
   const auto share = [&](std::int64_t part) -> std::optional<double> {
     if (c.pixels <= 0) return std::nullopt;
@@ -177,7 +189,15 @@ std::string summary_section(const BuildResult& r, const Corpus& c) {
     s << card("missed", std::to_string(q.missed) + " / " + std::to_string(q.instances), "objects missed (IoU < 0.5)",
               q.missed ? "warn" : "");
   }
-  s << "</div></section>\n";
+  s << "</div>";
+  std::vector<const SequenceResult*> built;
+  for (const SequenceResult& q : r.sequences)
+    if (q.ok) built.push_back(&q);
+  const std::string missing = not_found_summary(built);
+  if (!missing.empty())
+    s << "<p id=\"objects-not-found\">Objects not found: " << html(missing)
+      << " (each object with its reason in its sequence's account, in the gallery).</p>";
+  s << "</section>\n";
   return s.str();
 }
 
@@ -245,10 +265,13 @@ std::string plots_section(const BuildResult& r, const Corpus& c) {
     const SequenceFigures f = figures_of(q);
     s << "<tr><td><a href=\"#seq-" << html(url_path(q.id)) << "\"><code>" << html(q.id)
       << "</code></a></td><td>built</td><td class=\"num\">" << f.frames << "</td><td class=\"num\">" << f.objects_found
-      << " / " << f.objects_placed << "</td><td class=\"num\">" << opt_share(f.share(f.labelled))
-      << "</td><td class=\"num\">" << opt_share(f.share(f.disturbed), 2) << "</td><td class=\"num\">"
-      << opt_share(f.share(f.cc_removed), 2) << "</td><td class=\"num\">" << f.edits_applied << " / " << f.edits_stale
-      << "</td><td class=\"muted\">" << html(q.camera_source) << "</td></tr>";
+      << " / " << f.objects_placed;
+    const std::string missing = not_found_summary({&q});
+    if (!missing.empty()) s << " <span class=\"muted\">(" << html(missing) << ")</span>";
+    s << "</td><td class=\"num\">" << opt_share(f.share(f.labelled)) << "</td><td class=\"num\">"
+      << opt_share(f.share(f.disturbed), 2) << "</td><td class=\"num\">" << opt_share(f.share(f.cc_removed), 2)
+      << "</td><td class=\"num\">" << f.edits_applied << " / " << f.edits_stale << "</td><td class=\"muted\">"
+      << html(q.camera_source) << "</td></tr>";
   }
   for (const SequenceFailure& f : r.failures)
     s << "<tr><td><code>" << html(f.id) << "</code></td><td class=\"bad\">failed</td><td colspan=\"7\">"

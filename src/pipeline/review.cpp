@@ -17,24 +17,25 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
-// The score's weights, chosen on seed 1 of gtbuild synth (scripts/review-quality.sh
-// --choose) and reported on seed 2 (docs/quality.md, docs/review.md).
+// The score's weights, chosen on seed 1 of gtbuild synth (both noise profiles,
+// 120 sequences each: CHOOSE=1 SEQUENCES=120 bash scripts/review-quality.sh) and
+// reported on seeds 2 and 3 (docs/quality.md, docs/review.md).
 const std::vector<std::pair<std::string, double>> kWeights = {
-    {"no_object", 1.0},
-    {"split", 0.5},
-    {"border", 0.5},
-    {"disturbance", 0.5},
-    {"bump", 0.5},
-    {"camera_motion", 1.0},
-    {"dropped_max_dist", 1.0},
-    {"dropped_size", 0.5},
-    {"dropped_significance", 0.5},
-    {"vote", 0.5},
-    {"lost_pixels", 1.0},
-    {"stale_edit", 1.0},
-    {"unassigned", 0.5},
-    {"missing_earlier", 1.0},
+    {"no_object", 0.25},
+    {"missing_earlier", 2.0},
     {"earlier_doubtful", 1.0},
+    {"split", 4.0},
+    {"border", 0.25},
+    {"disturbance", 0.5},
+    {"bump", 0.1},
+    {"camera_motion", 1.0},
+    {"dropped_max_dist", 0.25},
+    {"dropped_size", 0.5},
+    {"dropped_significance", 0.1},
+    {"vote", 1.0},
+    {"lost_pixels", 0.1},
+    {"stale_edit", 1.0},
+    {"unassigned", 2.0},
 };
 
 /// A reason of lower severity is not listed (a few noisy pixels dropped, a split off speck).

@@ -234,6 +234,11 @@ TEST_F(ReviewQueue, EveryPlacedObjectIsAccountedFor) {
   EXPECT_NE(page.find("<b data-stat=\"found\">3/6 found</b> \u00b7 1 dropped (max_dist) \u00b7 1 dropped (size) "
                       "\u00b7 1 not_found"),
             std::string::npos);
+  EXPECT_NE(page.find("<p id=\"objects-not-found\">Objects not found: 1 dropped (max_dist) \u00b7 1 dropped (size) "
+                      "\u00b7 1 not_found"),
+            std::string::npos);
+  EXPECT_NE(page.find("3 / 6 <span class=\"muted\">(1 dropped (max_dist) \u00b7 1 dropped (size) \u00b7 1 not_found)"),
+            std::string::npos);
   const std::size_t nav = page.find("<nav>");
   ASSERT_NE(nav, std::string::npos);
   EXPECT_EQ(page.find("<nav><a href=\"#review\">Frames to check (5)</a>"), nav) << page.substr(nav, 60);
