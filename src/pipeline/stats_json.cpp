@@ -79,51 +79,62 @@ std::vector<LabelledRegion> parse_labelled_regions(const json& j) {
 }
 
 /// The review queue's figures of frame k >= 2 (FrameReview and the core's regions).
+/// The review queue's figures of frame k >= 2 (FrameReview and the core's
+/// regions): only what is there (a long sequence's stats.json stays ~1 KB per frame).
 json review_json_of(const FrameRecord& f) {
   const FrameReview& r = f.review;
   const FrameCounters& c = f.counters;
   json j;
   j["automatic_object_pixels"] = c.object_pixels;
-  j["motion_flag"] = c.motion.moved ? json(c.motion.reason) : json();
-  j["object"] = region_json(r.object);
-  j["object_components"] = r.object_components;
-  j["object_parts"] = regions_json(r.object_parts);
-  j["object_border_pixels"] = r.object_border_pixels;
-  j["lost"] = labelled_regions_json(r.lost, true);
-  j["bumped"] = labelled_regions_json(r.bumped, false);
-  j["size_dropped"] = regions_json(c.size_dropped);
-  j["insignificant_dropped"] = regions_json(c.insignificant_dropped);
-  j["beyond_max_dist_pixels"] = c.beyond_max_dist_pixels;
-  j["beyond_max_dist"] = regions_json(c.beyond_max_dist);
-  j["unassigned_pixels"] = c.unassigned_pixels;
-  j["unassigned"] = regions_json(c.unassigned);
-  j["disturbed_background_pixels"] = c.disturbed_background_pixels;
-  j["disturbed_background"] = regions_json(c.disturbed_background);
+  if (c.motion.moved) j["motion_flag"] = c.motion.reason;
+  if (r.object.pixels > 0) j["object"] = region_json(r.object);
+  if (r.object_components != 1) j["object_components"] = r.object_components;
+  if (r.object_components > 1) j["object_parts"] = regions_json(r.object_parts);
+  if (r.object_border_pixels > 0) j["object_border_pixels"] = r.object_border_pixels;
+  if (!r.lost.empty()) j["lost"] = labelled_regions_json(r.lost, true);
+  if (!r.bumped.empty()) j["bumped"] = labelled_regions_json(r.bumped, false);
+  if (!c.size_dropped.empty()) j["size_dropped"] = regions_json(c.size_dropped);
+  if (!c.insignificant_dropped.empty()) j["insignificant_dropped"] = regions_json(c.insignificant_dropped);
+  if (c.beyond_max_dist_pixels > 0) {
+    j["beyond_max_dist_pixels"] = c.beyond_max_dist_pixels;
+    j["beyond_max_dist"] = regions_json(c.beyond_max_dist);
+  }
+  if (c.unassigned_pixels > 0) {
+    j["unassigned_pixels"] = c.unassigned_pixels;
+    j["unassigned"] = regions_json(c.unassigned);
+  }
+  if (c.disturbed_background_pixels > 0) {
+    j["disturbed_background_pixels"] = c.disturbed_background_pixels;
+    j["disturbed_background"] = regions_json(c.disturbed_background);
+  }
   return j;
 }
 
 void parse_review(const json& j, FrameRecord& f) {
   FrameReview& r = f.review;
   FrameCounters& c = f.counters;
+  const json none = json::array();
+  auto list = [&](const char* key) -> const json& { return j.contains(key) ? j.at(key) : none; };
   c.object_pixels = j.at("automatic_object_pixels").get<std::int64_t>();
-  if (!j.at("motion_flag").is_null()) {
+  if (j.contains("motion_flag")) {
     c.motion.moved = true;
     c.motion.reason = j.at("motion_flag").get<std::string>();
   }
-  r.object = parse_region(j.at("object"));
-  r.object_components = j.at("object_components").get<std::int32_t>();
-  r.object_parts = parse_regions(j.at("object_parts"));
-  r.object_border_pixels = j.at("object_border_pixels").get<std::int64_t>();
-  r.lost = parse_labelled_regions(j.at("lost"));
-  r.bumped = parse_labelled_regions(j.at("bumped"));
-  c.size_dropped = parse_regions(j.at("size_dropped"));
-  c.insignificant_dropped = parse_regions(j.at("insignificant_dropped"));
-  c.beyond_max_dist_pixels = j.at("beyond_max_dist_pixels").get<std::int64_t>();
-  c.beyond_max_dist = parse_regions(j.at("beyond_max_dist"));
-  c.unassigned_pixels = j.at("unassigned_pixels").get<std::int64_t>();
-  c.unassigned = parse_regions(j.at("unassigned"));
-  c.disturbed_background_pixels = j.at("disturbed_background_pixels").get<std::int64_t>();
-  c.disturbed_background = parse_regions(j.at("disturbed_background"));
+  if (j.contains("object")) r.object = parse_region(j.at("object"));
+  r.object_components = j.value("object_components", std::int32_t{1});
+  r.object_parts = parse_regions(list("object_parts"));
+  if (r.object_components == 1 && r.object.pixels > 0) r.object_parts = {r.object};  // the one part is the object
+  r.object_border_pixels = j.value("object_border_pixels", std::int64_t{0});
+  r.lost = parse_labelled_regions(list("lost"));
+  r.bumped = parse_labelled_regions(list("bumped"));
+  c.size_dropped = parse_regions(list("size_dropped"));
+  c.insignificant_dropped = parse_regions(list("insignificant_dropped"));
+  c.beyond_max_dist_pixels = j.value("beyond_max_dist_pixels", std::int64_t{0});
+  c.beyond_max_dist = parse_regions(list("beyond_max_dist"));
+  c.unassigned_pixels = j.value("unassigned_pixels", std::int64_t{0});
+  c.unassigned = parse_regions(list("unassigned"));
+  c.disturbed_background_pixels = j.value("disturbed_background_pixels", std::int64_t{0});
+  c.disturbed_background = parse_regions(list("disturbed_background"));
 }
 
 json frame_json(const FrameRecord& f) {
