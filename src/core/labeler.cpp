@@ -309,17 +309,21 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
 
 std::vector<PixelRegion> object_size_regions(const Mask& mask, const DepthImage& depth, const LabelConfig& config,
                                              const CameraIntrinsics& camera, std::int64_t& total) {
-  Mask kept = mask;
-  Components cc = connected_components(kept, config.connectivity);
-  remove_small_components(kept, cc, config.min_component_size, config.min_component_area * 1e-4, depth, camera.fx,
-                          camera.fy);
+  // One labelling and one pass over it: the size filter's test (n_cc pixels and
+  // GT.MinComponentArea of surface, pixels without depth counting nothing) on
+  // the components' own sums.
+  const Components cc = connected_components(mask, config.connectivity);
+  std::vector<PixelRegion> all = component_regions(cc.ids, cc.sizes.size(), std::vector<char>(cc.sizes.size(), 1),
+                                                   depth, camera.fx, camera.fy, cc.sizes.size());
+  const double min_area = config.min_component_area * 1e-4;
   total = 0;
-  std::vector<char> take(cc.sizes.size(), 0);
-  for (std::size_t c = 0; c < cc.sizes.size(); ++c) {
-    take[c] = cc.sizes[c] > 0;
-    total += cc.sizes[c];
+  std::vector<PixelRegion> kept;
+  for (const PixelRegion& r : all) {
+    if (r.pixels < config.min_component_size || (min_area > 0.0 && r.area_m2 < min_area)) continue;
+    total += r.pixels;
+    if (kept.size() < kMaxRegions) kept.push_back(r);
   }
-  return component_regions(cc.ids, cc.sizes.size(), take, depth, camera.fx, camera.fy);
+  return kept;
 }
 
 namespace {
@@ -341,7 +345,8 @@ void doubtful_regions(FrameCounters& c, const Changes& changes, const Mask& obje
   const std::uint8_t* cls = changes.map.data();
   for (std::size_t i = 0; i < changes.map.size(); ++i) {
     const std::uint8_t f = cls[i];
-    if (!(f & kComparable)) continue;
+    // Only pixels beyond d_max in frame k, changed or disturbed ones can be in a region.
+    if (!(f & kComparable) || ((f & kValid) && !(f & (kChanged | kDisturbed)))) continue;
     const float zp = previous_depth[i], zk = depth[i];
     if (!(std::abs(zp - zk) > lowest)) continue;
     const double significant = noise.significant(zp, zk);

@@ -127,41 +127,56 @@ std::optional<ObjectShape> object_shape(const LabelImage& labels, const DepthIma
 /// The review queue's figures of frame k >= 2 (FrameRecord::review): object
 /// k in S_k and its components, the earlier objects' pixels of S_{k-1} that
 /// S_k gives neither to them nor to object k, the bumped objects where they are now.
-FrameReview review_figures(const LabelImage& labels, const LabelImage* previous, const DepthImage& depth,
+FrameReview review_figures(const LabelImage& labels, const LabelImage* previous,
+                           const std::vector<std::int64_t>* previous_histogram, const DepthImage& depth,
                            const CameraIntrinsics& camera, std::uint16_t k, const std::vector<BumpedObject>& bumps,
                            int connectivity) {
   FrameReview r;
   const int w = labels.width(), h = labels.height();
   const std::size_t n = static_cast<std::size_t>(k) + 1;
   std::vector<RegionSums> now(n), lost(previous ? n : 0);
-  std::vector<std::int64_t> before(previous ? n : 0, 0);
+  std::vector<char> wanted(n, 0);  // where a label is now: the bumped objects (object k always)
+  bool any_bumped = false;
+  for (const BumpedObject& b : bumps)
+    if (b.accepted && b.label < n) wanted[b.label] = 1, any_bumped = true;
   for (int v = 0; v < h; ++v) {
     const std::uint16_t* s = labels.row(v);
     const std::uint16_t* p = previous ? previous->row(v) : nullptr;
     const float* z = depth.row(v);
     for (int u = 0; u < w; ++u) {
       const std::uint16_t l = s[u];
-      if (l < n) now[l].add(u, v, z[u]);
-      if (l == k && (u == 0 || v == 0 || u == w - 1 || v == h - 1)) ++r.object_border_pixels;
-      if (!p) continue;
-      const std::uint16_t q = p[u];
-      if (q < 2 || q >= n) continue;
-      ++before[q];
-      if (l != q && l != k) lost[q].add(u, v, z[u]);
+      if (l == k) {
+        now[k].add(u, v, z[u]);
+        if (u == 0 || v == 0 || u == w - 1 || v == h - 1) ++r.object_border_pixels;
+        continue;  // given to object k: not lost
+      }
+      if (any_bumped && l < n && wanted[l]) now[l].add(u, v, z[u]);
+      if (p && p[u] != l && p[u] >= 2 && p[u] < n) lost[p[u]].add(u, v, z[u]);
     }
   }
   r.object = now[k].region(camera.fx, camera.fy);
   if (r.object.pixels > 0) {
-    Mask object(w, h, 0);
-    for (std::size_t i = 0; i < labels.size(); ++i) object[i] = labels[i] == k;
+    // Its components, labelled in its bounding box only (the same raster order: the same sums).
+    const PixelRegion& b = r.object;
+    Mask object(b.width, b.height, 0);
+    DepthImage box(b.width, b.height, 0.0f);
+    for (int v = 0; v < b.height; ++v)
+      for (int u = 0; u < b.width; ++u) {
+        object(u, v) = labels(b.x + u, b.y + v) == k;
+        box(u, v) = depth(b.x + u, b.y + v);
+      }
     const Components cc = connected_components(object, connectivity);
     r.object_components = static_cast<std::int32_t>(cc.sizes.size());
     r.object_parts =
-        component_regions(cc.ids, cc.sizes.size(), std::vector<char>(cc.sizes.size(), 1), depth, camera.fx, camera.fy);
+        component_regions(cc.ids, cc.sizes.size(), std::vector<char>(cc.sizes.size(), 1), box, camera.fx, camera.fy);
+    for (PixelRegion& part : r.object_parts) part.x += b.x, part.y += b.y;
   }
   for (std::size_t q = 2; q < lost.size(); ++q)
-    if (lost[q].pixels() > 0)
-      r.lost.push_back({static_cast<std::uint16_t>(q), before[q], lost[q].region(camera.fx, camera.fy)});
+    if (lost[q].pixels() > 0) {
+      const std::int64_t before =
+          previous_histogram && q < previous_histogram->size() ? (*previous_histogram)[q] : lost[q].pixels();
+      r.lost.push_back({static_cast<std::uint16_t>(q), before, lost[q].region(camera.fx, camera.fy)});
+    }
   std::stable_sort(r.lost.begin(), r.lost.end(),
                    [](const LabelledRegion& a, const LabelledRegion& b) { return a.region.pixels > b.region.pixels; });
   if (r.lost.size() > kMaxRegions) r.lost.resize(kMaxRegions);
@@ -218,8 +233,9 @@ std::shared_ptr<LabelledFrame> SequenceWriter::label(const FrameInput& input) {
     extents_[input.index] = amodal_.extents();
   }
   if (k >= 2)
-    rec.review = review_figures(w->labels, previous_ ? &previous_->labels : nullptr, frame.depth, result_.camera, k,
-                                rec.counters.bumps, config_.label.connectivity);
+    rec.review = review_figures(w->labels, previous_ ? &previous_->labels : nullptr,
+                                records_.empty() ? nullptr : &records_.back().label_pixels, frame.depth, result_.camera,
+                                k, rec.counters.bumps, config_.label.connectivity);
   previous_ = w;
   rec.label_pixels = label_histogram(w->labels, k);
   // Labels above the largest one present have no pixel: dropped, so that a long
