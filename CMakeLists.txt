@@ -86,7 +86,12 @@ add_library(gtbuild_core STATIC
   src/core/module.cpp
 )
 target_include_directories(gtbuild_core PUBLIC include)
-target_link_libraries(gtbuild_core PUBLIC TBB::tbb Eigen3::Eigen PRIVATE opencv_core opencv_imgproc ${CMAKE_DL_LIBS})
+# XXH3 (libxxhash): the content hashes of the manifest and of mask edits.
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+target_include_directories(gtbuild_core PRIVATE ${XXHASH_INCLUDE_DIR})
+target_link_libraries(gtbuild_core PUBLIC TBB::tbb Eigen3::Eigen PRIVATE opencv_core opencv_imgproc ${XXHASH_LIBRARY}
+  ${CMAKE_DL_LIBS})
 gtbuild_set_warnings(gtbuild_core)
 
 # The VCCS module: pcl::SupervoxelClustering behind one C function
@@ -125,6 +130,7 @@ add_library(gtbuild_io STATIC
   src/io/lock.cpp
   src/io/safe_paths.cpp
   src/io/edits_io.cpp
+  src/io/rle.cpp
   src/io/ply_io.cpp
   src/io/ocid_io.cpp
 )
@@ -176,9 +182,8 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/report_svg.cpp
   src/pipeline/report_sweep.cpp
   src/pipeline/review.cpp
+  src/pipeline/corrections.cpp
 )
-find_library(XXHASH_LIBRARY xxhash REQUIRED)
-find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
   PRIVATE nlohmann_json::nlohmann_json TBB::tbb ${XXHASH_LIBRARY} opencv_core opencv_imgproc)
 target_include_directories(gtbuild_pipeline PRIVATE ${XXHASH_INCLUDE_DIR})
@@ -211,6 +216,7 @@ add_executable(gtbuild
   src/app/cmd_config.cpp
   src/app/cmd_eval.cpp
   src/app/cmd_edits.cpp
+  src/app/cmd_export.cpp
   src/app/cmd_synth.cpp
   src/app/cmd_sweep.cpp
 )

@@ -582,6 +582,35 @@ void fuzz_shard_stats(const std::uint8_t* data, std::size_t size) {
   }
 }
 
+// ------------------------------------------------------------------ masks
+
+void fuzz_masks(const std::uint8_t* data, std::size_t size) {
+  // A mask file beside an edit file (edits_io.hpp): every mask it accepts
+  // covers its image exactly and is named by its content.
+  const std::string file = "edits.masks";
+  std::vector<EditProblem> problems;
+  std::map<std::string, StoredMask> masks;
+  try {
+    masks = parse_mask_file(text_of(data, size), file, problems);
+  } catch (const std::exception& e) {
+    bug(std::string("parse_mask_file threw instead of reporting a problem: ") + e.what());
+  }
+  for (const EditProblem& p : problems) {
+    require(p.file == file, "problem names file '" + p.file + "'");
+    require(!p.reason.empty(), "problem without a reason: " + p.describe());
+  }
+  for (const auto& [key, m] : masks) {
+    require(mask_key(m.width, m.height, m.counts) == key, "a mask accepted under another name: " + key);
+    const Mask mask = mask_from_runs(m.counts, m.width, m.height);  // throws (a bug) unless the runs cover it
+    const std::vector<std::uint32_t> runs = mask_runs(mask);
+    require(mask_from_runs(runs, m.width, m.height).size() == mask.size(), "mask_runs of an accepted mask");
+  }
+  // Written back, the accepted masks read the same.
+  std::vector<EditProblem> again;
+  const std::map<std::string, StoredMask> back = parse_mask_file(mask_file_text(masks), file, again);
+  require(again.empty() && back.size() == masks.size(), "mask_file_text of accepted masks does not read back");
+}
+
 void fuzz_sweep_grid(const std::uint8_t* data, std::size_t size) {
   // One --grid ITEM=V1,V2,... per line; the axes that parse are expanded over
   // the defaults like `gtbuild sweep` does.
@@ -653,6 +682,8 @@ std::vector<TargetInfo> all_targets() {
       {"sweep_grid", fuzz_sweep_grid,
        "--grid ITEM=V1,V2,...: parse_grid_axis, then expand_grid (src/pipeline/sweep.cpp)"},
       {"shard_stats", fuzz_shard_stats, "shard 0's dataset_stats.json read by merge: shard_build_options (merge.cpp)"},
+      {"masks", fuzz_masks,
+       "an edit file's mask file: parse_mask_file, rle_from_string (src/io/edits_io.cpp, rle.cpp)"},
   };
 }
 

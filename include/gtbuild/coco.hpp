@@ -20,6 +20,7 @@
 #include "gtbuild/amodal.hpp"
 #include "gtbuild/config.hpp"
 #include "gtbuild/image.hpp"
+#include "gtbuild/rle.hpp"  // rle_to_string
 
 namespace gtbuild {
 
@@ -39,8 +40,6 @@ struct ObjectMask {
 /// column-major pass. Labels 0 and 1 (none, background) are not objects.
 std::vector<ObjectMask> object_masks(const LabelImage& labels);
 
-/// COCO's compressed "counts" string of run lengths (rleToString).
-std::string rle_to_string(const std::vector<std::uint32_t>& counts);
 
 /// The COCO RLE mask of a binary mask held in its box, in an image of width × height.
 ObjectMask region_rle(std::uint16_t label, const RegionMask& mask, int width, int height);

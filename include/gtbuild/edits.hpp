@@ -76,7 +76,19 @@ struct SetClass {
   std::string class_name;
 };
 
-using EditOp = std::variant<Reassign, FilterComponents, FillPolygon, Erase, Merge, SetClass>;
+/// The corrected pixels of one label in one frame, as `gtbuild edits import`
+/// made them from an annotator's correction (docs/review.md): the valid pixels
+/// of the mask take `label`. The mask itself is kept in the edit file's mask
+/// file (`<edit file without .json>.masks`, edits_io.hpp) under `key`.
+struct MaskEdit {
+  std::uint16_t label = 0;
+  std::string key;                    ///< the mask's name in the mask file: mask_key() of its size and runs
+  std::string base;                   ///< labels_under() of the labels it was imported on; another value = stale
+  int width = 0, height = 0;          ///< the mask's image size [px]
+  std::vector<std::uint32_t> counts;  ///< mask_runs(): run lengths, column-major, starting with a run of 0s
+};
+
+using EditOp = std::variant<Reassign, FilterComponents, FillPolygon, Erase, Merge, SetClass, MaskEdit>;
 
 struct Edit {
   std::size_t index = 0;  ///< position in the file's "edits" array (0-based): edits[index]
@@ -84,7 +96,7 @@ struct Edit {
   EditOp op;
 };
 
-/// "reassign", "filter_components", "fill_polygon", "erase", "merge", "set_class".
+/// "reassign", "filter_components", "fill_polygon", "erase", "merge", "set_class", "mask".
 const char* op_name(const EditOp& op);
 
 /// Whether the edit reads the frame's clustering (reassign, erase of a cluster).
@@ -127,8 +139,9 @@ struct EditOutcome {
   std::string frame;                ///< stem (empty for set_class)
   std::string op;                   ///< op_name
   std::int64_t pixels_changed = 0;  ///< label-image pixels whose value this edit changed
-  bool stale = false;               ///< it changed nothing (set_class: its object has no pixel in any frame)
-  std::string stale_reason;         ///< why, when stale
+  bool stale = false;  ///< it changed nothing (set_class: its object has no pixel in any frame; mask: or the labels
+                       ///< under it are no longer those it was imported on)
+  std::string stale_reason;  ///< why, when stale
 };
 
 /// Everything apply_edits reads of frame k besides its label image.
@@ -166,6 +179,24 @@ FrameEditResult apply_edits(LabelImage& labels, const EditFrame& frame, const st
 /// inside the outline by the even-odd rule or on the outline as rasterised;
 /// vertices outside the image are clipped.
 Mask polygon_mask(const std::vector<PixelPos>& points, int width, int height);
+
+/// The run lengths of a binary mask in column-major order (pixel (u, v) at
+/// position u·height + v), alternating 0s and 1s and starting with a run of 0s
+/// (of length 0 when the first pixel is set): COCO's RLE. The runs sum to the
+/// mask's size.
+std::vector<std::uint32_t> mask_runs(const Mask& mask);
+
+/// The mask of mask_runs() back. Throws std::invalid_argument when the runs do
+/// not sum to width × height.
+Mask mask_from_runs(const std::vector<std::uint32_t>& counts, int width, int height);
+
+/// The name of a mask in a mask file: "xxh3:" and 16 hex digits of the XXH3
+/// hash of its size and runs (a damaged mask no longer matches its name).
+std::string mask_key(int width, int height, const std::vector<std::uint32_t>& counts);
+
+/// "xxh3:" and 16 hex digits of the XXH3 hash of the label values under the
+/// mask, in column-major order: what a mask edit was imported on (MaskEdit::base).
+std::string labels_under(const LabelImage& labels, const std::vector<std::uint32_t>& counts);
 
 /// The sequence-wide edits (set_class) once every frame is labelled.
 struct ObjectEdits {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -39,7 +40,9 @@ struct EditFile {
 /// is appended to `problems`; edits with a problem are left out of the result.
 EditFile parse_edit_file(const std::string& text, const std::string& file, std::vector<EditProblem>& problems);
 
-/// Read and parse `path` (an unreadable file is a problem too).
+/// Read and parse `path` (an unreadable file is a problem too), with the
+/// runs of its mask edits from its mask file (mask_file_of(path)): a missing
+/// or damaged mask file, or a mask not in it, is a problem of each mask edit.
 EditFile read_edit_file(const std::filesystem::path& path, std::vector<EditProblem>& problems);
 
 /// Checks against the sequence's frames: every frame stem exists; no label
@@ -52,6 +55,29 @@ void validate_edit_frames(const EditFile& edits, const std::vector<std::string>&
 
 /// Every pixel (cluster_at, label_at, points[i]) inside a width x height image.
 void validate_edit_pixels(const EditFile& edits, int width, int height, std::vector<EditProblem>& problems);
+
+/// The mask file of an edit file: beside it, its name's ".json" replaced by
+/// ".masks" (edits.json -> edits.masks, DIR/site/seq03.json -> DIR/site/seq03.masks).
+std::filesystem::path mask_file_of(const std::filesystem::path& edit_file);
+
+/// The "format" of a mask file.
+inline constexpr const char* kMaskFileFormat = "gtbuild masks 1";
+
+/// One mask of a mask file.
+struct StoredMask {
+  int width = 0, height = 0;          ///< [px]
+  std::vector<std::uint32_t> counts;  ///< mask_runs() (edits.hpp)
+};
+
+/// A mask file: {"format": "gtbuild masks 1", "masks": {"<key>": {"size":
+/// [height, width], "counts": "<COCO compressed RLE>"}, ...}}. Each mask is
+/// checked: its runs cover the image, and its key is its mask_key() (a
+/// damaged or hand-edited mask is a problem, "masks.<key>: ...").
+std::map<std::string, StoredMask> parse_mask_file(const std::string& text, const std::string& file,
+                                                  std::vector<EditProblem>& problems);
+
+/// The text of a mask file, one mask per line, by key.
+std::string mask_file_text(const std::map<std::string, StoredMask>& masks);
 
 /// The problems' describe() joined into one line ("; "), for an InputError of their file.
 std::string problems_text(const std::vector<EditProblem>& problems);

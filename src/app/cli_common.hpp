@@ -48,6 +48,7 @@ std::optional<Shard> parse_shard(const std::string& text);
 Command add_config_command(CLI::App& app, GlobalArgs& global);
 Command add_eval_command(CLI::App& app, GlobalArgs& global);
 Command add_edits_command(CLI::App& app, GlobalArgs& global);
+Command add_export_command(CLI::App& app, GlobalArgs& global);
 Command add_synth_command(CLI::App& app, GlobalArgs& global);
 Command add_sweep_command(CLI::App& app, GlobalArgs& global);
 

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   commands.push_back(add_config_command(app, global));
   commands.push_back(add_eval_command(app, global));
   commands.push_back(add_edits_command(app, global));
+  commands.push_back(add_export_command(app, global));
   commands.push_back(add_synth_command(app, global));
   commands.push_back(add_sweep_command(app, global));
 

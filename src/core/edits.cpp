@@ -1,8 +1,10 @@
 #include "gtbuild/edits.hpp"
 
+#include <xxhash.h>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cstdio>
 
 #include "gtbuild/components.hpp"
 
@@ -17,6 +19,30 @@ template <class... F>
 Overloaded(F...) -> Overloaded<F...>;
 
 std::string pixel_text(const PixelPos& p) { return "[" + std::to_string(p.u) + ", " + std::to_string(p.v) + "]"; }
+
+std::string xxh3_text(std::uint64_t h) {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return std::string("xxh3:") + hex;
+}
+
+/// Calls f(position) for every set pixel of the runs, in column-major order.
+template <class F>
+void for_each_set(const std::vector<std::uint32_t>& counts, F&& f) {
+  std::uint64_t p = 0;
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    const std::uint64_t end = p + counts[i];
+    if (i % 2 == 1)
+      for (std::uint64_t q = p; q < end; ++q) f(q);
+    p = end;
+  }
+}
+
+std::uint64_t runs_total(const std::vector<std::uint32_t>& counts) {
+  std::uint64_t n = 0;
+  for (std::uint32_t c : counts) n += c;
+  return n;
+}
 
 /// Applies the edits of one frame; one method per op, each returning its outcome.
 class FrameEditor {
@@ -43,11 +69,13 @@ class FrameEditor {
                    },
                    [&](const SetClass&) {
                      throw std::invalid_argument("apply_edits: set_class is sequence-wide (apply_object_edits)");
-                   }},
+                   },
+                   [&](const MaskEdit& op) { mask(op, out); }},
         e.op);
     if (out.pixels_changed == 0 && out.stale_reason.empty())
       out.stale_reason = "changes no pixel";  // every op sets its own reason; this is a safety net
-    out.stale = out.pixels_changed == 0;
+    // A mask edit is also stale when it changed pixels, on labels other than those it was made on.
+    out.stale = out.stale || out.pixels_changed == 0;
     if (!out.stale) out.stale_reason.clear();
     return out;
   }
@@ -206,6 +234,38 @@ class FrameEditor {
       out.stale_reason = "label " + std::to_string(op.from) + " has no pixel in " + in_frame();
   }
 
+  /// The valid pixels of the mask take its label (no "exists" check: the
+  /// annotator may give back pixels to an object the labels had lost).
+  void mask(const MaskEdit& op, EditOutcome& out) {
+    if (op.width != labels_.width() || op.height != labels_.height() ||
+        runs_total(op.counts) != static_cast<std::uint64_t>(labels_.size()))
+      throw std::invalid_argument("apply_edits: the mask of " + in_frame() +
+                                  " does not fit the image (validate first)");
+    const std::string under = labels_under(labels_, op.counts);
+    const int h = labels_.height(), w = labels_.width();
+    const std::uint8_t* valid = f_.valid->data();
+    std::uint16_t* s = labels_.data();
+    bool any_valid = false;
+    for_each_set(op.counts, [&](std::uint64_t p) {
+      const std::size_t i = static_cast<std::size_t>(p % static_cast<std::uint64_t>(h)) * static_cast<std::size_t>(w) +
+                            static_cast<std::size_t>(p / static_cast<std::uint64_t>(h));
+      if (!valid[i]) return;
+      any_valid = true;
+      if (s[i] != op.label) {
+        s[i] = op.label;
+        ++out.pixels_changed;
+      }
+    });
+    if (under != op.base) {
+      out.stale = true;
+      out.stale_reason = "the labels under the mask are no longer those it was imported on (" + op.base + ", now " +
+                         under + "): the automatic labels of " + in_frame() + " changed; check the frame";
+    } else if (out.pixels_changed == 0) {
+      out.stale_reason = any_valid ? "every valid pixel of the mask already has label " + std::to_string(op.label)
+                                   : "no valid pixel of " + in_frame() + " in the mask";
+    }
+  }
+
   LabelImage& labels_;
   const EditFrame& f_;
 };
@@ -216,7 +276,8 @@ const char* op_name(const EditOp& op) {
   return std::visit(Overloaded{[](const Reassign&) { return "reassign"; },
                                [](const FilterComponents&) { return "filter_components"; },
                                [](const FillPolygon&) { return "fill_polygon"; }, [](const Erase&) { return "erase"; },
-                               [](const Merge&) { return "merge"; }, [](const SetClass&) { return "set_class"; }},
+                               [](const Merge&) { return "merge"; }, [](const SetClass&) { return "set_class"; },
+                               [](const MaskEdit&) { return "mask"; }},
                     op);
 }
 
@@ -276,6 +337,61 @@ Mask polygon_mask(const std::vector<PixelPos>& points, int width, int height) {
   cv::Mat view(height, width, CV_8U, mask.data());  // a view: fillPoly writes into our buffer
   cv::fillPoly(view, poly, cv::Scalar(1), cv::LINE_8, 0);
   return mask;
+}
+
+std::vector<std::uint32_t> mask_runs(const Mask& mask) {
+  std::vector<std::uint32_t> counts;
+  const int w = mask.width(), h = mask.height();
+  std::uint8_t current = 0;
+  std::uint32_t run = 0;
+  for (int u = 0; u < w; ++u)
+    for (int v = 0; v < h; ++v) {
+      const std::uint8_t x = mask(u, v) ? 1 : 0;
+      if (x != current) {
+        counts.push_back(run);
+        run = 0;
+        current = x;
+      }
+      ++run;
+    }
+  counts.push_back(run);
+  return counts;
+}
+
+Mask mask_from_runs(const std::vector<std::uint32_t>& counts, int width, int height) {
+  if (width < 0 || height < 0 ||
+      runs_total(counts) != static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height))
+    throw std::invalid_argument("mask_from_runs: the runs sum to " + std::to_string(runs_total(counts)) +
+                                " pixels, the image has " + std::to_string(static_cast<std::int64_t>(width) * height));
+  Mask m(width, height, 0);
+  for_each_set(counts, [&](std::uint64_t p) {
+    m(static_cast<int>(p / static_cast<std::uint64_t>(height)),
+      static_cast<int>(p % static_cast<std::uint64_t>(height))) = 1;
+  });
+  return m;
+}
+
+std::string mask_key(int width, int height, const std::vector<std::uint32_t>& counts) {
+  XXH3_state_t* state = XXH3_createState();
+  if (!state) throw std::bad_alloc();
+  XXH3_64bits_reset(state);
+  const std::uint32_t size[2] = {static_cast<std::uint32_t>(width), static_cast<std::uint32_t>(height)};
+  XXH3_64bits_update(state, size, sizeof size);
+  if (!counts.empty()) XXH3_64bits_update(state, counts.data(), counts.size() * sizeof(std::uint32_t));
+  const std::uint64_t h = XXH3_64bits_digest(state);
+  XXH3_freeState(state);
+  return xxh3_text(h);
+}
+
+std::string labels_under(const LabelImage& labels, const std::vector<std::uint32_t>& counts) {
+  const int h = labels.height(), w = labels.width();
+  std::vector<std::uint16_t> values;
+  for_each_set(counts, [&](std::uint64_t p) {
+    const int u = static_cast<int>(p / static_cast<std::uint64_t>(h)),
+              v = static_cast<int>(p % static_cast<std::uint64_t>(h));
+    if (u < w) values.push_back(labels(u, v));
+  });
+  return xxh3_text(XXH3_64bits(values.data(), values.size() * sizeof(std::uint16_t)));
 }
 
 ObjectEdits apply_object_edits(const std::vector<const Edit*>& edits, const std::vector<std::int64_t>& pixels_ever) {

@@ -12,6 +12,7 @@
 #include "gtbuild/files.hpp"
 #include "gtbuild/image_io.hpp"
 #include "gtbuild/pcd_io.hpp"
+#include "gtbuild/rle.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;
@@ -32,12 +33,13 @@ std::map<std::string, std::vector<std::string>> op_fields() {
       {"erase", {"cluster_at", "points", "to"}},
       {"merge", {"from", "into"}},
       {"set_class", {"label", "class"}},
+      {"mask", {"label", "mask", "base"}},
   };
 }
 
 std::string op_list() {
   std::string s;
-  for (const char* op : {"reassign", "filter_components", "fill_polygon", "erase", "merge", "set_class"})
+  for (const char* op : {"reassign", "filter_components", "fill_polygon", "erase", "merge", "set_class", "mask"})
     s += (s.empty() ? "" : ", ") + std::string(op);
   return s;
 }
@@ -215,6 +217,12 @@ std::optional<Edit> read_edit(const json& j, const std::string& file, std::size_
     if (auto l = r.label("into", 2, true)) a.into = *l;
     if (a.from != 0 && a.from == a.into) r.problem("into", "merges label " + std::to_string(a.from) + " into itself");
     e.op = a;
+  } else if (*op == "mask") {
+    MaskEdit a;
+    if (auto l = r.label("label", 0, true)) a.label = *l;
+    if (auto k = r.string("mask", true)) a.key = *k;
+    if (auto b = r.string("base", true)) a.base = *b;
+    e.op = a;  // its runs come from the mask file (read_edit_file)
   } else {
     SetClass a;
     if (auto l = r.label("label", 2, true)) a.label = *l;
@@ -253,8 +261,44 @@ std::vector<std::pair<std::string, std::uint16_t>> frame_labels(const Edit& e) {
   } else if (const auto* c = std::get_if<Merge>(&e.op)) {
     out.emplace_back("from", c->from);
     out.emplace_back("into", c->into);
+  } else if (const auto* d = std::get_if<MaskEdit>(&e.op)) {
+    out.emplace_back("label", d->label);
   }
   return out;
+}
+
+/// The runs of every mask edit from the edit file's mask file; a mask edit
+/// whose mask cannot be had is a problem and leaves the file.
+void resolve_masks(EditFile& f, const fs::path& path, std::vector<EditProblem>& problems) {
+  if (std::none_of(f.edits.begin(), f.edits.end(),
+                   [](const Edit& e) { return std::holds_alternative<MaskEdit>(e.op); }))
+    return;
+  const fs::path mask_path = mask_file_of(path);
+  std::map<std::string, StoredMask> masks;
+  std::string unreadable;
+  try {
+    const std::size_t before = problems.size();
+    masks = parse_mask_file(read_text_file(mask_path), mask_path.string(), problems);
+    if (problems.size() != before) unreadable = "its mask file " + mask_path.string() + " has problems (above)";
+  } catch (const InputError& e) {
+    unreadable = "its mask file cannot be read: " + std::string(e.what());
+  }
+  std::vector<Edit> kept;
+  for (Edit& e : f.edits) {
+    if (auto* m = std::get_if<MaskEdit>(&e.op)) {
+      const auto it = masks.find(m->key);
+      if (it == masks.end()) {
+        problems.push_back({f.file, e.index, "mask",
+                            !unreadable.empty() ? unreadable : "mask " + m->key + " is not in " + mask_path.string()});
+        continue;
+      }
+      m->width = it->second.width;
+      m->height = it->second.height;
+      m->counts = it->second.counts;
+    }
+    kept.push_back(std::move(e));
+  }
+  f.edits = std::move(kept);
 }
 
 }  // namespace
@@ -319,7 +363,87 @@ EditFile read_edit_file(const fs::path& path, std::vector<EditProblem>& problems
     out.file = path.string();
     return out;
   }
-  return parse_edit_file(text, path.string(), problems);
+  EditFile f = parse_edit_file(text, path.string(), problems);
+  resolve_masks(f, path, problems);
+  return f;
+}
+
+fs::path mask_file_of(const fs::path& edit_file) {
+  fs::path p = edit_file;
+  return p.replace_extension(".masks");
+}
+
+std::map<std::string, StoredMask> parse_mask_file(const std::string& text, const std::string& file,
+                                                  std::vector<EditProblem>& problems) {
+  std::map<std::string, StoredMask> out;
+  auto problem = [&](const std::string& field, const std::string& reason) {
+    problems.push_back({file, std::nullopt, field, reason});
+  };
+  json doc;
+  try {
+    doc = parse_json<json>(text);
+  } catch (const json::parse_error& e) {
+    problem("", "invalid JSON at " + text_location(text, e.byte > 0 ? e.byte - 1 : 0));
+    return out;
+  } catch (const json::exception& e) {
+    problem("", std::string("invalid JSON: ") + e.what());
+    return out;
+  }
+  const bool format = doc.is_object() && doc.contains("format") && doc.at("format").is_string() &&
+                      doc.at("format").get<std::string>() == kMaskFileFormat;
+  if (!format || !doc.contains("masks") || !doc.at("masks").is_object()) {
+    problem("", std::string("not a mask file ({\"format\": \"") + kMaskFileFormat + "\", \"masks\": {...}})");
+    return out;
+  }
+  for (const auto& [key, m] : doc.at("masks").items()) {
+    const std::string field = "masks." + key;
+    if (!m.is_object() || !m.contains("size") || !m.contains("counts") || !m.at("size").is_array() ||
+        m.at("size").size() != 2 || !m.at("size")[0].is_number_unsigned() || !m.at("size")[1].is_number_unsigned() ||
+        !m.at("counts").is_string()) {
+      problem(field, "must be {\"size\": [height, width], \"counts\": \"<COCO RLE>\"}");
+      continue;
+    }
+    const std::uint64_t h = m.at("size")[0].get<std::uint64_t>(), w = m.at("size")[1].get<std::uint64_t>();
+    if (h == 0 || w == 0 || h > kMaxImageSide || w > kMaxImageSide) {
+      problem(field, "size " + m.at("size").dump() + " is not an image size");
+      continue;
+    }
+    StoredMask s;
+    s.width = static_cast<int>(w);
+    s.height = static_cast<int>(h);
+    try {
+      s.counts = rle_from_string(m.at("counts").get<std::string>());
+    } catch (const std::invalid_argument& e) {
+      problem(field + ".counts", e.what());
+      continue;
+    }
+    std::uint64_t total = 0;
+    for (std::uint32_t c : s.counts) total += c;
+    if (total != w * h) {
+      problem(field + ".counts", "the runs cover " + std::to_string(total) + " pixels, the " + std::to_string(w) + "x" +
+                                     std::to_string(h) + " image has " + std::to_string(w * h) + " (damaged?)");
+      continue;
+    }
+    if (mask_key(s.width, s.height, s.counts) != key) {
+      problem(field, "the mask does not match its name (its content hash is " + mask_key(s.width, s.height, s.counts) +
+                         "): the file is damaged or was edited");
+      continue;
+    }
+    out.emplace(key, std::move(s));
+  }
+  return out;
+}
+
+std::string mask_file_text(const std::map<std::string, StoredMask>& masks) {
+  std::string out = std::string("{\"format\": \"") + kMaskFileFormat + "\",\n\"masks\": {";
+  bool first = true;
+  for (const auto& [key, m] : masks) {
+    out += first ? "\n" : ",\n";
+    first = false;
+    out += json(key).dump() + ": " + json{{"size", {m.height, m.width}}, {"counts", rle_to_string(m.counts)}}.dump();
+  }
+  out += masks.empty() ? "}\n}\n" : "\n}\n}\n";
+  return out;
 }
 
 void validate_edit_frames(const EditFile& f, const std::vector<std::string>& stems,
@@ -362,6 +486,11 @@ void validate_edit_frames(const EditFile& f, const std::vector<std::string>& ste
 }
 
 void validate_edit_pixels(const EditFile& f, int width, int height, std::vector<EditProblem>& problems) {
+  for (const Edit& e : f.edits)
+    if (const auto* m = std::get_if<MaskEdit>(&e.op); m && (m->width != width || m->height != height))
+      problems.push_back({f.file, e.index, "mask",
+                          "mask " + m->key + " is " + std::to_string(m->width) + "x" + std::to_string(m->height) +
+                              ", the frames are " + std::to_string(width) + "x" + std::to_string(height)});
   for (const Edit& e : f.edits)
     for (const auto& [field, p] : edit_pixels(e))
       if (p.u < 0 || p.v < 0 || p.u >= width || p.v >= height)

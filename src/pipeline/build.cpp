@@ -79,14 +79,31 @@ struct TimeSink {
 
 }  // namespace
 
+namespace {
+SequenceResult build_sequence_with(const SequenceSource& sequence, const Config& config, const fs::path& out_dir,
+                                   const std::function<void()>& on_frame, SequenceImport* import);
+}  // namespace
+
 SequenceResult build_sequence(const SequenceSource& sequence, const Config& config, const fs::path& out_dir,
                               const std::function<void()>& on_frame) {
+  return build_sequence_with(sequence, config, out_dir, on_frame, nullptr);
+}
+
+SequenceResult build_sequence_importing(const SequenceSource& sequence, const Config& config, const fs::path& out_dir,
+                                        SequenceImport* import) {
+  return build_sequence_with(sequence, config, out_dir, {}, import);
+}
+
+namespace {
+
+SequenceResult build_sequence_with(const SequenceSource& sequence, const Config& config, const fs::path& out_dir,
+                                   const std::function<void()>& on_frame, SequenceImport* import) {
   SequenceResult result = start_sequence_result(sequence);
   TimeSink times;
   std::optional<SequenceWriter> labeler;
   try {
     const std::unique_ptr<Clusterer> clusterer = make_clusterer(config.cluster, config.label.noise);
-    labeler.emplace(sequence, config, out_dir, result);
+    labeler.emplace(sequence, config, out_dir, result, true, import);
     const std::size_t n = sequence.frames.size();
     std::size_t next = 0;
     const std::size_t tokens = 2 * static_cast<std::size_t>(worker_threads()) + 1;
@@ -157,6 +174,8 @@ SequenceResult build_sequence(const SequenceSource& sequence, const Config& conf
   if (!result.ok) result.frames.clear();
   return result;
 }
+
+}  // namespace
 
 namespace {
 

@@ -151,24 +151,6 @@ ObjectMask region_rle(std::uint16_t label, const RegionMask& r, int width, int h
   return m;
 }
 
-std::string rle_to_string(const std::vector<std::uint32_t>& counts) {
-  std::string s;
-  s.reserve(counts.size() * 2);
-  for (std::size_t i = 0; i < counts.size(); ++i) {
-    std::int64_t x = counts[i];
-    if (i > 2) x -= static_cast<std::int64_t>(counts[i - 2]);
-    bool more = true;
-    while (more) {
-      int c = static_cast<int>(x & 0x1f);
-      x >>= 5;  // arithmetic: the sign is carried by bit 0x10 of the last group
-      more = (c & 0x10) ? x != -1 : x != 0;
-      if (more) c |= 0x20;
-      s.push_back(static_cast<char>(c + 48));
-    }
-  }
-  return s;
-}
-
 namespace {
 
 /// One element per line: readable diffs between nightly builds, compact enough.

@@ -17,6 +17,7 @@
 #include "gtbuild/build.hpp"
 #include "gtbuild/clustering.hpp"
 #include "gtbuild/coco.hpp"
+#include "gtbuild/corrections.hpp"
 #include "gtbuild/edits.hpp"
 #include "gtbuild/edits_io.hpp"
 #include "gtbuild/files.hpp"
@@ -197,8 +198,12 @@ BuildOptions shard_build_options(const std::filesystem::path& stats, const std::
 class EditStage {
  public:
   /// Read and validate the sequence's edit file against its frames and image
-  /// size (load_sequence_edits); no edit file: nothing to do.
-  explicit EditStage(const SequenceSource& sequence);
+  /// size (load_sequence_edits); no edit file: nothing to do. With `import`
+  /// (`gtbuild edits import`), the corrected frames' mask edits of the file
+  /// are left out, and after a corrected frame's other edits the differences
+  /// between its corrected and shown labels become new mask edits, applied
+  /// and recorded in import->made.
+  explicit EditStage(const SequenceSource& sequence, SequenceImport* import = nullptr);
   bool frame_has_edits(std::size_t frame) const;
   bool frame_needs_clusters(std::size_t frame) const;
   /// Apply frame `frame`'s edits to `labels` (S_k after the automatic steps) and count them in `record`.
@@ -207,9 +212,14 @@ class EditStage {
   SequenceEdits finish(const std::vector<FrameRecord>& records);
 
  private:
+  /// The corrected frame `frame`'s mask edits, made and applied.
+  void import_frame(std::size_t frame, LabelImage& labels, const EditFrame& context, FrameRecord& record);
+
   EditFile file_;
   EditPlan plan_;
   SequenceEdits done_;
+  SequenceImport* import_ = nullptr;
+  std::vector<std::string> stems_;
 };
 
 /// What Algorithm 1 needs of frame `index` of a sequence: shared (read-only)
@@ -274,8 +284,9 @@ class SequenceWriter {
   /// Validates the edit file (throws InputError). `result` (from
   /// start_sequence_result) receives the frames, warnings and sizes.
   /// `write_labels` false: nothing per frame is written (a sweep's --write stats).
+  /// `import`: EditStage's (`gtbuild edits import`).
   SequenceWriter(const SequenceSource& sequence, const Config& config, const std::filesystem::path& out_dir,
-                 SequenceResult& result, bool write_labels = true);
+                 SequenceResult& result, bool write_labels = true, SequenceImport* import = nullptr);
   ~SequenceWriter();
   SequenceWriter(const SequenceWriter&) = delete;
   SequenceWriter& operator=(const SequenceWriter&) = delete;
@@ -316,14 +327,18 @@ class SequenceWriter {
   AmodalTracker amodal_;                         ///< object extents, updated by label()
   std::vector<AmodalTracker::Extents> extents_;  ///< by frame index: the extents as of that frame (label() -> write())
   std::vector<std::vector<AmodalAnnotation>> amodal_coco_;  ///< by frame index (coco.json), filled by write()
-  std::vector<std::uint8_t> rgb_in_output_;    ///< by frame index: write() wrote rgb/<stem>.png
-  std::vector<std::uint8_t> depth_in_output_;  ///< by frame index: write() wrote depth/<stem>.png
-  bool ocid_table_ = false;                         ///< the OCID layout writes table-scene label values
+  std::vector<std::uint8_t> rgb_in_output_;                 ///< by frame index: write() wrote rgb/<stem>.png
+  std::vector<std::uint8_t> depth_in_output_;               ///< by frame index: write() wrote depth/<stem>.png
+  bool ocid_table_ = false;                                 ///< the OCID layout writes table-scene label values
   std::vector<std::optional<ObjectShape>> shapes_;  ///< by frame index (stats.json descriptors), filled by write()
   std::shared_ptr<const LabelledFrame> previous_;   ///< frame k-1 as labelled (the review's lost pixels)
   mutable std::mutex times_mutex_;
   StageTimes times_;
 };
+
+/// build_sequence, with `import` (`gtbuild edits import`: SequenceWriter's).
+SequenceResult build_sequence_importing(const SequenceSource& sequence, const Config& config,
+                                        const std::filesystem::path& out_dir, SequenceImport* import);
 
 /// report/ of a build in `dir` (OUT or a shard's state directory), written
 /// into its staging directory; commit() puts it in place. Throws OutputError.

@@ -57,12 +57,12 @@ std::string sequence_failure_message(const SequenceSource& sequence, const std::
 }
 
 SequenceWriter::SequenceWriter(const SequenceSource& sequence, const Config& config, const fs::path& out_dir,
-                               SequenceResult& result, bool write_labels)
+                               SequenceResult& result, bool write_labels, SequenceImport* import)
     : sequence_(sequence),
       config_(config),
       result_(result),
       write_labels_(write_labels),
-      edits_(sequence),  // step 6: the edit file, validated before anything is written
+      edits_(sequence, import),  // step 6: the edit file, validated before anything is written
       core_(config.label, config.motion),
       staging_(std::make_unique<StagingDir>(out_dir, std::vector<std::string>{"labels"})),
       masks_(sequence.frames.size()),

@@ -524,5 +524,139 @@ TEST(Edits, NeedsTheClusteringOnlyWhenAnEditReadsIt) {
   EXPECT_NO_THROW(apply_edits(s.labels, no_clusters, {&edits[0]}));
 }
 
+// ---------------------------------------------------------------- mask
+
+/// A mask of the pixels whose character in `rows` is 'x'.
+Mask mask_of(const std::vector<std::string>& rows) {
+  Mask m(static_cast<int>(rows[0].size()), static_cast<int>(rows.size()), 0);
+  for (int v = 0; v < m.height(); ++v)
+    for (int u = 0; u < m.width(); ++u) m(u, v) = rows[v][u] == 'x';
+  return m;
+}
+
+TEST(MaskRuns, ColumnMajorRunsStartingWithZeros) {
+  // 3 wide, 2 high; column-major order: (0,0) (0,1) (1,0) (1,1) (2,0) (2,1).
+  const Mask m = mask_of({".x.",  //
+                          ".xx"});
+  EXPECT_EQ(mask_runs(m), (std::vector<std::uint32_t>{2, 2, 1, 1}));
+  const Mask first = mask_of({"x..",  //
+                              "..."});
+  EXPECT_EQ(mask_runs(first), (std::vector<std::uint32_t>{0, 1, 5}));
+  EXPECT_EQ(mask_runs(mask_of({"...", "..."})), (std::vector<std::uint32_t>{6}));
+}
+
+TEST(MaskRuns, MaskFromRunsInvertsThemAndRefusesAWrongTotal) {
+  std::uint32_t seed = 7;
+  for (int trial = 0; trial < 50; ++trial) {
+    Mask m(13, 9, 0);
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      seed = seed * 1664525u + 1013904223u;
+      m[i] = (seed >> 28) < 5 ? 1 : 0;
+    }
+    const std::vector<std::uint32_t> runs = mask_runs(m);
+    const Mask back = mask_from_runs(runs, 13, 9);
+    ASSERT_EQ(std::vector<std::uint8_t>(back.data(), back.data() + back.size()),
+              std::vector<std::uint8_t>(m.data(), m.data() + m.size()));
+  }
+  EXPECT_THROW(mask_from_runs({2, 3}, 3, 2), std::invalid_argument);
+  EXPECT_THROW(mask_from_runs({2, 3, 2}, 3, 2), std::invalid_argument);
+}
+
+TEST(MaskKey, NamesSizeAndRunsAndLabelsUnderReadsOnlyTheMask) {
+  const std::vector<std::uint32_t> a{2, 3, 1}, b{2, 2, 2};
+  EXPECT_EQ(mask_key(3, 2, a), mask_key(3, 2, a));
+  EXPECT_NE(mask_key(3, 2, a), mask_key(3, 2, b));
+  EXPECT_NE(mask_key(3, 2, a), mask_key(2, 3, a));
+  EXPECT_EQ(mask_key(3, 2, a).rfind("xxh3:", 0), 0u);
+  EXPECT_EQ(mask_key(3, 2, a).size(), 5u + 16u);
+  LabelImage l = labels_of({"123",  //
+                            "456"});
+  const std::string under = labels_under(l, a);  // positions 2..4: pixels (1,0)=2 (1,1)=5 (2,0)=3
+  l(0, 0) = 9;                                   // outside the mask
+  l(2, 1) = 9;
+  EXPECT_EQ(labels_under(l, a), under);
+  l(1, 1) = 7;  // inside
+  EXPECT_NE(labels_under(l, a), under);
+}
+
+TEST(EditsMask, ValidPixelsTakeTheLabelAndTheEditIsFreshOnItsBase) {
+  Scene s = scene();
+  // The annotator's correction: the wrongly voted floor patch (d) back to
+  // background, and one more pixel of the new object; the mask also covers
+  // two invalid pixels, which stay 0.
+  const Mask floor = mask_of({"..........",  //
+                              ".......xx.",  //
+                              ".......xx.",  //
+                              ".......xx.",  //
+                              "..........",  //
+                              ".........."});
+  MaskEdit m;
+  m.label = 1;
+  m.width = 10;
+  m.height = 6;
+  m.counts = mask_runs(floor);
+  m.key = mask_key(10, 6, m.counts);
+  m.base = labels_under(s.labels, m.counts);
+  const FrameEditResult r = s.run({edit(0, m)});
+  EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"1111111111",  //
+                                                         "1133311111",  //
+                                                         "1133311111",  //
+                                                         "1133311001",  //
+                                                         "1122211111",  //
+                                                         "1122211111"}));
+  ASSERT_EQ(r.outcomes.size(), 1u);
+  EXPECT_EQ(r.outcomes[0].op, "mask");
+  EXPECT_EQ(r.outcomes[0].pixels_changed, 4);
+  EXPECT_FALSE(r.outcomes[0].stale) << r.outcomes[0].stale_reason;
+  EXPECT_EQ(r.applied, 1);
+  EXPECT_FALSE(needs_clusters(edit(0, m)));
+}
+
+TEST(EditsMask, StaleWhenTheLabelsUnderItChangedButStillApplied) {
+  Scene s = scene();
+  const Mask patch = mask_of({"..........",  //
+                              ".......xx.",  //
+                              ".......xx.",  //
+                              "..........",  //
+                              "..........",  //
+                              ".........."});
+  MaskEdit m;
+  m.label = 1;
+  m.width = 10;
+  m.height = 6;
+  m.counts = mask_runs(patch);
+  m.key = mask_key(10, 6, m.counts);
+  m.base = labels_under(s.labels, m.counts);
+  s.labels(7, 1) = 2;  // the automatic labels under the mask changed since the import
+  const FrameEditResult r = s.run({edit(0, m)});
+  ASSERT_EQ(r.outcomes.size(), 1u);
+  EXPECT_TRUE(r.outcomes[0].stale);
+  EXPECT_NE(r.outcomes[0].stale_reason.find("no longer those it was imported on"), std::string::npos)
+      << r.outcomes[0].stale_reason;
+  EXPECT_EQ(r.outcomes[0].pixels_changed, 4);  // the annotator's pixels still win
+  EXPECT_EQ(s.labels(7, 1), 1);
+  EXPECT_EQ(r.stale, 1);
+
+  // On its own base but already right: stale, "already has".
+  Scene t = scene();
+  m.label = 3;
+  m.base = labels_under(t.labels, m.counts);
+  const FrameEditResult again = t.run({edit(0, m)});
+  EXPECT_TRUE(again.outcomes[0].stale);
+  EXPECT_NE(again.outcomes[0].stale_reason.find("already has label 3"), std::string::npos);
+  EXPECT_EQ(again.outcomes[0].pixels_changed, 0);
+}
+
+TEST(EditsMask, AMaskOfAnotherSizeBreaksTheContract) {
+  Scene s = scene();
+  MaskEdit m;
+  m.label = 1;
+  m.width = 5;
+  m.height = 6;
+  m.counts = {30};
+  m.base = labels_under(s.labels, m.counts);
+  EXPECT_THROW(s.run({edit(0, m)}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace gtbuild

@@ -6,6 +6,8 @@
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/edits_io.hpp"
 #include "gtbuild/errors.hpp"
+#include "gtbuild/rle.hpp"
+#include "coco_rle_reference.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {
@@ -162,7 +164,7 @@ TEST(EditFileParse, EveryProblemIsListed) {
   ASSERT_EQ(problems.size(), 3u) << problems_text(problems);
   EXPECT_EQ(problems[0].describe(),
             "edits[0].op: unknown op 'recolor' (known: reassign, filter_components, "
-            "fill_polygon, erase, merge, set_class)");
+            "fill_polygon, erase, merge, set_class, mask)");
   EXPECT_THAT(problems[1].describe(), HasSubstr("edits[2].extra"));
   EXPECT_THAT(problems[2].describe(), HasSubstr("edits[2].points"));
   EXPECT_EQ(problems_text(problems),
@@ -282,6 +284,133 @@ TEST(EditFileDataset, OrphanEditFilesOfAnEditsTree) {
   ASSERT_TRUE(d.sequences[1].edits);
   EXPECT_EQ(orphan_edit_files(t / "edits", d.sequences),
             (std::vector<std::filesystem::path>{t / "edits" / "a" / "s2.json", t / "edits" / "c" / "edits.json"}));
+}
+
+// ---------------------------------------------------------------- mask edits and their mask file
+
+namespace fs = std::filesystem;
+
+TEST(RleString, DecodesWhatItEncodesAsPycocotoolsDoes) {
+  std::uint32_t seed = 11;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<std::uint32_t> counts;
+    const int n = 1 + trial % 17;
+    for (int i = 0; i < n; ++i) {
+      seed = seed * 1664525u + 1013904223u;
+      counts.push_back(trial % 5 == 0 ? seed : seed % (trial % 3 == 0 ? 70000u : 40u));
+    }
+    const std::string text = rle_to_string(counts);
+    ASSERT_EQ(rle_from_string(text), counts) << text;
+    const std::vector<long long> ref = test::decode_counts(text);
+    ASSERT_EQ(ref, std::vector<long long>(counts.begin(), counts.end())) << text;
+  }
+  EXPECT_THAT([] { rle_from_string("03!"); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("character 2")));
+  EXPECT_THROW(rle_from_string("0o"), std::invalid_argument);     // ends inside a count (0x20 set on the last)
+  EXPECT_THROW(rle_from_string("5:5\\"), std::invalid_argument);  // ends inside its fourth count
+}
+
+struct MaskFixture {
+  test::TempDir t;
+  std::vector<std::uint32_t> counts{7, 5, 18};  // 6 x 5 image
+  std::string key = mask_key(6, 5, counts);
+  fs::path file = t / "edits.json";
+
+  void write(const std::string& masks_text) {
+    test::write_text(file, R"({"edits": [{"frame": "0002", "op": "mask", "label": 2, "mask": ")" + key +
+                               R"(", "base": "xxh3:0000000000000000"}]})");
+    if (!masks_text.empty()) test::write_text(t / "edits.masks", masks_text);
+  }
+};
+
+TEST(EditFileMask, TheMaskComesFromTheMaskFileBesideTheEditFile) {
+  MaskFixture f;
+  f.write(mask_file_text({{f.key, StoredMask{6, 5, f.counts}}}));
+  EXPECT_EQ(mask_file_of(f.file), f.t / "edits.masks");
+  EXPECT_EQ(mask_file_of("DIR/site/seq03.json"), fs::path("DIR/site/seq03.masks"));
+  std::vector<EditProblem> problems;
+  const EditFile e = read_edit_file(f.file, problems);
+  ASSERT_TRUE(problems.empty()) << problems_text(problems);
+  ASSERT_EQ(e.edits.size(), 1u);
+  const auto* m = std::get_if<MaskEdit>(&e.edits[0].op);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->label, 2);
+  EXPECT_EQ(m->width, 6);
+  EXPECT_EQ(m->height, 5);
+  EXPECT_EQ(m->counts, f.counts);
+  EXPECT_EQ(op_name(e.edits[0].op), std::string("mask"));
+  // Against frames of another size.
+  std::vector<EditProblem> size_problems;
+  validate_edit_pixels(e, 8, 5, size_problems);
+  ASSERT_EQ(size_problems.size(), 1u);
+  EXPECT_THAT(size_problems[0].message(), HasSubstr("edits[0].mask: mask " + f.key + " is 6x5, the frames are 8x5"));
+}
+
+TEST(EditFileMask, AMissingOrDamagedMaskIsANamedProblem) {
+  {
+    MaskFixture f;
+    f.write("");
+    std::vector<EditProblem> problems;
+    const EditFile e = read_edit_file(f.file, problems);
+    EXPECT_TRUE(e.edits.empty());
+    ASSERT_EQ(problems.size(), 1u);
+    EXPECT_THAT(problems[0].message(), HasSubstr("edits[0].mask: its mask file cannot be read"));
+    EXPECT_THAT(problems[0].message(), HasSubstr("edits.masks"));
+  }
+  {
+    MaskFixture f;  // a count changed by hand: no longer its name
+    f.write(mask_file_text({{f.key, StoredMask{6, 5, {7, 4, 19}}}}));
+    std::vector<EditProblem> problems;
+    read_edit_file(f.file, problems);
+    ASSERT_EQ(problems.size(), 2u) << problems_text(problems);
+    EXPECT_THAT(problems[0].message(), HasSubstr("masks." + f.key + ": the mask does not match its name"));
+    EXPECT_THAT(problems[1].message(), HasSubstr("edits[0].mask: its mask file"));
+  }
+  {
+    MaskFixture f;  // runs that do not cover the image
+    f.write("{\"format\": \"gtbuild masks 1\", \"masks\": {\"" + f.key + "\": {\"size\": [5, 6], \"counts\": \"" +
+            rle_to_string({7, 5}) + "\"}}}");
+    std::vector<EditProblem> problems;
+    read_edit_file(f.file, problems);
+    ASSERT_FALSE(problems.empty());
+    EXPECT_THAT(problems[0].message(), HasSubstr("the runs cover 12 pixels, the 6x5 image has 30"));
+  }
+  {
+    MaskFixture f;  // the mask file holds other masks only
+    f.write(mask_file_text({{mask_key(6, 5, {30}), StoredMask{6, 5, {30}}}}));
+    std::vector<EditProblem> problems;
+    read_edit_file(f.file, problems);
+    ASSERT_EQ(problems.size(), 1u);
+    EXPECT_THAT(problems[0].message(), HasSubstr("edits[0].mask: mask " + f.key + " is not in"));
+  }
+  {
+    MaskFixture f;  // not a mask file
+    f.write("{\"masks\": []}");
+    std::vector<EditProblem> problems;
+    read_edit_file(f.file, problems);
+    ASSERT_FALSE(problems.empty());
+    EXPECT_THAT(problems[0].message(), HasSubstr("not a mask file"));
+  }
+}
+
+TEST(EditFileMask, FieldsOfTheMaskOp) {
+  EXPECT_THAT(only_problem(R"({"frame": "0002", "op": "mask", "label": 2, "base": "xxh3:1"})").describe(),
+              HasSubstr("edits[0].mask: missing"));
+  EXPECT_THAT(only_problem(R"({"frame": "0002", "op": "mask", "label": 2, "mask": "k"})").describe(),
+              HasSubstr("edits[0].base: missing"));
+  EXPECT_THAT(
+      only_problem(R"({"frame": "0002", "op": "mask", "label": 2, "mask": "k", "base": "b", "points": []})").describe(),
+      HasSubstr("edits[0].points: unknown field for op mask"));
+  // A label above the frame's k.
+  std::vector<EditProblem> problems;
+  EditFile f;
+  f.file = kFile;
+  MaskEdit m;
+  m.label = 4;
+  f.edits.push_back(Edit{0, "b", m});
+  validate_edit_frames(f, {"a", "b", "c"}, problems);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_THAT(problems[0].describe(), HasSubstr("edits[0].label: label 4 does not exist in frame b (k = 2"));
 }
 
 }  // namespace
