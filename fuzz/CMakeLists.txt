@@ -2,7 +2,7 @@
 # of targets/fuzz_targets.cpp. Configured only with -DGTBUILD_FUZZ=ON and clang
 # (flags in fuzz/flags.cmake); scripts/fuzz.sh builds and runs them.
 set(GTBUILD_FUZZ_TARGETS edits config_json config_set camera_json image frame pcd stats_json manifest coco shard shard_stats
-                          eval sweep_grid masks)
+                          eval sweep_grid masks annotator_coco)
 add_custom_target(fuzz_all)
 foreach(name IN LISTS GTBUILD_FUZZ_TARGETS)
   add_executable(fuzz_${name} fuzz_main.cpp)

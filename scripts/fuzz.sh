@@ -26,7 +26,7 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
-all=(edits config_json config_set camera_json image frame pcd stats_json manifest coco shard shard_stats eval sweep_grid masks)
+all=(edits config_json config_set camera_json image frame pcd stats_json manifest coco shard shard_stats eval sweep_grid masks annotator_coco)
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 
 # The harnesses live in the clang tree that holds the sanitizer test suite too

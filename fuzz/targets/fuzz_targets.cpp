@@ -16,6 +16,7 @@
 #include "app/cli_common.hpp"
 #include "gtbuild/coco.hpp"
 #include "gtbuild/config_io.hpp"
+#include "gtbuild/corrections.hpp"
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/edits.hpp"
 #include "gtbuild/edits_io.hpp"
@@ -611,6 +612,39 @@ void fuzz_masks(const std::uint8_t* data, std::size_t size) {
   require(again.empty() && back.size() == masks.size(), "mask_file_text of accepted masks does not read back");
 }
 
+void fuzz_annotator_coco(const std::uint8_t* data, std::size_t size) {
+  // An annotator's COCO export of a task of two 8x6 frames (k = 2 and 3),
+  // read back by `gtbuild edits import` (corrections.hpp).
+  const std::string file = "instances_default.json";
+  std::vector<TaskImage> images = {{"s~0001", "s", "0001", 2, 8, 6, {}}, {"s~0002", "s", "0002", 3, 8, 6, {}}};
+  std::map<std::string, const TaskImage*> task;
+  for (const TaskImage& t : images) task[t.name] = &t;
+  std::map<std::string, LabelImage> shown;
+  LabelImage a(8, 6, 1), b(8, 6, 1);
+  a(2, 2) = 2;
+  b(2, 2) = 2;
+  b(5, 3) = 3;
+  b(0, 0) = 0;
+  shown["s~0001"] = a;
+  shown["s~0002"] = b;
+  std::map<std::string, LabelImage> out;
+  try {
+    out = parse_annotator_coco(text_of(data, size), file, task, shown);
+  } catch (const InputError& e) {
+    check_input_error(e, file);
+    return;
+  } catch (const std::exception& e) {
+    bug(std::string("parse_annotator_coco threw ") + e.what());
+  }
+  for (const auto& [name, labels] : out) {
+    const auto t = task.find(name);
+    require(t != task.end(), "a correction of no image of the task: " + name);
+    require(labels.same_size(8, 6), "a correction of another size: " + name);
+    for (std::size_t i = 0; i < labels.size(); ++i)
+      require(labels[i] <= t->second->index, "a corrected label above the frame's k in " + name);
+  }
+}
+
 void fuzz_sweep_grid(const std::uint8_t* data, std::size_t size) {
   // One --grid ITEM=V1,V2,... per line; the axes that parse are expanded over
   // the defaults like `gtbuild sweep` does.
@@ -682,6 +716,8 @@ std::vector<TargetInfo> all_targets() {
       {"sweep_grid", fuzz_sweep_grid,
        "--grid ITEM=V1,V2,...: parse_grid_axis, then expand_grid (src/pipeline/sweep.cpp)"},
       {"shard_stats", fuzz_shard_stats, "shard 0's dataset_stats.json read by merge: shard_build_options (merge.cpp)"},
+      {"annotator_coco", fuzz_annotator_coco,
+       "an annotator's COCO export read by gtbuild edits import: parse_annotator_coco (src/pipeline/corrections.cpp)"},
       {"masks", fuzz_masks,
        "an edit file's mask file: parse_mask_file, rle_from_string (src/io/edits_io.cpp, rle.cpp)"},
   };

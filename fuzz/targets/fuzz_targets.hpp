@@ -51,6 +51,7 @@ void fuzz_coco(const std::uint8_t* data, std::size_t size);
 void fuzz_shard_stats(const std::uint8_t* data, std::size_t size);
 void fuzz_sweep_grid(const std::uint8_t* data, std::size_t size);
 void fuzz_masks(const std::uint8_t* data, std::size_t size);
+void fuzz_annotator_coco(const std::uint8_t* data, std::size_t size);
 
 /// fuzz_frame: the files of one frame follow the layout byte, separated by this.
 inline constexpr const char* kFrameFileSeparator = "--next-file--";

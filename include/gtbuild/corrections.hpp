@@ -110,6 +110,27 @@ struct ImportResult {
 /// anything is written.
 ImportResult import_corrections(const ImportOptions& options);
 
+/// One image of an exported task (its task.json).
+struct TaskImage {
+  std::string name;             ///< task_image_name()
+  std::string sequence;         ///< its sequence id
+  std::string frame;            ///< its stem
+  std::uint16_t index = 0;      ///< k
+  int width = 0, height = 0;    ///< [px]
+  std::filesystem::path shown;  ///< the labels the task showed (shown/<name>.png)
+};
+
+/// The corrected labels (corrected_from_masks) of every image of the COCO
+/// document `text`: an annotator's export (CVAT "COCO 1.0") of the task whose
+/// images are `task` (by name), which showed the labels `shown` (by name).
+/// Images are matched by file name (without directories and extension),
+/// labels by category name ("object <label>"); masks are RLE (compressed or
+/// not) or polygons. Throws InputError(file, ...) naming the image or the
+/// annotation for anything else.
+std::map<std::string, LabelImage> parse_annotator_coco(const std::string& text, const std::string& file,
+                                                       const std::map<std::string, const TaskImage*>& task,
+                                                       const std::map<std::string, LabelImage>& shown);
+
 /// The corrected label image of a frame from COCO annotations: `shown` with
 /// its objects (>= 2) made background (1), then each annotation's mask
 /// painted with its label, in ascending label order (a later object occludes

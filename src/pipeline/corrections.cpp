@@ -124,7 +124,8 @@ std::vector<Chosen> choose_frames(const ExportOptions& o, const Discovery& found
   }
   if (out.empty())
     throw ConfigError(o.all || !o.sequences.empty() || !o.frames.empty()
-                          ? "no frame to export: no sequence of " + o.dataset.string() + " is built in " + o.out.string()
+                          ? "no frame to export: no sequence of " + o.dataset.string() + " is built in " +
+                                o.out.string()
                           : "no frame to export: the review queue of " + o.out.string() +
                                 " is empty (nothing to check); choose frames with --all, --sequence or --frame");
   // Sequence order, then frame order: the task reads like the recordings.
@@ -324,14 +325,6 @@ LabelImage corrected_from_masks(const LabelImage& shown, const std::vector<std::
 
 namespace {
 
-/// One image of the task (task.json).
-struct TaskImage {
-  std::string name, sequence, frame;
-  std::uint16_t index = 0;
-  int width = 0, height = 0;
-  fs::path shown;
-};
-
 std::vector<TaskImage> read_task(const fs::path& dir) {
   const fs::path file = dir / "task.json";
   std::vector<TaskImage> out;
@@ -415,15 +408,15 @@ Mask annotation_mask(const json& seg, const TaskImage& t, const std::string& whe
   throw InputError(file, where + ": no mask (a box only?): draw the object as a mask or a polygon");
 }
 
-/// The corrections of a COCO file (CVAT's "COCO 1.0" export), by task image name.
-std::map<std::string, LabelImage> read_coco_corrections(const fs::path& file,
-                                                        const std::map<std::string, const TaskImage*>& task,
-                                                        const std::map<std::string, LabelImage>& shown) {
-  const std::string f = file.string();
+}  // namespace
+
+std::map<std::string, LabelImage> parse_annotator_coco(const std::string& text, const std::string& f,
+                                                       const std::map<std::string, const TaskImage*>& task,
+                                                       const std::map<std::string, LabelImage>& shown) {
   json doc;
   try {
-    doc = parse_json<json>(read_text_file(file));
-  } catch (const json::parse_error& e) {
+    doc = parse_json<json>(text);
+  } catch (const json::exception& e) {
     throw InputError(f, std::string("invalid JSON: ") + e.what());
   }
   if (!doc.is_object() || !doc.contains("images") || !doc.contains("annotations") || !doc.contains("categories") ||
@@ -489,6 +482,15 @@ std::map<std::string, LabelImage> read_coco_corrections(const fs::path& file,
   std::map<std::string, LabelImage> out;
   for (auto& [name, m] : masks) out.emplace(name, corrected_from_masks(shown.at(name), m));
   return out;
+}
+
+namespace {
+
+/// The corrections of a COCO file (CVAT's "COCO 1.0" export), by task image name.
+std::map<std::string, LabelImage> read_coco_corrections(const fs::path& file,
+                                                        const std::map<std::string, const TaskImage*>& task,
+                                                        const std::map<std::string, LabelImage>& shown) {
+  return parse_annotator_coco(read_text_file(file), file.string(), task, shown);
 }
 
 /// The corrections of label PNGs (`files`), by task image name.

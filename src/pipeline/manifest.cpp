@@ -1,4 +1,6 @@
 #include "gtbuild/manifest.hpp"
+
+#include "gtbuild/edits_io.hpp"
 #include "gtbuild/json_checks.hpp"
 
 #include <sys/stat.h>
@@ -76,7 +78,14 @@ SequenceEntry describe_sequence(const SequenceSource& s, const fs::path& root, c
     if (f.rgb) files.push_back(*f.rgb);
   }
   if (!s.camera_file.empty()) files.push_back(s.camera_file);
-  if (s.edits) files.push_back(*s.edits);
+  if (s.edits) {
+    files.push_back(*s.edits);
+    // Its mask edits' pixels (edits_io.hpp): a mask file that appears, changes
+    // or goes changes the key (a sequence whose mask file was lost fails again).
+    std::error_code ec;
+    const fs::path masks = mask_file_of(*s.edits);
+    if (fs::is_regular_file(masks, ec)) files.push_back(masks);
+  }
   // Every acquisition of a bag is in the same file: stamped once.
   std::sort(files.begin(), files.end());
   files.erase(std::unique(files.begin(), files.end()), files.end());

@@ -241,6 +241,14 @@ TEST(Corrections, CvatRoundTripRebuildsTheCorrectedLabels) {
   EXPECT_THAT(later.output, HasSubstr("does not exist in frame"));
   EXPECT_EQ(test::slurp(edits1), text);
   EXPECT_EQ(test::slurp(b.data / first_sequence / "edits.masks"), masks);
+
+  // The mask file is an input of the incremental build: lost, the sequence fails (its output stays).
+  fs::rename(b.data / first_sequence / "edits.masks", b.t / "kept.masks");
+  const auto lost = run_gtbuild("-q build " + q(b.data) + " --out " + q(b.out) + " --set Motion.Action=warn");
+  EXPECT_EQ(lost.status, 1) << lost.output;
+  EXPECT_THAT(lost.output, HasSubstr("mask: its mask file cannot be read"));
+  for (const auto& [name, c] : corrected)
+    EXPECT_EQ(differing(b.built(*by_name[name]), c), 0) << name << ": the previous output must stay";
 }
 
 TEST(Corrections, PaintedLabelPngsComeBackAsMaskEdits) {
