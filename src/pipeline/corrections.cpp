@@ -260,7 +260,7 @@ ExportResult export_task(const ExportOptions& o) {
     categories.push_back(json{{"id", l - 1}, {"name", category_name(label)}, {"supercategory", ""}});
     cvat_labels.push_back(json{{"name", category_name(label)},
                                {"color", hex_colour(label_colour(label))},
-                               {"type", "mask"},
+                               {"type", "any"},
                                {"attributes", json::array()}});
   }
   const json info{{"description", "gtbuild review task: the automatic labels of " + std::to_string(images.size()) +
