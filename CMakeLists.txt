@@ -184,9 +184,12 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/review.cpp
   src/pipeline/corrections.cpp
 )
+# minizip (zlib only): `gtbuild edits import` reads CVAT's zip download.
+find_library(MINIZIP_LIBRARY minizip REQUIRED)
+find_path(MINIZIP_INCLUDE_DIR minizip/unzip.h REQUIRED)
 target_link_libraries(gtbuild_pipeline PUBLIC gtbuild_core gtbuild_io gtbuild_config
-  PRIVATE nlohmann_json::nlohmann_json TBB::tbb ${XXHASH_LIBRARY} opencv_core opencv_imgproc)
-target_include_directories(gtbuild_pipeline PRIVATE ${XXHASH_INCLUDE_DIR})
+  PRIVATE nlohmann_json::nlohmann_json TBB::tbb ${XXHASH_LIBRARY} ${MINIZIP_LIBRARY} opencv_core opencv_imgproc)
+target_include_directories(gtbuild_pipeline PRIVATE ${XXHASH_INCLUDE_DIR} ${MINIZIP_INCLUDE_DIR})
 # The version strings on one small file only: a commit changes the commit hash,
 # and definitions on the whole library recompiled all of it (and its PCH).
 set_source_files_properties(src/pipeline/provenance.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -42,7 +42,8 @@ compile_pkgs=(
   librosbag-storage-dev libsensor-msgs-dev  # ROS 1 bag input (GTBUILD_ROSBAG, on in scripts/build.sh; docs/input.md)
   nlohmann-json3-dev
   libcli11-dev
-  libxxhash-dev         # content hashes of the manifest (incremental builds)
+  libxxhash-dev         # content hashes of the manifest (incremental builds) and of mask edits
+  libminizip-dev        # gtbuild edits import reads CVAT's zip download (zlib only)
 )
 # What the Python loader of the corpus (python/gtbuild) needs: numpy and OpenCV
 # only (never torch). Not the binary's: the runtime image does not have them.
@@ -69,7 +70,7 @@ build_pkgs=("${compile_pkgs[@]}" "${python_pkgs[@]}" "${test_pkgs[@]}")
 # against `ldd` in the runtime image: nothing missing, nothing listed in vain.
 runtime_pkgs=(
   libopencv-core406 libopencv-imgproc406
-  libtbb12 libxxhash0 libpng16-16 libjpeg62-turbo liblzf1 libtiff6
+  libtbb12 libxxhash0 libpng16-16 libjpeg62-turbo liblzf1 libtiff6 libminizip1
   libpcl-segmentation1.13 libpcl-common1.13   # the VCCS module
   librosbag-storage4d librostime1d libroscpp-serialization0d libcpp-common0d  # GTBUILD_ROSBAG (console_bridge comes with rosbag_storage: the binary does not link it)
 )

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <minizip/unzip.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -517,16 +518,66 @@ std::map<std::string, LabelImage> read_png_corrections(const std::vector<fs::pat
   return out;
 }
 
-/// What --from names: a COCO file, or the label PNGs of a directory.
+/// The largest annotation file read from a zip archive [bytes] (a zip bomb stops there).
+constexpr std::uint64_t kMaxZippedJson = std::uint64_t{1} << 30;
+
+/// The one annotations/instances_*.json of a zip archive (CVAT's download of a
+/// COCO 1.0 export): its text and its name for messages ("<zip>:<entry>").
+std::pair<std::string, std::string> coco_in_zip(const fs::path& zip) {
+  const std::string z = zip.string();
+  unzFile file = unzOpen64(z.c_str());
+  if (!file) throw InputError(z, "not a zip archive (or it cannot be read)");
+  struct Close {
+    unzFile f;
+    ~Close() { unzClose(f); }
+  } close{file};
+  std::vector<std::string> found;
+  for (int rc = unzGoToFirstFile(file); rc != UNZ_END_OF_LIST_OF_FILE; rc = unzGoToNextFile(file)) {
+    if (rc != UNZ_OK) throw InputError(z, "damaged zip archive (its directory cannot be read)");
+    unz_file_info64 info;
+    char name[4096];
+    if (unzGetCurrentFileInfo64(file, &info, name, sizeof name, nullptr, 0, nullptr, 0) != UNZ_OK)
+      throw InputError(z, "damaged zip archive (an entry cannot be read)");
+    const std::string n(name);
+    const std::string dir = "annotations/instances_";
+    if (n.rfind(dir, 0) == 0 && n.size() > dir.size() + 5 && n.compare(n.size() - 5, 5, ".json") == 0 &&
+        n.find('/', dir.size()) == std::string::npos)
+      found.push_back(n);
+  }
+  if (found.size() != 1)
+    throw InputError(z, "holds " + std::to_string(found.size()) +
+                            " annotations/instances_*.json files (CVAT's COCO 1.0 export holds one)");
+  const std::string where = z + ":" + found[0];
+  if (unzLocateFile(file, found[0].c_str(), 1) != UNZ_OK || unzOpenCurrentFile(file) != UNZ_OK)
+    throw InputError(where, "cannot be read from the archive");
+  std::string text;
+  char buffer[1 << 16];
+  int n = 0;
+  while ((n = unzReadCurrentFile(file, buffer, sizeof buffer)) > 0) {
+    text.append(buffer, static_cast<std::size_t>(n));
+    if (text.size() > kMaxZippedJson) {
+      unzCloseCurrentFile(file);
+      throw InputError(where, "larger than 1 GiB uncompressed: not an annotation file");
+    }
+  }
+  const int closed = unzCloseCurrentFile(file);
+  if (n < 0 || closed != UNZ_OK)
+    throw InputError(
+        where, "damaged in the archive (" + std::string(closed == UNZ_CRCERROR ? "CRC mismatch" : "read error") + ")");
+  return {text, where};
+}
+
+/// What --from names: a COCO file, a zip of one, or the label PNGs of a directory.
 std::map<std::string, LabelImage> read_corrections(const fs::path& from,
                                                    const std::map<std::string, const TaskImage*>& task,
                                                    const std::map<std::string, LabelImage>& shown) {
   std::error_code ec;
   if (fs::is_regular_file(from, ec)) {
     if (from.extension() == ".png") return read_png_corrections({from}, task);
-    if (from.extension() == ".zip")
-      throw ConfigError("--from " + from.string() + ": a zip archive: unzip it first (unzip " + from.string() +
-                        " -d DIR) and give DIR");
+    if (from.extension() == ".zip") {
+      const auto [text, where] = coco_in_zip(from);
+      return parse_annotator_coco(text, where, task, shown);
+    }
     return read_coco_corrections(from, task, shown);
   }
   if (!fs::is_directory(from, ec)) throw ConfigError("--from " + from.string() + ": no such file or directory");

@@ -219,6 +219,24 @@ TEST(Corrections, CvatRoundTripRebuildsTheCorrectedLabels) {
   EXPECT_EQ(test::slurp(edits1), text);
   EXPECT_EQ(test::slurp(b.data / first_sequence / "edits.masks"), masks);
 
+  // CVAT's download as it is: a zip holding annotations/instances_default.json (the same corrections).
+  const fs::path zip = b.t / "cvat-export.zip";
+  const auto zipped = test::run_command(
+      "python3 -c \"import sys, zipfile; z = zipfile.ZipFile(sys.argv[1], 'w', "
+      "zipfile.ZIP_DEFLATED); z.write(sys.argv[2], "
+      "'annotations/instances_default.json'); z.close()\" " +
+      q(zip) + " " + q(upload) + " 2>&1");
+  ASSERT_EQ(zipped.status, 0) << zipped.output;
+  const auto from_zip = run_gtbuild("-q edits import " + q(b.data) + " --task " + q(b.task) + " --from " + q(zip));
+  ASSERT_EQ(from_zip.status, 0) << from_zip.output;
+  EXPECT_EQ(test::slurp(edits1), text);
+  const std::string zip_bytes = test::slurp(zip);
+  test::write_text(zip, zip_bytes.substr(0, zip_bytes.size() - 30));  // its central directory cut off
+  const auto bad_zip = run_gtbuild("edits import " + q(b.data) + " --task " + q(b.task) + " --from " + q(zip));
+  EXPECT_EQ(bad_zip.status, 2) << bad_zip.output;
+  EXPECT_THAT(bad_zip.output, HasSubstr(zip.string() + ": not a zip archive"));
+  EXPECT_EQ(test::slurp(edits1), text);
+
   // A damaged import file: a named error, nothing changed.
   const std::string good = test::slurp(upload);
   test::write_text(upload, good.substr(0, good.size() / 2));
