@@ -382,14 +382,18 @@ Mask annotation_mask(const json& seg, const TaskImage& t, const std::string& whe
   }
   if (seg.is_array() && !seg.empty()) {
     // Polygons (CVAT's polygon shapes): vertices in COCO's continuous pixel
-    // coordinates (pixel u covers [u, u+1)), rasterised as edits' polygons.
+    // coordinates (pixel u covers [u, u+1), its centre at u + 1/2). A pixel
+    // is in when its centre is inside the outline by the even-odd rule (a
+    // rectangle from x = 5 to x = 10 covers columns 5..9); the parts of one
+    // annotation are united.
     Mask m(w, h, 0);
     for (std::size_t p = 0; p < seg.size(); ++p) {
       const json& poly = seg[p];
       if (!poly.is_array() || poly.size() < 6 || poly.size() % 2 != 0)
         throw InputError(file, where + ".segmentation[" + std::to_string(p) +
                                    "]: a polygon [x1, y1, x2, y2, ...] of at least 3 points was expected");
-      std::vector<PixelPos> points;
+      std::vector<std::pair<double, double>> pts;
+      double x0 = w, x1 = 0, y0 = h, y1 = 0;
       for (std::size_t i = 0; i < poly.size(); i += 2) {
         if (!poly[i].is_number() || !poly[i + 1].is_number())
           throw InputError(file, where + ".segmentation[" + std::to_string(p) + "]: coordinates must be numbers");
@@ -398,11 +402,24 @@ Mask annotation_mask(const json& seg, const TaskImage& t, const std::string& whe
           throw InputError(file, where + ".segmentation[" + std::to_string(p) + "]: point (" + poly[i].dump() + ", " +
                                      poly[i + 1].dump() + ") is outside the " + std::to_string(w) + "x" +
                                      std::to_string(h) + " image");
-        points.push_back({std::min(w - 1, static_cast<int>(std::lround(std::max(0.0, x - 0.5)))),
-                          std::min(h - 1, static_cast<int>(std::lround(std::max(0.0, y - 0.5))))});
+        pts.emplace_back(x, y);
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
       }
-      const Mask part = polygon_mask(points, w, h);
-      for (std::size_t i = 0; i < m.size(); ++i) m[i] = m[i] | part[i];
+      const int u_end = std::min(w, static_cast<int>(std::ceil(x1))),
+                v_end = std::min(h, static_cast<int>(std::ceil(y1)));
+      for (int v = static_cast<int>(y0); v < v_end; ++v) {
+        const double cy = v + 0.5;
+        for (int u = static_cast<int>(x0); u < u_end; ++u) {
+          const double cx = u + 0.5;
+          bool inside = false;
+          for (std::size_t i = 0, j = pts.size() - 1; i < pts.size(); j = i++) {
+            const auto [xi, yi] = pts[i];
+            const auto [xj, yj] = pts[j];
+            if ((yi > cy) != (yj > cy) && cx < (xj - xi) * (cy - yi) / (yj - yi) + xi) inside = !inside;
+          }
+          if (inside) m(u, v) = 1;
+        }
+      }
     }
     return m;
   }
