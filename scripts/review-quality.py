@@ -10,7 +10,8 @@ corpus's frames.
   python3 scripts/review-quality.py report OUT [OUT...]   the program's own ranking, one table row per OUT
   python3 scripts/review-quality.py choose OUT [OUT...]   choose the weights on OUT (seed 1 only): a coordinate
                                                           search over the reasons' weights, by the bad frames
-                                                          among the first N of each OUT
+                                                          among the first N of each OUT (each frame's score
+                                                          recomputed as review.cpp does, earlier_doubtful too)
 
 OUT is a build output with review.json and eval.json (scripts/review-quality.sh).
 """
@@ -75,31 +76,77 @@ def report(outs):
         print("  reasons of the bad frames:", dict(sorted(c.items())))
 
 
+# The outline reasons of an object's own frame, carried into the later frames where it is visible
+# (earlier_doubtful, src/pipeline/review.cpp): its doubt is their weighted sum / DOUBT_SCALE, at most 1.
+OUTLINE = {"split", "border", "vote", "unassigned", "dropped_size", "dropped_significance", "lost_pixels",
+           "near_max_dist"}
+DOUBT_SCALE = 4.0
+MIN_SEVERITY = 0.1
+
+
+def frames_of(out, review):
+    """Every frame of every complete sequence: (key, index, objects visible, {reason: severity} without
+    earlier_doubtful), in frame order. earlier_doubtful is recomputed for each choice of the weights,
+    since an object's doubt is weighted."""
+    entries = {(e["sequence"], e["frame"]): {r["reason"]: r["severity"] for r in e["reasons"]}
+               for e in review["queue"]}
+    seqs = []
+    for s in review["sequences"]:
+        if s.get("status") != "complete":
+            continue
+        with open(f"{out}/{s['sequence']}/stats.json") as f:
+            st = json.load(f)
+        rows = []
+        for fr in st["frame_stats"]:
+            key = (s["sequence"], fr["stem"])
+            visible = [int(l) for l, n in fr["pixels_per_label"].items() if int(l) >= 2 and n > 0]
+            sev = {c: v for c, v in entries.get(key, {}).items() if c != "earlier_doubtful"}
+            rows.append((key, fr["index"], visible, sev))
+        seqs.append(rows)
+    return seqs
+
+
+def scores(seqs, weights):
+    """The frames' scores as review.cpp computes them for `weights`."""
+    out = []
+    for rows in seqs:
+        doubt = {k: min(1.0, sum(weights[c] * v for c, v in sev.items() if c in OUTLINE) / DOUBT_SCALE)
+                 for _, k, _, sev in rows}
+        for key, k, visible, sev in rows:
+            s = sum(weights[c] * v for c, v in sev.items())
+            if k >= 3 and visible:
+                carried = sum(doubt.get(l, 0.0) for l in visible if l != k and doubt.get(l, 0.0) >= MIN_SEVERITY)
+                e = min(1.0, carried / len(visible))
+                if e >= MIN_SEVERITY:
+                    s += weights["earlier_doubtful"] * e
+            if s > 0:
+                out.append((key, s))
+    return out
+
+
 def choose(outs):
     data = []
     for out in outs:
         review, iou = load(out)
         n = max(1, round(SHARE * review["frames"]))
-        entries = [((e["sequence"], e["frame"]), {r["reason"]: r["severity"] for r in e["reasons"]})
-                   for e in review["queue"]]
         bad = [k for k, v in iou.items() if v < BAD]
-        data.append((entries, iou, bad, n))
+        data.append((frames_of(out, review), iou, bad, n))
         codes = list(review["score"]["weights"].keys())
         w = dict(review["score"]["weights"])
 
     def score(weights):
         hits, worst = 0, 0.0
-        for entries, iou, bad, n in data:
-            ranked = sorted(entries, key=lambda e: (-sum(weights[c] * s for c, s in e[1].items()), e[0]))
-            top = [k for k, _ in ranked[:n]]
-            hits += sum(1 for b in bad if b in set(top))
+        for seqs, iou, bad, n in data:
+            ranked = sorted(scores(seqs, weights), key=lambda e: (-e[1], e[0]))
+            top = set(k for k, _ in ranked[:n])
+            hits += sum(1 for b in bad if b in top)
             worst += sum(iou.get(k, 1.0) for k in top) / max(1, len(top))
         # The bad frames in the first N, then the mean IoU of the first N (lower is better) to break ties.
         return hits, -worst
 
     best = score(w)
     print(f"start: {best[0]} of {sum(len(d[2]) for d in data)} bad frames in the first N")
-    grid = [0.1, 0.25, 0.5, 1.0, 2.0, 4.0]  # no reason the issue lists counts nothing
+    grid = [0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0]  # no reason the issue lists counts nothing
     for _ in range(3):
         for c in codes:
             for g in grid:

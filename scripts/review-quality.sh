@@ -3,8 +3,9 @@
 # corpora with an exact reference, are the frames whose labels are worst near
 # the top of review.json? The score's weights are chosen on seed 1 (both noise
 # profiles; CHOOSE=1 prints the weights a coordinate search finds there, which
-# are then written into src/pipeline/review.cpp by hand) and reported on seed 2
-# (kinect noise) and seed 3 (gaussian noise), which they were not chosen on.
+# are then written into src/pipeline/review.cpp by hand) and reported on seeds 2
+# and 4 (kinect noise) and seeds 3 and 5 (gaussian noise), which they were not
+# chosen on.
 #   bash scripts/review-quality.sh [WORK_DIR]   (default /tmp/gtbuild-review; GTBUILD=, THREADS=, SEQUENCES=)
 # Corpora already generated in WORK_DIR are reused; builds are redone.
 set -euo pipefail
@@ -33,6 +34,9 @@ synth choose1 --seed 1 --sequences "$S" --noise kinect
 synth choose1g --seed 1 --sequences "$S" --noise gaussian
 synth report2 --seed 2 --sequences "$S" --noise kinect
 synth report3 --seed 3 --sequences "$S" --noise gaussian
-for c in choose1 choose1g report2 report3; do build_eval "$c"; done
+# More report corpora (seed 2 kinect alone has ~6 bad frames: too few for a share to mean much).
+synth report4 --seed 4 --sequences "$S" --noise kinect
+synth report5 --seed 5 --sequences "$S" --noise gaussian
+for c in choose1 choose1g report2 report3 report4 report5; do build_eval "$c"; done
 if [ "${CHOOSE:-0}" = 1 ]; then python3 scripts/review-quality.py choose "$W/choose1/out" "$W/choose1g/out"; fi
-python3 scripts/review-quality.py report "$W"/{choose1,choose1g,report2,report3}/out
+python3 scripts/review-quality.py report "$W"/{choose1,choose1g,report2,report3,report4,report5}/out

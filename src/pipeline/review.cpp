@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <map>
 
+#include "gtbuild/changes.hpp"
 #include "pipeline_internal.hpp"
 
 namespace gtbuild {
@@ -19,27 +20,34 @@ using json = nlohmann::ordered_json;
 
 // The score's weights, chosen on seed 1 of gtbuild synth (both noise profiles,
 // 120 sequences each: CHOOSE=1 SEQUENCES=120 bash scripts/review-quality.sh) and
-// reported on seeds 2 and 3 (docs/quality.md, docs/review.md).
+// reported on seeds 2 to 5 (docs/quality.md, docs/review.md).
 const std::vector<std::pair<std::string, double>> kWeights = {
     {"no_object", 0.25},
     {"missing_earlier", 2.0},
-    {"earlier_doubtful", 1.0},
-    {"split", 4.0},
-    {"border", 0.25},
+    {"earlier_doubtful", 8.0},
+    {"split", 8.0},
+    {"border", 1.0},
     {"disturbance", 0.5},
     {"bump", 0.1},
     {"camera_motion", 1.0},
     {"dropped_max_dist", 0.25},
-    {"dropped_size", 0.5},
+    {"dropped_size", 0.1},
     {"dropped_significance", 0.1},
-    {"vote", 1.0},
+    {"vote", 0.25},
     {"lost_pixels", 0.1},
     {"stale_edit", 1.0},
     {"unassigned", 2.0},
+    {"near_max_dist", 2.0},
 };
 
 /// A reason of lower severity is not listed (a few noisy pixels dropped, a split off speck).
 constexpr double kMinSeverity = 0.1;
+
+/// An object's doubt (the outline reasons of the frame that placed it, carried
+/// into the later frames by earlier_doubtful) is its outline score divided by
+/// this, at most 1: the largest weight, so that one reason at full severity
+/// with the largest weight is a full doubt.
+constexpr double kDoubtScale = 4.0;
 
 double weight_of(const std::string& code) {
   for (const auto& [c, w] : kWeights)
@@ -209,7 +217,27 @@ bool missing(const ObjectAccount& a, const FrameRecord& f, const Config& config)
 /// frame (which later frames keep).
 bool object_doubt(const std::string& code) {
   return code == "split" || code == "border" || code == "vote" || code == "unassigned" || code == "dropped_size" ||
-         code == "dropped_significance" || code == "lost_pixels";
+         code == "dropped_significance" || code == "lost_pixels" || code == "near_max_dist";
+}
+
+/// The objects (labels >= 2) with pixels in the frame's labels.
+std::int64_t visible_objects(const FrameRecord& f) {
+  std::int64_t n = 0;
+  for (std::size_t l = 2; l < f.label_pixels.size(); ++l) n += f.label_pixels[l] > 0;
+  return n;
+}
+
+/// The depth band below d_max within which the sensor cannot tell a surface
+/// from one beyond d_max: one disparity step (the depth is quantized) plus the
+/// smallest significant difference, max(τ, k·σ), both at d_max, with the noise
+/// of a burst mean when the frame's depth is one (filtered/, raw/), as the
+/// labelling judged it (SequenceLabeler).
+double max_dist_band(const FrameRecord& f, const Config& config) {
+  LabelConfig label = config.label;
+  if (f.depth_source == "filtered" || f.depth_source == "raw") label.noise = burst_noise(label.noise);
+  const NoiseModel noise = noise_model(label);
+  const double d = label.max_dist;
+  return noise.step(d) + noise.significant(d);
 }
 
 void frame_reasons(const SequenceResult& s, const FrameRecord& f, const std::vector<ObjectAccount>& accounts,
@@ -245,14 +273,18 @@ void frame_reasons(const SequenceResult& s, const FrameRecord& f, const std::vec
       if (accounts[i].region.pixels > 0) where.push_back(accounts[i].region);
     }
     if (missed > 0) {
+      // The frame's mean object IoU is over the objects in it: a missing object
+      // weighs 1 / (objects visible + missing), not 1 / (objects placed so far).
       const std::int64_t earlier = f.index - 2;
-      auto& r =
-          b.add("missing_earlier", static_cast<double>(missed) / static_cast<double>(earlier),
-                std::to_string(missed) + " of the " + std::to_string(earlier) +
-                    " objects placed before this frame were not found (" + labels + "): they are unlabelled here too",
-                "where they were dropped", where);
+      const std::int64_t visible = visible_objects(f);
+      auto& r = b.add("missing_earlier", static_cast<double>(missed) / static_cast<double>(missed + visible),
+                      std::to_string(missed) + " of the " + std::to_string(earlier) +
+                          " objects placed before this frame were not found (" + labels +
+                          "): they are unlabelled here too, beside the " + std::to_string(visible) + " objects visible",
+                      "where they were dropped", where);
       count(r, "missing", missed);
       count(r, "placed_before", earlier);
+      count(r, "visible_objects", visible);
     }
   }
   if (v.object_components >= 2 && object > 0) {
@@ -326,6 +358,27 @@ void frame_reasons(const SequenceResult& s, const FrameRecord& f, const std::vec
     count(r, "pixels", c.beyond_max_dist_pixels);
     figure(r, "max_dist_m", config.label.max_dist);
     figure(r, "closeness_to_max_dist", near_dmax);
+  }
+  if (object > 0 && v.object.depth_m > 0.0 && config.label.max_dist > 0.0) {
+    // The new object lies at d_max: the noise and the depth's quantization
+    // decide which of its pixels fall within d_max, so part of it is likely
+    // cut off (labelled 0) or its outline ragged there, in this frame and
+    // in every later one (it is carried by earlier_doubtful).
+    const double dmax = config.label.max_dist;
+    const double band = max_dist_band(f, config);
+    const double gap = dmax - v.object.depth_m;
+    if (band > 0.0) {
+      auto& r = b.add("near_max_dist", 1.0 - gap / band,
+                      "the new object lies at d_max (GT.MaxDist " + num(dmax, 2) + " m): its mean depth " +
+                          num(v.object.depth_m, 3) + " m is within " + num(gap * 100.0, 1) + " cm of it, in the " +
+                          num(band * 100.0, 1) +
+                          " cm band (one disparity step + the significant difference) where the noise decides "
+                          "what lies beyond",
+                      "the new object", {v.object});
+      figure(r, "object_depth_m", v.object.depth_m);
+      figure(r, "max_dist_m", dmax);
+      figure(r, "band_m", band);
+    }
   }
   if (c.cc.removed_pixels > 0) {
     const double sev = static_cast<double>(c.cc.removed_pixels) / static_cast<double>(c.cc.removed_pixels + object);
@@ -438,7 +491,7 @@ ReviewQueue review_queue(const BuildResult& r, const Config& config) {
     q.frames += row.frames;
     const std::vector<ObjectAccount> accounts = object_account(s);
     std::vector<ReviewEntry> frames(s.frames.size());
-    std::vector<double> doubt(s.frames.size() + 2, 0.0);  // by label: the doubt about object k's own outline
+    std::vector<double> doubt(s.frames.size() + 2, 0.0);  // by label: the doubt about object k's own outline, 0..1
     std::size_t a = 0;
     for (std::size_t i = 0; i < s.frames.size(); ++i) {
       const FrameRecord& f = s.frames[i];
@@ -456,9 +509,13 @@ ReviewQueue review_queue(const BuildResult& r, const Config& config) {
       } else {
         frame_reasons(s, f, accounts, 0, config, e);
       }
-      if (f.index < doubt.size())
+      if (f.index < doubt.size()) {
+        // Its outline score (the weighted outline reasons of its own frame), scaled to 0..1.
+        double score = 0.0;
         for (const ReviewReason& x : e.reasons)
-          if (object_doubt(x.code)) doubt[f.index] = std::max(doubt[f.index], x.severity);
+          if (object_doubt(x.code)) score += x.weight * x.severity;
+        doubt[f.index] = std::min(1.0, score / kDoubtScale);
+      }
     }
     // Objects placed earlier stay labelled as they were placed: a frame where
     // they are visible inherits the doubts about their outlines.
@@ -479,8 +536,8 @@ ReviewQueue review_queue(const BuildResult& r, const Config& config) {
         if (sum > 0.0 && visible > 0) {
           Builder b{e, {}};
           auto& why = b.add("earlier_doubtful", sum / static_cast<double>(visible),
-                            "objects placed earlier with doubts about their outline in their own frame are visible "
-                            "here: " +
+                            "objects placed earlier with doubts about their outline in their own frame (their "
+                            "outline score there / 4) are visible here: " +
                                 labels + " of the " + std::to_string(visible) + " objects visible",
                             "", {});
           count(why, "visible_objects", visible);

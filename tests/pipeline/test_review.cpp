@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gtbuild/build.hpp"
+#include "gtbuild/changes.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {
@@ -139,6 +140,8 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   ASSERT_NE(missing, nullptr);
   EXPECT_EQ(missing->at("figures").at("missing"), 1);
   EXPECT_EQ(missing->at("figures").at("placed_before"), 3);
+  // Its share of the frame's objects: 1 missing beside the 2 visible (A and the split object).
+  EXPECT_EQ(missing->at("figures").at("visible_objects"), 2);
   EXPECT_DOUBLE_EQ(missing->at("severity").get<double>(), 1.0 / 3.0);
   EXPECT_EQ(bbox(missing->at("regions")[0]), (std::vector<int>{20, 30, 3, 3}));
 
@@ -167,8 +170,14 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   EXPECT_EQ(lost->at("figures").at("pixels_lost"), 100);
   EXPECT_EQ(bbox(lost->at("regions")[0]), (std::vector<int>{4, 4, 10, 10}));
   // Objects 5 (split) and 6 (border) are the two visible: both in doubt.
+  // Object 5's doubt is full (its split: severity 1 x weight 8, / 4, at most 1), object 6's is its border
+  // (severity 1 x weight 1, / 4): their mean over the 2 objects visible.
   ASSERT_NE(reason(*gone, "earlier_doubtful"), nullptr);
-  EXPECT_DOUBLE_EQ(reason(*gone, "earlier_doubtful")->at("severity").get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(reason(*gone, "earlier_doubtful")->at("severity").get<double>(), (1.0 + 0.25) / 2.0);
+  // Object 4 (size) is missing here, beside the 2 objects visible.
+  ASSERT_NE(reason(*gone, "missing_earlier"), nullptr);
+  EXPECT_EQ(reason(*gone, "missing_earlier")->at("figures").at("visible_objects"), 2);
+  EXPECT_DOUBLE_EQ(reason(*gone, "missing_earlier")->at("severity").get<double>(), 1.0 / 3.0);
 
   // Every entry: score = sum of weight x severity; ranked by score, then sequence and frame.
   double previous = 1e9;
@@ -263,6 +272,60 @@ TEST_F(ReviewQueue, ASkippedSequenceGivesTheSameQueue) {
   ASSERT_EQ(again.skipped, 2u);
   EXPECT_EQ(test::slurp(t / "out/review.json"), before);
   EXPECT_EQ(json::parse(test::slurp(t / "out/mixed/stats.json")), stats);
+}
+
+/// Frames 0000..0004 of the room: k = 2 box A at 1.2 m; k = 3 box B on the far
+/// wall at 1.99 m, 1 cm within d_max = 2 m (the noise decides what of it lies
+/// beyond); k = 4 box C on the wall at 1.85 m (well within); k = 5 box E at the
+/// left border (a reason of another kind, weight x severity 1).
+void write_at_max_dist(const fs::path& seq) {
+  std::vector<DepthImage> f(5, room());
+  paint(f[1], 4, 4, 14, 14, 1.2f);  // A
+  f[2] = f[1];
+  paint(f[2], 48, 4, 58, 14, 1.99f);  // B
+  f[3] = f[2];
+  paint(f[3], 48, 30, 58, 40, 1.85f);  // C
+  f[4] = f[3];
+  paint(f[4], 0, 30, 10, 40, 1.2f);  // E: 10 of its 100 px in column 0
+  test::write_sequence(seq, f);
+}
+
+TEST(ReviewQueueMaxDist, AnObjectAtMaxDistRanksFirstAndItsLaterFramesCarryIt) {
+  TempDir t;
+  write_at_max_dist(t / "data/far");
+  ASSERT_EQ(run_build(options(t / "data", t / "out")).exit_code(), 0);
+  const json review = json::parse(test::slurp(t / "out/review.json"));
+  ASSERT_GE(review.at("queue").size(), 3u) << review.dump(1);
+  // The band below d_max where the sensor cannot tell: one disparity step + max(tau, k sigma), at d_max
+  // (the default noise model, single frames: depth/ only).
+  const NoiseModel noise = noise_model(test::handmade_config().label);
+  const double band = noise.step(2.0) + noise.significant(2.0);
+  const double sev = 1.0 - (2.0 - 1.99) / band;
+  const json& first = review.at("queue")[0];
+  EXPECT_EQ(first.at("frame"), "0002") << review.dump(1);
+  const json* near = reason(first, "near_max_dist");
+  ASSERT_NE(near, nullptr) << first.dump(1);
+  EXPECT_EQ(first.at("reasons").size(), 1u) << first.dump(1);  // nothing else is wrong with B
+  EXPECT_NEAR(near->at("figures").at("object_depth_m").get<double>(), 1.99, 1e-3);
+  EXPECT_NEAR(near->at("figures").at("band_m").get<double>(), band, 1e-9);
+  EXPECT_NEAR(near->at("severity").get<double>(), sev, 1e-3);
+  EXPECT_EQ(bbox(near->at("regions")[0]), (std::vector<int>{48, 4, 10, 10}));
+  // Box E at the border comes after it.
+  const json* edge = entry(review, "far", "0004");
+  ASSERT_NE(edge, nullptr);
+  ASSERT_NE(reason(*edge, "border"), nullptr);
+  EXPECT_LT(edge->at("score").get<double>(), first.at("score").get<double>());
+  EXPECT_EQ(reason(*edge, "near_max_dist"), nullptr);
+  // C lies 15 cm within d_max: no reason of its own, but B is visible beside it and keeps its labels:
+  // B's doubt (its outline score / 4) over the 3 objects visible.
+  const json* later = entry(review, "far", "0003");
+  ASSERT_NE(later, nullptr);
+  EXPECT_EQ(reason(*later, "near_max_dist"), nullptr);
+  const json* carried = reason(*later, "earlier_doubtful");
+  ASSERT_NE(carried, nullptr) << later->dump(1);
+  EXPECT_EQ(carried->at("figures").at("visible_objects"), 3);
+  EXPECT_NEAR(carried->at("severity").get<double>(), near->at("weight").get<double>() * sev / 4.0 / 3.0, 1e-3);
+  EXPECT_EQ(entry(review, "far", "0001"), nullptr);  // A: nothing to check
 }
 
 TEST(ReviewQueueEmpty, ABuildWithNothingToCheckSaysSo) {
