@@ -144,19 +144,31 @@ def choose(outs):
         # The bad frames in the first N, then the mean IoU of the first N (lower is better) to break ties.
         return hits, -worst
 
-    best = score(w)
-    print(f"start: {best[0]} of {sum(len(d[2]) for d in data)} bad frames in the first N")
     grid = [0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0]  # no reason the issue lists counts nothing
-    for _ in range(3):
-        for c in codes:
-            for g in grid:
-                t = dict(w)
-                t[c] = g
-                s = score(t)
-                if s > best:
-                    best, w = s, t
-    print(f"chosen: {best[0]} of {sum(len(d[2]) for d in data)} bad frames in the first N")
-    print("weights:", json.dumps(w))
+    total = sum(len(d[2]) for d in data)
+    chosen = None
+    # Two starts (the program's weights, and every weight 1), the better end wins: a coordinate search
+    # stops at the first local optimum it meets.
+    for start in (w, {c: 1.0 for c in codes}):
+        t0 = dict(start)
+        best = score(t0)
+        print(f"start {json.dumps(t0)}: {best[0]} of {total} bad frames in the first N")
+        for _ in range(4):
+            moved = False
+            for c in codes:
+                for g in grid:
+                    t = dict(t0)
+                    t[c] = g
+                    s = score(t)
+                    if s > best:
+                        best, t0, moved = s, t, True
+            if not moved:
+                break
+        print(f"  ends at {best[0]} of {total}")
+        if chosen is None or best > chosen[0]:
+            chosen = (best, t0)
+    print(f"chosen: {chosen[0][0]} of {total} bad frames in the first N")
+    print("weights:", json.dumps(chosen[1]))
 
 
 if __name__ == "__main__":

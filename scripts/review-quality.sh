@@ -6,7 +6,8 @@
 # are then written into src/pipeline/review.cpp by hand) and reported on seeds 2
 # and 4 (kinect noise) and seeds 3 and 5 (gaussian noise), which they were not
 # chosen on.
-#   bash scripts/review-quality.sh [WORK_DIR]   (default /tmp/gtbuild-review; GTBUILD=, THREADS=, SEQUENCES=)
+#   bash scripts/review-quality.sh [WORK_DIR]   (default /tmp/gtbuild-review; GTBUILD=, THREADS=, SEQUENCES=,
+#                                                CHOOSE=1, CHOOSE_SEQUENCES=)
 # Corpora already generated in WORK_DIR are reused; builds are redone.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -38,5 +39,14 @@ synth report3 --seed 3 --sequences "$S" --noise gaussian
 synth report4 --seed 4 --sequences "$S" --noise kinect
 synth report5 --seed 5 --sequences "$S" --noise gaussian
 for c in choose1 choose1g report2 report3 report4 report5; do build_eval "$c"; done
-if [ "${CHOOSE:-0}" = 1 ]; then python3 scripts/review-quality.py choose "$W/choose1/out" "$W/choose1g/out"; fi
+if [ "${CHOOSE:-0}" = 1 ]; then
+  # The choice reads seed 1 only, with more of its sequences than the table's corpora (CHOOSE_SEQUENCES,
+  # default 360: the first SEQUENCES of them are the table's seed-1 sequences), so that the weights
+  # are not fitted to the few sequences where the bad frames of 120 lie.
+  C=${CHOOSE_SEQUENCES:-360}
+  synth "choose1-$C" --seed 1 --sequences "$C" --noise kinect
+  synth "choose1g-$C" --seed 1 --sequences "$C" --noise gaussian
+  for c in "choose1-$C" "choose1g-$C"; do build_eval "$c"; done
+  python3 scripts/review-quality.py choose "$W/choose1-$C/out" "$W/choose1g-$C/out"
+fi
 python3 scripts/review-quality.py report "$W"/{choose1,choose1g,report2,report3,report4,report5}/out
