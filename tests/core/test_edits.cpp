@@ -534,6 +534,18 @@ Mask mask_of(const std::vector<std::string>& rows) {
   return m;
 }
 
+/// A mask edit of `mask` giving `label`, made on the labels `base`, as the import makes it.
+MaskEdit mask_edit(std::uint16_t label, const Mask& mask, const LabelImage& base) {
+  MaskEdit m;
+  m.label = label;
+  m.width = mask.width();
+  m.height = mask.height();
+  m.counts = mask_runs(mask);
+  m.key = mask_key(m.width, m.height, m.counts);
+  m.base = labels_under(base, m.counts);
+  return m;
+}
+
 TEST(MaskRuns, ColumnMajorRunsStartingWithZeros) {
   // 3 wide, 2 high; column-major order: (0,0) (0,1) (1,0) (1,1) (2,0) (2,1).
   const Mask m = mask_of({".x.",  //
@@ -590,13 +602,7 @@ TEST(EditsMask, ValidPixelsTakeTheLabelAndTheEditIsFreshOnItsBase) {
                               ".......xx.",  //
                               "..........",  //
                               ".........."});
-  MaskEdit m;
-  m.label = 1;
-  m.width = 10;
-  m.height = 6;
-  m.counts = mask_runs(floor);
-  m.key = mask_key(10, 6, m.counts);
-  m.base = labels_under(s.labels, m.counts);
+  const MaskEdit m = mask_edit(1, floor, s.labels);
   const FrameEditResult r = s.run({edit(0, m)});
   EXPECT_EQ(picture(s.labels), (std::vector<std::string>{"1111111111",  //
                                                          "1133311111",  //
@@ -620,13 +626,7 @@ TEST(EditsMask, StaleWhenTheLabelsUnderItChangedButStillApplied) {
                               "..........",  //
                               "..........",  //
                               ".........."});
-  MaskEdit m;
-  m.label = 1;
-  m.width = 10;
-  m.height = 6;
-  m.counts = mask_runs(patch);
-  m.key = mask_key(10, 6, m.counts);
-  m.base = labels_under(s.labels, m.counts);
+  MaskEdit m = mask_edit(1, patch, s.labels);
   s.labels(7, 1) = 2;  // the automatic labels under the mask changed since the import
   const FrameEditResult r = s.run({edit(0, m)});
   ASSERT_EQ(r.outcomes.size(), 1u);

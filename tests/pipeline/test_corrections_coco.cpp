@@ -9,6 +9,7 @@
 #include "gtbuild/corrections.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/rle.hpp"
+#include "test_support.hpp"
 
 namespace gtbuild {
 namespace {
@@ -58,16 +59,7 @@ LabelImage expected(const std::vector<std::tuple<int, int, int, int, std::uint16
   return l;
 }
 
-/// The labels as rows of digits: readable when a test fails.
-std::vector<std::string> pixels(const LabelImage& l) {
-  std::vector<std::string> rows;
-  for (int v = 0; v < l.height(); ++v) {
-    std::string r;
-    for (int u = 0; u < l.width(); ++u) r += static_cast<char>('0' + l(u, v));
-    rows.push_back(r);
-  }
-  return rows;
-}
+std::vector<std::string> pixels(const LabelImage& l) { return test::label_rows(l); }
 
 TEST(AnnotatorCoco, PolygonsCoverThePixelsWhoseCentresAreInside) {
   const Task t;

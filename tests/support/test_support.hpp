@@ -128,6 +128,17 @@ inline std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 inline RunResult run_gtbuild(const std::string& args) { return run_gtbuild_env("", args); }
 
 /// Count pixels of `labels` equal to `value`.
+/// A label image as rows of digits ('0' + label): readable when a test fails.
+inline std::vector<std::string> label_rows(const LabelImage& l) {
+  std::vector<std::string> rows;
+  for (int v = 0; v < l.height(); ++v) {
+    std::string r;
+    for (int u = 0; u < l.width(); ++u) r += static_cast<char>('0' + l(u, v));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
 inline std::int64_t count(const LabelImage& labels, std::uint16_t value) {
   std::int64_t n = 0;
   for (std::size_t i = 0; i < labels.size(); ++i) n += labels[i] == value;
