@@ -11,7 +11,9 @@ corpus's frames.
   python3 scripts/review-quality.py choose OUT [OUT...]   choose the weights on OUT (seed 1 only): a coordinate
                                                           search over the reasons' weights, by the bad frames
                                                           among the first N of each OUT (each frame's score
-                                                          recomputed as review.cpp does, earlier_doubtful too)
+                                                          recomputed as review.cpp does, earlier_doubtful too),
+                                                          then the chosen weights on the first 120 sequences
+                                                          and on the others separately
 
 OUT is a build output with review.json and eval.json (scripts/review-quality.sh).
 """
@@ -169,6 +171,28 @@ def choose(outs):
             chosen = (best, t0)
     print(f"chosen: {chosen[0][0]} of {total} bad frames in the first N")
     print("weights:", json.dumps(chosen[1]))
+    # The same weights on the first SPLIT sequences of each corpus (the table's seed-1 corpora, where the
+    # weights were first fitted) and on the others, each with its own N (10% of its frames): the others
+    # are the fairer figure of what the weights reach on sequences they were not fitted to.
+    for name, part in ((f"sequences < {SPLIT}", lambda q: q < SPLIT), (f"sequences >= {SPLIT}", lambda q: q >= SPLIT)):
+        hits = bads = 0
+        for seqs, iou, bad, _ in data:
+            sub = [rows for rows in seqs if rows and part(seq_number(rows[0][0][0]))]
+            n = max(1, round(SHARE * sum(len(rows) for rows in sub)))
+            ranked = sorted(scores(sub, chosen[1]), key=lambda e: (-e[1], e[0]))
+            top = set(k for k, _ in ranked[:n])
+            b = [k for k in bad if part(seq_number(k[0]))]
+            hits += sum(1 for k in b if k in top)
+            bads += len(b)
+        print(f"  on {name}: {hits} of {bads} bad frames in the first 10% of those sequences' frames")
+
+
+SPLIT = 120  # the table's seed-1 corpora are the first 120 sequences of the choice corpora
+
+
+def seq_number(sequence):
+    """'floor/seq123' -> 123 (gtbuild synth's sequence ids)."""
+    return int(sequence.rsplit("seq", 1)[1])
 
 
 if __name__ == "__main__":
