@@ -181,34 +181,16 @@ struct StagedTree {
   }
 };
 
-}  // namespace
-
-std::string task_image_name(const std::string& sequence, const std::string& stem) {
-  std::string name = sequence;
-  std::replace(name.begin(), name.end(), '/', '~');
-  return name + "~" + stem;
-}
-
-ExportResult export_task(const ExportOptions& o) {
-  std::error_code ec;
-  if (!fs::is_directory(o.out, ec)) throw ConfigError("--out " + o.out.string() + ": not a directory");
-  if (fs::exists(fs::symlink_status(o.to, ec)))
-    throw ConfigError("--to " + o.to.string() +
-                      " exists: a task is written to a new directory (an annotator's work "
-                      "in an older one is never overwritten)");
-  DiscoveryOptions d;
-  d.exclude.push_back(o.out);
-  const Discovery found = discover_dataset(o.dataset, d);
-  const std::vector<Chosen> chosen = choose_frames(o, found);
-  ExportResult r;
-  StagedTree staged(o.to);
-  for (const char* sub : {"images", "labels", "shown", "annotations"}) fs::create_directories(staged.dir / sub);
-
+/// What a task holds, frame by frame: its COCO images and annotations, its
+/// task.json entries, and the pictures and labels written into `dir`.
+struct TaskContents {
   std::vector<std::string> images, annotations, task_images;
   std::uint16_t max_label = 1;
   std::set<std::string> sequences;
   std::int64_t annotation_id = 0;
-  for (const Chosen& c : chosen) {
+
+  /// Frame `c` of the build in o.out: its files into `dir`, its entries.
+  void add(const ExportOptions& o, const Chosen& c, const fs::path& dir, std::vector<std::string>& warnings) {
     const SequenceSource& s = *c.sequence;
     const std::string& stem = s.frames[c.index].stem;
     const fs::path labels_file = o.out / s.id / "labels" / (stem + ".png");
@@ -220,10 +202,10 @@ ExportResult export_task(const ExportOptions& o) {
     const auto k = static_cast<std::uint16_t>(c.index + 1);
     max_label = std::max(max_label, k);
     const std::string name = task_image_name(s.id, stem);
-    const auto [picture, ext] = frame_picture(o, s, c.index, labels, r.warnings);
-    write_file_atomic(staged.dir / "images" / (name + ext), read_file(picture), Sync::writeback);
-    write_file_atomic(staged.dir / "labels" / (name + ".png"), labels_png, Sync::writeback);
-    write_file_atomic(staged.dir / "shown" / (name + ".png"), labels_png, Sync::writeback);
+    const auto [picture, ext] = frame_picture(o, s, c.index, labels, warnings);
+    write_file_atomic(dir / "images" / (name + ext), read_file(picture), Sync::writeback);
+    write_file_atomic(dir / "labels" / (name + ".png"), labels_png, Sync::writeback);
+    write_file_atomic(dir / "shown" / (name + ".png"), labels_png, Sync::writeback);
     const std::int64_t image_id = static_cast<std::int64_t>(images.size()) + 1;
     images.push_back(
         json{{"id", image_id}, {"file_name", name + ext}, {"width", labels.width()}, {"height", labels.height()}}
@@ -253,55 +235,87 @@ ExportResult export_task(const ExportOptions& o) {
          labels.height()}}.dump());
     sequences.insert(s.id);
   }
-  // Every label a frame of the task can have (2..k of its latest frame): the
-  // annotator may also give pixels to an object the labels missed.
-  json categories = json::array(), cvat_labels = json::array();
-  for (std::uint32_t l = 2; l <= max_label; ++l) {
-    const auto label = static_cast<std::uint16_t>(l);
-    categories.push_back(json{{"id", l - 1}, {"name", category_name(label)}, {"supercategory", ""}});
-    cvat_labels.push_back(json{{"name", category_name(label)},
-                               {"color", hex_colour(label_colour(label))},
-                               {"type", "any"},
-                               {"attributes", json::array()}});
-  }
-  const json info{{"description", "gtbuild review task: the automatic labels of " + std::to_string(images.size()) +
-                                      " frames (label = object <label>)"},
-                  {"version", provenance().version}};
-  const std::string coco = "{\n\"licenses\": [],\n\"info\": " + info.dump() +
-                           ",\n\"categories\": " + categories.dump() + ",\n\"images\": " + json_lines(images) +
-                           ",\n\"annotations\": " + json_lines(annotations) + "\n}\n";
-  write_file_atomic(staged.dir / kCocoFile, coco, Sync::writeback);
-  write_file_atomic(staged.dir / "cvat_labels.json", cvat_labels.dump(1) + "\n", Sync::writeback);
-  json head{{"format", kTaskFormat},
-            {"dataset", fs::absolute(o.dataset).lexically_normal().string()},
-            {"out", fs::absolute(o.out).lexically_normal().string()},
-            {"coco", kCocoFile}};
-  write_file_atomic(staged.dir / "task.json",
-                    "{\n\"format\": " + json(kTaskFormat).dump() + ",\n\"dataset\": " + head["dataset"].dump() +
-                        ",\n\"out\": " + head["out"].dump() + ",\n\"coco\": " + head["coco"].dump() +
-                        ",\n\"images\": " + json_lines(task_images) + "\n}\n",
-                    Sync::writeback);
-  // The build's configuration, for the import's labelling.
-  const fs::path stats = o.out / "dataset_stats.json";
-  if (fs::exists(stats)) {
-    try {
-      const json doc = parse_json<json>(read_text_file(stats));
-      write_file_atomic(staged.dir / "config.json", doc.at("config").dump(2) + "\n", Sync::writeback);
-    } catch (const json::exception& e) {
-      throw InputError(stats.string(), std::string("no build configuration in it: ") + e.what());
+
+  /// The task's own files into `dir`: the COCO file, the label list, task.json, config.json.
+  void write(const ExportOptions& o, const fs::path& dir, std::vector<std::string>& warnings) const {
+    // Every label a frame of the task can have (2..k of its latest frame): the
+    // annotator may also give pixels to an object the labels missed.
+    json categories = json::array(), cvat_labels = json::array();
+    for (std::uint32_t l = 2; l <= max_label; ++l) {
+      const auto label = static_cast<std::uint16_t>(l);
+      categories.push_back(json{{"id", l - 1}, {"name", category_name(label)}, {"supercategory", ""}});
+      cvat_labels.push_back(json{{"name", category_name(label)},
+                                 {"color", hex_colour(label_colour(label))},
+                                 {"type", "any"},
+                                 {"attributes", json::array()}});
     }
-  } else {
-    r.warnings.push_back(stats.string() + " is missing: the task records no configuration (give the import --config)");
+    const json info{{"description", "gtbuild review task: the automatic labels of " + std::to_string(images.size()) +
+                                        " frames (label = object <label>)"},
+                    {"version", provenance().version}};
+    const std::string coco = "{\n\"licenses\": [],\n\"info\": " + info.dump() +
+                             ",\n\"categories\": " + categories.dump() + ",\n\"images\": " + json_lines(images) +
+                             ",\n\"annotations\": " + json_lines(annotations) + "\n}\n";
+    write_file_atomic(dir / kCocoFile, coco, Sync::writeback);
+    write_file_atomic(dir / "cvat_labels.json", cvat_labels.dump(1) + "\n", Sync::writeback);
+    json head{{"format", kTaskFormat},
+              {"dataset", fs::absolute(o.dataset).lexically_normal().string()},
+              {"out", fs::absolute(o.out).lexically_normal().string()},
+              {"coco", kCocoFile}};
+    write_file_atomic(dir / "task.json",
+                      "{\n\"format\": " + json(kTaskFormat).dump() + ",\n\"dataset\": " + head["dataset"].dump() +
+                          ",\n\"out\": " + head["out"].dump() + ",\n\"coco\": " + head["coco"].dump() +
+                          ",\n\"images\": " + json_lines(task_images) + "\n}\n",
+                      Sync::writeback);
+    // The build's configuration, for the import's labelling.
+    const fs::path stats = o.out / "dataset_stats.json";
+    if (fs::exists(stats)) {
+      try {
+        const json doc = parse_json<json>(read_text_file(stats));
+        write_file_atomic(dir / "config.json", doc.at("config").dump(2) + "\n", Sync::writeback);
+      } catch (const json::exception& e) {
+        throw InputError(stats.string(), std::string("no build configuration in it: ") + e.what());
+      }
+    } else {
+      warnings.push_back(stats.string() + " is missing: the task records no configuration (give the import --config)");
+    }
   }
+};
+
+}  // namespace
+
+std::string task_image_name(const std::string& sequence, const std::string& stem) {
+  std::string name = sequence;
+  std::replace(name.begin(), name.end(), '/', '~');
+  return name + "~" + stem;
+}
+
+ExportResult export_task(const ExportOptions& o) {
+  std::error_code ec;
+  if (!fs::is_directory(o.out, ec)) throw ConfigError("--out " + o.out.string() + ": not a directory");
+  if (fs::exists(fs::symlink_status(o.to, ec)))
+    throw ConfigError("--to " + o.to.string() +
+                      " exists: a task is written to a new directory (an annotator's work "
+                      "in an older one is never overwritten)");
+  DiscoveryOptions d;
+  d.exclude.push_back(o.out);
+  const Discovery found = discover_dataset(o.dataset, d);
+  const std::vector<Chosen> chosen = choose_frames(o, found);
+  ExportResult r;
+  StagedTree staged(o.to);
+  for (const char* sub : {"images", "labels", "shown", "annotations"}) fs::create_directories(staged.dir / sub);
+
+  TaskContents task;
+  for (const Chosen& c : chosen) task.add(o, c, staged.dir, r.warnings);
+  task.write(o, staged.dir, r.warnings);
   sync_tree(staged.dir);
   std::error_code rename_ec;
   fs::rename(staged.dir, o.to, rename_ec);
   if (rename_ec) throw OutputError(o.to.string(), "cannot put the task in place: " + rename_ec.message());
   staged.committed = true;
   sync_dir(o.to.parent_path().empty() ? fs::path(".") : o.to.parent_path());
-  r.images = images.size();
-  r.annotations = annotations.size();
-  r.sequences = sequences.size();
+  r.images = task.images.size();
+  r.annotations = task.annotations.size();
+  r.sequences = task.sequences.size();
   return r;
 }
 
@@ -669,37 +683,44 @@ std::string read_if_exists(const fs::path& p) {
   return fs::exists(p, ec) ? read_text_file(p) : std::string();
 }
 
-}  // namespace
-
-ImportResult import_corrections(const ImportOptions& o) {
-  const std::vector<TaskImage> images = read_task(o.task);
-  std::map<std::string, const TaskImage*> task;
+/// The task's images by name, and the labels it showed.
+struct TaskView {
+  std::map<std::string, const TaskImage*> by_name;
   std::map<std::string, LabelImage> shown;
+};
+
+TaskView view_of(const std::vector<TaskImage>& images) {
+  TaskView v;
   for (const TaskImage& t : images) {
-    task.emplace(t.name, &t);
+    v.by_name.emplace(t.name, &t);
     LabelImage s = decode_label_png(read_file(t.shown), t.shown.string());
     if (!s.same_size(t.width, t.height))
       throw InputError(t.shown.string(), "not the labels the task showed (size " + std::to_string(s.width()) + "x" +
                                              std::to_string(s.height()) + ")");
-    shown.emplace(t.name, std::move(s));
+    v.shown.emplace(t.name, std::move(s));
   }
-  std::map<std::string, LabelImage> corrected = read_corrections(o.from, task, shown);
+  return v;
+}
 
-  // The corrections by sequence.
-  std::map<std::string, SequenceImport> by_sequence;
-  for (auto& [name, labels] : corrected) {
-    const TaskImage& t = *task.at(name);
+/// The annotator's corrections (--from), by sequence.
+std::map<std::string, SequenceImport> corrections_by_sequence(const ImportOptions& o, const TaskView& task) {
+  std::map<std::string, SequenceImport> out;
+  for (auto& [name, labels] : read_corrections(o.from, task.by_name, task.shown)) {
+    const TaskImage& t = *task.by_name.at(name);
     CorrectedFrame c;
-    c.shown = shown.at(name);
+    c.shown = task.shown.at(name);
     c.corrected = std::move(labels);
     c.source = o.from.string() + " (" + name + ")";
-    by_sequence[t.sequence].frames.emplace(t.frame, std::move(c));
+    out[t.sequence].frames.emplace(t.frame, std::move(c));
   }
-  DiscoveryOptions d;
-  d.edits_root = o.edits_root;
-  const Discovery found = discover_dataset(o.dataset, d);
+  return out;
+}
 
-  // Label each sequence with its corrections, into a temporary directory.
+using Replays = std::vector<std::pair<const SequenceSource*, SequenceImport*>>;
+
+/// Each sequence labelled as its build does, with its corrections (into a
+/// temporary directory): SequenceImport::made filled. Throws when one fails.
+void replay(const Replays& todo, const ImportOptions& o) {
   std::string tmp_name = (fs::temp_directory_path() / "gtbuild-import.XXXXXX").string();
   if (!mkdtemp(tmp_name.data())) throw OutputError(tmp_name, "cannot create a temporary directory");
   struct Remove {
@@ -709,26 +730,20 @@ ImportResult import_corrections(const ImportOptions& o) {
       fs::remove_all(dir, ec);
     }
   } remove{tmp_name};
-  ImportResult r;
-  std::vector<std::pair<const SequenceSource*, SequenceImport*>> todo;
-  for (auto& [id, import] : by_sequence) {
-    const SequenceSource& s = find_sequence(found, id, o.dataset);
-    for (const auto& [stem, c] : import.frames) (void)find_frame(s, stem);
-    todo.emplace_back(&s, &import);
-  }
-  std::vector<std::string> failures;
+  std::string failures;
   for (std::size_t i = 0; i < todo.size(); ++i) {
-    const SequenceSource& s = *todo[i].first;
     const SequenceResult built =
-        build_sequence_importing(s, o.config, fs::path(tmp_name) / std::to_string(i), todo[i].second);
-    if (!built.ok) failures.push_back(built.error);
+        build_sequence_importing(*todo[i].first, o.config, fs::path(tmp_name) / std::to_string(i), todo[i].second);
+    if (!built.ok) failures += (failures.empty() ? "" : "; ") + built.error;
   }
-  if (!failures.empty()) {
-    std::string all;
-    for (const std::string& f : failures) all += (all.empty() ? "" : "; ") + f;
-    throw InputError(o.from.string(), "the corrections cannot be replayed (nothing was written): " + all);
-  }
-  // Every file's new text first, then the writes: nothing is written if one cannot be made.
+  if (!failures.empty())
+    throw InputError(o.from.string(), "the corrections cannot be replayed (nothing was written): " + failures);
+}
+
+/// Every sequence's edit file and mask file: the new texts first, then the
+/// writes (nothing is written if one cannot be made).
+ImportResult write_edit_files(const Replays& todo, const ImportOptions& o) {
+  ImportResult r;
   StagedFiles staged;
   for (const auto& [source, import] : todo) {
     const fs::path file = edit_file_of(*source, o);
@@ -752,6 +767,24 @@ ImportResult import_corrections(const ImportOptions& o) {
   }
   staged.commit();
   return r;
+}
+
+}  // namespace
+
+ImportResult import_corrections(const ImportOptions& o) {
+  const std::vector<TaskImage> images = read_task(o.task);
+  std::map<std::string, SequenceImport> by_sequence = corrections_by_sequence(o, view_of(images));
+  DiscoveryOptions d;
+  d.edits_root = o.edits_root;
+  const Discovery found = discover_dataset(o.dataset, d);
+  Replays todo;
+  for (auto& [id, import] : by_sequence) {
+    const SequenceSource& s = find_sequence(found, id, o.dataset);
+    for (const auto& [stem, c] : import.frames) (void)find_frame(s, stem);
+    todo.emplace_back(&s, &import);
+  }
+  replay(todo, o);
+  return write_edit_files(todo, o);
 }
 
 }  // namespace gtbuild
