@@ -13,7 +13,13 @@ corpus's frames.
                                                           among the first N of each OUT (each frame's score
                                                           recomputed as review.cpp does, earlier_doubtful too),
                                                           then the chosen weights on the first 120 sequences
-                                                          and on the others separately
+                                                          and on the others separately; first, how much is fit:
+                                                          a search on the first half of the sequences, counted
+                                                          on the second half beside the program's weights
+
+  python3 scripts/review-quality.py rescore WEIGHTS OUT...  the same measure had the program other weights
+                                                          (WEIGHTS: a JSON object, reason -> weight; e.g. the
+                                                          weights of an earlier commit, for a before/after table)
 
 OUT is a build output with review.json and eval.json (scripts/review-quality.sh).
 """
@@ -126,6 +132,60 @@ def scores(seqs, weights):
     return out
 
 
+def search(data, w, codes, part=lambda q: True, say=print):
+    """The coordinate search over the weights (GRID per reason), by the bad frames among the first N of each
+    corpus's sequences that `part` takes (N = 10% of their frames), ties broken by the lowest mean IoU of
+    those frames. Two starts (`w`, and every weight 1); the better end."""
+    def score(weights):
+        hits, worst = 0, 0.0
+        for seqs, iou, bad, _ in data:
+            sub = [rows for rows in seqs if rows and part(seq_number(rows[0][0][0]))]
+            n = max(1, round(SHARE * sum(len(rows) for rows in sub)))
+            ranked = sorted(scores(sub, weights), key=lambda e: (-e[1], e[0]))
+            top = set(k for k, _ in ranked[:n])
+            hits += sum(1 for b in bad if b in top and part(seq_number(b[0])))
+            worst += sum(iou.get(k, 1.0) for k in top) / max(1, len(top))
+        return hits, -worst
+
+    chosen = None
+    for start in (w, {c: 1.0 for c in codes}):
+        t0 = dict(start)
+        best = score(t0)
+        say(f"start {json.dumps(t0)}: {best[0]} bad frames in the first N")
+        for _ in range(4):
+            moved = False
+            for c in codes:
+                for g in GRID:
+                    t = dict(t0)
+                    t[c] = g
+                    s = score(t)
+                    if s > best:
+                        best, t0, moved = s, t, True
+            if not moved:
+                break
+        say(f"  ends at {best[0]}")
+        if chosen is None or best > chosen[0]:
+            chosen = (best, t0)
+    return chosen[1], chosen[0][0]
+
+
+GRID = [0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0]  # no reason the issue lists counts nothing
+
+
+def hits_of(data, weights, part=lambda q: True):
+    """The bad frames among the first N of the sequences that `part` takes, and all their bad frames."""
+    got = bads = 0
+    for seqs, iou, bad, _ in data:
+        sub = [rows for rows in seqs if rows and part(seq_number(rows[0][0][0]))]
+        n = max(1, round(SHARE * sum(len(rows) for rows in sub)))
+        ranked = sorted(scores(sub, weights), key=lambda e: (-e[1], e[0]))
+        top = set(k for k, _ in ranked[:n])
+        b = [k for k in bad if part(seq_number(k[0]))]
+        got += sum(1 for k in b if k in top)
+        bads += len(b)
+    return got, bads
+
+
 def choose(outs):
     data = []
     for out in outs:
@@ -135,56 +195,24 @@ def choose(outs):
         data.append((frames_of(out, review), iou, bad, n))
         codes = list(review["score"]["weights"].keys())
         w = dict(review["score"]["weights"])
-
-    def score(weights):
-        hits, worst = 0, 0.0
-        for seqs, iou, bad, n in data:
-            ranked = sorted(scores(seqs, weights), key=lambda e: (-e[1], e[0]))
-            top = set(k for k, _ in ranked[:n])
-            hits += sum(1 for b in bad if b in top)
-            worst += sum(iou.get(k, 1.0) for k in top) / max(1, len(top))
-        # The bad frames in the first N, then the mean IoU of the first N (lower is better) to break ties.
-        return hits, -worst
-
-    grid = [0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0]  # no reason the issue lists counts nothing
     total = sum(len(d[2]) for d in data)
-    chosen = None
-    # Two starts (the program's weights, and every weight 1), the better end wins: a coordinate search
-    # stops at the first local optimum it meets.
-    for start in (w, {c: 1.0 for c in codes}):
-        t0 = dict(start)
-        best = score(t0)
-        print(f"start {json.dumps(t0)}: {best[0]} of {total} bad frames in the first N")
-        for _ in range(4):
-            moved = False
-            for c in codes:
-                for g in grid:
-                    t = dict(t0)
-                    t[c] = g
-                    s = score(t)
-                    if s > best:
-                        best, t0, moved = s, t, True
-            if not moved:
-                break
-        print(f"  ends at {best[0]} of {total}")
-        if chosen is None or best > chosen[0]:
-            chosen = (best, t0)
-    print(f"chosen: {chosen[0][0]} of {total} bad frames in the first N")
-    print("weights:", json.dumps(chosen[1]))
+    print(f"the program's weights: {hits_of(data, w)[0]} of {total} bad frames in the first N")
+    # How much of a search's figure is fit: searched on the first half of the sequences, counted on the
+    # second half, beside the program's weights there (each half with its own N).
+    half = max(seq_number(rows[0][0][0]) for seqs, _, _, _ in data for rows in seqs if rows) // 2 + 1
+    first, second = (lambda q: q < half), (lambda q: q >= half)
+    wh, _ = search(data, w, codes, first, say=lambda _: None)
+    got, bads = hits_of(data, wh, second)
+    print(f"sequences >= {half}: weights searched on the sequences < {half} reach {got} of {bads} bad frames"
+          f" in the first N; the program's weights {hits_of(data, w, second)[0]}")
+    chosen, got = search(data, w, codes)
+    print(f"chosen: {got} of {total} bad frames in the first N")
+    print("weights:", json.dumps(chosen))
     # The same weights on the first SPLIT sequences of each corpus (the table's seed-1 corpora, where the
-    # weights were first fitted) and on the others, each with its own N (10% of its frames): the others
-    # are the fairer figure of what the weights reach on sequences they were not fitted to.
+    # weights were first fitted) and on the others, each with its own N (10% of its frames).
     for name, part in ((f"sequences < {SPLIT}", lambda q: q < SPLIT), (f"sequences >= {SPLIT}", lambda q: q >= SPLIT)):
-        hits = bads = 0
-        for seqs, iou, bad, _ in data:
-            sub = [rows for rows in seqs if rows and part(seq_number(rows[0][0][0]))]
-            n = max(1, round(SHARE * sum(len(rows) for rows in sub)))
-            ranked = sorted(scores(sub, chosen[1]), key=lambda e: (-e[1], e[0]))
-            top = set(k for k, _ in ranked[:n])
-            b = [k for k in bad if part(seq_number(k[0]))]
-            hits += sum(1 for k in b if k in top)
-            bads += len(b)
-        print(f"  on {name}: {hits} of {bads} bad frames in the first 10% of those sequences' frames")
+        got, bads = hits_of(data, chosen, part)
+        print(f"  on {name}: {got} of {bads} bad frames in the first 10% of those sequences' frames")
 
 
 SPLIT = 120  # the table's seed-1 corpora are the first 120 sequences of the choice corpora
@@ -195,10 +223,28 @@ def seq_number(sequence):
     return int(sequence.rsplit("seq", 1)[1])
 
 
+def rescore(weights_json, outs):
+    """The bad frames among the first N of each OUT if the program had `weights_json`'s weights (a JSON
+    object, reason -> weight; a reason it does not name weighs 0): each frame's score recomputed as
+    review.cpp does from review.json's severities (with the program's own weights this gives its queue)."""
+    weights = json.loads(weights_json)
+    print("| corpus | frames | N (10%) | frames with mean object IoU < 0.8 | of them in the first N |")
+    print("|---|---|---|---|---|")
+    for out in outs:
+        review, iou = load(out)
+        n = max(1, round(SHARE * review["frames"]))
+        bad = [k for k, v in iou.items() if v < BAD]
+        w = {c: weights.get(c, 0.0) for c in review["score"]["weights"]}
+        got, bads = hits_of([(frames_of(out, review), iou, bad, n)], w)
+        print(f"| {out} | {review['frames']} | {n} | {bads} | {got} ({100 * got / max(1, bads):.1f}%) |")
+
+
 if __name__ == "__main__":
-    if len(sys.argv) < 3 or sys.argv[1] not in ("report", "choose"):
+    if len(sys.argv) < 3 or sys.argv[1] not in ("report", "choose", "rescore"):
         sys.exit(__doc__)
     if sys.argv[1] == "report":
         report(sys.argv[2:])
+    elif sys.argv[1] == "rescore":
+        rescore(sys.argv[2], sys.argv[3:])
     else:
         choose(sys.argv[2:])

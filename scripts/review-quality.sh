@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
 # The review queue's measurement of docs/quality.md (issue 19): on synthetic
 # corpora with an exact reference, are the frames whose labels are worst near
-# the top of review.json? The score's weights are chosen on seed 1 (both noise
-# profiles; CHOOSE=1 prints the weights a coordinate search finds there, which
-# are then written into src/pipeline/review.cpp by hand) and reported on seeds 2
-# and 4 (kinect noise) and seeds 3 and 5 (gaussian noise), which they were not
-# chosen on; and on seeds 6 (kinect) and 7 (gaussian), two fresh corpora added on 2026-12-24 and looked at
-# once, with the rules fixed (docs/quality.md says which corpus was seen how often).
+# the top of review.json? The score's weights are chosen on seed 1 only (CHOOSE=1
+# prints the weights a coordinate search finds on 1200 kinect-noise and 360
+# gaussian-noise sequences of seed 1, which are then written into
+# src/pipeline/review.cpp by hand) and reported on seeds 2 to 11, which they were
+# not chosen on: seeds 2, 4, 6 (kinect) and 3, 5, 7 (gaussian), looked at while
+# the rules were made; seeds 8, 9 (SEQUENCES each) and 10, 11 (FRESH_SEQUENCES
+# each), fresh corpora looked at once with the rules fixed (docs/quality.md says
+# which corpus was seen how often).
 #   bash scripts/review-quality.sh [WORK_DIR]   (default /tmp/gtbuild-review; GTBUILD=, THREADS=, SEQUENCES=,
-#                                                CHOOSE=1, CHOOSE_SEQUENCES=)
+#                                                FRESH_SEQUENCES=, CHOOSE=1, CHOOSE_SEQUENCES=,
+#                                                CHOOSE_SEQUENCES_GAUSSIAN=)
 # Corpora already generated in WORK_DIR are reused; builds are redone.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,6 +19,7 @@ W=${1:-/tmp/gtbuild-review}
 BIN=${GTBUILD:-build/gtbuild}
 T="--threads ${THREADS:-2}"
 S=${SEQUENCES:-40}
+F=${FRESH_SEQUENCES:-$((2 * S))}
 mkdir -p "$W"
 
 synth() {  # NAME SYNTH-OPTIONS...
@@ -42,15 +46,32 @@ synth report5 --seed 5 --sequences "$S" --noise gaussian
 # Fresh report corpora (seeds 2 to 5 had been looked at twice when the score was changed again).
 synth report6 --seed 6 --sequences "$S" --noise kinect
 synth report7 --seed 7 --sequences "$S" --noise gaussian
-for c in choose1 choose1g report2 report3 report4 report5 report6 report7; do build_eval "$c"; done
+# Fresh report corpora again (seeds 2 to 7 had been looked at while the weights were chosen again on 2026-12-24).
+synth report8 --seed 8 --sequences "$S" --noise kinect
+synth report9 --seed 9 --sequences "$S" --noise gaussian
+synth report10 --seed 10 --sequences "$F" --noise kinect
+synth report11 --seed 11 --sequences "$F" --noise gaussian
+REPORTS="report2 report3 report4 report5 report6 report7 report8 report9 report10 report11"
+for c in choose1 choose1g $REPORTS; do build_eval "$c"; done
 if [ "${CHOOSE:-0}" = 1 ]; then
   # The choice reads seed 1 only, with more of its sequences than the table's corpora (CHOOSE_SEQUENCES,
-  # default 360: the first SEQUENCES of them are the table's seed-1 sequences), so that the weights
-  # are not fitted to the few sequences where the bad frames of 120 lie.
-  C=${CHOOSE_SEQUENCES:-360}
+  # default 1200 with kinect noise, CHOOSE_SEQUENCES_GAUSSIAN, default 360, with gaussian noise: the first
+  # SEQUENCES of each are the table's seed-1 sequences), so that the weights are not fitted to the few
+  # sequences where the bad frames of 120 lie.
+  C=${CHOOSE_SEQUENCES:-1200}
+  G=${CHOOSE_SEQUENCES_GAUSSIAN:-360}
   synth "choose1-$C" --seed 1 --sequences "$C" --noise kinect
-  synth "choose1g-$C" --seed 1 --sequences "$C" --noise gaussian
-  for c in "choose1-$C" "choose1g-$C"; do build_eval "$c"; done
-  python3 scripts/review-quality.py choose "$W/choose1-$C/out" "$W/choose1g-$C/out"
+  synth "choose1g-$G" --seed 1 --sequences "$G" --noise gaussian
+  for c in "choose1-$C" "choose1g-$G"; do build_eval "$c"; done
+  python3 scripts/review-quality.py choose "$W/choose1-$C/out" "$W/choose1g-$G/out"
 fi
-python3 scripts/review-quality.py report "$W"/{choose1,choose1g,report2,report3,report4,report5,report6,report7}/out
+outs=()
+for c in choose1 choose1g $REPORTS; do outs+=("$W/$c/out"); done
+python3 scripts/review-quality.py report "${outs[@]}"
+# The same corpora had the program the weights before the choice of 2026-12-24 on 1200 + 360 seed-1
+# sequences (commit 04529f8; earlier_shrunk did not exist: weight 0): the before/after of docs/quality.md.
+BEFORE='{"no_object": 0.25, "missing_earlier": 2.0, "earlier_doubtful": 8.0, "split": 8.0, "border": 1.0,
+  "disturbance": 0.5, "bump": 0.1, "camera_motion": 1.0, "dropped_max_dist": 0.25, "dropped_size": 0.1,
+  "dropped_significance": 0.1, "vote": 0.25, "lost_pixels": 0.1, "stale_edit": 1.0, "unassigned": 2.0,
+  "near_max_dist": 2.0}'
+python3 scripts/review-quality.py rescore "$BEFORE" "${outs[@]}"

@@ -18,30 +18,36 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
-// The score's weights, chosen on seed 1 of gtbuild synth (both noise profiles,
-// 120 sequences each: CHOOSE=1 SEQUENCES=120 bash scripts/review-quality.sh) and
-// reported on seeds 2 to 5 (docs/quality.md, docs/review.md).
+// The score's weights, chosen on seed 1 of gtbuild synth only (1200 sequences
+// with kinect noise, 360 with gaussian noise: CHOOSE=1 bash
+// scripts/review-quality.sh) and reported on seeds 2 to 9 (docs/quality.md,
+// docs/review.md).
 const std::vector<std::pair<std::string, double>> kWeights = {
     {"no_object", 0.25},
-    {"missing_earlier", 2.0},
+    {"missing_earlier", 4.0},
     {"earlier_doubtful", 8.0},
     {"split", 8.0},
-    {"border", 1.0},
-    {"disturbance", 0.5},
-    {"bump", 0.1},
+    {"border", 0.1},
+    {"disturbance", 4.0},
+    {"bump", 0.25},
     {"camera_motion", 1.0},
     {"dropped_max_dist", 0.25},
-    {"dropped_size", 0.1},
+    {"dropped_size", 0.25},
     {"dropped_significance", 0.1},
     {"vote", 0.25},
-    {"lost_pixels", 0.1},
+    {"lost_pixels", 1.0},
     {"stale_edit", 1.0},
     {"unassigned", 2.0},
     {"near_max_dist", 2.0},
+    {"earlier_shrunk", 2.0},
 };
 
 /// A reason of lower severity is not listed (a few noisy pixels dropped, a split off speck).
 constexpr double kMinSeverity = 0.1;
+
+/// An earlier object counts as shrunk in frame k when its labelled pixels are
+/// fewer than this share of the most it had in a frame before k.
+constexpr double kShrunkShare = 0.4;
 
 /// An object's doubt (the outline reasons of the frame that placed it, carried
 /// into the later frames by earlier_doubtful) is its outline score divided by
@@ -240,233 +246,415 @@ double max_dist_band(const FrameRecord& f, const Config& config) {
   return noise.step(d) + noise.significant(d);
 }
 
-void frame_reasons(const SequenceResult& s, const FrameRecord& f, const std::vector<ObjectAccount>& accounts,
-                   std::size_t at, const Config& config, ReviewEntry& e) {
-  Builder b{e, {}};
-  const ObjectAccount none{};
-  const ObjectAccount& account = f.index >= 2 ? accounts[at] : none;
+/// The reasons of one frame, each from its figures; the members are what
+/// every reason reads.
+struct FrameReasons {
+  const SequenceResult& s;
+  const FrameRecord& f;
+  const std::vector<ObjectAccount>& accounts;
+  std::size_t at;  ///< accounts[at] is frame f's object (f.index >= 2)
+  const Config& config;
+  Builder b;
+  const ObjectAccount& account;
   const FrameCounters& c = f.counters;
   const FrameReview& v = f.review;
   const std::int64_t object = v.object.pixels;
   const std::int64_t min_size = config.label.min_component_size;
   const double near_dmax = closeness_to_max_dist(c, config.label.max_dist);
-  if (account.status == "dropped" || account.status == "not_found") {
-    const double sev = account.cause == "max_dist" ? 0.1 + 0.9 * near_dmax : 1.0;
-    auto& r = b.add("no_object", sev, "no new object found: " + account.reason, "the dropped or left-out pixels",
-                    account.status == "dropped" ? std::vector<PixelRegion>{account.region}
-                    : !c.unassigned.empty()     ? c.unassigned
-                                                : std::vector<PixelRegion>{});
-    count(r, "changed_pixels", c.changes.changed);
-    count(r, "candidate_clusters", c.candidate_clusters);
-    count(r, "voting_clusters", c.voting_clusters);
-  }
-  if (f.index >= 3) {
-    // The objects placed before frame k that were not found: their pixels are unlabelled here too.
-    std::int64_t missed = 0;
-    std::string labels;
-    std::vector<PixelRegion> where;
-    for (std::size_t i = 0; i < at; ++i) {
-      const FrameRecord& g = s.frames[i + 1];  // accounts[i] is of frames[i + 1] (frames[0] is k = 1)
-      if (!missing(accounts[i], g, config)) continue;
-      ++missed;
-      labels += (labels.empty() ? "" : ", ") + std::to_string(accounts[i].label);
-      if (accounts[i].region.pixels > 0) where.push_back(accounts[i].region);
-    }
-    if (missed > 0) {
-      // The frame's mean object IoU is over the objects in it: a missing object
-      // weighs 1 / (objects visible + missing), not 1 / (objects placed so far).
-      const std::int64_t earlier = f.index - 2;
-      const std::int64_t visible = visible_objects(f);
-      auto& r = b.add("missing_earlier", static_cast<double>(missed) / static_cast<double>(missed + visible),
-                      std::to_string(missed) + " of the " + std::to_string(earlier) +
-                          " objects placed before this frame were not found (" + labels +
-                          "): they are unlabelled here too, beside the " + std::to_string(visible) + " objects visible",
-                      "where they were dropped", where);
-      count(r, "missing", missed);
-      count(r, "placed_before", earlier);
-      count(r, "visible_objects", visible);
+
+  void no_object() {
+    if (account.status == "dropped" || account.status == "not_found") {
+      const double sev = account.cause == "max_dist" ? 0.1 + 0.9 * near_dmax : 1.0;
+      auto& r = b.add("no_object", sev, "no new object found: " + account.reason, "the dropped or left-out pixels",
+                      account.status == "dropped" ? std::vector<PixelRegion>{account.region}
+                      : !c.unassigned.empty()     ? c.unassigned
+                                                  : std::vector<PixelRegion>{});
+      count(r, "changed_pixels", c.changes.changed);
+      count(r, "candidate_clusters", c.candidate_clusters);
+      count(r, "voting_clusters", c.voting_clusters);
     }
   }
-  if (v.object_components >= 2 && object > 0) {
-    const std::int64_t largest = v.object_parts.empty() ? object : v.object_parts.front().pixels;
-    const double outside = 1.0 - static_cast<double>(largest) / static_cast<double>(object);
-    auto& r = b.add("split", 2.0 * outside,
-                    "the new object is split into " + std::to_string(v.object_components) + " components; " +
-                        pct(outside) + " of its " + px(object) + " lie outside the largest",
-                    "its components", v.object_parts);
-    count(r, "components", v.object_components);
-    count(r, "object_pixels", object);
-    figure(r, "outside_largest_share", outside);
-  }
-  if (v.object_border_pixels > 0 && object > 0) {
-    const double sev = static_cast<double>(v.object_border_pixels) / std::sqrt(static_cast<double>(object));
-    auto& r = b.add("border", sev,
-                    "the new object touches the image border with " + px(v.object_border_pixels) +
-                        " (it may continue outside the image)",
-                    "the new object", {v.object});
-    count(r, "border_pixels", v.object_border_pixels);
-    count(r, "object_pixels", object);
-  }
-  const double dlimit = config.motion.max_disturbed_share;
-  if (c.disturbed_background_pixels > 0) {
-    const double sev = dlimit > 0.0 ? c.motion.disturbed_share / dlimit : 1.0;
-    auto& r = b.add("disturbance", sev,
-                    px(c.disturbed_background_pixels) + " of background moved away from the camera (" +
-                        pct(c.motion.disturbed_share) + " of the comparable pixels, limit " + pct(dlimit) +
-                        ", Motion.MaxDisturbedShare)",
-                    "the disturbed background", c.disturbed_background);
-    count(r, "disturbed_background_pixels", c.disturbed_background_pixels);
-    figure(r, "disturbed_share", c.motion.disturbed_share);
-  }
-  {
-    std::int64_t accepted = 0, rejected = 0;
-    std::string labels;
-    for (const BumpedObject& o : c.bumps) {
-      (o.accepted ? accepted : rejected) += 1;
-      if (o.accepted)
-        labels += (labels.empty() ? "" : ", ") + std::to_string(o.label) + " (moved " + num(o.shift_m * 100.0, 1) +
-                  " cm, " + num(o.rotation_deg, 1) + "\u00b0)";
-    }
-    if (accepted + rejected > 0) {
+
+  void missing_earlier() {
+    if (f.index >= 3) {
+      // The objects placed before frame k that were not found: their pixels are unlabelled here too.
+      std::int64_t missed = 0;
+      std::string labels;
       std::vector<PixelRegion> where;
-      for (const LabelledRegion& l : v.bumped) where.push_back(l.region);
-      auto& r = b.add("bump", accepted > 0 ? 1.0 : 0.5,
-                      accepted > 0 ? "earlier object" + std::string(accepted == 1 ? " " : "s ") + labels +
-                                         " found at a new place (Bump.Recover)"
-                                   : std::to_string(rejected) + " disturbed earlier object" +
-                                         (rejected == 1 ? "" : "s") + " examined for a bump, not recovered",
-                      "the objects found at a new place", where);
-      count(r, "accepted", accepted);
-      count(r, "rejected", rejected);
+      for (std::size_t i = 0; i < at; ++i) {
+        const FrameRecord& g = s.frames[i + 1];  // accounts[i] is of frames[i + 1] (frames[0] is k = 1)
+        if (!missing(accounts[i], g, config)) continue;
+        ++missed;
+        labels += (labels.empty() ? "" : ", ") + std::to_string(accounts[i].label);
+        if (accounts[i].region.pixels > 0) where.push_back(accounts[i].region);
+      }
+      if (missed > 0) {
+        // The frame's mean object IoU is over the objects in it: a missing object
+        // weighs 1 / (objects visible + missing), not 1 / (objects placed so far).
+        const std::int64_t earlier = f.index - 2;
+        const std::int64_t visible = visible_objects(f);
+        auto& r =
+            b.add("missing_earlier", static_cast<double>(missed) / static_cast<double>(missed + visible),
+                  std::to_string(missed) + " of the " + std::to_string(earlier) +
+                      " objects placed before this frame were not found (" + labels +
+                      "): they are unlabelled here too, beside the " + std::to_string(visible) + " objects visible",
+                  "where they were dropped", where);
+        count(r, "missing", missed);
+        count(r, "placed_before", earlier);
+        count(r, "visible_objects", visible);
+      }
     }
   }
-  if (c.motion.moved) {
-    std::vector<PixelRegion> where = c.disturbed_background;
-    where.insert(where.end(), c.unassigned.begin(), c.unassigned.end());
-    auto& r = b.add("camera_motion", 1.0, c.motion.reason + " (Motion.Action warn: labelled anyway)",
-                    "the disturbed and the left-out changed pixels", where);
-    figure(r, "disturbed_share", c.motion.disturbed_share);
-    figure(r, "unexplained_share", c.motion.unexplained_share);
+
+  void split() {
+    if (v.object_components >= 2 && object > 0) {
+      const std::int64_t largest = v.object_parts.empty() ? object : v.object_parts.front().pixels;
+      const double outside = 1.0 - static_cast<double>(largest) / static_cast<double>(object);
+      auto& r = b.add("split", 2.0 * outside,
+                      "the new object is split into " + std::to_string(v.object_components) + " components; " +
+                          pct(outside) + " of its " + px(object) + " lie outside the largest",
+                      "its components", v.object_parts);
+      count(r, "components", v.object_components);
+      count(r, "object_pixels", object);
+      figure(r, "outside_largest_share", outside);
+    }
   }
-  if (c.beyond_max_dist_pixels > 0) {
-    const double sev = static_cast<double>(c.beyond_max_dist_pixels) /
-                       static_cast<double>(c.beyond_max_dist_pixels + object) * (0.1 + 0.9 * near_dmax);
-    auto& r = b.add("dropped_max_dist", sev,
-                    px(c.beyond_max_dist_pixels) + " got nearer beyond d_max (GT.MaxDist " +
-                        num(config.label.max_dist, 2) + " m): an object or a part of one there is not labelled",
-                    "the pixels beyond d_max", c.beyond_max_dist);
-    count(r, "pixels", c.beyond_max_dist_pixels);
-    figure(r, "max_dist_m", config.label.max_dist);
-    figure(r, "closeness_to_max_dist", near_dmax);
-  }
-  if (object > 0 && v.object.depth_m > 0.0 && config.label.max_dist > 0.0) {
-    // The new object lies at d_max: the noise and the depth's quantization
-    // decide which of its pixels fall within d_max, so part of it is likely
-    // cut off (labelled 0) or its outline ragged there, in this frame and
-    // in every later one (it is carried by earlier_doubtful).
-    const double dmax = config.label.max_dist;
-    const double band = max_dist_band(f, config);
-    const double gap = dmax - v.object.depth_m;
-    if (band > 0.0) {
-      auto& r = b.add("near_max_dist", 1.0 - gap / band,
-                      "the new object lies at d_max (GT.MaxDist " + num(dmax, 2) + " m): its mean depth " +
-                          num(v.object.depth_m, 3) + " m is within " + num(gap * 100.0, 1) + " cm of it, in the " +
-                          num(band * 100.0, 1) +
-                          " cm band (one disparity step + the significant difference) where the noise decides "
-                          "what lies beyond",
+
+  void border() {
+    if (v.object_border_pixels > 0 && object > 0) {
+      const double sev = static_cast<double>(v.object_border_pixels) / std::sqrt(static_cast<double>(object));
+      auto& r = b.add("border", sev,
+                      "the new object touches the image border with " + px(v.object_border_pixels) +
+                          " (it may continue outside the image)",
                       "the new object", {v.object});
-      figure(r, "object_depth_m", v.object.depth_m);
-      figure(r, "max_dist_m", dmax);
-      figure(r, "band_m", band);
+      count(r, "border_pixels", v.object_border_pixels);
+      count(r, "object_pixels", object);
     }
   }
-  if (c.cc.removed_pixels > 0) {
-    const double sev = static_cast<double>(c.cc.removed_pixels) / static_cast<double>(c.cc.removed_pixels + object);
-    auto& r =
-        b.add("dropped_size", sev,
-              px(c.cc.removed_pixels) + " in " + std::to_string(c.cc.removed_components) +
-                  " components dropped by the size filter (GT.minConnectedComponentSize " + std::to_string(min_size) +
-                  " px, GT.MinComponentArea " + num(config.label.min_component_area, 1) + " cm\u00b2)",
-              "the dropped components", c.size_dropped);
-    count(r, "pixels", c.cc.removed_pixels);
-    count(r, "components", c.cc.removed_components);
-  }
-  if (c.insignificant.removed_pixels > 0) {
-    const double sev = static_cast<double>(c.insignificant.removed_pixels) /
-                       static_cast<double>(c.insignificant.removed_pixels + object);
-    auto& r = b.add("dropped_significance", sev,
-                    px(c.insignificant.removed_pixels) + " in " + std::to_string(c.insignificant.removed_components) +
-                        " components dropped as within the noise (GT.MinSignificance)",
-                    "the dropped components", c.insignificant_dropped);
-    count(r, "pixels", c.insignificant.removed_pixels);
-    count(r, "components", c.insignificant.removed_components);
-  }
-  if (c.voted_pixels > 0 && c.object_pixels > 0) {
-    const double taken = static_cast<double>(c.voted_unchanged) / static_cast<double>(c.voted_pixels);
-    const double ratio = static_cast<double>(c.object_pixels) / static_cast<double>(c.voted_pixels);
-    const double sev = std::max(taken, std::min(1.0, std::abs(std::log(ratio))));
-    if (sev >= 0.2) {
-      auto& r = b.add("vote", sev,
-                      "the new object (" + px(c.object_pixels) + ") differs from the clusters that voted for it (" +
-                          px(c.voted_pixels) + ", " + pct(taken) + " of them unchanged): a vote that nearly failed",
-                      "the new object", {v.object});
-      count(r, "object_pixels", c.object_pixels);
-      count(r, "voted_pixels", c.voted_pixels);
-      count(r, "voted_unchanged_pixels", c.voted_unchanged);
-      count(r, "rejected_changed_pixels", c.rejected_changed);
+
+  void disturbance() {
+    const double dlimit = config.motion.max_disturbed_share;
+    if (c.disturbed_background_pixels > 0) {
+      const double sev = dlimit > 0.0 ? c.motion.disturbed_share / dlimit : 1.0;
+      auto& r = b.add("disturbance", sev,
+                      px(c.disturbed_background_pixels) + " of background moved away from the camera (" +
+                          pct(c.motion.disturbed_share) + " of the comparable pixels, limit " + pct(dlimit) +
+                          ", Motion.MaxDisturbedShare)",
+                      "the disturbed background", c.disturbed_background);
+      count(r, "disturbed_background_pixels", c.disturbed_background_pixels);
+      figure(r, "disturbed_share", c.motion.disturbed_share);
     }
   }
-  {
-    double worst = 0.0;
-    const LabelledRegion* worst_at = nullptr;
-    std::vector<PixelRegion> where;
-    for (const LabelledRegion& l : v.lost) {
-      if (l.region.pixels < min_size || l.before <= 0) continue;
-      const double share = static_cast<double>(l.region.pixels) / static_cast<double>(l.before);
-      if (share < 0.05) continue;
-      where.push_back(l.region);
-      if (share > worst) worst = share, worst_at = &l;
+
+  void bump() {
+    {
+      std::int64_t accepted = 0, rejected = 0;
+      std::string labels;
+      for (const BumpedObject& o : c.bumps) {
+        (o.accepted ? accepted : rejected) += 1;
+        if (o.accepted)
+          labels += (labels.empty() ? "" : ", ") + std::to_string(o.label) + " (moved " + num(o.shift_m * 100.0, 1) +
+                    " cm, " + num(o.rotation_deg, 1) + "\u00b0)";
+      }
+      if (accepted + rejected > 0) {
+        std::vector<PixelRegion> where;
+        for (const LabelledRegion& l : v.bumped) where.push_back(l.region);
+        auto& r = b.add("bump", accepted > 0 ? 1.0 : 0.5,
+                        accepted > 0 ? "earlier object" + std::string(accepted == 1 ? " " : "s ") + labels +
+                                           " found at a new place (Bump.Recover)"
+                                     : std::to_string(rejected) + " disturbed earlier object" +
+                                           (rejected == 1 ? "" : "s") + " examined for a bump, not recovered",
+                        "the objects found at a new place", where);
+        count(r, "accepted", accepted);
+        count(r, "rejected", rejected);
+      }
     }
-    if (worst_at) {
+  }
+
+  void camera_motion() {
+    if (c.motion.moved) {
+      std::vector<PixelRegion> where = c.disturbed_background;
+      where.insert(where.end(), c.unassigned.begin(), c.unassigned.end());
+      auto& r = b.add("camera_motion", 1.0, c.motion.reason + " (Motion.Action warn: labelled anyway)",
+                      "the disturbed and the left-out changed pixels", where);
+      figure(r, "disturbed_share", c.motion.disturbed_share);
+      figure(r, "unexplained_share", c.motion.unexplained_share);
+    }
+  }
+
+  void dropped_max_dist() {
+    if (c.beyond_max_dist_pixels > 0) {
+      const double sev = static_cast<double>(c.beyond_max_dist_pixels) /
+                         static_cast<double>(c.beyond_max_dist_pixels + object) * (0.1 + 0.9 * near_dmax);
+      auto& r = b.add("dropped_max_dist", sev,
+                      px(c.beyond_max_dist_pixels) + " got nearer beyond d_max (GT.MaxDist " +
+                          num(config.label.max_dist, 2) + " m): an object or a part of one there is not labelled",
+                      "the pixels beyond d_max", c.beyond_max_dist);
+      count(r, "pixels", c.beyond_max_dist_pixels);
+      figure(r, "max_dist_m", config.label.max_dist);
+      figure(r, "closeness_to_max_dist", near_dmax);
+    }
+  }
+
+  void near_max_dist() {
+    if (object > 0 && v.object.depth_m > 0.0 && config.label.max_dist > 0.0) {
+      // The new object lies at d_max: the noise and the depth's quantization
+      // decide which of its pixels fall within d_max, so part of it is likely
+      // cut off (labelled 0) or its outline ragged there, in this frame and
+      // in every later one (it is carried by earlier_doubtful).
+      const double dmax = config.label.max_dist;
+      const double band = max_dist_band(f, config);
+      const double gap = dmax - v.object.depth_m;
+      if (band > 0.0) {
+        auto& r = b.add("near_max_dist", 1.0 - gap / band,
+                        "the new object lies at d_max (GT.MaxDist " + num(dmax, 2) + " m): its mean depth " +
+                            num(v.object.depth_m, 3) + " m is within " + num(gap * 100.0, 1) + " cm of it, in the " +
+                            num(band * 100.0, 1) +
+                            " cm band (one disparity step + the significant difference) where the noise decides "
+                            "what lies beyond",
+                        "the new object", {v.object});
+        figure(r, "object_depth_m", v.object.depth_m);
+        figure(r, "max_dist_m", dmax);
+        figure(r, "band_m", band);
+      }
+    }
+  }
+
+  void dropped_size() {
+    if (c.cc.removed_pixels > 0) {
+      const double sev = static_cast<double>(c.cc.removed_pixels) / static_cast<double>(c.cc.removed_pixels + object);
       auto& r =
-          b.add("lost_pixels", worst,
-                "object " + std::to_string(worst_at->label) + " lost " + pct(worst) + " of its " +
-                    px(worst_at->before) + " (" + px(worst_at->region.pixels) + " not given to the new object)" +
-                    (where.size() > 1 ? "; " + std::to_string(where.size() - 1) + " more objects lost pixels" : ""),
-                "the lost pixels", where);
-      count(r, "label", worst_at->label);
-      count(r, "pixels_before", worst_at->before);
-      count(r, "pixels_lost", worst_at->region.pixels);
-      figure(r, "lost_share", worst);
+          b.add("dropped_size", sev,
+                px(c.cc.removed_pixels) + " in " + std::to_string(c.cc.removed_components) +
+                    " components dropped by the size filter (GT.minConnectedComponentSize " + std::to_string(min_size) +
+                    " px, GT.MinComponentArea " + num(config.label.min_component_area, 1) + " cm\u00b2)",
+                "the dropped components", c.size_dropped);
+      count(r, "pixels", c.cc.removed_pixels);
+      count(r, "components", c.cc.removed_components);
     }
   }
-  if (f.edits_stale > 0) {
-    std::string list;
-    for (const EditOutcome& o : s.edits.outcomes)
-      if (o.stale && o.frame == f.stem)
-        list += (list.empty() ? "" : "; ") + ("edits[" + std::to_string(o.index) + "] " + o.op + ": " + o.stale_reason);
-    auto& r = b.add("stale_edit", 1.0,
-                    std::to_string(f.edits_stale) + " stale edit" + (f.edits_stale == 1 ? "" : "s") + " in " +
-                        s.edits.file + ": " + list,
+
+  void dropped_significance() {
+    if (c.insignificant.removed_pixels > 0) {
+      const double sev = static_cast<double>(c.insignificant.removed_pixels) /
+                         static_cast<double>(c.insignificant.removed_pixels + object);
+      auto& r = b.add("dropped_significance", sev,
+                      px(c.insignificant.removed_pixels) + " in " + std::to_string(c.insignificant.removed_components) +
+                          " components dropped as within the noise (GT.MinSignificance)",
+                      "the dropped components", c.insignificant_dropped);
+      count(r, "pixels", c.insignificant.removed_pixels);
+      count(r, "components", c.insignificant.removed_components);
+    }
+  }
+
+  void vote() {
+    if (c.voted_pixels > 0 && c.object_pixels > 0) {
+      const double taken = static_cast<double>(c.voted_unchanged) / static_cast<double>(c.voted_pixels);
+      const double ratio = static_cast<double>(c.object_pixels) / static_cast<double>(c.voted_pixels);
+      const double sev = std::max(taken, std::min(1.0, std::abs(std::log(ratio))));
+      if (sev >= 0.2) {
+        auto& r = b.add("vote", sev,
+                        "the new object (" + px(c.object_pixels) + ") differs from the clusters that voted for it (" +
+                            px(c.voted_pixels) + ", " + pct(taken) + " of them unchanged): a vote that nearly failed",
+                        "the new object", {v.object});
+        count(r, "object_pixels", c.object_pixels);
+        count(r, "voted_pixels", c.voted_pixels);
+        count(r, "voted_unchanged_pixels", c.voted_unchanged);
+        count(r, "rejected_changed_pixels", c.rejected_changed);
+      }
+    }
+  }
+
+  void lost_pixels() {
+    {
+      double worst = 0.0;
+      const LabelledRegion* worst_at = nullptr;
+      std::vector<PixelRegion> where;
+      for (const LabelledRegion& l : v.lost) {
+        if (l.region.pixels < min_size || l.before <= 0) continue;
+        const double share = static_cast<double>(l.region.pixels) / static_cast<double>(l.before);
+        if (share < 0.05) continue;
+        where.push_back(l.region);
+        if (share > worst) worst = share, worst_at = &l;
+      }
+      if (worst_at) {
+        auto& r =
+            b.add("lost_pixels", worst,
+                  "object " + std::to_string(worst_at->label) + " lost " + pct(worst) + " of its " +
+                      px(worst_at->before) + " (" + px(worst_at->region.pixels) + " not given to the new object)" +
+                      (where.size() > 1 ? "; " + std::to_string(where.size() - 1) + " more objects lost pixels" : ""),
+                  "the lost pixels", where);
+        count(r, "label", worst_at->label);
+        count(r, "pixels_before", worst_at->before);
+        count(r, "pixels_lost", worst_at->region.pixels);
+        figure(r, "lost_share", worst);
+      }
+    }
+  }
+
+  void stale_edit() {
+    if (f.edits_stale > 0) {
+      std::string list;
+      for (const EditOutcome& o : s.edits.outcomes)
+        if (o.stale && o.frame == f.stem)
+          list +=
+              (list.empty() ? "" : "; ") + ("edits[" + std::to_string(o.index) + "] " + o.op + ": " + o.stale_reason);
+      auto& r = b.add("stale_edit", 1.0,
+                      std::to_string(f.edits_stale) + " stale edit" + (f.edits_stale == 1 ? "" : "s") + " in " +
+                          s.edits.file + ": " + list,
+                      "", {});
+      count(r, "stale_edits", f.edits_stale);
+    }
+  }
+
+  void unassigned() {
+    if (c.unassigned_pixels > 0) {
+      const double sev = static_cast<double>(c.unassigned_pixels) / static_cast<double>(c.unassigned_pixels + object);
+      auto& r = b.add("unassigned", sev,
+                      px(c.unassigned_pixels) +
+                          " got nearer beyond the noise in regions of object size outside the new "
+                          "object (" +
+                          pct(c.motion.unexplained_share) + " of the comparable pixels)",
+                      "the changed pixels left unassigned", c.unassigned);
+      count(r, "pixels", c.unassigned_pixels);
+      figure(r, "unexplained_share", c.motion.unexplained_share);
+    }
+  }
+
+  void all() {
+    no_object();
+    missing_earlier();
+    split();
+    border();
+    disturbance();
+    bump();
+    camera_motion();
+    dropped_max_dist();
+    near_max_dist();
+    dropped_size();
+    dropped_significance();
+    vote();
+    lost_pixels();
+    stale_edit();
+    unassigned();
+  }
+};
+
+void frame_reasons(const SequenceResult& s, const FrameRecord& f, const std::vector<ObjectAccount>& accounts,
+                   std::size_t at, const Config& config, ReviewEntry& e) {
+  const ObjectAccount none{};
+  FrameReasons{s, f, accounts, at, config, Builder{e, {}}, f.index >= 2 ? accounts[at] : none}.all();
+}
+
+/// earlier_shrunk: objects placed before frame k that keep fewer than
+/// kShrunkShare of the most pixels they had in a frame before k (bumped and
+/// left where they were, taken by the new object, or hidden by it). Updates
+/// `most` with frame k's counts (counts below n_cc do not count).
+void shrunk_reason(const FrameRecord& f, std::vector<std::int64_t>& most, std::int64_t min_size, ReviewEntry& e) {
+  std::int64_t shrunk = 0, shrunk_visible = 0, had = 0, has = 0;
+  std::string labels;
+  for (std::size_t l = 2; l < most.size(); ++l) {
+    if (l == f.index || most[l] <= 0) continue;
+    const std::int64_t now = l < f.label_pixels.size() ? f.label_pixels[l] : 0;
+    if (static_cast<double>(now) >= kShrunkShare * static_cast<double>(most[l])) continue;
+    ++shrunk, shrunk_visible += now > 0, had += most[l], has += now;
+    labels += (labels.empty() ? "" : ", ") + std::to_string(l) + " (" + px(now) + " of " + px(most[l]) + ")";
+  }
+  const std::int64_t kept = visible_objects(f) - shrunk_visible;  // the new object too
+  if (shrunk > 0) {
+    Builder b{e, {}};
+    auto& r = b.add("earlier_shrunk", static_cast<double>(shrunk) / static_cast<double>(shrunk + kept),
+                    std::to_string(shrunk) + " object" + (shrunk == 1 ? "" : "s") + " placed earlier kept less than " +
+                        pct(kShrunkShare) +
+                        " of the most pixels they had (moved and left where they were, taken by the new object, or "
+                        "hidden by it): " +
+                        labels + "; " + std::to_string(kept) + " other objects visible",
                     "", {});
-    count(r, "stale_edits", f.edits_stale);
+    count(r, "shrunk_objects", shrunk);
+    count(r, "other_objects_visible", kept);
+    count(r, "pixels_before", had);
+    count(r, "pixels_now", has);
   }
-  if (c.unassigned_pixels > 0) {
-    const double sev = static_cast<double>(c.unassigned_pixels) / static_cast<double>(c.unassigned_pixels + object);
-    auto& r = b.add("unassigned", sev,
-                    px(c.unassigned_pixels) +
-                        " got nearer beyond the noise in regions of object size outside the new "
-                        "object (" +
-                        pct(c.motion.unexplained_share) + " of the comparable pixels)",
-                    "the changed pixels left unassigned", c.unassigned);
-    count(r, "pixels", c.unassigned_pixels);
-    figure(r, "unexplained_share", c.motion.unexplained_share);
-  }
+  if (most.size() < f.label_pixels.size()) most.resize(f.label_pixels.size(), 0);
+  for (std::size_t l = 2; l < f.label_pixels.size(); ++l)
+    if (f.label_pixels[l] >= min_size) most[l] = std::max(most[l], f.label_pixels[l]);
 }
 
 json region_json(const PixelRegion& r) {
   return json{
       {"bbox", {r.x, r.y, r.width, r.height}}, {"pixels", r.pixels}, {"area_m2", r.area_m2}, {"depth_m", r.depth_m}};
+}
+
+/// Each frame's reasons of its own (frame_reasons), the sequence's row of
+/// placed and found objects, and `doubt` by label: the doubt about object k's
+/// own outline (its outline score, scaled to 0..1).
+std::vector<ReviewEntry> own_reasons(const SequenceResult& s, const Config& config, ReviewQueue::Sequence& row,
+                                     std::vector<double>& doubt) {
+  const std::vector<ObjectAccount> accounts = object_account(s);
+  std::vector<ReviewEntry> frames(s.frames.size());
+  doubt.assign(s.frames.size() + 2, 0.0);
+  std::size_t a = 0;
+  for (std::size_t i = 0; i < s.frames.size(); ++i) {
+    const FrameRecord& f = s.frames[i];
+    ReviewEntry& e = frames[i];
+    e.sequence = s.id;
+    e.stem = f.stem;
+    e.index = f.index;
+    e.width = s.width;
+    e.height = s.height;
+    if (f.index >= 2) {
+      const ObjectAccount& acc = accounts[a];
+      ++row.placed;
+      row.found += acc.status == "found" || acc.status == "corrected";
+      frame_reasons(s, f, accounts, a++, config, e);
+    } else {
+      frame_reasons(s, f, accounts, 0, config, e);
+    }
+    if (f.index < doubt.size()) {
+      double score = 0.0;
+      for (const ReviewReason& x : e.reasons)
+        if (object_doubt(x.code)) score += x.weight * x.severity;
+      doubt[f.index] = std::min(1.0, score / kDoubtScale);
+    }
+  }
+  return frames;
+}
+
+/// earlier_doubtful: objects placed earlier stay labelled as they were placed,
+/// so a frame where they are visible inherits the doubts about their outlines.
+void doubtful_reason(const FrameRecord& f, const std::vector<double>& doubt, ReviewEntry& e) {
+  if (f.index < 3) return;
+  double sum = 0.0;
+  std::int64_t visible = 0;
+  std::string labels;
+  for (std::size_t l = 2; l < f.label_pixels.size(); ++l) {
+    if (f.label_pixels[l] <= 0) continue;
+    ++visible;
+    if (l == f.index || l >= doubt.size() || doubt[l] < kMinSeverity) continue;
+    sum += doubt[l];
+    labels += (labels.empty() ? "" : ", ") + std::to_string(l) + " (" + num(doubt[l], 2) + ")";
+  }
+  if (sum > 0.0 && visible > 0) {
+    Builder b{e, {}};
+    auto& why = b.add("earlier_doubtful", sum / static_cast<double>(visible),
+                      "objects placed earlier with doubts about their outline in their own frame (their "
+                      "outline score there / 4) are visible here: " +
+                          labels + " of the " + std::to_string(visible) + " objects visible",
+                      "", {});
+    count(why, "visible_objects", visible);
+    figure(why, "doubt_sum", sum);
+  }
+}
+
+/// The reasons a frame has from the frames before it: earlier objects that
+/// shrank (earlier_shrunk), earlier objects in doubt (earlier_doubtful).
+void carried_reasons(const SequenceResult& s, const std::vector<double>& doubt, const Config& config,
+                     std::vector<ReviewEntry>& frames) {
+  std::vector<std::int64_t> most;  // by label: the most pixels it had in a frame before this one
+  for (std::size_t i = 0; i < s.frames.size(); ++i) {
+    shrunk_reason(s.frames[i], most, config.label.min_component_size, frames[i]);
+    doubtful_reason(s.frames[i], doubt, frames[i]);
+  }
 }
 
 }  // namespace
@@ -489,61 +677,10 @@ ReviewQueue review_queue(const BuildResult& r, const Config& config) {
     ReviewQueue::Sequence& row = seqs[s.id];
     row = ReviewQueue::Sequence{s.id, static_cast<std::int64_t>(s.frames.size()), 0, 0, 0, ""};
     q.frames += row.frames;
-    const std::vector<ObjectAccount> accounts = object_account(s);
-    std::vector<ReviewEntry> frames(s.frames.size());
-    std::vector<double> doubt(s.frames.size() + 2, 0.0);  // by label: the doubt about object k's own outline, 0..1
-    std::size_t a = 0;
-    for (std::size_t i = 0; i < s.frames.size(); ++i) {
-      const FrameRecord& f = s.frames[i];
-      ReviewEntry& e = frames[i];
-      e.sequence = s.id;
-      e.stem = f.stem;
-      e.index = f.index;
-      e.width = s.width;
-      e.height = s.height;
-      if (f.index >= 2) {
-        const ObjectAccount& acc = accounts[a];
-        ++row.placed;
-        row.found += acc.status == "found" || acc.status == "corrected";
-        frame_reasons(s, f, accounts, a++, config, e);
-      } else {
-        frame_reasons(s, f, accounts, 0, config, e);
-      }
-      if (f.index < doubt.size()) {
-        // Its outline score (the weighted outline reasons of its own frame), scaled to 0..1.
-        double score = 0.0;
-        for (const ReviewReason& x : e.reasons)
-          if (object_doubt(x.code)) score += x.weight * x.severity;
-        doubt[f.index] = std::min(1.0, score / kDoubtScale);
-      }
-    }
-    // Objects placed earlier stay labelled as they were placed: a frame where
-    // they are visible inherits the doubts about their outlines.
-    for (std::size_t i = 0; i < s.frames.size(); ++i) {
-      const FrameRecord& f = s.frames[i];
-      ReviewEntry& e = frames[i];
-      if (f.index >= 3) {
-        double sum = 0.0;
-        std::int64_t visible = 0;
-        std::string labels;
-        for (std::size_t l = 2; l < f.label_pixels.size(); ++l) {
-          if (f.label_pixels[l] <= 0) continue;
-          ++visible;
-          if (l == f.index || l >= doubt.size() || doubt[l] < kMinSeverity) continue;
-          sum += doubt[l];
-          labels += (labels.empty() ? "" : ", ") + std::to_string(l) + " (" + num(doubt[l], 2) + ")";
-        }
-        if (sum > 0.0 && visible > 0) {
-          Builder b{e, {}};
-          auto& why = b.add("earlier_doubtful", sum / static_cast<double>(visible),
-                            "objects placed earlier with doubts about their outline in their own frame (their "
-                            "outline score there / 4) are visible here: " +
-                                labels + " of the " + std::to_string(visible) + " objects visible",
-                            "", {});
-          count(why, "visible_objects", visible);
-          figure(why, "doubt_sum", sum);
-        }
-      }
+    std::vector<double> doubt;
+    std::vector<ReviewEntry> frames = own_reasons(s, config, row, doubt);
+    carried_reasons(s, doubt, config, frames);
+    for (ReviewEntry& e : frames) {
       if (e.reasons.empty()) continue;
       for (const ReviewReason& x : e.reasons) e.score += x.weight * x.severity;
       ++row.to_check;

@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+
 #include "gtbuild/build.hpp"
 #include "gtbuild/changes.hpp"
 #include "test_support.hpp"
@@ -170,10 +172,29 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   EXPECT_EQ(lost->at("figures").at("pixels_lost"), 100);
   EXPECT_EQ(bbox(lost->at("regions")[0]), (std::vector<int>{4, 4, 10, 10}));
   // Objects 5 (split) and 6 (border) are the two visible: both in doubt.
-  // Object 5's doubt is full (its split: severity 1 x weight 8, / 4, at most 1), object 6's is its border
-  // (severity 1 x weight 1, / 4): their mean over the 2 objects visible.
+  // Object 5's doubt is its split (severity 1 x the split's weight, / 4, at most 1), object 6's its border
+  // (severity 1 x the border's weight, / 4; a doubt below 0.1 is not carried): their mean over the 2
+  // objects visible.
+  const json& weights = review.at("score").at("weights");
+  const auto carried = [](double doubt) { return doubt >= 0.1 ? doubt : 0.0; };
+  const double doubt5 = carried(std::min(1.0, weights.at("split").get<double>() / 4.0));
+  const double doubt6 = carried(std::min(1.0, weights.at("border").get<double>() / 4.0));
   ASSERT_NE(reason(*gone, "earlier_doubtful"), nullptr);
-  EXPECT_DOUBLE_EQ(reason(*gone, "earlier_doubtful")->at("severity").get<double>(), (1.0 + 0.25) / 2.0);
+  EXPECT_DOUBLE_EQ(reason(*gone, "earlier_doubtful")->at("severity").get<double>(), (doubt5 + doubt6) / 2.0);
+  // A had 100 px in each frame before and has none now: one shrunk object beside the 2 visible.
+  const json* shrunk = reason(*gone, "earlier_shrunk");
+  ASSERT_NE(shrunk, nullptr) << gone->dump(1);
+  EXPECT_EQ(shrunk->at("figures").at("shrunk_objects"), 1);
+  EXPECT_EQ(shrunk->at("figures").at("other_objects_visible"), 2);
+  EXPECT_EQ(shrunk->at("figures").at("pixels_before"), 100);
+  EXPECT_EQ(shrunk->at("figures").at("pixels_now"), 0);
+  EXPECT_DOUBLE_EQ(shrunk->at("severity").get<double>(), 1.0 / 3.0);
+  // Before it was taken away no earlier object shrank: no frame before 0006 has the reason.
+  for (const json& e : review.at("queue")) {
+    if (e.at("sequence") == "mixed" && e.at("frame") != "0006") {
+      EXPECT_EQ(reason(e, "earlier_shrunk"), nullptr) << e.dump(1);
+    }
+  }
   // Object 4 (size) is missing here, beside the 2 objects visible.
   ASSERT_NE(reason(*gone, "missing_earlier"), nullptr);
   EXPECT_EQ(reason(*gone, "missing_earlier")->at("figures").at("visible_objects"), 2);
