@@ -161,6 +161,7 @@ endif()
 
 # ---------------------------------------------------------------- pipeline
 add_library(gtbuild_pipeline STATIC
+  src/pipeline/run.cpp
   src/pipeline/build.cpp
   src/pipeline/sequence_labeler.cpp
   src/pipeline/staging.cpp

@@ -27,6 +27,7 @@
 #include "gtbuild/report.hpp"
 #include "gtbuild/safe_paths.hpp"
 #include "pipeline_internal.hpp"
+#include "run.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;
@@ -52,19 +53,6 @@ std::string manifest_key_prefix(const Config& config) {
 }
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 /// Thread-safe sum of the load and cluster times of one sequence.
 struct TimeSink {
@@ -125,10 +113,10 @@ SequenceResult build_sequence_with(const SequenceSource& sequence, const Config&
                 tbb::filter_mode::parallel,
                 [&](std::shared_ptr<FrameInput> w) {
                   failure.run(w->index, [&] {
-                    auto t0 = Clock::now();
+                    auto t0 = RunClock::now();
                     auto frame = std::make_shared<Frame>(load_frame(sequence, w->index, config.filter, config.input));
                     const double t_load = seconds_since(t0);
-                    t0 = Clock::now();
+                    t0 = RunClock::now();
                     // Frame 1 needs no clustering, unless its edits address clusters.
                     if (labeler->frame_needs_valid(w->index))
                       w->valid = std::make_shared<const Mask>(valid_mask(frame->depth, config.label.max_dist));
@@ -217,36 +205,16 @@ std::string dataset_hash(const Discovery& found) {
 std::string shard_dir_name(const Shard& s) { return std::to_string(s.index) + "-of-" + std::to_string(s.count); }
 
 void check_paths(const BuildOptions& options) {
-  std::error_code ec;
-  if (options.out.empty()) throw ConfigError("--out: an output directory is required");
-  // Before anything is created: a wrong dataset path must leave no output directory behind.
-  if (!fs::exists(options.dataset, ec)) throw InputError(options.dataset.string(), "dataset directory does not exist");
-  if (!fs::is_directory(options.dataset, ec) && !is_bag_file(options.dataset))
-    throw InputError(options.dataset.string(), "dataset path is not a directory (nor a ROS .bag file)");
-  // No output path may overlap an input: OUT/<sequence>, OUT/report, ... are
-  // replaced as a whole, so a dataset inside OUT could be replaced by its own
-  // labels (issue 24, case 1), and OUT inside the dataset writes into the recordings.
-  require_apart(options.out, "--out", options.dataset, "the dataset");
-  if (options.edits_root && !fs::is_directory(*options.edits_root, ec))
-    throw ConfigError("--edits " + options.edits_root->string() + ": not a directory (no edit would be applied)");
-  if (options.edits_root) require_apart(options.out, "--out", *options.edits_root, "--edits");
+  check_input_paths(options.out, options.dataset, options.edits_root);
   if (options.reference && options.shard)
     throw ConfigError("--reference: a shard holds part of the corpus; evaluate after gtbuild merge (gtbuild eval)");
-  if (options.reference && !fs::is_directory(*options.reference, ec))
-    throw ConfigError("--reference " + options.reference->string() + ": not a directory (nothing to evaluate against)");
-  if (options.reference) require_apart(options.out, "--out", *options.reference, "--reference");
+  check_reference_path(options.out, options.reference);
   if (options.shard &&
       (options.shard->count < 1 || options.shard->index < 0 || options.shard->index >= options.shard->count))
     throw ConfigError("--shard " + std::to_string(options.shard->index) + "/" + std::to_string(options.shard->count) +
                       ": need 0 <= I < N");
   // The directories gtbuild writes into must be its own, not links out of OUT.
-  for (const std::string sub : {"logs/x", "shards/x/x"}) {
-    try {
-      path_below(options.out, sub);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError("--out " + options.out.string() + ": " + e.what());
-    }
-  }
+  check_own_dirs(options.out, {"logs/x", "shards/x/x"}, "--out " + options.out.string());
 }
 
 }  // namespace
@@ -296,24 +264,6 @@ std::string foreign_output(const SequenceResult& stats, const SequenceSource& s,
 
 }  // namespace
 
-void write_corpus_outputs(BuildResult& result, const BuildOptions& options, const fs::path& dir) {
-  std::sort(result.failures.begin(), result.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-  result.finished_utc = utc_now();
-  // Every file is written in full (durably) before any is put in place: a
-  // full disk or a kill leaves the previous corpus files, never a truncated
-  // or less complete one beside new ones.
-  StagedFiles files;
-  files.add(dir / "frames.csv", frames_csv(result));
-  files.add(dir / "dataset_stats.json", dataset_stats_json(result, options));
-  files.add(dir / "review.json", review_json(review_queue(result, options.config), options.config.output.overlay));
-  if (options.config.output.coco) files.add(dir / "coco.json", corpus_coco_json(result, options));
-  std::unique_ptr<StagingDir> report;
-  if (options.config.output.report) report = stage_build_report(dir, result, options);
-  fault_point("corpus-staged", dir);
-  files.commit();
-  if (report) report->commit();
-}
-
 bool remove_stale_output(const fs::path& out, const std::string& id, const SequenceEntry& entry,
                          const std::set<std::string>& present) {
   const auto inside = [](const std::string& a, const std::string& b) {  // a lies below b
@@ -351,11 +301,194 @@ bool remove_stale_output(const fs::path& out, const std::string& id, const Seque
   return removed;
 }
 
-int worker_threads() {
-  const std::size_t allowed = tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
-  return static_cast<int>(
-      std::min<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()), allowed));
+namespace {
+
+/// A build's state in OUT: the directory of its manifest (OUT, or a shard's
+/// OUT/shards/I-of-N), the writer lock, the previous run's manifest, the run log.
+struct BuildRun {
+  fs::path state_dir;
+  std::unique_ptr<WriterLock> lock;
+  Manifest previous;
+  std::unique_ptr<RunLog> log;
+};
+
+/// OUT and the state directory created, the writer lock taken, the previous
+/// manifest read, what killed runs left recovered, the run log started.
+BuildRun start_build(const BuildOptions& options, BuildResult& out) {
+  create_out_dir(options.out);
+  BuildRun run;
+  run.state_dir = options.shard ? options.out / "shards" / shard_dir_name(*options.shard) : options.out;
+  // The one writer lock of OUT: exclusive for a build, shared by the shards of one.
+  run.lock = options.shard ? std::make_unique<WriterLock>(options.out, shard_dir_name(*options.shard))
+                           : std::make_unique<WriterLock>(options.out);
+  std::error_code ec;
+  fs::create_directories(run.state_dir, ec);
+  if (ec) throw OutputError(run.state_dir.string(), "cannot create: " + ec.message());
+  // A corrupt manifest stops the run before it logs or builds anything (exit 2),
+  // and is no interrupted run for the next one.
+  try {
+    run.previous = load_manifest(run.state_dir / "manifest.json");
+  } catch (...) {
+    run.lock->release_cleanly();
+    throw;
+  }
+  // What killed runs left: all of OUT when no other run can be writing into
+  // it; a shard only its own state (its sequences' leftovers go below).
+  const LeftoverReport leftovers = recover_leftovers({run.state_dir}, run.lock->exclusive());
+  run.log = std::make_unique<RunLog>(options.out / "logs",
+                                     options.shard ? "shard-" + shard_dir_name(*options.shard) : "build");
+  run.log->start(options, run.lock->interrupted() ? run.lock->previous_holder() : "");
+  if (run.lock->interrupted())
+    out.run_notes.push_back("the previous run (" + run.lock->previous_holder() +
+                            ") did not finish: its work is resumed");
+  note_leftovers(out.run_notes, leftovers);
+  return run;
 }
+
+/// This run's share of the sequences found: all of them, or a shard's. Its
+/// discovery (time, warnings, failures: logged) goes into `out`.
+std::vector<const SequenceSource*> take_share(const RunDiscovery& d, const BuildOptions& options, BuildResult& out,
+                                              RunLog& log) {
+  out.times.discover = d.seconds;
+  out.warnings = d.warnings;
+  out.discovery_warnings = out.warnings;
+  const Discovery& found = d.found;
+  std::vector<const SequenceSource*> share;
+  const std::vector<bool> mine =
+      options.shard ? shard_share(found.sequences, *options.shard) : std::vector<bool>(found.sequences.size(), true);
+  for (std::size_t i = 0; i < found.sequences.size(); ++i)
+    if (mine[i]) share.push_back(&found.sequences[i]);
+  for (const auto& f : found.failures)
+    if (!options.shard || failure_is_mine(f.id, *options.shard)) out.failures.push_back(f);
+  out.sequences_found = share.size() + out.failures.size();
+  for (const auto& f : out.failures) log.sequence(f.id, "failed", 0.0, f.message);
+  return share;
+}
+
+/// The output of `s` in `dir` read back when it is up to date (its manifest
+/// entry's key matches, its files are there, they are this build's), else
+/// nullopt; `rebuilt_why` says why an up-to-date output is built again.
+std::optional<SequenceResult> reusable_output(const SequenceSource& s, const fs::path& dir,
+                                              const SequenceEntry* old_entry, const SequenceEntry& entry,
+                                              const BuildOptions& options, std::string& rebuilt_why) {
+  if (options.force || !old_entry || old_entry->key != entry.key) return std::nullopt;
+  std::error_code ec;
+  for (const std::string& f : old_entry->outputs)
+    if (!fs::exists(dir / f, ec)) return std::nullopt;
+  try {
+    SequenceResult r = read_sequence_result(dir);
+    const std::string foreign = foreign_output(r, s, dir, options.config);
+    if (foreign.empty()) return r;
+    rebuilt_why = foreign + ": the sequence is built again";
+  } catch (const InputError& e) {  // a corrupt stats.json of an up-to-date output: built again
+    rebuilt_why = std::string(e.what()) + ": the sequence is built again";
+  }
+  return std::nullopt;
+}
+
+/// One sequence of a build into OUT/<id>: skipped when its output is up to
+/// date, else built. `entry_out`: its manifest entry, when complete.
+SequenceResult build_or_skip(const SequenceSource& s, const BuildOptions& options, const Manifest& previous,
+                             const std::string& prefix, SequenceLoop& loop, std::optional<SequenceEntry>& entry_out) {
+  const fs::path dir = sequence_output_dir(options.out, s);
+  recover_output_dir(dir);
+  const auto old = previous.sequences.find(s.id);
+  const SequenceEntry* old_entry = old == previous.sequences.end() ? nullptr : &old->second;
+  SequenceEntry entry = describe_sequence(s, options.dataset, prefix, old_entry, options.rehash);
+  std::string rebuilt_why;
+  std::optional<SequenceResult> r = reusable_output(s, dir, old_entry, entry, options, rebuilt_why);
+  if (r) {
+    r->skipped = true;
+    entry.outputs = old_entry->outputs;
+    for (std::size_t k = 0; k < s.frames.size(); ++k) loop.frame_done();
+  } else {
+    const SequenceResult built = build_sequence(s, options.config, dir, [&] { loop.frame_done(); });
+    if (built.ok) {
+      r = read_sequence_result(dir);  // aggregate what was written: same path as a skipped one
+      r->times = built.times;
+      entry.outputs = list_outputs(dir);
+    } else {
+      r = built;
+    }
+    if (!rebuilt_why.empty()) r->warnings.insert(r->warnings.begin(), rebuilt_why);
+  }
+  if (r->ok) entry_out = std::move(entry);
+  return std::move(*r);
+}
+
+/// The share's sequences, in parallel, into out.sequences (in share order),
+/// each logged; returns the manifest entries of the complete ones.
+std::vector<std::optional<SequenceEntry>> build_share(SequenceLoop& loop, const BuildOptions& options,
+                                                      const Manifest& previous, BuildResult& out, RunLog& log) {
+  const std::string prefix = manifest_key_prefix(options.config);
+  const std::vector<const SequenceSource*>& share = loop.sequences();
+  out.sequences.resize(share.size());
+  std::vector<std::optional<SequenceEntry>> entries(share.size());
+  const auto failed = [&](std::size_t i, const std::string& why) {
+    SequenceResult& r = out.sequences[i];
+    r = SequenceResult{};
+    r.id = share[i]->id;
+    r.error = why;
+  };
+  loop.run(
+      [&](std::size_t i) {
+        const SequenceSource& s = *share[i];
+        const auto t_seq = RunClock::now();
+        SequenceResult& r = out.sequences[i];
+        try {
+          r = build_or_skip(s, options, previous, prefix, loop, entries[i]);
+        } catch (const OutputError& e) {
+          loop.output_failure().record(s.id, std::current_exception());
+          failed(i, e.what());
+        } catch (const std::exception& e) {
+          failed(i, e.what());
+        }
+        log.sequence(s.id,
+                     !r.ok       ? "failed"
+                     : r.skipped ? "skipped"
+                                 : "built",
+                     seconds_since(t_seq), r.error, r.warnings);
+      },
+      failed);
+  return entries;
+}
+
+/// The share's results counted into `out`; the manifest `next` describes each
+/// complete sequence's new output, and a failed one's previous output (if
+/// any: it is still in place).
+void collect_share(BuildResult& out, std::vector<std::optional<SequenceEntry>>& entries, const Manifest& previous,
+                   Manifest& next) {
+  for (std::size_t i = 0; i < out.sequences.size(); ++i) {
+    const SequenceResult& s = out.sequences[i];
+    count_sequence(out, s);
+    if (s.ok) {
+      next.sequences.emplace(s.id, std::move(*entries[i]));
+      continue;
+    }
+    const auto old = previous.sequences.find(s.id);
+    if (old != previous.sequences.end()) next.sequences.emplace(old->first, old->second);
+  }
+}
+
+/// An output error stopped the run: keep what it completed (the manifest
+/// describes each sequence's output as it is on disk: new where built, the
+/// previous one elsewhere), replace nothing else (the corpus files stay as
+/// complete as they were), and throw the error.
+void stop_at_output_error(BuildResult& out, Manifest& next, const BuildRun& run, const OutputFailure& failure,
+                          RunClock::time_point t_start) {
+  close_manifest(next, out.sequences_found, out.failures);
+  try {
+    write_file_atomic(run.state_dir / "manifest.json", manifest_json(next));
+  } catch (const OutputError&) {
+    // The previous manifest stays: the sequences built now are built again.
+  }
+  out.output_error = failure.message();
+  out.wall_seconds = seconds_since(t_start);
+  run.log->end(out);
+  failure.rethrow();
+}
+
+}  // namespace
 
 BuildResult run_build(const BuildOptions& options) {
   validate_config(options.config);
@@ -363,221 +496,30 @@ BuildResult run_build(const BuildOptions& options) {
   BuildResult out;
   out.started_utc = utc_now();
   out.threads = worker_threads();
-  const auto t_start = Clock::now();
+  const auto t_start = RunClock::now();
+  BuildRun run = start_build(options, out);
+  const RunDiscovery found = discover_run(options.dataset, options.out, options.edits_root, options.config.bag);
+  SequenceLoop loop(take_share(found, options, out, *run.log), options.progress);
 
-  std::error_code ec;
-  fs::create_directories(options.out, ec);
-  if (ec) throw ConfigError("--out " + options.out.string() + ": cannot create: " + ec.message());
-  const fs::path state_dir = options.shard ? options.out / "shards" / shard_dir_name(*options.shard) : options.out;
-  // The one writer lock of OUT: exclusive for a build, shared by the shards of one.
-  std::unique_ptr<WriterLock> lock = options.shard
-                                         ? std::make_unique<WriterLock>(options.out, shard_dir_name(*options.shard))
-                                         : std::make_unique<WriterLock>(options.out);
-  fs::create_directories(state_dir, ec);
-  if (ec) throw OutputError(state_dir.string(), "cannot create: " + ec.message());
-  // A corrupt manifest stops the run before it logs or builds anything (exit 2),
-  // and is no interrupted run for the next one.
-  Manifest previous;
-  try {
-    previous = load_manifest(state_dir / "manifest.json");
-  } catch (...) {
-    lock->release_cleanly();
-    throw;
+  Manifest next = start_manifest(options.config, out.discovery_warnings);
+  if (options.shard) {
+    next.shard = std::to_string(options.shard->index) + "/" + std::to_string(options.shard->count);
+    next.dataset_hash = dataset_hash(found.found);
   }
-  // What killed runs left: all of OUT when no other run can be writing into
-  // it; a shard only its own state (its sequences' leftovers go below).
-  const LeftoverReport leftovers = recover_leftovers({state_dir}, lock->exclusive());
-  RunLog log(options.out / "logs", options.shard ? "shard-" + shard_dir_name(*options.shard) : "build");
-  log.start(options, lock->interrupted() ? lock->previous_holder() : "");
-  if (lock->interrupted())
-    out.run_notes.push_back("the previous run (" + lock->previous_holder() + ") did not finish: its work is resumed");
-  if (!leftovers.removed.empty() || !leftovers.restored.empty())
-    out.run_notes.push_back("leftovers of a killed run: " + std::to_string(leftovers.removed.size()) + " removed, " +
-                            std::to_string(leftovers.restored.size()) + " previous outputs put back");
+  std::vector<std::optional<SequenceEntry>> entries = build_share(loop, options, run.previous, out, *run.log);
+  collect_share(out, entries, run.previous, next);
+  if (loop.output_failure().failed()) stop_at_output_error(out, next, run, loop.output_failure(), t_start);
 
-  auto t0 = Clock::now();
-  DiscoveryOptions dopt;
-  dopt.exclude.push_back(options.out);
-  dopt.edits_root = options.edits_root;
-  dopt.bag = options.config.bag;
-  Discovery found = discover_dataset(options.dataset, dopt);
-  out.times.discover = seconds_since(t0);
-  out.warnings = found.warnings;
-  if (options.edits_root)
-    for (const fs::path& f : orphan_edit_files(*options.edits_root, found.sequences))
-      out.warnings.push_back(f.string() + ": edit file of no sequence in " + options.dataset.string() +
-                             " (renamed or removed?): not applied");
-  out.discovery_warnings = out.warnings;
-  out.sequences_found = found.sequences.size() + found.failures.size();
-
-  // This run's share of the sequences.
-  std::vector<const SequenceSource*> share;
-  {
-    const std::vector<bool> mine =
-        options.shard ? shard_share(found.sequences, *options.shard) : std::vector<bool>(found.sequences.size(), true);
-    for (std::size_t i = 0; i < found.sequences.size(); ++i)
-      if (mine[i]) share.push_back(&found.sequences[i]);
-    for (const auto& f : found.failures)
-      if (!options.shard || failure_is_mine(f.id, *options.shard)) out.failures.push_back(f);
-  }
-  const std::size_t discovery_failures = out.failures.size();
-  if (options.shard) out.sequences_found = share.size() + discovery_failures;
-  for (const auto& f : out.failures) log.sequence(f.id, "failed", 0.0, f.message);
-
-  const std::string prefix = manifest_key_prefix(options.config);
-  Manifest next;
-  const Provenance p = provenance();
-  next.program = p.version + " " + p.git_commit;
-  next.config_hash = content_hash(config_to_json(options.config, -1));
-  next.shard = options.shard ? std::to_string(options.shard->index) + "/" + std::to_string(options.shard->count) : "";
-  next.warnings = out.discovery_warnings;
-  if (options.shard) next.dataset_hash = dataset_hash(found);
-
-  std::int64_t total_frames = 0;
-  for (const auto* s : share) total_frames += static_cast<std::int64_t>(s->frames.size());
-  Progress progress(total_frames, options.progress);
-
-  out.sequences.resize(share.size());
-  std::vector<std::optional<SequenceEntry>> entries(share.size());
-  OutputFailure output_failure;  // disk full, I/O error: the run stops
-  tbb::parallel_for(std::size_t{0}, share.size(), [&](std::size_t i) {
-    const SequenceSource& s = *share[i];
-    const auto t_seq = Clock::now();
-    SequenceResult& r = out.sequences[i];
-    if (output_failure.failed()) {
-      r.id = s.id;
-      r.error = s.id + ": not built: the run stopped at an output error";
-      return;
-    }
-    try {
-      const fs::path dir = sequence_output_dir(options.out, s);
-      recover_output_dir(dir);
-      const auto old = previous.sequences.find(s.id);
-      const SequenceEntry* old_entry = old == previous.sequences.end() ? nullptr : &old->second;
-      SequenceEntry entry = describe_sequence(s, options.dataset, prefix, old_entry, options.rehash);
-      bool skip = !options.force && old_entry && old_entry->key == entry.key;
-      if (skip)
-        for (const std::string& f : old_entry->outputs)
-          if (!fs::exists(dir / f, ec)) skip = false;
-      std::string unreadable_stats;  // a corrupt stats.json of an up-to-date output: built again
-      if (skip) {
-        try {
-          r = read_sequence_result(dir);
-          const std::string foreign = foreign_output(r, s, dir, options.config);
-          if (!foreign.empty()) {
-            unreadable_stats = foreign + ": the sequence is built again";
-            skip = false;
-          }
-        } catch (const InputError& e) {
-          unreadable_stats = std::string(e.what()) + ": the sequence is built again";
-          skip = false;
-        }
-      }
-      if (skip) {
-        r.skipped = true;
-        entry.outputs = old_entry->outputs;
-        for (std::size_t k = 0; k < s.frames.size(); ++k) progress.frame_done();
-      } else {
-        const SequenceResult built = build_sequence(s, options.config, dir, [&] { progress.frame_done(); });
-        if (built.ok) {
-          r = read_sequence_result(dir);  // aggregate what was written: same path as a skipped one
-          r.times = built.times;
-          entry.outputs = list_outputs(dir);
-        } else {
-          r = built;
-        }
-        if (!unreadable_stats.empty()) r.warnings.insert(r.warnings.begin(), unreadable_stats);
-      }
-      if (r.ok) entries[i] = std::move(entry);
-    } catch (const OutputError& e) {
-      output_failure.record(s.id, std::current_exception());
-      r = SequenceResult{};
-      r.id = s.id;
-      r.error = e.what();
-    } catch (const std::exception& e) {
-      r = SequenceResult{};
-      r.id = s.id;
-      r.ok = false;
-      r.error = e.what();
-    }
-    log.sequence(s.id, !r.ok ? "failed" : r.skipped ? "skipped" : "built", seconds_since(t_seq), r.error, r.warnings);
-  });
-  progress.finish();
-
-  for (std::size_t i = 0; i < share.size(); ++i) {
-    const SequenceResult& s = out.sequences[i];
-    out.times += s.times;
-    if (!s.ok) {
-      out.failures.push_back({s.id, s.error});
-      ++out.failed;
-      // Its previous output (if any) is still in place: keep describing it.
-      const auto old = previous.sequences.find(s.id);
-      if (old != previous.sequences.end()) next.sequences.emplace(old->first, old->second);
-    } else {
-      ++(s.skipped ? out.skipped : out.built);
-      next.sequences.emplace(s.id, std::move(*entries[i]));
-    }
-    // The statistics' warnings are those of the complete sequences (a failed one's are in the
-    // run log with its failure): what a merge of shards can rebuild from their stats.json.
-    if (s.ok)
-      for (const auto& w : s.warnings) out.warnings.push_back(s.id + ": " + w);
-  }
-  if (output_failure.failed()) {
-    // Keep what this run completed (the manifest describes each sequence's
-    // output as it is on disk: new where built, the previous one elsewhere),
-    // replace nothing else: the corpus files stay as complete as they were.
-    next.found = share.size() + discovery_failures;
-    next.failures = out.failures;
-    std::sort(next.failures.begin(), next.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-    try {
-      write_file_atomic(state_dir / "manifest.json", manifest_json(next));
-    } catch (const OutputError&) {
-      // The previous manifest stays: the sequences built now are built again.
-    }
-    out.output_error = output_failure.message();
-    out.wall_seconds = seconds_since(t_start);
-    log.end(out);
-    output_failure.rethrow();
-  }
   // Outputs of sequences that no longer exist (a shard leaves that to merge).
-  if (!options.shard) {
-    std::set<std::string> present;
-    for (const auto& s : found.sequences) present.insert(s.id);
-    for (const auto& f : found.failures) present.insert(f.id);
-    for (const auto& [id, entry] : previous.sequences) {
-      if (present.count(id)) continue;
-      if (!remove_stale_output(options.out, id, entry, present)) continue;
-      ++out.removed;
-      log.sequence(id, "removed", 0.0, "no longer in the dataset");
-    }
-  }
-  if (found.sequences.empty() && found.failures.empty())
-    out.failures.push_back({".", options.dataset.string() + ": no sequences found (a sequence is a directory with "
-                                                            "depth/ or organized .pcd files)"});
-  next.found = share.size() + discovery_failures;
-  next.failures = out.failures;
-  std::sort(next.failures.begin(), next.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-
-  if (options.reference && !options.shard) {
-    // gtbuild eval of what was just written, with this build's d_max.
-    EvalOptions eval;
-    eval.reference = *options.reference;
-    eval.labels = options.out;
-    eval.max_dist = options.config.label.max_dist;
-    try {
-      out.quality = run_eval(eval);
-    } catch (const std::exception& e) {
-      out.quality_error = e.what();
-      out.warnings.push_back(std::string("--reference: not evaluated: ") + e.what());
-    }
-  }
-  out.wall_seconds = seconds_since(t_start);
-  // The manifest first: it describes the sequences' outputs, which are
-  // complete now; the corpus files are made again by every run from them.
-  write_file_atomic(state_dir / "manifest.json", manifest_json(next));
-  write_corpus_outputs(out, options, state_dir);
-  log.end(out);
-  lock->release_cleanly();
+  if (!options.shard)
+    remove_stale_outputs(options.out, run.previous, found.present(), out, *run.log, "no longer in the dataset");
+  note_no_sequences(out, found.found, options.dataset);
+  close_manifest(next, out.sequences_found, out.failures);
+  // gtbuild eval of what was just written, with this build's d_max.
+  if (options.reference && !options.shard)
+    evaluate_run(out, *options.reference, options.out, options.config.label.max_dist);
+  finish_run(out, t_start, options, run.state_dir, &next, run.log.get());
+  run.lock->release_cleanly();
   return out;
 }
 

@@ -2,8 +2,6 @@
 #include <tbb/parallel_for.h>
 
 #include <charconv>
-#include <chrono>
-#include <ctime>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -18,6 +16,7 @@
 #include "gtbuild/manifest.hpp"
 #include "gtbuild/safe_paths.hpp"
 #include "pipeline_internal.hpp"
+#include "run.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;
@@ -37,17 +36,16 @@ BuildOptions shard_build_options(const fs::path& stats, const fs::path& out) {
   return options;
 }
 
-BuildResult run_merge(const fs::path& out, bool progress) {
-  (void)progress;
-  const auto t_start = std::chrono::steady_clock::now();
+namespace {
+
+std::string shard_name(int i, int count) { return std::to_string(i) + "-of-" + std::to_string(count); }
+
+/// The writer lock of OUT, exclusive: no shard runs while the merge does.
+/// Taken while shards still run, it fails: the shard still running is named (exit 2).
+std::unique_ptr<WriterLock> merge_lock(const fs::path& out) {
   std::error_code ec;
-  if (!fs::is_directory(out / "shards", ec))
-    throw ConfigError(out.string() + ": no shards to merge (expected " + (out / "shards").string() + "/I-of-N)");
-  // The writer lock, exclusive: no shard runs while the merge does. Taken
-  // while shards still run, it fails: the shard still running is named (exit 2).
-  std::unique_ptr<WriterLock> lock;
   try {
-    lock = std::make_unique<WriterLock>(out);
+    return std::make_unique<WriterLock>(out);
   } catch (const LockedError&) {
     for (const auto& e : fs::directory_iterator(out / "shards", ec)) {
       const std::string dir = e.path().filename().string();
@@ -60,19 +58,20 @@ BuildResult run_merge(const fs::path& out, bool progress) {
     }
     throw;
   }
-  for (const std::string sub : {"logs/x", "shards/x/x"}) {
-    try {
-      path_below(out, sub);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(out.string() + ": " + e.what());
-    }
-  }
-  RunLog log(out / "logs", "merge");
+}
 
-  // The shards: I-of-N directories, all N present, built alike.
-  const std::regex name("([0-9]+)-of-([0-9]+)");
-  std::map<int, Manifest> shards;
+/// The shards of OUT: their manifests by index, and their count N.
+struct Shards {
+  std::map<int, Manifest> manifests;
   int count = -1;
+};
+
+/// The I-of-N directories of OUT/shards, all N present, each with its manifest.
+Shards find_shards(const fs::path& out) {
+  std::error_code ec;
+  const std::regex name("([0-9]+)-of-([0-9]+)");
+  Shards shards;
+  int& count = shards.count;
   for (const auto& e : fs::directory_iterator(out / "shards", ec)) {
     std::smatch m;
     const std::string n = e.path().filename().string();
@@ -88,16 +87,22 @@ BuildResult run_merge(const fs::path& out, bool progress) {
     count = c;
     const fs::path mf = e.path() / "manifest.json";
     if (!fs::exists(mf, ec)) throw InputError(mf.string(), "shard has not finished (no manifest)");
-    shards.emplace(i, load_manifest(mf));
+    shards.manifests.emplace(i, load_manifest(mf));
   }
   if (count < 1) throw ConfigError(out.string() + ": no shards to merge");
   for (int i = 0; i < count; ++i)
-    if (!shards.count(i))
-      throw InputError((out / "shards" / (std::to_string(i) + "-of-" + std::to_string(count))).string(),
+    if (!shards.manifests.count(i))
+      throw InputError((out / "shards" / shard_name(i, count)).string(),
                        "shard " + std::to_string(i) + " of " + std::to_string(count) + " is missing");
-  // Each shard's last run must have finished: not running now, not killed on the way.
+  return shards;
+}
+
+/// Each shard's last run finished (not running now, not killed on the way),
+/// and every shard was built alike, from the same state of the dataset.
+void check_shards(const fs::path& out, const Shards& shards) {
+  const int count = shards.count;
   for (int i = 0; i < count; ++i) {
-    const std::string dir = (std::to_string(i) + "-of-" + std::to_string(count));
+    const std::string dir = shard_name(i, count);
     const LockState lock_state = probe_lock(out, ".gtbuild.shard-" + dir + ".lock");
     const std::string what = "shard " + std::to_string(i) + " of " + std::to_string(count);
     if (lock_state.held)
@@ -107,9 +112,9 @@ BuildResult run_merge(const fs::path& out, bool progress) {
       throw InputError((out / "shards" / dir).string(), what + " did not finish (" + lock_state.record +
                                                             " was killed or crashed): run that shard again");
   }
-  const Manifest& first = shards.begin()->second;
-  for (const auto& [i, m] : shards) {
-    const std::string dir = (out / "shards" / (std::to_string(i) + "-of-" + std::to_string(count))).string();
+  const Manifest& first = shards.manifests.begin()->second;
+  for (const auto& [i, m] : shards.manifests) {
+    const std::string dir = (out / "shards" / shard_name(i, count)).string();
     if (m.program != first.program || m.config_hash != first.config_hash)
       throw InputError(dir, "shard built by another program or configuration than shard 0");
     // Each sequence in exactly one shard only if all divided the same dataset.
@@ -119,50 +124,28 @@ BuildResult run_merge(const fs::path& out, bool progress) {
                                 "changed in length between the shards' runs, or a shard that did not run this "
                                 "time): run every shard again");
   }
+}
 
-  // The options of the shards' build (configuration, dataset) from shard 0's statistics.
-  BuildOptions options =
-      shard_build_options(out / "shards" / ("0-of-" + std::to_string(count)) / "dataset_stats.json", out);
-
-  // Validated like any input before anything is removed (ids, output names).
-  const Manifest previous = load_manifest(out / "manifest.json");
-  const LeftoverReport leftovers = recover_leftovers({out}, true);
-
-  BuildResult r;
-  {
-    const std::time_t t = std::time(nullptr);
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    r.started_utc = buf;
-  }
+/// The manifest of the whole build: every shard's sequences and failures.
+Manifest merged_manifest(const Shards& shards) {
+  const Manifest& first = shards.manifests.begin()->second;
   Manifest merged;
   merged.program = first.program;
   merged.config_hash = first.config_hash;
   merged.warnings = first.warnings;
-  for (const auto& [i, m] : shards) {
+  for (const auto& [i, m] : shards.manifests) {
     merged.found += m.found;
     for (const auto& [id, e] : m.sequences) merged.sequences.emplace(id, e);
     for (const auto& f : m.failures) merged.failures.push_back(f);
   }
-  std::sort(merged.failures.begin(), merged.failures.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  sort_by_id(merged.failures);
+  return merged;
+}
 
-  // Aggregate exactly what one build would: complete sequences in id order,
-  // failures, discovery warnings then each sequence's warnings.
-  std::set<std::string> failed;
-  for (const auto& f : merged.failures) failed.insert(f.id);
-  std::vector<std::string> ids;
-  for (const auto& [id, e] : merged.sequences)
-    if (!failed.count(id)) ids.push_back(id);
-  r.sequences.resize(ids.size());
-  tbb::parallel_for(std::size_t{0}, ids.size(), [&](std::size_t i) {
-    const fs::path f = out / ids[i] / "stats.json";
-    r.sequences[i] = parse_sequence_stats(read_text_file(f), f.string());
-  });
-  // This night's work is the shards' work: their counts and stage times, summed.
+/// This night's work is the shards' work: their counts and stage times, summed into `r`.
+void add_shard_work(BuildResult& r, const fs::path& out, int count) {
   for (int i = 0; i < count; ++i) {
-    const fs::path stats = out / "shards" / (std::to_string(i) + "-of-" + std::to_string(count)) / "dataset_stats.json";
+    const fs::path stats = out / "shards" / shard_name(i, count) / "dataset_stats.json";
     try {
       const auto run = parse_checked_json(read_text_file(stats)).at("run");
       r.built += run.at("sequences").at("built").get<std::size_t>();
@@ -174,6 +157,26 @@ BuildResult run_merge(const fs::path& out, bool progress) {
       throw InputError(stats.string(), std::string("unreadable shard statistics: ") + e.what());
     }
   }
+}
+
+/// The complete sequences of the merged build in id order, read back from their stats.json.
+std::vector<SequenceResult> read_sequences(const fs::path& out, const Manifest& merged) {
+  std::set<std::string> failed;
+  for (const auto& f : merged.failures) failed.insert(f.id);
+  std::vector<std::string> ids;
+  for (const auto& [id, e] : merged.sequences)
+    if (!failed.count(id)) ids.push_back(id);
+  std::vector<SequenceResult> sequences(ids.size());
+  tbb::parallel_for(std::size_t{0}, ids.size(), [&](std::size_t i) {
+    const fs::path f = out / ids[i] / "stats.json";
+    sequences[i] = parse_sequence_stats(read_text_file(f), f.string());
+  });
+  return sequences;
+}
+
+/// What one build would say of its sequences: those found, the failures,
+/// discovery warnings then each sequence's warnings; each sequence logged.
+void count_merged(BuildResult& r, const Manifest& merged, RunLog& log) {
   r.sequences_found = merged.found;
   r.failures = merged.failures;
   r.warnings = merged.warnings;
@@ -183,25 +186,44 @@ BuildResult run_merge(const fs::path& out, bool progress) {
   for (const auto& s : r.sequences) log.sequence(s.id, "merged", 0.0, "");
   for (const auto& f : r.failures) log.sequence(f.id, "failed", 0.0, f.message);
   r.failed = r.failures.size();
+}
 
+}  // namespace
+
+BuildResult run_merge(const fs::path& out, bool progress) {
+  (void)progress;
+  const auto t_start = RunClock::now();
+  std::error_code ec;
+  if (!fs::is_directory(out / "shards", ec))
+    throw ConfigError(out.string() + ": no shards to merge (expected " + (out / "shards").string() + "/I-of-N)");
+  const std::unique_ptr<WriterLock> lock = merge_lock(out);
+  check_own_dirs(out, {"logs/x", "shards/x/x"}, out.string());
+  RunLog log(out / "logs", "merge");
+  const Shards shards = find_shards(out);
+  check_shards(out, shards);
+  // The options of the shards' build (configuration, dataset) from shard 0's statistics.
+  const BuildOptions options =
+      shard_build_options(out / "shards" / shard_name(0, shards.count) / "dataset_stats.json", out);
+  // Validated like any input before anything is removed (ids, output names).
+  const Manifest previous = load_manifest(out / "manifest.json");
+  const LeftoverReport leftovers = recover_leftovers({out}, true);
+
+  BuildResult r;
+  r.started_utc = utc_now();
+  const Manifest merged = merged_manifest(shards);
+  // Aggregate exactly what one build would: complete sequences in id order,
+  // failures, discovery warnings then each sequence's warnings.
+  r.sequences = read_sequences(out, merged);
+  add_shard_work(r, out, shards.count);
+  count_merged(r, merged, log);
   // Outputs of sequences that no shard has any more.
   std::set<std::string> present;
   for (const auto& [id, e] : merged.sequences) present.insert(id);
   for (const auto& f : merged.failures) present.insert(f.id);
-  for (const auto& [id, e] : previous.sequences) {
-    if (present.count(id)) continue;
-    if (!remove_stale_output(out, id, e, present)) continue;
-    ++r.removed;
-    log.sequence(id, "removed", 0.0, "no shard has it");
-  }
-  r.run_notes.push_back("merged " + std::to_string(count) + " shards");
-  if (!leftovers.removed.empty() || !leftovers.restored.empty())
-    r.run_notes.push_back("leftovers of a killed run: " + std::to_string(leftovers.removed.size()) + " removed, " +
-                          std::to_string(leftovers.restored.size()) + " previous outputs put back");
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  write_file_atomic(out / "manifest.json", manifest_json(merged));
-  write_corpus_outputs(r, options, out);
-  log.end(r);
+  remove_stale_outputs(out, previous, present, r, log, "no shard has it");
+  r.run_notes.push_back("merged " + std::to_string(shards.count) + " shards");
+  note_leftovers(r.run_notes, leftovers);
+  finish_run(r, t_start, options, out, &merged, &log);
   lock->release_cleanly();
   return r;
 }

@@ -11,8 +11,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
-#include <ctime>
 #include <map>
 #include <mutex>
 #include <set>
@@ -27,25 +25,14 @@
 #include "gtbuild/manifest.hpp"
 #include "gtbuild/safe_paths.hpp"
 #include "pipeline_internal.hpp"
+#include "run.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using json = nlohmann::ordered_json;
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 std::string_view trim(std::string_view s) {
   const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
@@ -404,187 +391,211 @@ std::vector<std::size_t> encoding_leaders(const SweepFrame& w,
 
 /// One sequence at every point: the pipeline of build_sequence with the load
 /// and clustering done once per group and Algorithm 1 + writing per point.
+class SequenceSweep {
+ public:
+  SequenceSweep(const SequenceSource& sequence, const WorkGroups& groups, const std::vector<SweepPoint>& points,
+                const std::vector<fs::path>& point_dirs, bool write_labels, OutputFailure& output_failure)
+      : sequence_(sequence),
+        groups_(groups),
+        n_points_(points.size()),
+        results_(n_points_, start_sequence_result(sequence)),
+        failures_(results_, output_failure),
+        labelers_(n_points_) {
+    for (std::size_t p = 0; p < n_points_; ++p) {
+      try {
+        labelers_[p].emplace(sequence, points[p].config, point_dirs[p] / sequence.id, results_[p], write_labels);
+      } catch (const std::exception& e) {
+        failures_.fail(p, sequence, e);
+      }
+    }
+    for (std::size_t p = 0; p < n_points_ && !any_; ++p)
+      if (!failures_.failed(p)) any_ = &*labelers_[p];
+  }
+
+  /// The sequence through the pipeline, then each point finished. `shared`: load + cluster of the sequence.
+  std::vector<SequenceResult> run(StageTimes& shared, const std::function<void()>& on_frame) {
+    if (any_) {
+      try {
+        pipeline(on_frame);
+      } catch (const std::exception& e) {
+        // A frame that cannot be loaded fails the sequence at every point.
+        for (std::size_t p = 0; p < n_points_; ++p) failures_.fail(p, sequence_, e);
+      }
+    }
+    for (std::size_t p = 0; p < n_points_; ++p) {
+      if (!failures_.failed(p)) {
+        try {
+          labelers_[p]->finish();
+        } catch (const std::exception& e) {
+          failures_.fail(p, sequence_, e);
+        }
+      }
+      results_[p].times = times_;
+      if (labelers_[p]) results_[p].times += labelers_[p]->times();
+      labelers_[p].reset();  // a failed point's staging directory goes now
+      if (!results_[p].ok) results_[p].frames.clear();
+    }
+    shared = times_;
+    return std::move(results_);
+  }
+
+ private:
+  void pipeline(const std::function<void()>& on_frame) {
+    const std::size_t tokens = 2 * static_cast<std::size_t>(worker_threads()) + 1;
+    tbb::parallel_pipeline(
+        tokens, tbb::make_filter<void, SweepFramePtr>(tbb::filter_mode::serial_in_order,
+                                                      [&](tbb::flow_control& fc) { return next_frame(fc); }) &
+                    // Load and cluster once per group.
+                    tbb::make_filter<SweepFramePtr, SweepFramePtr>(tbb::filter_mode::parallel,
+                                                                   [&](SweepFramePtr w) {
+                                                                     failure_.run(w->index,
+                                                                                  [&] { load_and_cluster(*w); });
+                                                                     return w;
+                                                                   }) &
+                    // Algorithm 1 per point, in frame order (the points in parallel).
+                    tbb::make_filter<SweepFramePtr, SweepFramePtr>(tbb::filter_mode::serial_in_order,
+                                                                   [&](SweepFramePtr w) {
+                                                                     // passes through after a failed frame
+                                                                     if (!failure_.skip(w->index)) label(*w);
+                                                                     return w;
+                                                                   }) &
+                    // Writing per point.
+                    tbb::make_filter<SweepFramePtr, void>(tbb::filter_mode::parallel, [&](SweepFramePtr w) {
+                      write(*w);
+                      if (on_frame) on_frame();
+                    }));
+    failure_.rethrow();
+  }
+
+  SweepFramePtr next_frame(tbb::flow_control& fc) {
+    if (next_ >= sequence_.frames.size() || failures_.all_failed() || failure_.skip(next_)) {
+      fc.stop();
+      return nullptr;
+    }
+    auto w = std::make_shared<SweepFrame>();
+    w->index = next_++;
+    return w;
+  }
+
+  void load_and_cluster(SweepFrame& w) {
+    auto t0 = RunClock::now();
+    for (const auto& [f, in] : groups_.loads)
+      w.frames.push_back(std::make_shared<const Frame>(load_frame(sequence_, w.index, f, in)));
+    const double t_load = seconds_since(t0);
+    t0 = RunClock::now();
+    if (n_points_ > 1)
+      for (std::size_t l = 0; l < groups_.loads.size(); ++l) w.bump_memos.push_back(std::make_shared<BumpMemo>());
+    w.valid.resize(groups_.valids.size());
+    if (any_->frame_needs_valid(w.index))
+      for (std::size_t v = 0; v < groups_.valids.size(); ++v)
+        w.valid[v] = std::make_shared<const Mask>(
+            valid_mask(w.frames[groups_.valids[v].load]->depth, groups_.valids[v].max_dist));
+    w.clusters.resize(groups_.restricted.size());
+    if (any_->frame_needs_clusters(w.index)) cluster(w);
+    std::lock_guard<std::mutex> lock(times_mutex_);
+    times_.load += t_load;
+    times_.cluster += seconds_since(t0);
+  }
+
+  /// Each domain clustering once, then restricted to each d_max.
+  void cluster(SweepFrame& w) const {
+    std::vector<std::shared_ptr<const ClusterMap>> domain(groups_.clusterings.size());
+    tbb::parallel_for(std::size_t{0}, domain.size(), [&](std::size_t c) {
+      const WorkGroups::Clustering& g = groups_.clusterings[c];
+      const Frame& f = *w.frames[g.load];
+      const CameraIntrinsics camera =
+          (sequence_.camera_file.empty() && f.fitted_camera) ? *f.fitted_camera : sequence_.camera;
+      domain[c] =
+          std::make_shared<const ClusterMap>(cluster_domain(*g.clusterer, f.depth, f.rgb, camera, g.domain_depth));
+    });
+    tbb::parallel_for(std::size_t{0}, groups_.restricted.size(), [&](std::size_t r) {
+      const WorkGroups::Restricted& g = groups_.restricted[r];
+      const WorkGroups::Clustering& c = groups_.clusterings[g.clustering];
+      if (c.domain_depth > g.max_dist)
+        w.clusters[r] = std::make_shared<const ClusterMap>(
+            restrict_clusters(*domain[g.clustering], w.frames[c.load]->depth, c.domain_depth, g.max_dist));
+      else
+        w.clusters[r] = domain[g.clustering];
+    });
+  }
+
+  void label(SweepFrame& w) {
+    w.labelled.resize(n_points_);
+    tbb::parallel_for(std::size_t{0}, n_points_, [&](std::size_t p) {
+      if (failures_.failed(p)) return;
+      const WorkGroups::OfPoint& g = groups_.of_point[p];
+      try {
+        w.labelled[p] =
+            labelers_[p]->label(FrameInput{w.index, w.frames[g.load], w.valid[g.valid], w.clusters[g.restricted],
+                                           w.bump_memos.empty() ? nullptr : w.bump_memos[g.load]});
+      } catch (const std::exception& e) {
+        failures_.fail(p, sequence_, e);
+      }
+    });
+    // What the points took is theirs now; the token keeps only their labels.
+    w.frames.clear();
+    w.valid.clear();
+    w.clusters.clear();
+    w.bump_memos.clear();
+  }
+
+  void write(SweepFrame& w) {
+    // Points whose labels of this frame are the same share one encoding.
+    const std::vector<std::size_t> leader = encoding_leaders(w, labelers_, failures_);
+    std::vector<std::optional<EncodedFrame>> encoded(n_points_);
+    tbb::parallel_for(std::size_t{0}, n_points_, [&](std::size_t p) {
+      if (leader[p] != p || failures_.failed(p) || !w.labelled[p]) return;
+      try {
+        encoded[p] = labelers_[p]->encode(*w.labelled[p]);
+      } catch (const std::exception& e) {
+        failures_.fail(p, sequence_, e);
+      }
+    });
+    // The time of a shared encoding is split among the points that write it.
+    std::vector<std::size_t> sharing(n_points_, 0);
+    for (std::size_t p = 0; p < n_points_; ++p)
+      if (!failures_.failed(p) && w.labelled[p]) ++sharing[leader[p]];
+    for (std::size_t p = 0; p < n_points_; ++p)
+      if (encoded[p] && sharing[p] > 1) encoded[p]->seconds /= static_cast<double>(sharing[p]);
+    tbb::parallel_for(std::size_t{0}, n_points_, [&](std::size_t p) {
+      if (failures_.failed(p) || !w.labelled[p]) return;
+      const std::optional<EncodedFrame>& e = encoded[leader[p]];
+      try {
+        labelers_[p]->write(*w.labelled[p], e ? &*e : nullptr);  // no leader's encoding: its own
+      } catch (const std::exception& ex) {
+        failures_.fail(p, sequence_, ex);
+      }
+    });
+    w.labelled.clear();
+  }
+
+  const SequenceSource& sequence_;
+  const WorkGroups& groups_;
+  const std::size_t n_points_;
+  std::vector<SequenceResult> results_;
+  PointFailures failures_;
+  std::vector<std::optional<SequenceWriter>> labelers_;
+  const SequenceWriter* any_ = nullptr;  ///< the edit file (hence what frame 1 needs) is the same for every point
+  PipelineFailure failure_;              ///< a frame that cannot be loaded or clustered
+  std::size_t next_ = 0;                 ///< the next frame to enter the pipeline
+  std::mutex times_mutex_;
+  StageTimes times_;  ///< load + cluster of this sequence, shared by every point
+};
+
+/// One sequence at every point (SequenceSweep).
 std::vector<SequenceResult> sweep_sequence(const SequenceSource& sequence, const WorkGroups& groups,
                                            const std::vector<SweepPoint>& points,
                                            const std::vector<fs::path>& point_dirs, bool write_labels,
                                            StageTimes& shared, OutputFailure& output_failure,
                                            const std::function<void()>& on_frame) {
-  const std::size_t n_points = points.size();
-  std::vector<SequenceResult> results(n_points, start_sequence_result(sequence));
-  PointFailures failures(results, output_failure);
-  std::vector<std::optional<SequenceWriter>> labelers(n_points);
-  for (std::size_t p = 0; p < n_points; ++p) {
-    try {
-      labelers[p].emplace(sequence, points[p].config, point_dirs[p] / sequence.id, results[p], write_labels);
-    } catch (const std::exception& e) {
-      failures.fail(p, sequence, e);
-    }
-  }
-  std::mutex times_mutex;
-  StageTimes times;                     // load + cluster of this sequence, shared by every point
-  const SequenceWriter* any = nullptr;  // the edit file (hence what frame 1 needs) is the same for every point
-  for (std::size_t p = 0; p < n_points && !any; ++p)
-    if (!failures.failed(p)) any = &*labelers[p];
-
-  if (any) {
-    try {
-      const std::size_t n = sequence.frames.size();
-      std::size_t next = 0;
-      const std::size_t tokens = 2 * static_cast<std::size_t>(worker_threads()) + 1;
-      PipelineFailure failure;  // a frame that cannot be loaded or clustered
-      tbb::parallel_pipeline(
-          tokens,
-          tbb::make_filter<void, SweepFramePtr>(tbb::filter_mode::serial_in_order,
-                                                [&](tbb::flow_control& fc) -> SweepFramePtr {
-                                                  if (next >= n || failures.all_failed() || failure.skip(next)) {
-                                                    fc.stop();
-                                                    return nullptr;
-                                                  }
-                                                  auto w = std::make_shared<SweepFrame>();
-                                                  w->index = next++;
-                                                  return w;
-                                                }) &
-              // Load and cluster once per group.
-              tbb::make_filter<SweepFramePtr, SweepFramePtr>(
-                  tbb::filter_mode::parallel,
-                  [&](SweepFramePtr w) {
-                    failure.run(w->index, [&] {
-                      auto t0 = Clock::now();
-                      for (const auto& [f, in] : groups.loads)
-                        w->frames.push_back(std::make_shared<const Frame>(load_frame(sequence, w->index, f, in)));
-                      const double t_load = seconds_since(t0);
-                      t0 = Clock::now();
-                      if (n_points > 1)
-                        for (std::size_t l = 0; l < groups.loads.size(); ++l)
-                          w->bump_memos.push_back(std::make_shared<BumpMemo>());
-                      w->valid.resize(groups.valids.size());
-                      if (any->frame_needs_valid(w->index))
-                        for (std::size_t v = 0; v < groups.valids.size(); ++v)
-                          w->valid[v] = std::make_shared<const Mask>(
-                              valid_mask(w->frames[groups.valids[v].load]->depth, groups.valids[v].max_dist));
-                      w->clusters.resize(groups.restricted.size());
-                      if (any->frame_needs_clusters(w->index)) {
-                        std::vector<std::shared_ptr<const ClusterMap>> domain(groups.clusterings.size());
-                        tbb::parallel_for(std::size_t{0}, domain.size(), [&](std::size_t c) {
-                          const WorkGroups::Clustering& g = groups.clusterings[c];
-                          const Frame& f = *w->frames[g.load];
-                          const CameraIntrinsics camera =
-                              (sequence.camera_file.empty() && f.fitted_camera) ? *f.fitted_camera : sequence.camera;
-                          domain[c] = std::make_shared<const ClusterMap>(
-                              cluster_domain(*g.clusterer, f.depth, f.rgb, camera, g.domain_depth));
-                        });
-                        tbb::parallel_for(std::size_t{0}, groups.restricted.size(), [&](std::size_t r) {
-                          const WorkGroups::Restricted& g = groups.restricted[r];
-                          const WorkGroups::Clustering& c = groups.clusterings[g.clustering];
-                          if (c.domain_depth > g.max_dist)
-                            w->clusters[r] = std::make_shared<const ClusterMap>(restrict_clusters(
-                                *domain[g.clustering], w->frames[c.load]->depth, c.domain_depth, g.max_dist));
-                          else
-                            w->clusters[r] = domain[g.clustering];
-                        });
-                      }
-                      std::lock_guard<std::mutex> lock(times_mutex);
-                      times.load += t_load;
-                      times.cluster += seconds_since(t0);
-                    });
-                    return w;
-                  }) &
-              // Algorithm 1 per point, in frame order (the points in parallel).
-              tbb::make_filter<SweepFramePtr, SweepFramePtr>(
-                  tbb::filter_mode::serial_in_order,
-                  [&](SweepFramePtr w) {
-                    if (failure.skip(w->index)) return w;  // passes through after a failed frame
-                    w->labelled.resize(n_points);
-                    tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
-                      if (failures.failed(p)) return;
-                      const WorkGroups::OfPoint& g = groups.of_point[p];
-                      try {
-                        w->labelled[p] = labelers[p]->label(
-                            FrameInput{w->index, w->frames[g.load], w->valid[g.valid], w->clusters[g.restricted],
-                                       w->bump_memos.empty() ? nullptr : w->bump_memos[g.load]});
-                      } catch (const std::exception& e) {
-                        failures.fail(p, sequence, e);
-                      }
-                    });
-                    // What the points took is theirs now; the token keeps only their labels.
-                    w->frames.clear();
-                    w->valid.clear();
-                    w->clusters.clear();
-                    w->bump_memos.clear();
-                    return w;
-                  }) &
-              // Writing per point.
-              tbb::make_filter<SweepFramePtr, void>(tbb::filter_mode::parallel, [&](SweepFramePtr w) {
-                // Points whose labels of this frame are the same share one encoding.
-                const std::vector<std::size_t> leader = encoding_leaders(*w, labelers, failures);
-                std::vector<std::optional<EncodedFrame>> encoded(n_points);
-                tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
-                  if (leader[p] != p || failures.failed(p) || !w->labelled[p]) return;
-                  try {
-                    encoded[p] = labelers[p]->encode(*w->labelled[p]);
-                  } catch (const std::exception& e) {
-                    failures.fail(p, sequence, e);
-                  }
-                });
-                // The time of a shared encoding is split among the points that write it.
-                std::vector<std::size_t> sharing(n_points, 0);
-                for (std::size_t p = 0; p < n_points; ++p)
-                  if (!failures.failed(p) && w->labelled[p]) ++sharing[leader[p]];
-                for (std::size_t p = 0; p < n_points; ++p)
-                  if (encoded[p] && sharing[p] > 1) encoded[p]->seconds /= static_cast<double>(sharing[p]);
-                tbb::parallel_for(std::size_t{0}, n_points, [&](std::size_t p) {
-                  if (failures.failed(p) || !w->labelled[p]) return;
-                  const std::optional<EncodedFrame>& e = encoded[leader[p]];
-                  try {
-                    labelers[p]->write(*w->labelled[p], e ? &*e : nullptr);  // no leader's encoding: its own
-                  } catch (const std::exception& ex) {
-                    failures.fail(p, sequence, ex);
-                  }
-                });
-                w->labelled.clear();
-                if (on_frame) on_frame();
-              }));
-      failure.rethrow();
-    } catch (const std::exception& e) {
-      // A frame that cannot be loaded fails the sequence at every point.
-      for (std::size_t p = 0; p < n_points; ++p) failures.fail(p, sequence, e);
-    }
-  }
-  for (std::size_t p = 0; p < n_points; ++p) {
-    if (!failures.failed(p)) {
-      try {
-        labelers[p]->finish();
-      } catch (const std::exception& e) {
-        failures.fail(p, sequence, e);
-      }
-    }
-    results[p].times = times;
-    if (labelers[p]) results[p].times += labelers[p]->times();
-    labelers[p].reset();  // a failed point's staging directory goes now
-    if (!results[p].ok) results[p].frames.clear();
-  }
-  shared = times;
-  return results;
+  SequenceSweep sweep(sequence, groups, points, point_dirs, write_labels, output_failure);
+  return sweep.run(shared, on_frame);
 }
 
 void check_sweep_paths(const SweepOptions& o) {
-  std::error_code ec;
-  if (o.out.empty()) throw ConfigError("--out: an output directory is required");
-  if (!fs::exists(o.dataset, ec)) throw InputError(o.dataset.string(), "dataset directory does not exist");
-  if (!fs::is_directory(o.dataset, ec) && !is_bag_file(o.dataset))
-    throw InputError(o.dataset.string(), "dataset path is not a directory (nor a ROS .bag file)");
-  require_apart(o.out, "--out", o.dataset, "the dataset");
-  if (o.edits_root && !fs::is_directory(*o.edits_root, ec))
-    throw ConfigError("--edits " + o.edits_root->string() + ": not a directory (no edit would be applied)");
-  if (o.edits_root) require_apart(o.out, "--out", *o.edits_root, "--edits");
-  if (o.reference && !fs::is_directory(*o.reference, ec))
-    throw ConfigError("--reference " + o.reference->string() + ": not a directory (nothing to evaluate against)");
-  if (o.reference) require_apart(o.out, "--out", *o.reference, "--reference");
-  try {
-    path_below(o.out, "configs/x");
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError("--out " + o.out.string() + ": " + e.what());
-  }
+  check_input_paths(o.out, o.dataset, o.edits_root);
+  check_reference_path(o.out, o.reference);
+  check_own_dirs(o.out, {"configs/x"}, "--out " + o.out.string());
 }
 
 /// The figures of the summary, from what the point's dataset_stats.json in `dir` says.
@@ -609,8 +620,10 @@ void read_figures(SweepPointResult& p, const fs::path& dir) {
 
 // ---------------------------------------------------------------- the run
 
-SweepResult run_sweep(const SweepOptions& options) {
-  validate_config(options.base);
+namespace {
+
+/// The grid's points; with --write labels or stats, each with every output but the labels off.
+std::vector<SweepPoint> sweep_points(const SweepOptions& options) {
   std::vector<SweepPoint> points = expand_grid(options.base, options.axes, options.share_cluster_depth);
   if (options.write != SweepWrite::all)
     for (SweepPoint& p : points) {
@@ -620,219 +633,188 @@ SweepResult run_sweep(const SweepOptions& options) {
         p.sets.push_back(std::string(item) + "=false");
       }
     }
-  check_sweep_paths(options);
+  return points;
+}
 
-  SweepResult result;
-  result.started_utc = utc_now();
-  result.threads = worker_threads();
-  const auto t_start = Clock::now();
-  std::error_code ec;
-  fs::create_directories(options.out, ec);
-  if (ec) throw ConfigError("--out " + options.out.string() + ": cannot create: " + ec.message());
-  // The writer lock of OUT, exclusive; then each point directory's (below).
-  WriterLock lock(options.out);
-  for (const SweepPoint& p : points)
-    if (const std::string why = relative_name_problem(p.name); !why.empty())
-      throw ConfigError("--grid point " + p.name + ": not a directory name: " + why);
-  // What a killed sweep left: temporaries, half-built point directories.
-  recover_leftovers({options.out, options.out / "configs"}, false);
-
-  auto t0 = Clock::now();
-  DiscoveryOptions dopt;
-  dopt.exclude.push_back(options.out);
-  dopt.edits_root = options.edits_root;
-  dopt.bag = options.base.bag;
-  const Discovery found = discover_dataset(options.dataset, dopt);
-  const double t_discover = seconds_since(t0);
-  std::vector<std::string> discovery_warnings = found.warnings;
-  if (options.edits_root)
-    for (const fs::path& f : orphan_edit_files(*options.edits_root, found.sequences))
-      discovery_warnings.push_back(f.string() + ": edit file of no sequence in " + options.dataset.string() +
-                                   " (renamed or removed?): not applied");
-  result.sequences_found = found.sequences.size() + found.failures.size();
-
-  // Fresh point directories (a sweep is not incremental), each built in its
-  // staging directory: the previous sweep's points and summary stay as they
-  // were until every point is complete (a killed sweep leaves them intact).
-  // Every point directory, old and new, is locked for the whole sweep: a
-  // build into one is refused (exit 4), and none is being built into now.
-  std::vector<std::unique_ptr<WriterLock>> point_locks;
+/// Where the points are built: fresh point directories (a sweep is not
+/// incremental), each built in its staging directory: the previous sweep's
+/// points and summary stay as they were until every point is complete (a
+/// killed sweep leaves them intact). Every point directory, old and new, is
+/// locked for the whole sweep: a build into one is refused (exit 4), and none
+/// is being built into now.
+struct PointDirs {
+  std::vector<std::unique_ptr<WriterLock>> locks;
   std::vector<std::unique_ptr<StagingDir>> staging;
-  std::vector<fs::path> dirs;  // where each point is built: its staging directory
+  std::vector<fs::path> dirs;  ///< where each point is built: its staging directory
+};
+
+PointDirs stage_points(const fs::path& out, const std::vector<SweepPoint>& points) {
+  PointDirs d;
+  std::error_code ec;
   for (const SweepPoint& p : points) {
-    const fs::path final_dir = options.out / p.name;
+    const fs::path final_dir = out / p.name;
     // The point's name exists (an empty directory for a new point) so that its
     // lock can be held from now on; the swap replaces it.
     if (fs::is_symlink(final_dir, ec)) fs::remove(final_dir, ec);
     fs::create_directories(final_dir, ec);
     if (ec) throw OutputError(final_dir.string(), "cannot create: " + ec.message());
-    point_locks.push_back(std::make_unique<WriterLock>(final_dir));
-    staging.push_back(std::make_unique<StagingDir>(final_dir));
-    point_locks.push_back(std::make_unique<WriterLock>(staging.back()->dir));
-    dirs.push_back(staging.back()->dir);
+    d.locks.push_back(std::make_unique<WriterLock>(final_dir));
+    d.staging.push_back(std::make_unique<StagingDir>(final_dir));
+    d.locks.push_back(std::make_unique<WriterLock>(d.staging.back()->dir));
+    d.dirs.push_back(d.staging.back()->dir);
   }
-  const WorkGroups groups = make_groups(points);
-  for (const SweepPoint& p : points) result.eval_max_dist = std::max(result.eval_max_dist, p.config.label.max_dist);
-  result.loads = groups.loads.size();
-  result.clusterings = groups.clusterings.size();
-  const bool manifests = options.write != SweepWrite::stats;
-  const bool write_labels = options.write != SweepWrite::stats || options.reference.has_value();
-  std::vector<std::string> prefixes;
-  for (const SweepPoint& p : points) prefixes.push_back(manifest_key_prefix(p.config));
+  return d;
+}
 
-  std::int64_t total_frames = 0;
-  for (const auto& s : found.sequences) total_frames += static_cast<std::int64_t>(s.frames.size());
-  Progress progress(total_frames, options.progress);
+/// What every step of a sweep reads.
+struct SweepPlan {
+  const SweepOptions& options;
+  const std::vector<SweepPoint>& points;
+  const WorkGroups& groups;
+  const std::vector<fs::path>& dirs;  ///< where each point is built
+  bool manifests = true;              ///< each point has its manifest (not with --write stats)
+  bool write_labels = true;
+  std::vector<std::string> prefixes;  ///< of each point's manifest keys
+};
 
-  const std::size_t n_seq = found.sequences.size(), n_points = points.size();
-  std::vector<std::vector<SequenceResult>> built(n_seq);                  // [sequence][point]
-  std::vector<std::vector<std::optional<SequenceEntry>>> entries(n_seq);  // [sequence][point]
-  std::vector<StageTimes> shared(n_seq);                                  // load + cluster per sequence
-  OutputFailure output_failure;  // disk full, I/O error: the sweep stops, the previous one stays
-  tbb::parallel_for(std::size_t{0}, n_seq, [&](std::size_t i) {
-    const SequenceSource& s = found.sequences[i];
-    entries[i].resize(n_points);
-    std::vector<SequenceEntry> described;
-    std::string describe_error;
-    try {
-      for (const fs::path& d : dirs) sequence_output_dir(d, s);  // its id names a directory of each point
-    } catch (const InputError& e) {
-      describe_error = e.what();
-    }
-    if (manifests && describe_error.empty()) {
-      try {
-        described.push_back(describe_sequence(s, options.dataset, prefixes[0], nullptr, false));
-        for (std::size_t p = 1; p < n_points; ++p)  // the hashes of the first: only stat() again
-          described.push_back(describe_sequence(s, options.dataset, prefixes[p], &described[0], false));
-      } catch (const std::exception& e) {
-        describe_error = e.what();
-      }
-    }
-    if (!describe_error.empty()) {
-      built[i].assign(n_points, start_sequence_result(s));
-      for (SequenceResult& r : built[i]) r.error = describe_error;
-      return;
-    }
-    if (output_failure.failed()) {
-      built[i].assign(n_points, start_sequence_result(s));
-      for (SequenceResult& r : built[i]) r.error = s.id + ": not built: the run stopped at an output error";
-      return;
-    }
-    built[i] = sweep_sequence(s, groups, points, dirs, write_labels, shared[i], output_failure,
-                              [&] { progress.frame_done(); });
-    for (std::size_t p = 0; p < n_points; ++p) {
-      SequenceResult& r = built[i][p];
-      if (!r.ok) continue;
-      try {  // aggregate what was written, as run_build does
-        const fs::path f = dirs[p] / s.id / "stats.json";
-        const StageTimes times = r.times;
-        r = parse_sequence_stats(read_text_file(f), f.string());
-        r.times = times;
-        if (manifests) {
-          described[p].outputs = list_outputs(dirs[p] / s.id);
-          entries[i][p] = std::move(described[p]);
-        }
-      } catch (const std::exception& e) {
-        r = start_sequence_result(s);
-        r.error = e.what();
-      }
-    }
-  });
-  progress.finish();
-  output_failure.rethrow();  // the staging directories go; the previous points and summary stay
-  for (const StageTimes& t : shared) result.shared += t;
+/// The sequences at every point: [sequence][point].
+struct SweepBuilt {
+  std::vector<std::vector<SequenceResult>> results;
+  std::vector<std::vector<std::optional<SequenceEntry>>> entries;
+  std::vector<StageTimes> shared;  ///< load + cluster per sequence
+};
 
-  // One build result per point, as run_build assembles it.
-  const Provenance prov = provenance();
+/// The manifest entry of `s` at every point (empty without manifests); "" or why it cannot be built.
+std::string describe_at_points(const SequenceSource& s, const SweepPlan& plan, std::vector<SequenceEntry>& described) {
+  try {
+    for (const fs::path& d : plan.dirs) sequence_output_dir(d, s);  // its id names a directory of each point
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  if (!plan.manifests) return "";
+  try {
+    described.push_back(describe_sequence(s, plan.options.dataset, plan.prefixes[0], nullptr, false));
+    for (std::size_t p = 1; p < plan.points.size(); ++p)  // the hashes of the first: only stat() again
+      described.push_back(describe_sequence(s, plan.options.dataset, plan.prefixes[p], &described[0], false));
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// One sequence at every point, each complete one aggregated from what was written, as run_build does.
+void sweep_one(const SequenceSource& s, const SweepPlan& plan, SequenceLoop& loop, SweepBuilt& built, std::size_t i) {
+  const std::size_t n_points = plan.points.size();
+  built.entries[i].resize(n_points);
+  std::vector<SequenceEntry> described;
+  const std::string describe_error = describe_at_points(s, plan, described);
+  if (!describe_error.empty()) {
+    built.results[i].assign(n_points, start_sequence_result(s));
+    for (SequenceResult& r : built.results[i]) r.error = describe_error;
+    return;
+  }
+  built.results[i] = sweep_sequence(s, plan.groups, plan.points, plan.dirs, plan.write_labels, built.shared[i],
+                                    loop.output_failure(), [&] { loop.frame_done(); });
   for (std::size_t p = 0; p < n_points; ++p) {
-    SweepPointResult pr;
-    pr.point = points[p];
-    pr.dir = options.out / points[p].name;
-    BuildResult& out = pr.build;
-    out.started_utc = result.started_utc;
-    out.threads = result.threads;
-    out.times.discover = t_discover;
-    out.warnings = discovery_warnings;
-    out.discovery_warnings = discovery_warnings;
-    out.sequences_found = result.sequences_found;
-    out.failures = found.failures;
-    Manifest manifest;
-    manifest.program = prov.version + " " + prov.git_commit;
-    manifest.config_hash = content_hash(config_to_json(points[p].config, -1));
-    manifest.warnings = discovery_warnings;
-    for (std::size_t i = 0; i < n_seq; ++i) {
-      SequenceResult& s = built[i][p];
-      out.times += s.times;
-      if (!s.ok) {
-        out.failures.push_back({s.id, s.error});
-        ++out.failed;
-      } else {
-        ++out.built;
-        if (entries[i][p]) manifest.sequences.emplace(s.id, std::move(*entries[i][p]));
+    SequenceResult& r = built.results[i][p];
+    if (!r.ok) continue;
+    try {
+      const fs::path f = plan.dirs[p] / s.id / "stats.json";
+      const StageTimes times = r.times;
+      r = parse_sequence_stats(read_text_file(f), f.string());
+      r.times = times;
+      if (plan.manifests) {
+        described[p].outputs = list_outputs(plan.dirs[p] / s.id);
+        built.entries[i][p] = std::move(described[p]);
       }
-      for (const auto& w : s.warnings) out.warnings.push_back(s.id + ": " + w);
-      out.sequences.push_back(std::move(s));
+    } catch (const std::exception& e) {
+      r = start_sequence_result(s);
+      r.error = e.what();
     }
-    if (found.sequences.empty() && found.failures.empty())
-      out.failures.push_back({".", options.dataset.string() + ": no sequences found (a sequence is a directory with "
-                                                              "depth/ or organized .pcd files)"});
-    manifest.found = result.sequences_found;
-    manifest.failures = out.failures;
-    std::sort(manifest.failures.begin(), manifest.failures.end(),
-              [](const auto& a, const auto& b) { return a.id < b.id; });
-
-    BuildOptions bo;
-    bo.dataset = options.dataset;
-    bo.out = dirs[p];
-    bo.out_name = pr.dir;
-    bo.config = points[p].config;
-    bo.edits_root = options.edits_root;
-    bo.reference = options.reference;
-    bo.progress = false;
-    if (options.reference) {
-      EvalOptions eval;
-      eval.reference = *options.reference;
-      eval.labels = dirs[p];
-      eval.max_dist = points[p].config.label.max_dist;
-      try {
-        out.quality = run_eval(eval);
-      } catch (const std::exception& e) {
-        out.quality_error = e.what();
-        out.warnings.push_back(std::string("--reference: not evaluated: ") + e.what());
-      }
-    }
-    out.wall_seconds = seconds_since(t_start);
-    write_corpus_outputs(out, bo, dirs[p]);
-    if (manifests) write_file_atomic(dirs[p] / "manifest.json", manifest_json(manifest));
-    read_figures(pr, dirs[p]);
-    if (options.reference) {
-      // The ranking compares every point on the same objects: the reference
-      // within the largest d_max (a point with a smaller one misses the objects
-      // beyond it instead of not being asked about them).
-      std::optional<EvalResult> common;
-      if (points[p].config.label.max_dist == result.eval_max_dist) {
-        common = out.quality;
-      } else {
-        EvalOptions eval;
-        eval.reference = *options.reference;
-        eval.labels = dirs[p];
-        eval.max_dist = result.eval_max_dist;
-        try {
-          common = run_eval(eval);
-        } catch (const std::exception&) {
-          // out.quality_error says why (same reference, same labels)
-        }
-      }
-      if (common) {
-        pr.mean_iou = common->quality.all.mean_iou();
-        pr.missed = common->quality.all.missed;
-        pr.reference_objects = common->quality.all.instances;
-      }
-    }
-    if (options.write == SweepWrite::stats)
-      for (const SequenceResult& s : out.sequences) fs::remove_all(dirs[p] / s.id / "labels", ec);
-    result.points.push_back(std::move(pr));
   }
+}
+
+/// Every sequence at every point, the sequences in parallel. Throws the
+/// output error that stopped it (the previous points and summary stay).
+SweepBuilt sweep_sequences(const Discovery& found, const SweepPlan& plan) {
+  const std::size_t n_seq = found.sequences.size();
+  SweepBuilt built;
+  built.results.resize(n_seq);
+  built.entries.resize(n_seq);
+  built.shared.resize(n_seq);
+  SequenceLoop loop(all_of(found.sequences), plan.options.progress);
+  loop.run([&](std::size_t i) { sweep_one(found.sequences[i], plan, loop, built, i); },
+           [&](std::size_t i, const std::string& why) {
+             built.results[i].assign(plan.points.size(), start_sequence_result(found.sequences[i]));
+             for (SequenceResult& r : built.results[i]) r.error = why;
+           });
+  loop.output_failure().rethrow();  // the staging directories go
+  return built;
+}
+
+/// The ranking's figures of point `p`: its labels evaluated within the
+/// largest d_max (a point with a smaller one misses the objects beyond it
+/// instead of not being asked about them), so that every point is compared on the same objects.
+void rank_figures(SweepPointResult& pr, const SweepPlan& plan, std::size_t p, double eval_max_dist) {
+  std::optional<EvalResult> common;
+  if (plan.points[p].config.label.max_dist == eval_max_dist)
+    common = pr.build.quality;
+  else  // no evaluation: pr.build.quality_error says why (same reference, same labels)
+    common = evaluate_labels(*plan.options.reference, plan.dirs[p], eval_max_dist);
+  if (common) {
+    pr.mean_iou = common->quality.all.mean_iou();
+    pr.missed = common->quality.all.missed;
+    pr.reference_objects = common->quality.all.instances;
+  }
+}
+
+/// Point `p`'s build result and manifest, as run_build assembles them, its
+/// corpus files written into its directory, its figures read back.
+SweepPointResult point_result(const SweepPlan& plan, std::size_t p, SweepBuilt& built, const RunDiscovery& found,
+                              const SweepResult& result, RunClock::time_point t_start) {
+  const SweepOptions& options = plan.options;
+  const SweepPoint& point = plan.points[p];
+  SweepPointResult pr;
+  pr.point = point;
+  pr.dir = options.out / point.name;
+  BuildResult& out = pr.build;
+  out.started_utc = result.started_utc;
+  out.threads = result.threads;
+  out.times.discover = found.seconds;
+  out.warnings = found.warnings;
+  out.discovery_warnings = found.warnings;
+  out.sequences_found = result.sequences_found;
+  out.failures = found.found.failures;
+  Manifest manifest = start_manifest(point.config, found.warnings);
+  for (std::size_t i = 0; i < built.results.size(); ++i) {
+    SequenceResult& s = built.results[i][p];
+    count_sequence(out, s, true);
+    if (s.ok && built.entries[i][p]) manifest.sequences.emplace(s.id, std::move(*built.entries[i][p]));
+    out.sequences.push_back(std::move(s));
+  }
+  note_no_sequences(out, found.found, options.dataset);
+  close_manifest(manifest, result.sequences_found, out.failures);
+
+  BuildOptions bo;
+  bo.dataset = options.dataset;
+  bo.out = plan.dirs[p];
+  bo.out_name = pr.dir;
+  bo.config = point.config;
+  bo.edits_root = options.edits_root;
+  bo.reference = options.reference;
+  bo.progress = false;
+  if (options.reference) evaluate_run(out, *options.reference, plan.dirs[p], point.config.label.max_dist);
+  finish_run(out, t_start, bo, plan.dirs[p], plan.manifests ? &manifest : nullptr, nullptr);
+  read_figures(pr, plan.dirs[p]);
+  if (options.reference) rank_figures(pr, plan, p, result.eval_max_dist);
+  std::error_code ec;
+  if (options.write == SweepWrite::stats)
+    for (const SequenceResult& s : out.sequences) fs::remove_all(plan.dirs[p] / s.id / "labels", ec);
+  return pr;
+}
+
+/// The ranking of the points and the sentence that says how it was made.
+void rank_points(SweepResult& result, const SweepOptions& options) {
   result.ranking = rank_sweep(result.points, options.reference.has_value());
   char eval_depth[32];
   std::snprintf(eval_depth, sizeof eval_depth, "%g", result.eval_max_dist);
@@ -842,12 +824,14 @@ SweepResult run_sweep(const SweepOptions& options) {
   result.ranked_by = options.reference ? by_iou
                                        : "no reference: fewer failed sequences, more complete sequences, then more "
                                          "objects found (a proxy; give --reference to rank by quality)";
-  result.shared.discover = t_discover;
-  result.wall_seconds = seconds_since(t_start);
-  result.finished_utc = utc_now();
-  // Every point is complete: put them in place. No summary describes the
-  // points while they are swapped (a kill now leaves points and no summary,
-  // never a summary of other points), then the new one is written.
+}
+
+/// Every point is complete: put them in place. No summary describes the
+/// points while they are swapped (a kill now leaves points and no summary,
+/// never a summary of other points), then the new one is written.
+void commit_sweep(const SweepResult& result, const SweepOptions& options, const std::vector<SweepPoint>& points,
+                  PointDirs& dirs) {
+  std::error_code ec;
   StagedFiles summary;
   summary.add(options.out / "summary.csv", sweep_summary_csv(result, options));
   summary.add(options.out / "summary.json", sweep_summary_json(result, options));
@@ -856,14 +840,62 @@ SweepResult run_sweep(const SweepOptions& options) {
   for (const char* f : {"summary.csv", "summary.json", "summary.md", "summary.html"}) fs::remove(options.out / f, ec);
   sync_dir(options.out);
   fault_point("sweep-summary-removed", options.out);
-  for (std::size_t p = 0; p < n_points; ++p) {
+  for (std::size_t p = 0; p < points.size(); ++p) {
     write_file_atomic(options.out / "configs" / (points[p].name + ".json"), config_to_json(points[p].config) + "\n");
-    staging[p]->commit(false);  // its sequences, corpus files and report were synced as they were committed
+    dirs.staging[p]->commit(false);  // its sequences, corpus files and report were synced as they were committed
   }
   fault_point("sweep-points-committed", options.out);
   summary.commit();
+}
+
+}  // namespace
+
+SweepResult run_sweep(const SweepOptions& options) {
+  validate_config(options.base);
+  const std::vector<SweepPoint> points = sweep_points(options);
+  check_sweep_paths(options);
+  SweepResult result;
+  result.started_utc = utc_now();
+  result.threads = worker_threads();
+  const auto t_start = RunClock::now();
+  create_out_dir(options.out);
+  // The writer lock of OUT, exclusive; then each point directory's (stage_points).
+  WriterLock lock(options.out);
+  for (const SweepPoint& p : points)
+    if (const std::string why = relative_name_problem(p.name); !why.empty())
+      throw ConfigError("--grid point " + p.name + ": not a directory name: " + why);
+  // What a killed sweep left: temporaries, half-built point directories.
+  recover_leftovers({options.out, options.out / "configs"}, false);
+  const RunDiscovery found = discover_run(options.dataset, options.out, options.edits_root, options.base.bag);
+  result.sequences_found = found.found.sequences.size() + found.found.failures.size();
+
+  PointDirs dirs = stage_points(options.out, points);
+  const WorkGroups groups = make_groups(points);
+  for (const SweepPoint& p : points) result.eval_max_dist = std::max(result.eval_max_dist, p.config.label.max_dist);
+  result.loads = groups.loads.size();
+  result.clusterings = groups.clusterings.size();
+  std::vector<std::string> prefixes;
+  for (const SweepPoint& p : points) prefixes.push_back(manifest_key_prefix(p.config));
+  const SweepPlan plan{options,
+                       points,
+                       groups,
+                       dirs.dirs,
+                       options.write != SweepWrite::stats,
+                       options.write != SweepWrite::stats || options.reference.has_value(),
+                       std::move(prefixes)};
+
+  SweepBuilt built = sweep_sequences(found.found, plan);
+  for (const StageTimes& t : built.shared) result.shared += t;
+  // One build result per point, as run_build assembles it.
+  for (std::size_t p = 0; p < points.size(); ++p)
+    result.points.push_back(point_result(plan, p, built, found, result, t_start));
+  rank_points(result, options);
+  result.shared.discover = found.seconds;
+  result.wall_seconds = seconds_since(t_start);
+  result.finished_utc = utc_now();
+  commit_sweep(result, options, points, dirs);
   lock.release_cleanly();
-  for (auto& l : point_locks) l->release_cleanly();
+  for (auto& l : dirs.locks) l->release_cleanly();
   return result;
 }
 
