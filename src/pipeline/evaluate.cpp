@@ -499,12 +499,10 @@ std::size_t EvalResult::evaluated() const {
 
 int EvalResult::exit_code() const { return failures.empty() ? 0 : 1; }
 
-EvalResult run_eval(const EvalOptions& options) {
-  EvalResult r;
-  r.reference = options.reference.string();
-  r.labels = options.labels.string();
-  r.predictions = options.predictions;
-  r.segmentation_config = options.segmentation;
+namespace {
+
+/// The options' own checks, before any file is read.
+void check_eval_options(const EvalOptions& options) {
   if (options.segmentation.prediction_first_object < 1)
     throw ConfigError("--objects-from " + std::to_string(options.segmentation.prediction_first_object) +
                       ": must be >= 1");
@@ -514,18 +512,21 @@ EvalResult run_eval(const EvalOptions& options) {
   }
   if (options.max_dist && !(*options.max_dist > 0.0 && std::isfinite(*options.max_dist)))
     throw ConfigError("--max-dist " + std::to_string(*options.max_dist) + ": must be > 0 (metres)");
+}
 
+/// The reference's sequences, by id; at least one (InputError).
+std::vector<RefSequence> reference_sequences(const fs::path& reference) {
   std::vector<RefSequence> refs;
-  {
-    Visited visited;
-    walk_reference(options.reference, options.reference, visited, refs);
-  }
+  Visited visited;
+  walk_reference(reference, reference, visited, refs);
   if (refs.empty())
-    throw InputError(options.reference.string(),
-                     "no reference sequence found (expected <sequence>/<stem>.png label images)");
+    throw InputError(reference.string(), "no reference sequence found (expected <sequence>/<stem>.png label images)");
   std::sort(refs.begin(), refs.end(), [](const RefSequence& a, const RefSequence& b) { return a.id < b.id; });
+  return refs;
+}
 
-  // d_max: --max-dist, else the build's GT.MaxDist; required when the reference has depth.
+/// d_max: --max-dist, else the build's GT.MaxDist; required when the reference has depth.
+void choose_max_dist(EvalResult& r, const EvalOptions& options, const std::vector<RefSequence>& refs) {
   const bool need_dmax = std::any_of(refs.begin(), refs.end(), [](const RefSequence& s) {
     return s.has_depth && !s.depth_optional && s.error.empty();
   });
@@ -542,85 +543,121 @@ EvalResult run_eval(const EvalOptions& options) {
   } else {
     r.max_dist_source = "none";
   }
+}
 
-  // Per sequence: its inputs; then every frame of every sequence in parallel.
-  r.sequences.resize(refs.size());
-  std::vector<SequencePaths> paths(refs.size());
-  struct Task {
-    std::size_t sequence, frame;
-  };
-  std::vector<Task> tasks;
-  for (std::size_t i = 0; i < refs.size(); ++i) {
-    const RefSequence& ref = refs[i];
-    SequenceEval& s = r.sequences[i];
-    s.id = ref.id;
-    s.depth_masked = ref.has_depth && r.max_dist;
-    s.reference_layout = ref.layout;
-    s.error = ref.error;
-    const fs::path out_dir = options.labels / ref.id;
-    paths[i].labels = options.predictions ? out_dir : out_dir / "labels";
-    if (!options.predictions && is_dir(out_dir / "clusters")) paths[i].clusters = out_dir / "clusters";
-    if (!options.predictions && ref.amodal && is_dir(out_dir / "amodal")) paths[i].amodal = out_dir / "amodal";
-    s.amodal_evaluated = paths[i].amodal.has_value();
-    if (s.error.empty() && ref.objects_json) {
-      s.has_objects_json = true;
-      try {
-        s.kinds = parse_objects_json(*ref.objects_json);
-      } catch (const InputError& e) {
-        s.error = e.what();
-      }
-    }
-    if (s.error.empty() && !is_dir(paths[i].labels)) {
-      s.error = paths[i].labels.string() + ": missing: no " + (options.predictions ? "predictions" : "labels") +
-                " for the reference sequence " + ref.dir.string();
-      const std::string name = ref.dir.filename().string();
-      if (name == "depth" || name == "filtered" || name == "labels")
-        s.error += " (is --reference a recorded dataset or a build output rather than a reference tree?)";
-    }
-    if (!s.error.empty()) continue;
-    // Label images without a reference frame are not evaluated: say so.
+/// One frame to evaluate.
+struct EvalTask {
+  std::size_t sequence, frame;
+};
+
+/// Sequence `ref`'s inputs (its labels, clusters, amodal masks, objects.json)
+/// into `s` and `paths`; false (s.error says why) when it cannot be evaluated.
+bool prepare_sequence(const RefSequence& ref, const EvalOptions& options, const EvalResult& r, SequenceEval& s,
+                      SequencePaths& paths) {
+  s.id = ref.id;
+  s.depth_masked = ref.has_depth && r.max_dist;
+  s.reference_layout = ref.layout;
+  s.error = ref.error;
+  const fs::path out_dir = options.labels / ref.id;
+  paths.labels = options.predictions ? out_dir : out_dir / "labels";
+  if (!options.predictions && is_dir(out_dir / "clusters")) paths.clusters = out_dir / "clusters";
+  if (!options.predictions && ref.amodal && is_dir(out_dir / "amodal")) paths.amodal = out_dir / "amodal";
+  s.amodal_evaluated = paths.amodal.has_value();
+  if (s.error.empty() && ref.objects_json) {
+    s.has_objects_json = true;
     try {
-      std::size_t extra = 0;
-      const std::set<std::string> stems(ref.stems.begin(), ref.stems.end());
-      for (const auto& [stem, file] : pngs_by_stem(list_dir(paths[i].labels))) extra += stems.count(stem) == 0;
-      if (extra > 0)
-        s.warnings.push_back(paths[i].labels.string() + ": " + std::to_string(extra) +
-                             " label image(s) have no reference frame and were not evaluated");
+      s.kinds = parse_objects_json(*ref.objects_json);
     } catch (const InputError& e) {
       s.error = e.what();
-      continue;
     }
-    for (std::size_t f = 0; f < ref.stems.size(); ++f) tasks.push_back({i, f});
   }
+  if (s.error.empty() && !is_dir(paths.labels)) {
+    s.error = paths.labels.string() + ": missing: no " + (options.predictions ? "predictions" : "labels") +
+              " for the reference sequence " + ref.dir.string();
+    const std::string name = ref.dir.filename().string();
+    if (name == "depth" || name == "filtered" || name == "labels")
+      s.error += " (is --reference a recorded dataset or a build output rather than a reference tree?)";
+  }
+  if (!s.error.empty()) return false;
+  // Label images without a reference frame are not evaluated: say so.
+  try {
+    std::size_t extra = 0;
+    const std::set<std::string> stems(ref.stems.begin(), ref.stems.end());
+    for (const auto& [stem, file] : pngs_by_stem(list_dir(paths.labels))) extra += stems.count(stem) == 0;
+    if (extra > 0)
+      s.warnings.push_back(paths.labels.string() + ": " + std::to_string(extra) +
+                           " label image(s) have no reference frame and were not evaluated");
+  } catch (const InputError& e) {
+    s.error = e.what();
+    return false;
+  }
+  return true;
+}
 
-  std::vector<FrameEval> frames(tasks.size());
-  std::vector<FrameErosionInput> erosion_inputs(tasks.size());
-  std::vector<std::string> errors(tasks.size());
+/// Every frame of every sequence that can be evaluated, in parallel.
+struct FramesEvaluated {
+  std::vector<FrameEval> frames;
+  std::vector<FrameErosionInput> erosion_inputs;
+  std::vector<std::string> errors;  ///< per task: why the frame could not be evaluated ("" when it was)
+};
+
+FramesEvaluated evaluate_frames(const std::vector<EvalTask>& tasks, const std::vector<RefSequence>& refs,
+                                const std::vector<SequencePaths>& paths, const EvalResult& r,
+                                const EvalOptions& options) {
+  FramesEvaluated e;
+  e.frames.resize(tasks.size());
+  e.erosion_inputs.resize(tasks.size());
+  e.errors.resize(tasks.size());
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, tasks.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
         for (std::size_t t = range.begin(); t != range.end(); ++t) {
           const RefSequence& ref = refs[tasks[t].sequence];
           try {
-            frames[t] = evaluate_frame(ref, tasks[t].frame, paths[tasks[t].sequence], r.max_dist, options,
-                                       erosion_inputs[t]);
-          } catch (const InputError& e) {
-            errors[t] = e.what();
-          } catch (const std::exception& e) {
-            errors[t] = (ref.dir / (ref.stems[tasks[t].frame] + ".png")).string() + ": " + e.what();
+            e.frames[t] =
+                evaluate_frame(ref, tasks[t].frame, paths[tasks[t].sequence], r.max_dist, options, e.erosion_inputs[t]);
+          } catch (const InputError& x) {
+            e.errors[t] = x.what();
+          } catch (const std::exception& x) {
+            e.errors[t] = (ref.dir / (ref.stems[tasks[t].frame] + ".png")).string() + ": " + x.what();
           }
         }
       });
+  return e;
+}
 
-  // Aggregate in a fixed order: sequences by id, frames in order.
-  std::vector<std::size_t> failed_frames(refs.size(), 0);
-  std::vector<std::vector<std::size_t>> tasks_of(refs.size());
+/// A complete sequence's totals from its frames; the erosion of each object
+/// placed before the last frame, from its own frame to the last (`ts`: its tasks, in frame order).
+void add_up_sequence(SequenceEval& s, const std::vector<std::size_t>& ts,
+                     const std::vector<FrameErosionInput>& erosion_inputs) {
+  for (const FrameEval& f : s.frames) {
+    s.quality.add(f.metrics, f.index, s.kinds);
+    if (f.clustering) s.clustering.add(*f.clustering);
+    s.segmentation.add(f.segmentation);
+    for (const AmodalInstance& a : f.amodal) s.amodal.add(a);
+  }
+  if (ts.empty()) return;
+  const FrameErosionInput& last = erosion_inputs[ts.back()];
+  for (std::size_t j = 0; j + 1 < ts.size(); ++j) {
+    const FrameEval& f = s.frames[j];
+    if (f.index < 2) continue;
+    const ObjectErosion e =
+        object_erosion(static_cast<std::uint16_t>(f.index), erosion_inputs[ts[j]].placed_correct, last.last);
+    s.erosion.push_back(e);
+    s.quality.erosion.add(e);
+  }
+}
+
+/// Aggregate in a fixed order: sequences by id, frames in order.
+void aggregate(EvalResult& r, const std::vector<EvalTask>& tasks, FramesEvaluated& e) {
+  std::vector<std::size_t> failed_frames(r.sequences.size(), 0);
+  std::vector<std::vector<std::size_t>> tasks_of(r.sequences.size());
   for (std::size_t t = 0; t < tasks.size(); ++t) {
     SequenceEval& s = r.sequences[tasks[t].sequence];
-    if (!errors[t].empty()) {
-      if (s.error.empty()) s.error = errors[t];
+    if (!e.errors[t].empty()) {
+      if (s.error.empty()) s.error = e.errors[t];
       ++failed_frames[tasks[t].sequence];
     } else if (s.error.empty()) {
-      s.frames.push_back(std::move(frames[t]));
+      s.frames.push_back(std::move(e.frames[t]));
       tasks_of[tasks[t].sequence].push_back(t);
     }
   }
@@ -635,25 +672,7 @@ EvalResult run_eval(const EvalOptions& options) {
     }
     s.ok = true;
     r.kinds_known = r.kinds_known || s.has_objects_json;
-    for (const FrameEval& f : s.frames) {
-      s.quality.add(f.metrics, f.index, s.kinds);
-      if (f.clustering) s.clustering.add(*f.clustering);
-      s.segmentation.add(f.segmentation);
-      for (const AmodalInstance& a : f.amodal) s.amodal.add(a);
-    }
-    // Erosion: each object placed before the last frame, from its own frame to the last.
-    const std::vector<std::size_t>& ts = tasks_of[i];
-    if (!ts.empty()) {
-      const FrameErosionInput& last = erosion_inputs[ts.back()];
-      for (std::size_t j = 0; j + 1 < ts.size(); ++j) {
-        const FrameEval& f = s.frames[j];
-        if (f.index < 2) continue;
-        const ObjectErosion e =
-            object_erosion(static_cast<std::uint16_t>(f.index), erosion_inputs[ts[j]].placed_correct, last.last);
-        s.erosion.push_back(e);
-        s.quality.erosion.add(e);
-      }
-    }
+    add_up_sequence(s, tasks_of[i], e.erosion_inputs);
     r.quality.add(s.quality);
     r.clustering.add(s.clustering);
     r.segmentation.add(s.segmentation);
@@ -661,20 +680,44 @@ EvalResult run_eval(const EvalOptions& options) {
     r.amodal_evaluated = r.amodal_evaluated || s.amodal_evaluated;
     for (const auto& w : s.warnings) r.warnings.push_back(w);
   }
+}
 
-  // Built sequences that the reference does not have.
-  {
-    std::vector<std::string> built;
-    Visited visited;
-    walk_labels(options.labels, options.labels, visited, built);
-    std::sort(built.begin(), built.end());
-    std::set<std::string> known;
-    for (const auto& s : r.sequences) known.insert(s.id);
-    for (const auto& id : built)
-      if (!known.count(id))
-        r.warnings.push_back((options.labels / id / "labels").string() + ": the reference has no sequence " + id +
-                             ": not evaluated");
-  }
+/// Built sequences that the reference does not have: a warning each.
+void note_unreferenced(EvalResult& r, const fs::path& labels) {
+  std::vector<std::string> built;
+  Visited visited;
+  walk_labels(labels, labels, visited, built);
+  std::sort(built.begin(), built.end());
+  std::set<std::string> known;
+  for (const auto& s : r.sequences) known.insert(s.id);
+  for (const auto& id : built)
+    if (!known.count(id))
+      r.warnings.push_back((labels / id / "labels").string() + ": the reference has no sequence " + id +
+                           ": not evaluated");
+}
+
+}  // namespace
+
+EvalResult run_eval(const EvalOptions& options) {
+  EvalResult r;
+  r.reference = options.reference.string();
+  r.labels = options.labels.string();
+  r.predictions = options.predictions;
+  r.segmentation_config = options.segmentation;
+  check_eval_options(options);
+  const std::vector<RefSequence> refs = reference_sequences(options.reference);
+  choose_max_dist(r, options, refs);
+
+  // Per sequence: its inputs; then every frame of every sequence in parallel.
+  r.sequences.resize(refs.size());
+  std::vector<SequencePaths> paths(refs.size());
+  std::vector<EvalTask> tasks;
+  for (std::size_t i = 0; i < refs.size(); ++i)
+    if (prepare_sequence(refs[i], options, r, r.sequences[i], paths[i]))
+      for (std::size_t f = 0; f < refs[i].stems.size(); ++f) tasks.push_back({i, f});
+  FramesEvaluated frames = evaluate_frames(tasks, refs, paths, r, options);
+  aggregate(r, tasks, frames);
+  note_unreferenced(r, options.labels);
   return r;
 }
 
