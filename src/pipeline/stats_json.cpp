@@ -318,111 +318,140 @@ std::string sequence_stats_json(const SequenceResult& r, const Config& config) {
   return j.dump(1, ' ', false, json::error_handler_t::replace) + "\n";  // messages may quote invalid UTF-8
 }
 
+namespace {
+
+/// A bumped object of a frame's "bumps".
+BumpedObject parse_bump(const json& b) {
+  BumpedObject o;
+  o.label = b.at("label").get<std::uint16_t>();
+  o.object_pixels = b.at("object_pixels").get<std::int64_t>();
+  o.disturbed_pixels = b.at("disturbed_pixels").get<std::int64_t>();
+  o.source_points = b.at("source_points").get<std::int64_t>();
+  o.inliers = b.at("inliers").get<std::int64_t>();
+  o.identity_inliers = b.at("identity_inliers").get<std::int64_t>();
+  o.fit = b.at("fit").get<double>();
+  o.shift_m = b.at("shift_m").get<double>();
+  o.rotation_deg = b.at("rotation_deg").get<double>();
+  o.accepted = b.at("accepted").get<bool>();
+  o.moved_pixels = b.at("moved_pixels").get<std::int64_t>();
+  o.restored_background = b.at("restored_background").get<std::int64_t>();
+  return o;
+}
+
+/// The counters of one frame_stats entry.
+void parse_counters(const json& f, FrameCounters& c) {
+  c.changes.defined = f.at("defined").get<std::int64_t>();
+  c.changes.valid = f.at("valid").get<std::int64_t>();
+  c.changes.comparable = f.at("comparable").get<std::int64_t>();
+  c.changes.changed = f.at("changed").get<std::int64_t>();
+  c.changes.disturbed = f.at("disturbed").get<std::int64_t>();
+  c.changes.newly_defined = f.at("newly_defined").get<std::int64_t>();
+  c.clusters = f.at("clusters").get<std::int32_t>();
+  c.candidate_clusters = f.at("candidate_clusters").get<std::int32_t>();
+  c.voting_clusters = f.at("voting_clusters").get<std::int32_t>();
+  c.voted_pixels = f.at("voted_pixels").get<std::int64_t>();
+  c.voted_unchanged = f.at("voted_unchanged_pixels").get<std::int64_t>();
+  c.rejected_changed = f.at("rejected_changed_pixels").get<std::int64_t>();
+  c.cc.kept_components = f.at("cc_kept_components").get<std::int32_t>();
+  c.cc.removed_components = f.at("cc_removed_components").get<std::int32_t>();
+  c.cc.removed_pixels = f.at("cc_removed_pixels").get<std::int64_t>();
+  c.grown_pixels = f.value("grown_pixels", std::int64_t{0});
+  c.refine.trimmed = f.value("refine_trimmed_pixels", std::int64_t{0});
+  c.refine.extended = f.value("refine_extended_pixels", std::int64_t{0});
+  c.refine.skipped = f.value("refine_skipped", std::string());
+  c.released_pixels = f.value("released_pixels", std::int64_t{0});
+  c.off_surface_pixels = f.value("off_surface_pixels", std::int64_t{0});
+  c.insignificant.removed_pixels = f.value("insignificant_removed_pixels", std::int64_t{0});
+  c.motion.disturbed_share = f.at("disturbed_share").get<double>();
+  c.motion.unexplained_share = f.at("unexplained_share").get<double>();
+  if (f.contains("bumps"))
+    for (const json& b : f.at("bumps")) c.bumps.push_back(parse_bump(b));
+}
+
+/// One frame_stats entry of sequence `r` (its size known).
+FrameRecord parse_frame(const json& f, const SequenceResult& r, const std::string& file) {
+  FrameRecord rec;
+  rec.stem = f.at("stem").get<std::string>();
+  rec.index = f.at("index").get<std::uint16_t>();
+  rec.depth_source = f.at("depth_source").get<std::string>();
+  parse_counters(f, rec.counters);
+  if (f.contains("review")) parse_review(f.at("review"), rec);
+  if (f.contains("filter_outliers")) rec.filter_outliers = f.at("filter_outliers").get<std::int64_t>();
+  rec.edits_applied = f.at("edits_applied").get<std::int32_t>();
+  rec.edits_stale = f.at("edits_stale").get<std::int32_t>();
+  rec.edit_pixels_changed = f.at("edit_pixels_changed").get<std::int64_t>();
+  rec.label_pixels.assign(2, 0);  // as the build keeps it: up to the largest label present
+  for (const auto& [label, n] : f.at("pixels_per_label").items()) {
+    const std::size_t l = std::stoul(label);
+    if (l > rec.index) throw InputError(file, "label " + label + " above the frame index");
+    if (l >= rec.label_pixels.size()) rec.label_pixels.resize(l + 1, 0);
+    rec.label_pixels[l] = n.get<std::int64_t>();
+  }
+  while (rec.label_pixels.size() > 2 && rec.label_pixels.back() == 0) rec.label_pixels.pop_back();
+  rec.total_pixels = static_cast<std::int64_t>(r.width) * r.height;
+  return rec;
+}
+
+/// The sequence's id, size and camera.
+void parse_header(const json& j, SequenceResult& r) {
+  r.id = j.at("sequence").get<std::string>();
+  r.width = j.at("width").get<int>();
+  r.height = j.at("height").get<int>();
+  const json& cam = j.at("camera");
+  r.camera.fx = cam.at("fx").get<double>();
+  r.camera.fy = cam.at("fy").get<double>();
+  r.camera.cx = cam.at("cx").get<double>();
+  r.camera.cy = cam.at("cy").get<double>();
+  r.camera.depth_scale = cam.at("depth_scale").get<double>();
+  r.camera_source = cam.at("source").get<std::string>();
+}
+
+/// The objects' classes and merges, and the outcome of each edit.
+void parse_edits(const json& j, SequenceResult& r) {
+  for (const json& o : j.at("objects")) {
+    const auto label = o.at("label").get<std::uint16_t>();
+    if (!o.at("class").is_null()) r.edits.classes[label] = o.at("class").get<std::string>();
+    if (!o.at("merged_into").is_null()) r.edits.merged_into[label] = o.at("merged_into").get<std::uint16_t>();
+  }
+  const json& e = j.at("edits");
+  r.edits.file = e.at("file").is_null() ? std::string() : e.at("file").get<std::string>();
+  for (const json& x : e.at("per_edit")) {
+    EditOutcome o;
+    o.index = x.at("index").get<std::size_t>();
+    o.op = x.at("op").get<std::string>();
+    o.frame = x.at("frame").is_null() ? std::string() : x.at("frame").get<std::string>();
+    o.pixels_changed = x.at("pixels_changed").get<std::int64_t>();
+    o.stale = x.at("stale").get<bool>();
+    if (o.stale) o.stale_reason = x.at("stale_reason").get<std::string>();
+    r.edits.outcomes.push_back(std::move(o));
+  }
+}
+
+/// Object k's descriptor belongs to frame k.
+void parse_descriptors(const json& j, SequenceResult& r) {
+  for (const json& o : j.at("objects")) {
+    if (!o.contains("descriptor") || o.at("descriptor").is_null()) continue;
+    const auto label = o.at("label").get<std::uint16_t>();
+    const json& d = o.at("descriptor");
+    for (FrameRecord& f : r.frames)
+      if (f.index == label)
+        f.shape = ObjectShape{d.at("mean_deg").get<double>(), d.at("std_deg").get<double>(),
+                              d.at("surface").get<std::string>(), d.at("points").get<std::int64_t>()};
+  }
+}
+
+}  // namespace
+
 SequenceResult parse_sequence_stats(const std::string& text, const std::string& file) {
   SequenceResult r;
   try {
     const json j = parse_checked_json<json>(text);
     r.ok = true;
-    r.id = j.at("sequence").get<std::string>();
-    r.width = j.at("width").get<int>();
-    r.height = j.at("height").get<int>();
-    const json& cam = j.at("camera");
-    r.camera.fx = cam.at("fx").get<double>();
-    r.camera.fy = cam.at("fy").get<double>();
-    r.camera.cx = cam.at("cx").get<double>();
-    r.camera.cy = cam.at("cy").get<double>();
-    r.camera.depth_scale = cam.at("depth_scale").get<double>();
-    r.camera_source = cam.at("source").get<std::string>();
-    for (const json& o : j.at("objects")) {
-      const auto label = o.at("label").get<std::uint16_t>();
-      if (!o.at("class").is_null()) r.edits.classes[label] = o.at("class").get<std::string>();
-      if (!o.at("merged_into").is_null()) r.edits.merged_into[label] = o.at("merged_into").get<std::uint16_t>();
-    }
-    const json& e = j.at("edits");
-    r.edits.file = e.at("file").is_null() ? std::string() : e.at("file").get<std::string>();
-    for (const json& x : e.at("per_edit")) {
-      EditOutcome o;
-      o.index = x.at("index").get<std::size_t>();
-      o.op = x.at("op").get<std::string>();
-      o.frame = x.at("frame").is_null() ? std::string() : x.at("frame").get<std::string>();
-      o.pixels_changed = x.at("pixels_changed").get<std::int64_t>();
-      o.stale = x.at("stale").get<bool>();
-      if (o.stale) o.stale_reason = x.at("stale_reason").get<std::string>();
-      r.edits.outcomes.push_back(std::move(o));
-    }
+    parse_header(j, r);
+    parse_edits(j, r);
     r.warnings = j.at("warnings").get<std::vector<std::string>>();
-    for (const json& f : j.at("frame_stats")) {
-      FrameRecord rec;
-      rec.stem = f.at("stem").get<std::string>();
-      rec.index = f.at("index").get<std::uint16_t>();
-      rec.depth_source = f.at("depth_source").get<std::string>();
-      FrameCounters& c = rec.counters;
-      c.changes.defined = f.at("defined").get<std::int64_t>();
-      c.changes.valid = f.at("valid").get<std::int64_t>();
-      c.changes.comparable = f.at("comparable").get<std::int64_t>();
-      c.changes.changed = f.at("changed").get<std::int64_t>();
-      c.changes.disturbed = f.at("disturbed").get<std::int64_t>();
-      c.changes.newly_defined = f.at("newly_defined").get<std::int64_t>();
-      c.clusters = f.at("clusters").get<std::int32_t>();
-      c.candidate_clusters = f.at("candidate_clusters").get<std::int32_t>();
-      c.voting_clusters = f.at("voting_clusters").get<std::int32_t>();
-      c.voted_pixels = f.at("voted_pixels").get<std::int64_t>();
-      c.voted_unchanged = f.at("voted_unchanged_pixels").get<std::int64_t>();
-      c.rejected_changed = f.at("rejected_changed_pixels").get<std::int64_t>();
-      c.cc.kept_components = f.at("cc_kept_components").get<std::int32_t>();
-      c.cc.removed_components = f.at("cc_removed_components").get<std::int32_t>();
-      c.cc.removed_pixels = f.at("cc_removed_pixels").get<std::int64_t>();
-      c.grown_pixels = f.value("grown_pixels", std::int64_t{0});
-      c.refine.trimmed = f.value("refine_trimmed_pixels", std::int64_t{0});
-      c.refine.extended = f.value("refine_extended_pixels", std::int64_t{0});
-      c.refine.skipped = f.value("refine_skipped", std::string());
-      c.released_pixels = f.value("released_pixels", std::int64_t{0});
-      c.off_surface_pixels = f.value("off_surface_pixels", std::int64_t{0});
-      c.insignificant.removed_pixels = f.value("insignificant_removed_pixels", std::int64_t{0});
-      c.motion.disturbed_share = f.at("disturbed_share").get<double>();
-      c.motion.unexplained_share = f.at("unexplained_share").get<double>();
-      if (f.contains("bumps"))
-        for (const json& b : f.at("bumps")) {
-          BumpedObject o;
-          o.label = b.at("label").get<std::uint16_t>();
-          o.object_pixels = b.at("object_pixels").get<std::int64_t>();
-          o.disturbed_pixels = b.at("disturbed_pixels").get<std::int64_t>();
-          o.source_points = b.at("source_points").get<std::int64_t>();
-          o.inliers = b.at("inliers").get<std::int64_t>();
-          o.identity_inliers = b.at("identity_inliers").get<std::int64_t>();
-          o.fit = b.at("fit").get<double>();
-          o.shift_m = b.at("shift_m").get<double>();
-          o.rotation_deg = b.at("rotation_deg").get<double>();
-          o.accepted = b.at("accepted").get<bool>();
-          o.moved_pixels = b.at("moved_pixels").get<std::int64_t>();
-          o.restored_background = b.at("restored_background").get<std::int64_t>();
-          c.bumps.push_back(o);
-        }
-      if (f.contains("review")) parse_review(f.at("review"), rec);
-      if (f.contains("filter_outliers")) rec.filter_outliers = f.at("filter_outliers").get<std::int64_t>();
-      rec.edits_applied = f.at("edits_applied").get<std::int32_t>();
-      rec.edits_stale = f.at("edits_stale").get<std::int32_t>();
-      rec.edit_pixels_changed = f.at("edit_pixels_changed").get<std::int64_t>();
-      rec.label_pixels.assign(2, 0);  // as the build keeps it: up to the largest label present
-      for (const auto& [label, n] : f.at("pixels_per_label").items()) {
-        const std::size_t l = std::stoul(label);
-        if (l > rec.index) throw InputError(file, "label " + label + " above the frame index");
-        if (l >= rec.label_pixels.size()) rec.label_pixels.resize(l + 1, 0);
-        rec.label_pixels[l] = n.get<std::int64_t>();
-      }
-      while (rec.label_pixels.size() > 2 && rec.label_pixels.back() == 0) rec.label_pixels.pop_back();
-      rec.total_pixels = static_cast<std::int64_t>(r.width) * r.height;
-      r.frames.push_back(std::move(rec));
-    }
-    for (const json& o : j.at("objects")) {  // object k's descriptor belongs to frame k
-      if (!o.contains("descriptor") || o.at("descriptor").is_null()) continue;
-      const auto label = o.at("label").get<std::uint16_t>();
-      const json& d = o.at("descriptor");
-      for (FrameRecord& f : r.frames)
-        if (f.index == label)
-          f.shape = ObjectShape{d.at("mean_deg").get<double>(), d.at("std_deg").get<double>(),
-                                d.at("surface").get<std::string>(), d.at("points").get<std::int64_t>()};
-    }
+    for (const json& f : j.at("frame_stats")) r.frames.push_back(parse_frame(f, r, file));
+    parse_descriptors(j, r);
   } catch (const json::exception& e) {
     throw InputError(file, std::string("unreadable statistics: ") + e.what());
   } catch (const std::logic_error& e) {
@@ -431,11 +460,10 @@ SequenceResult parse_sequence_stats(const std::string& text, const std::string& 
   return r;
 }
 
-std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options) {
-  json j;
-  const Provenance p = provenance();
-  j["gtbuild"] =
-      json{{"version", p.version}, {"git_commit", p.git_commit}, {"pcl", p.pcl}, {"opencv", p.opencv}, {"tbb", p.tbb}};
+namespace {
+
+/// dataset_stats.json "run": the facts of this run.
+json run_json(const BuildResult& r, const BuildOptions& options) {
   json run;
   run["dataset"] = options.dataset.string();
   run["out"] = (options.out_name.empty() ? options.out : options.out_name).string();
@@ -453,25 +481,39 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
                                        {"cluster", r.times.cluster},
                                        {"label", r.times.label},
                                        {"write", r.times.write}};
-  j["run"] = run;
-  j["config"] = json::parse(config_to_json(options.config));
+  return run;
+}
 
+/// The corpus figures, summed over the complete sequences.
+struct CorpusTotals {
   std::int64_t built = 0, frames = 0, images = 0, objects_placed = 0, objects_found = 0;
   std::int64_t total_px = 0, labelled_px = 0, object_px = 0, disturbed = 0, cc_removed = 0, changed = 0;
   std::int64_t edit_files = 0, edits = 0, edits_applied = 0, edits_stale = 0, edit_pixels = 0;
   json stale_edits = json::array();
-  json account = json::object();  // objects by status (and cause)
+  json account = json::object();  ///< objects by status (and cause)
   std::map<std::int64_t, std::int64_t> per_image;
   std::vector<std::int64_t> sizes;
-  // One row per sequence found: complete ones with their figures, failed ones
-  // (while discovering or building) with their reason; sorted by id.
-  std::map<std::string, json> per_sequence_rows;
-  for (const auto& f : r.failures)
-    per_sequence_rows[f.id] = json{{"sequence", f.id}, {"status", "failed"}, {"reason", f.message}};
-  for (const SequenceResult& s : r.sequences) {
-    if (!s.ok) continue;
+
+  /// Add complete sequence `s`; returns its row of "per_sequence".
+  json add(const SequenceResult& s) {
     json ps{{"sequence", s.id}, {"status", "complete"}, {"frames", s.frames.size()}};
     ++built;
+    ps["edits"] = s.edits.outcomes.size();
+    ps["stale_edits"] = add_edits(s);
+    json seq_account = json::object();
+    for (const ObjectAccount& a : object_account(s)) {
+      const std::string key = a.cause.empty() ? a.status : a.status + "_" + a.cause;
+      seq_account[key] = seq_account.value(key, std::int64_t{0}) + 1;
+      account[key] = account.value(key, std::int64_t{0}) + 1;
+    }
+    ps["objects"] = add_frames(s);
+    ps["objects_account"] = sorted_counts(seq_account);
+    return ps;
+  }
+
+ private:
+  /// Returns the sequence's stale edits.
+  std::int64_t add_edits(const SequenceResult& s) {
     std::int64_t seq_stale = 0;
     if (!s.edits.file.empty()) ++edit_files;
     for (const EditOutcome& o : s.edits.outcomes) {
@@ -488,15 +530,11 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
       x["reason"] = o.stale_reason;
       stale_edits.push_back(x);
     }
-    ps["edits"] = s.edits.outcomes.size();
-    ps["stale_edits"] = seq_stale;
+    return seq_stale;
+  }
+  /// Returns the sequence's objects found.
+  std::int64_t add_frames(const SequenceResult& s) {
     std::int64_t seq_objects = 0;
-    json seq_account = json::object();
-    for (const ObjectAccount& a : object_account(s)) {
-      const std::string key = a.cause.empty() ? a.status : a.status + "_" + a.cause;
-      seq_account[key] = seq_account.value(key, std::int64_t{0}) + 1;
-      account[key] = account.value(key, std::int64_t{0}) + 1;
-    }
     for (const FrameRecord& f : s.frames) {
       ++frames;
       disturbed += f.counters.changes.disturbed;
@@ -517,41 +555,68 @@ std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options
       labelled_px += lab;
       object_px += lab - (f.label_pixels.size() > 1 ? f.label_pixels[1] : 0);
     }
-    ps["objects"] = seq_objects;
-    ps["objects_account"] = sorted_counts(seq_account);
-    per_sequence_rows[s.id] = std::move(ps);
+    return seq_objects;
   }
-  json per_sequence = json::array();
-  for (auto& [id, row] : per_sequence_rows) per_sequence.push_back(std::move(row));
-  j["sequences"] = json{{"found", r.sequences_found}, {"complete", built}, {"failed", r.failures.size()}};
-  j["frames"] = frames;
-  j["images_with_objects"] = images;
-  j["objects_placed"] = objects_placed;
-  j["objects_found"] = objects_found;
-  j["objects_account"] = sorted_counts(account);
-  j["frames_to_check"] = review_queue(r, options.config).entries.size();
-  json hist = json::object();
-  for (const auto& [n, c] : per_image) hist[std::to_string(n)] = c;
-  j["objects_per_image"] = hist;
+};
+
+/// "object_size_px": the objects' pixels in their own frame.
+json object_sizes_json(const std::vector<std::int64_t>& sizes) {
   std::int64_t b[5] = {0, 0, 0, 0, 0};
   for (std::int64_t s : sizes) b[s < 500 ? 0 : s < 1000 ? 1 : s < 5000 ? 2 : s < 20000 ? 3 : 4]++;
-  j["object_size_px"] =
-      json{{"min", sizes.empty() ? 0 : *std::min_element(sizes.begin(), sizes.end())},
-           {"p10", quantile(sizes, 0.1)},
-           {"median", quantile(sizes, 0.5)},
-           {"p90", quantile(sizes, 0.9)},
-           {"max", sizes.empty() ? 0 : *std::max_element(sizes.begin(), sizes.end())},
-           {"histogram",
-            json{{"<500", b[0]}, {"500-1000", b[1]}, {"1000-5000", b[2]}, {"5000-20000", b[3]}, {">=20000", b[4]}}}};
-  const double tp = total_px > 0 ? static_cast<double>(total_px) : 1.0;
-  j["labelled_share"] = static_cast<double>(labelled_px) / tp;
-  j["object_share"] = static_cast<double>(object_px) / tp;
-  j["changed_pixels"] = changed;
-  j["disturbed_pixels"] = disturbed;
-  j["cc_removed_pixels"] = cc_removed;
-  j["edits"] = json{{"files", edit_files},           {"edits", edits},
-                    {"applied", edits_applied},      {"stale", edits_stale},
-                    {"pixels_changed", edit_pixels}, {"stale_edits", std::move(stale_edits)}};
+  return json{{"min", sizes.empty() ? 0 : *std::min_element(sizes.begin(), sizes.end())},
+              {"p10", quantile(sizes, 0.1)},
+              {"median", quantile(sizes, 0.5)},
+              {"p90", quantile(sizes, 0.9)},
+              {"max", sizes.empty() ? 0 : *std::max_element(sizes.begin(), sizes.end())},
+              {"histogram",
+               json{{"<500", b[0]}, {"500-1000", b[1]}, {"1000-5000", b[2]}, {"5000-20000", b[3]}, {">=20000", b[4]}}}};
+}
+
+/// The corpus figures of `t` into `j`.
+void totals_into(json& j, const CorpusTotals& t, const BuildResult& r, const BuildOptions& options) {
+  j["sequences"] = json{{"found", r.sequences_found}, {"complete", t.built}, {"failed", r.failures.size()}};
+  j["frames"] = t.frames;
+  j["images_with_objects"] = t.images;
+  j["objects_placed"] = t.objects_placed;
+  j["objects_found"] = t.objects_found;
+  j["objects_account"] = sorted_counts(t.account);
+  j["frames_to_check"] = review_queue(r, options.config).entries.size();
+  json hist = json::object();
+  for (const auto& [n, c] : t.per_image) hist[std::to_string(n)] = c;
+  j["objects_per_image"] = hist;
+  j["object_size_px"] = object_sizes_json(t.sizes);
+  const double tp = t.total_px > 0 ? static_cast<double>(t.total_px) : 1.0;
+  j["labelled_share"] = static_cast<double>(t.labelled_px) / tp;
+  j["object_share"] = static_cast<double>(t.object_px) / tp;
+  j["changed_pixels"] = t.changed;
+  j["disturbed_pixels"] = t.disturbed;
+  j["cc_removed_pixels"] = t.cc_removed;
+  j["edits"] = json{{"files", t.edit_files},           {"edits", t.edits},
+                    {"applied", t.edits_applied},      {"stale", t.edits_stale},
+                    {"pixels_changed", t.edit_pixels}, {"stale_edits", t.stale_edits}};
+}
+
+}  // namespace
+
+std::string dataset_stats_json(const BuildResult& r, const BuildOptions& options) {
+  json j;
+  const Provenance p = provenance();
+  j["gtbuild"] =
+      json{{"version", p.version}, {"git_commit", p.git_commit}, {"pcl", p.pcl}, {"opencv", p.opencv}, {"tbb", p.tbb}};
+  j["run"] = run_json(r, options);
+  j["config"] = json::parse(config_to_json(options.config));
+
+  // One row per sequence found: complete ones with their figures, failed ones
+  // (while discovering or building) with their reason; sorted by id.
+  CorpusTotals totals;
+  std::map<std::string, json> per_sequence_rows;
+  for (const auto& f : r.failures)
+    per_sequence_rows[f.id] = json{{"sequence", f.id}, {"status", "failed"}, {"reason", f.message}};
+  for (const SequenceResult& s : r.sequences)
+    if (s.ok) per_sequence_rows[s.id] = totals.add(s);
+  json per_sequence = json::array();
+  for (auto& [id, row] : per_sequence_rows) per_sequence.push_back(std::move(row));
+  totals_into(j, totals, r, options);
   json failures = json::array();
   for (const auto& f : r.failures) failures.push_back(json{{"sequence", f.id}, {"reason", f.message}});
   j["failures"] = failures;
