@@ -315,6 +315,27 @@ std::string problems_section(const BuildResult& r) {
   return s.str();
 }
 
+/// The frames with the lowest scores, worst first.
+void worst_frames_table(std::ostringstream& s, const EvalResult& e, const Links& links) {
+  const std::vector<FrameRef> worst = worst_frames(e, kWorstFrames);
+  s << "<h3>Worst frames first</h3><table id=\"worst-frames\"><tr><th></th><th>sequence</th><th>frame</th>"
+       "<th class=\"num\">score</th><th class=\"num\">objects</th><th class=\"num\">mean IoU</th>"
+       "<th class=\"num\">missed</th><th class=\"num\">spurious</th></tr>";
+  for (const FrameRef& w : worst) {
+    QualityTotals t;
+    t.add(w.frame->metrics);
+    const std::string& id = w.sequence->id;
+    const std::string& stem = w.frame->stem;
+    s << "<tr><td>";
+    if (links.has_thumb(id, stem)) s << links.picture(id, stem, 56);
+    s << "</td><td><code>" << html(id) << "</code></td><td>" << html(stem) << "</td><td class=\"num\">"
+      << report::fixed(w.frame->metrics.score(), 3) << "</td><td class=\"num\">" << t.instances
+      << "</td><td class=\"num\">" << opt_num(t.mean_iou()) << "</td><td class=\"num\">" << t.missed
+      << "</td><td class=\"num\">" << t.spurious_objects << "</td></tr>";
+  }
+  s << "</table>";
+}
+
 std::string quality_section(const BuildResult& r, const BuildOptions& o, const Links& links) {
   std::ostringstream s;
   s << "<section id=\"quality\"><h2>Quality against the reference</h2>";
@@ -366,23 +387,7 @@ std::string quality_section(const BuildResult& r, const BuildOptions& o, const L
     << opt_share(er.pooled_share()) << " are lost in the last frame (mean per object " << opt_share(er.mean_share())
     << "; " << er.eroded_objects << " objects lost more than 1%).</p>";
 
-  const std::vector<FrameRef> worst = worst_frames(e, kWorstFrames);
-  s << "<h3>Worst frames first</h3><table id=\"worst-frames\"><tr><th></th><th>sequence</th><th>frame</th>"
-       "<th class=\"num\">score</th><th class=\"num\">objects</th><th class=\"num\">mean IoU</th>"
-       "<th class=\"num\">missed</th><th class=\"num\">spurious</th></tr>";
-  for (const FrameRef& w : worst) {
-    QualityTotals t;
-    t.add(w.frame->metrics);
-    const std::string& id = w.sequence->id;
-    const std::string& stem = w.frame->stem;
-    s << "<tr><td>";
-    if (links.has_thumb(id, stem)) s << links.picture(id, stem, 56);
-    s << "</td><td><code>" << html(id) << "</code></td><td>" << html(stem) << "</td><td class=\"num\">"
-      << report::fixed(w.frame->metrics.score(), 3) << "</td><td class=\"num\">" << t.instances
-      << "</td><td class=\"num\">" << opt_num(t.mean_iou()) << "</td><td class=\"num\">" << t.missed
-      << "</td><td class=\"num\">" << t.spurious_objects << "</td></tr>";
-  }
-  s << "</table>";
+  worst_frames_table(s, e, links);
   if (!e.failures.empty()) {
     s << "<h3 class=\"bad\">Not evaluated</h3><table><tr><th>sequence</th><th>reason</th></tr>";
     for (const auto& f : e.failures)
