@@ -21,6 +21,12 @@ corpus's frames.
                                                           (WEIGHTS: a JSON object, reason -> weight; e.g. the
                                                           weights of an earlier commit, for a before/after table)
 
+  python3 scripts/review-quality.py report|rescore --min-ref-px P ...
+                                                          the same, a frame's mean IoU over the reference
+                                                          objects of at least P pixels only (P = n_cc, 30: a
+                                                          reference fragment the size filter must drop does
+                                                          not make a frame bad); not the issue's measure
+
 OUT is a build output with review.json and eval.json (scripts/review-quality.sh).
 """
 import json
@@ -30,6 +36,9 @@ from collections import Counter
 
 BAD = 0.8
 SHARE = 0.10
+
+
+MIN_REF_PX = 0  # --min-ref-px: the frame's mean IoU over the reference objects of at least this many pixels
 
 
 def load(out):
@@ -42,7 +51,13 @@ def load(out):
         if s.get("status") != "evaluated":
             continue
         for fr in s["frame_results"]:
-            m = fr["summary"].get("mean_iou")
+            if MIN_REF_PX > 0:
+                # A reference object of a few pixels (the near edge of an object beyond d_max, the last pixels
+                # of a hidden one) counts as much as any in gtbuild eval's mean; here it does not count.
+                kept = [i["iou"] for i in fr["instances"] if i["ref_pixels"] >= MIN_REF_PX]
+                m = sum(kept) / len(kept) if kept else None
+            else:
+                m = fr["summary"].get("mean_iou")
             if m is not None:
                 iou[(s["sequence"], fr["stem"])] = m
     return review, iou
@@ -240,6 +255,9 @@ def rescore(weights_json, outs):
 
 
 if __name__ == "__main__":
+    if len(sys.argv) > 3 and sys.argv[2] == "--min-ref-px":
+        MIN_REF_PX = int(sys.argv[3])
+        del sys.argv[2:4]
     if len(sys.argv) < 3 or sys.argv[1] not in ("report", "choose", "rescore"):
         sys.exit(__doc__)
     if sys.argv[1] == "report":

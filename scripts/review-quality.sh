@@ -75,3 +75,6 @@ BEFORE='{"no_object": 0.25, "missing_earlier": 2.0, "earlier_doubtful": 8.0, "sp
   "dropped_significance": 0.1, "vote": 0.25, "lost_pixels": 0.1, "stale_edit": 1.0, "unassigned": 2.0,
   "near_max_dist": 2.0}'
 python3 scripts/review-quality.py rescore "$BEFORE" "${outs[@]}"
+# And both without the reference objects under n_cc = 30 px (a fragment the size filter must drop):
+python3 scripts/review-quality.py report --min-ref-px 30 "${outs[@]}" | sed -n '1,/^$/p'
+python3 scripts/review-quality.py rescore --min-ref-px 30 "$BEFORE" "${outs[@]}"
