@@ -22,10 +22,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "clustering_scenes.hpp"
 #include "gtbuild/clustering.hpp"
+#include "gtbuild/config_io.hpp"
 #include "gtbuild/files.hpp"
 #include "gtbuild/image_io.hpp"
 #include "gtbuild/normals.hpp"
@@ -117,11 +119,11 @@ void prepare(Frame& f) {
 ClusterConfig method_config(const std::string& name) {
   ClusterConfig c;
   if (name == "multimodal_border") {
-    c.method = "multimodal";
-    c.multimodal.compare = "border";
+    c.method = ClusterMethod::multimodal;
+    c.multimodal.compare = MultimodalCompare::border;
     c.multimodal.angle_threshold_deg = 5.0;
   } else {
-    c.method = name;
+    if (!choice_from_name(name, c.method)) throw std::invalid_argument("no clustering method " + name);
   }
   return c;
 }

@@ -11,6 +11,7 @@
 #include "gtbuild/build.hpp"
 #include "gtbuild/changes.hpp"
 #include "gtbuild/clustering.hpp"
+#include "gtbuild/config_io.hpp"
 #include "gtbuild/image_io.hpp"
 #include "gtbuild/labeler.hpp"
 #include "gtbuild/process.hpp"
@@ -88,7 +89,7 @@ Fixture& fixture() {
 void BM_BuildSequence(benchmark::State& state, const std::string& method) {
   Fixture& f = fixture();
   Config config;
-  config.cluster.method = method;
+  set_config_item(config, "Cluster.Method", method);
   const fs::path out = f.dir / ("out-" + method);
   StageTimes t;
   for (auto _ : state) {

@@ -3,11 +3,60 @@
 // parses anything.
 #pragma once
 
+#include <cstddef>
+#include <iterator>
 #include <string>
+#include <vector>
 
 #include "gtbuild/noise.hpp"
 
 namespace gtbuild {
+
+/// Closed choices. Each is parsed once, by config_io.cpp, from the name that
+/// configs/*.json, --set and every written configuration use; choice_name()
+/// gives that name back (outputs, hashes, messages).
+enum class BagGrouping { pause, marker };                      ///< Bag.Grouping
+enum class ClusterMethod { pixel, vccs, planar, multimodal };  ///< Cluster.Method
+enum class MultimodalCombine { max, sum };                     ///< Multimodal.Combine
+enum class MultimodalCompare { mean, border };                 ///< Multimodal.Compare
+enum class MotionAction { fail, warn, ignore };                ///< Motion.Action
+
+/// ChoiceNames<E>::names[i]: the written name of the value i of E, in documentation order.
+template <class E>
+struct ChoiceNames;
+template <>
+struct ChoiceNames<BagGrouping> {
+  static constexpr const char* names[] = {"pause", "marker"};
+};
+template <>
+struct ChoiceNames<ClusterMethod> {
+  static constexpr const char* names[] = {"pixel", "vccs", "planar", "multimodal"};
+};
+template <>
+struct ChoiceNames<MultimodalCombine> {
+  static constexpr const char* names[] = {"max", "sum"};
+};
+template <>
+struct ChoiceNames<MultimodalCompare> {
+  static constexpr const char* names[] = {"mean", "border"};
+};
+template <>
+struct ChoiceNames<MotionAction> {
+  static constexpr const char* names[] = {"fail", "warn", "ignore"};
+};
+
+/// Every written name of E, in documentation order.
+template <class E>
+std::vector<std::string> choice_names() {
+  return {std::begin(ChoiceNames<E>::names), std::end(ChoiceNames<E>::names)};
+}
+
+/// The written name of `value`; "" for a value outside the enum (a cast).
+template <class E>
+std::string choice_name(E value) {
+  const auto i = static_cast<std::size_t>(value);
+  return i < std::size(ChoiceNames<E>::names) ? ChoiceNames<E>::names[i] : "";
+}
 
 /// Bumped objects (bump.hpp): Bump.* items. Off = the report's rule (vacated pixels 0,
 /// the pixels an earlier object moved into go to the new object).
@@ -100,13 +149,14 @@ struct MultimodalConfig {
   double angle_threshold_deg = 10.0;   ///< Multimodal.AngleThreshold, T_N [deg]: angle between normals
   double curvature_threshold = 0.025;  ///< Multimodal.CurvatureThreshold, T_C [m]: difference of curvature radii
   double max_curvature_radius = 0.05;  ///< Multimodal.MaxCurvatureRadius [m]: radii are clamped to this (flat surfaces)
-  std::string combine = "max";         ///< Multimodal.Combine: sum | max (FUN)
-  std::string compare = "mean";        ///< Multimodal.Compare: mean (segment's mean) | border (pixel grown from)
+  MultimodalCombine combine = MultimodalCombine::max;  ///< Multimodal.Combine: sum | max (FUN)
+  MultimodalCompare compare =
+      MultimodalCompare::mean;  ///< Multimodal.Compare: mean (segment's mean) | border (pixel grown from)
 };
 
 /// Which over-segmentation the cluster vote uses.
 struct ClusterConfig {
-  std::string method = "multimodal";  ///< Cluster.Method: pixel | vccs | planar | multimodal
+  ClusterMethod method = ClusterMethod::multimodal;  ///< Cluster.Method: pixel | vccs | planar | multimodal
   double max_depth = 0.0;        ///< Cluster.MaxDepth [m]: cluster pixels up to this depth, then keep the parts within d_max (0 = d_max). A sweep over d_max sets it to the largest d_max so one clustering serves every point.
   VccsConfig vccs;
   PlanarConfig planar;
@@ -117,7 +167,7 @@ struct ClusterConfig {
 struct MotionConfig {
   double max_disturbed_share = 0.03;    ///< Motion.MaxDisturbedShare [fraction of comparable px]
   double max_unexplained_share = 0.03;  ///< Motion.MaxUnexplainedShare [fraction of comparable px]: changed pixels outside the new object
-  std::string action = "fail";          ///< Motion.Action: fail | warn | ignore
+  MotionAction action = MotionAction::fail;  ///< Motion.Action: fail | warn | ignore
 };
 
 /// What a build writes besides labels/ and stats.
@@ -145,7 +195,8 @@ struct BagConfig {
   std::string colour_topic;       ///< Bag.ColourTopic: sensor_msgs/Image, rgb8 | bgr8 | rgba8 | bgra8 | mono8; "" = the bag's one colour image topic (or none), "none" = no colour
   std::string depth_info_topic;   ///< Bag.DepthInfoTopic: sensor_msgs/CameraInfo of the depth camera; "" = beside Bag.DepthTopic
   std::string colour_info_topic;  ///< Bag.ColourInfoTopic: sensor_msgs/CameraInfo of the colour camera; "" = beside Bag.ColourTopic
-  std::string grouping = "pause"; ///< Bag.Grouping: pause (a gap of Bag.Pause between depth images starts an acquisition) | marker (each message on Bag.MarkerTopic starts one)
+  BagGrouping grouping = BagGrouping::pause;  ///< Bag.Grouping: pause (a gap of Bag.Pause between depth images starts
+                                              ///< an acquisition) | marker (each message on Bag.MarkerTopic starts one)
   double pause = 1.0;             ///< Bag.Pause [s]: a gap at least this long between two depth images separates acquisitions
   std::string marker_topic;       ///< Bag.MarkerTopic: any message type; required with Bag.Grouping = marker
   int burst_frames = 0;           ///< Bag.BurstFrames [frames]: an acquisition's burst is its first this many depth images; 0 = all of them

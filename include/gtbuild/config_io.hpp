@@ -19,6 +19,18 @@ struct ConfigItemInfo {
   std::string description;
 };
 
+/// The value of E written as `name` (choice_names<E>()); false for another name.
+template <class E>
+bool choice_from_name(const std::string& name, E& value) {
+  const auto names = choice_names<E>();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) {
+      value = static_cast<E>(i);
+      return true;
+    }
+  return false;
+}
+
 /// Every item, in documentation order.
 std::vector<ConfigItemInfo> config_items();
 

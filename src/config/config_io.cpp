@@ -9,8 +9,6 @@
 #include <functional>
 #include <sstream>
 
-#include "gtbuild/clustering.hpp"
-
 namespace gtbuild {
 namespace {
 
@@ -86,19 +84,21 @@ Item boolean(const std::string& name, const std::string& description, Ref ref) {
   return it;
 }
 
-template <class Ref>
-Item choice(const std::string& name, std::vector<std::string> choices, const std::string& description, Ref ref) {
+/// One of the closed choices of config.hpp: written as its name, parsed here and nowhere else.
+template <class E, class Ref>
+Item choice(const std::string& name, const std::string& description, Ref ref) {
   Item it;
   std::string range;
-  for (const auto& ch : choices) range += (range.empty() ? "" : " | ") + ch;
+  for (const auto& ch : choice_names<E>()) range += (range.empty() ? "" : " | ") + ch;
   it.info = {name, "string", "", range, description};
   it.set = [=](Config& c, const json& v) {
     if (!v.is_string()) fail(name, "expected one of " + range + ", got " + show(v));
     const std::string s = v.get<std::string>();
-    if (std::find(choices.begin(), choices.end(), s) == choices.end()) fail(name, "'" + s + "' is not one of " + range);
-    ref(c) = s;
+    E e{};
+    if (!choice_from_name(s, e)) fail(name, "'" + s + "' is not one of " + range);
+    ref(c) = e;
   };
-  it.get = [=](const Config& c) { return json(ref(const_cast<Config&>(c))); };
+  it.get = [=](const Config& c) { return json(choice_name(ref(const_cast<Config&>(c)))); };
   return it;
 }
 
@@ -288,10 +288,11 @@ std::vector<Item> items() {
         "topic",
         [](Config& c) -> std::string& { return c.bag.colour_info_topic; },
         [](const std::string& v) { return topic_problem(v, false); }));
-    t.push_back(choice("Bag.Grouping", {"pause", "marker"},
-                       "ROS bag input: how depth images group into acquisitions: pause = a gap of Bag.Pause between "
-                       "two of them starts the next; marker = each message on Bag.MarkerTopic starts the next",
-                       [](Config& c) -> std::string& { return c.bag.grouping; }));
+    t.push_back(choice<BagGrouping>(
+        "Bag.Grouping",
+        "ROS bag input: how depth images group into acquisitions: pause = a gap of Bag.Pause between "
+        "two of them starts the next; marker = each message on Bag.MarkerTopic starts the next",
+        [](Config& c) -> BagGrouping& { return c.bag.grouping; }));
     t.push_back(number("Bag.Pause", "s", 0.0, 86400.0, true,
                        "ROS bag input: a gap at least this long between two depth images separates acquisitions "
                        "(Bag.Grouping = pause)",
@@ -310,8 +311,8 @@ std::vector<Item> items() {
                        "ROS bag input: metres per unit of 16-bit depth images; 0 = the recording's (RealSense "
                        "\"Depth Units\"), else 0.001 (ROS REP 118: millimetres)",
                        [](Config& c) -> double& { return c.bag.depth_scale; }));
-    t.push_back(choice("Cluster.Method", clustering_methods(), "over-segmentation used by the cluster vote",
-                       [](Config& c) -> std::string& { return c.cluster.method; }));
+    t.push_back(choice<ClusterMethod>("Cluster.Method", "over-segmentation used by the cluster vote",
+                                      [](Config& c) -> ClusterMethod& { return c.cluster.method; }));
     t.push_back(number("Cluster.MaxDepth", "m", 0.0, 100.0, false,
                        "cluster defined pixels up to this depth, then keep the parts within d_max; 0 = d_max",
                        [](Config& c) -> double& { return c.cluster.max_depth; }));
@@ -363,22 +364,22 @@ std::vector<Item> items() {
     t.push_back(number("Multimodal.MaxCurvatureRadius", "m", 0.0, 10.0, true,
                        "multimodal: curvature radii are clamped to this (flat surfaces get it)",
                        [](Config& c) -> double& { return c.cluster.multimodal.max_curvature_radius; }));
-    t.push_back(choice("Multimodal.Combine", {"max", "sum"},
-                       "multimodal FUN: how the four normalized distances combine",
-                       [](Config& c) -> std::string& { return c.cluster.multimodal.combine; }));
-    t.push_back(choice("Multimodal.Compare", {"mean", "border"},
-                       "multimodal: compare colour, normal and curvature with the segment's mean or with the pixel "
-                       "grown from (follows slowly changing surfaces)",
-                       [](Config& c) -> std::string& { return c.cluster.multimodal.compare; }));
+    t.push_back(
+        choice<MultimodalCombine>("Multimodal.Combine", "multimodal FUN: how the four normalized distances combine",
+                                  [](Config& c) -> MultimodalCombine& { return c.cluster.multimodal.combine; }));
+    t.push_back(choice<MultimodalCompare>(
+        "Multimodal.Compare",
+        "multimodal: compare colour, normal and curvature with the segment's mean or with the pixel "
+        "grown from (follows slowly changing surfaces)",
+        [](Config& c) -> MultimodalCompare& { return c.cluster.multimodal.compare; }));
     t.push_back(number("Motion.MaxDisturbedShare", "fraction", 0.0, 1.0, false,
                        "camera motion: limit of disturbed pixels per frame, share of comparable pixels",
                        [](Config& c) -> double& { return c.motion.max_disturbed_share; }));
     t.push_back(number("Motion.MaxUnexplainedShare", "fraction", 0.0, 1.0, false,
                        "camera motion: limit of changed pixels left outside the new object, share of comparable pixels",
                        [](Config& c) -> double& { return c.motion.max_unexplained_share; }));
-    t.push_back(choice("Motion.Action", {"fail", "warn", "ignore"},
-                       "what a detected camera motion does to the sequence",
-                       [](Config& c) -> std::string& { return c.motion.action; }));
+    t.push_back(choice<MotionAction>("Motion.Action", "what a detected camera motion does to the sequence",
+                                     [](Config& c) -> MotionAction& { return c.motion.action; }));
     t.push_back(
         boolean("Output.Overlay", "write overlay/<stem>.png", [](Config& c) -> bool& { return c.output.overlay; }));
     t.push_back(boolean("Output.Clusters", "write clusters/<stem>.png: the frame's clustering (id + 1 as 24-bit RGB)",
@@ -526,7 +527,7 @@ void validate_config(const Config& config) {
   // JSON) gets the same validation.
   Config scratch = config;
   for (const Item& it : items()) it.set(scratch, it.get(config));
-  if (config.bag.grouping == "marker" && config.bag.marker_topic.empty())
+  if (config.bag.grouping == BagGrouping::marker && config.bag.marker_topic.empty())
     fail("Bag.MarkerTopic", "required with Bag.Grouping = marker (the topic whose messages start the acquisitions)");
 }
 

@@ -286,7 +286,7 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
   if (comparable <= 0) return m;
   m.disturbed_share = static_cast<double>(disturbed) / static_cast<double>(comparable);
   m.unexplained_share = static_cast<double>(unexplained) / static_cast<double>(comparable);
-  if (config.action == "ignore") return m;
+  if (config.action == MotionAction::ignore) return m;
   std::ostringstream why;
   why.precision(3);
   if (m.disturbed_share > config.max_disturbed_share) {

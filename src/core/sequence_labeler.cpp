@@ -13,8 +13,7 @@ SequenceLabeler::SequenceLabeler(const LabelConfig& label, const MotionConfig& m
     : label_(label), motion_(motion) {
   validate(label_.noise);
   validate(label_.refine);
-  if (motion_.action != "fail" && motion_.action != "warn" && motion_.action != "ignore")
-    throw std::invalid_argument("Motion.Action must be fail, warn or ignore");
+  if (choice_name(motion_.action).empty()) throw std::invalid_argument("Motion.Action must be fail, warn or ignore");
 }
 
 void SequenceLabeler::keep_colour(const SequenceFrame& frame) {
@@ -60,7 +59,7 @@ SequenceStep SequenceLabeler::push(const SequenceFrame& frame, const EditHook& e
                                 background_, surface_, colour, frame.bump_memo);
     out.counters = std::move(step.counters);
     if (out.counters.motion.moved) {
-      if (motion_.action == "fail") {
+      if (motion_.action == MotionAction::fail) {
         out.refused = true;
         return out;
       }

@@ -432,7 +432,7 @@ void scan_bag_file(const fs::path& file, const BagConfig& config, SequenceSource
     const std::vector<std::int64_t> depth = times_of(bag, streams.depth_topic);
     if (depth.empty()) throw InputError(file.string(), "Bag.DepthTopic " + streams.depth_topic + ": no messages");
     std::vector<std::vector<std::int64_t>> groups;
-    if (config.grouping == "marker") {
+    if (config.grouping == BagGrouping::marker) {
       const auto t = topics.find(config.marker_topic);
       if (t == topics.end())
         throw InputError(file.string(), "Bag.MarkerTopic " + config.marker_topic + ": no such topic in the bag");

@@ -262,7 +262,7 @@ TEST(Build, VccsFindsTheObject) {
   test::write_rgb(t / "data/seq/rgb/0000.png", c0);
   test::write_rgb(t / "data/seq/rgb/0001.png", c1);
   BuildOptions o = options(t / "data", t / "out");
-  o.config.cluster.method = "vccs";
+  o.config.cluster.method = ClusterMethod::vccs;
   o.config.cluster.vccs.voxel_resolution = 0.005;
   o.config.cluster.vccs.seed_resolution = 0.03;
   const BuildResult r = run_build(o);

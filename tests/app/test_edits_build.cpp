@@ -171,7 +171,7 @@ TEST(EditsBuild, ReassignHitsTheClusterAtThePixelWhateverTheClustering) {
   test::TempDir t;
   write_scene(t / "data" / "seq");
   Config c = scene_config(0.010);
-  c.cluster.method = "vccs";
+  c.cluster.method = ClusterMethod::vccs;
   c.cluster.vccs.voxel_resolution = 0.004;
   c.cluster.vccs.seed_resolution = 0.012;
   c.output.clusters = true;

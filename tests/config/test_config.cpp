@@ -26,7 +26,7 @@ TEST(Config, DefaultsKeepTheReportsThresholdsAndAddTheMeasuredExtensions) {
   EXPECT_DOUBLE_EQ(c.label.min_component_area, 3.0);
   EXPECT_TRUE(c.label.newly_defined_changed);
   EXPECT_TRUE(c.label.bump.recover);
-  EXPECT_EQ(c.cluster.method, "multimodal");
+  EXPECT_EQ(c.cluster.method, ClusterMethod::multimodal);
 }
 
 TEST(Config, ShippedConfigsParseAndValidate) {
@@ -63,7 +63,7 @@ TEST(Config, Arp3dConfigHasTable1Values) {
   EXPECT_DOUBLE_EQ(c.label.grow_threshold, 0.0);
   EXPECT_DOUBLE_EQ(c.label.min_significance, 0.0);
   EXPECT_DOUBLE_EQ(c.label.min_component_area, 0.0);
-  EXPECT_EQ(c.cluster.method, "planar");
+  EXPECT_EQ(c.cluster.method, ClusterMethod::planar);
 }
 
 TEST(Config, JsonRoundTripIsComplete) {
@@ -74,7 +74,7 @@ TEST(Config, JsonRoundTripIsComplete) {
   Config d;
   apply_config_json(d, config_to_json(c), "roundtrip");
   EXPECT_EQ(config_to_json(c), config_to_json(d));
-  EXPECT_EQ(d.cluster.method, "vccs");
+  EXPECT_EQ(d.cluster.method, ClusterMethod::vccs);
   EXPECT_DOUBLE_EQ(d.label.max_dist, 1.4);
   // Every item appears in the written configuration.
   for (const auto& it : config_items()) EXPECT_NE(config_to_json(c).find('"' + it.name + '"'), std::string::npos);
@@ -130,6 +130,56 @@ TEST(Config, CrossItemValidation) {
   Config d;
   d.label.perc_threshold = 2.0;  // set by code, not by JSON: still caught
   EXPECT_NE(error_of([&] { validate_config(d); }).find("GT.PercThreshold"), std::string::npos);
+}
+
+// Each closed choice (an enum of config.hpp): every written name parses to its
+// value and is written back as the same name; another name, or a non-string,
+// is refused with the item's name and its choices.
+template <class E>
+void expect_choice_round_trip(const std::string& item, const std::vector<std::string>& names) {
+  EXPECT_EQ(choice_names<E>(), names) << item;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    Config c;
+    set_config_item(c, item, names[i]);
+    EXPECT_EQ(get_config_item(c, item), "\"" + names[i] + "\"") << item;
+    EXPECT_EQ(choice_name(static_cast<E>(i)), names[i]) << item;
+    E e{};
+    ASSERT_TRUE(choice_from_name(names[i], e)) << names[i];
+    EXPECT_EQ(static_cast<std::size_t>(e), i) << item;
+    Config d;
+    apply_config_json(d, "{\"" + item + "\": \"" + names[i] + "\"}", "test");
+    EXPECT_EQ(config_to_json(c), config_to_json(d)) << item;
+  }
+  std::string range;
+  for (const auto& n : names) range += (range.empty() ? "" : " | ") + n;
+  Config c;
+  EXPECT_EQ(error_of([&] { set_config_item(c, item, "nonsense"); }),
+            "config item '" + item + "': 'nonsense' is not one of " + range);
+  EXPECT_NE(error_of([&] {
+              apply_config_json(c, "{\"" + item + "\": 3}", "test");
+            }).find(item + "': expected one of " + range + ", got 3"),
+            std::string::npos);
+  E e{};
+  EXPECT_FALSE(choice_from_name("nonsense", e));
+  EXPECT_EQ(choice_name(static_cast<E>(names.size())), "") << "a value outside the enum has no name";
+}
+
+TEST(Config, ClosedChoicesParseAndPrintTheirNames) {
+  expect_choice_round_trip<BagGrouping>("Bag.Grouping", {"pause", "marker"});
+  expect_choice_round_trip<ClusterMethod>("Cluster.Method", {"pixel", "vccs", "planar", "multimodal"});
+  expect_choice_round_trip<MultimodalCombine>("Multimodal.Combine", {"max", "sum"});
+  expect_choice_round_trip<MultimodalCompare>("Multimodal.Compare", {"mean", "border"});
+  expect_choice_round_trip<MotionAction>("Motion.Action", {"fail", "warn", "ignore"});
+}
+
+TEST(Config, ClosedChoiceDefaultsAreWrittenAsBefore) {
+  // The defaults as configs/default.json and every written configuration name them.
+  const Config c;
+  EXPECT_EQ(get_config_item(c, "Bag.Grouping"), "\"pause\"");
+  EXPECT_EQ(get_config_item(c, "Cluster.Method"), "\"multimodal\"");
+  EXPECT_EQ(get_config_item(c, "Multimodal.Combine"), "\"max\"");
+  EXPECT_EQ(get_config_item(c, "Multimodal.Compare"), "\"mean\"");
+  EXPECT_EQ(get_config_item(c, "Motion.Action"), "\"fail\"");
 }
 
 }  // namespace

@@ -51,7 +51,7 @@ struct BumpRun {
 /// Frames 1 (empty), 2 (box placed), 3 (`f3`: box moved, new object placed).
 BumpRun run(const DepthImage& f1, const DepthImage& f2, const DepthImage& f3, const LabelConfig& cfg) {
   MotionConfig motion;
-  motion.action = "ignore";
+  motion.action = MotionAction::ignore;
   const CameraIntrinsics cam = small_camera();
   BumpRun r;
   LabelImage s1 = first_labels(classify_first(f1, cfg));
@@ -114,7 +114,7 @@ TEST(Bump, ABumpedObjectKeepsItsPixelsInTheLabelMemory) {
   paint(f3, 110, 40, 140, 70, kNew);
   const std::vector<DepthImage> frames{f1, f2, f3, f3};
   MotionConfig motion;
-  motion.action = "ignore";
+  motion.action = MotionAction::ignore;
   for (const bool memory : {true, false}) {
     LabelConfig cfg = config(true);
     cfg.label_memory = memory;

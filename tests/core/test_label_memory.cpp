@@ -36,7 +36,7 @@ LabelConfig report_rules() {
 
 ClusterMap pixel_clusters(const DepthImage& d, double dmax) {
   ClusterConfig c;
-  c.method = "pixel";
+  c.method = ClusterMethod::pixel;
   return cluster_frame(*make_clusterer(c), d, RgbImage(), kCam, c, dmax);
 }
 
@@ -44,7 +44,7 @@ ClusterMap pixel_clusters(const DepthImage& d, double dmax) {
 std::vector<LabelImage> label(const std::vector<DepthImage>& frames, const LabelConfig& cfg,
                               std::vector<FrameCounters>* counters = nullptr) {
   MotionConfig motion;
-  motion.action = "ignore";
+  motion.action = MotionAction::ignore;
   SequenceLabeler seq(cfg, motion);
   std::vector<LabelImage> out;
   for (const DepthImage& d : frames) {
@@ -136,7 +136,7 @@ TEST(LabelMemory, OffSurfaceRegionsEmitZeroAndTheOwnerReturns) {
   paint(f[2], 4, 20, 18, 34, 1.44f);  // one cluster: rows 18..47 (1920 px, 196 change); per-pixel elsewhere
   LabelConfig cfg = memory_rules();
   MotionConfig motion;
-  motion.action = "ignore";
+  motion.action = MotionAction::ignore;
   SequenceLabeler seq(cfg, motion);
   std::vector<LabelImage> s;
   for (std::size_t k = 0; k < f.size(); ++k) {
@@ -155,17 +155,18 @@ TEST(LabelMemory, OffSurfaceRegionsEmitZeroAndTheOwnerReturns) {
 
 TEST(LabelMemory, CameraMotionIsRefusedOrFlagged) {
   const std::vector<DepthImage> f{DepthImage(W, H, 1.5f), DepthImage(W, H, 1.56f)};  // all 60 mm farther
-  for (const char* action : {"fail", "warn"}) {
+  for (const MotionAction a : {MotionAction::fail, MotionAction::warn}) {
+    const std::string action = choice_name(a);
     MotionConfig motion;
-    motion.action = action;
+    motion.action = a;
     SequenceLabeler seq(memory_rules(), motion);
     const ClusterMap c0 = pixel_clusters(f[0], 2.0), c1 = pixel_clusters(f[1], 2.0);
     EXPECT_FALSE(seq.push({f[0], &c0, kCam}).refused);
     const SequenceStep s = seq.push({f[1], &c1, kCam});
-    EXPECT_EQ(s.refused, std::string(action) == "fail") << action;
-    EXPECT_EQ(s.warning.empty(), std::string(action) == "fail") << action;
+    EXPECT_EQ(s.refused, action == "fail") << action;
+    EXPECT_EQ(s.warning.empty(), action == "fail") << action;
     EXPECT_NE(s.counters.motion.reason.find("camera or scene moved"), std::string::npos);
-    EXPECT_EQ(seq.frames(), std::string(action) == "fail" ? 1 : 2) << "a refused frame changes no state";
+    EXPECT_EQ(seq.frames(), action == "fail" ? 1 : 2) << "a refused frame changes no state";
   }
 }
 
@@ -173,7 +174,7 @@ TEST(LabelMemory, EditsActOnTheMemory) {
   // The hook sees M_k and M_{k-1}; a pixel it gives to the background is emitted as such.
   const std::vector<DepthImage> f = box_sequence(3);
   MotionConfig motion;
-  motion.action = "ignore";
+  motion.action = MotionAction::ignore;
   SequenceLabeler seq(memory_rules(), motion);
   std::vector<LabelImage> s;
   for (std::size_t k = 0; k < f.size(); ++k) {

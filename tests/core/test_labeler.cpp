@@ -33,7 +33,7 @@ ClusterMap pixel_clusters(const DepthImage& d, double dmax) {
 LabelImage run(const std::vector<DepthImage>& frames, const LabelConfig& cfg,
                std::vector<FrameCounters>* out = nullptr) {
   MotionConfig motion;
-  motion.action = "ignore";
+  motion.action = MotionAction::ignore;
   LabelImage s = first_labels(classify_first(frames[0], cfg));
   for (std::size_t i = 1; i < frames.size(); ++i) {
     LabelStep step = label_step(s, frames[i - 1], frames[i], pixel_clusters(frames[i], cfg.max_dist), cfg, motion,
@@ -345,7 +345,7 @@ TEST(Labeler, LastObservationKeepsTheLabelOfAPixelThatDroppedOut) {
   LabelConfig cfg = small_cc();
   cfg.newly_defined_changed = true;
   MotionConfig motion;
-  motion.action = "ignore";
+  motion.action = MotionAction::ignore;
   auto label_all = [&](bool fill) {
     LabelImage s = first_labels(classify_first(f1, cfg));
     LastObservation last;

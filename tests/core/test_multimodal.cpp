@@ -25,7 +25,7 @@ constexpr int kContactBand = 4;
 
 std::unique_ptr<Clusterer> multimodal(const MultimodalConfig& c = {}) {
   ClusterConfig cc;
-  cc.method = "multimodal";
+  cc.method = ClusterMethod::multimodal;
   cc.multimodal = c;
   return make_clusterer(cc);
 }
@@ -35,7 +35,7 @@ std::unique_ptr<Clusterer> multimodal(const MultimodalConfig& c = {}) {
 // the normal window (90° over ~7 px); 5° keeps a 1.5 cm step separate.
 MultimodalConfig border_config() {
   MultimodalConfig c;
-  c.compare = "border";
+  c.compare = MultimodalCompare::border;
   c.angle_threshold_deg = 5.0;
   return c;
 }
@@ -63,7 +63,7 @@ const SceneCase kScenes[] = {
 
 MultimodalConfig sum_config() {
   MultimodalConfig c;
-  c.combine = "sum";
+  c.combine = MultimodalCombine::sum;
   return c;
 }
 
@@ -163,7 +163,7 @@ ClusterMap reference_border(const FrameView& f, const MultimodalConfig& c) {
     const double angle =
         std::acos(std::clamp(static_cast<double>(m.normals[a].dot(m.normals[b])), -1.0, 1.0)) * 180.0 / M_PI;
     const double dn = angle / c.angle_threshold_deg;
-    return c.combine == "max"
+    return c.combine == MultimodalCombine::max
                ? std::max({static_cast<double>(dd), static_cast<double>(dr), static_cast<double>(dc), dn}) <= 1.0
                : dd + dr + dc + dn <= 1.0;
   };
@@ -207,13 +207,14 @@ void expect_same_partition(const ClusterMap& a, const ClusterMap& b) {
 }
 
 TEST(Multimodal, BorderComparisonIsTheConnectedComponentsOfThePixelRelation) {
-  for (const std::string combine : {"max", "sum"}) {
+  for (const MultimodalCombine how : {MultimodalCombine::max, MultimodalCombine::sum}) {
+    const std::string combine = choice_name(how);
     Scene s = two_boxes_scene(320, 240);
     s.spheres.push_back({{0.16, 0.04, 0.68}, 0.04, {230, 140, 30}, 3});
     const Rendered r = render(s, filtered_noise(21));
     const Mask valid = valid_mask(r.depth, 2.0);
     MultimodalConfig c = border_config();
-    c.combine = combine;
+    c.combine = how;
     const FrameView f{r.depth, r.rgb, s.camera, valid};
     const ClusterMap got = multimodal(c)->cluster(f);
     const ClusterMap want = reference_border(f, c);
@@ -230,7 +231,7 @@ TEST(Multimodal, SumIsStricterThanMaxWithBorderComparison) {
   const FrameView f{r.depth, r.rgb, s.camera, valid};
   MultimodalConfig c = border_config();
   const ClusterMap by_max = multimodal(c)->cluster(f);
-  c.combine = "sum";
+  c.combine = MultimodalCombine::sum;
   const ClusterMap by_sum = multimodal(c)->cluster(f);
   std::map<std::int32_t, std::int32_t> inside;
   for (std::size_t i = 0; i < valid.size(); ++i) {
@@ -299,13 +300,13 @@ TEST(Multimodal, ParametersOutOfRangeAreRejectedWithTheItemName) {
   }
   set_config_item(c, "Multimodal.Compare", "border");
   set_config_item(c, "Multimodal.Combine", "sum");
-  EXPECT_EQ(c.cluster.multimodal.compare, "border");
-  EXPECT_EQ(c.cluster.multimodal.combine, "sum");
+  EXPECT_EQ(c.cluster.multimodal.compare, MultimodalCompare::border);
+  EXPECT_EQ(c.cluster.multimodal.combine, MultimodalCombine::sum);
   MultimodalConfig bad;
-  bad.combine = "mean";
+  bad.combine = static_cast<MultimodalCombine>(2);  // no such value: a cast, not a configuration
   try {
     multimodal(bad);
-    ADD_FAILURE() << "accepted Multimodal.Combine = mean";
+    ADD_FAILURE() << "accepted Multimodal.Combine = 2";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("Multimodal.Combine"), std::string::npos);
   }

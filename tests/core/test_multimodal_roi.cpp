@@ -38,8 +38,8 @@ Scene box_and_sphere() {
 
 std::unique_ptr<Clusterer> border_multimodal() {
   ClusterConfig cc;
-  cc.method = "multimodal";
-  cc.multimodal.compare = "border";
+  cc.method = ClusterMethod::multimodal;
+  cc.multimodal.compare = MultimodalCompare::border;
   cc.multimodal.angle_threshold_deg = 5.0;
   return make_clusterer(cc);
 }
@@ -135,7 +135,7 @@ TEST(MultimodalRoi, MeanComparisonVotesAsTheWholeFrameOnTheScenes) {
     RoiCase c = roi_case(s);
     const auto m = make_clusterer([] {
       ClusterConfig cc;
-      cc.method = "multimodal";
+      cc.method = ClusterMethod::multimodal;
       return cc;
     }());
     const FrameView whole{c.after.depth, c.after.rgb, c.scene.camera, c.valid};

@@ -26,7 +26,7 @@ constexpr int kContactBand = 4;
 
 std::unique_ptr<Clusterer> planar(const PlanarConfig& c = {}) {
   ClusterConfig cc;
-  cc.method = "planar";
+  cc.method = ClusterMethod::planar;
   cc.planar = c;
   return make_clusterer(cc);
 }

@@ -15,7 +15,7 @@ using namespace gtbuild::test;
 TEST(PlanarRoi, VotesAsTheWholeFrameOnTheScenes) {
   const LabelConfig config = scene_label_config();
   ClusterConfig cc;
-  cc.method = "planar";
+  cc.method = ClusterMethod::planar;
   const auto m = make_clusterer(cc);
   for (const Scene& s :
        {two_boxes_scene(640, 480), sphere_scene(640, 480), box_wall_scene(640, 480), sheet_scene(640, 480)}) {

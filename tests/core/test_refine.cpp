@@ -144,7 +144,7 @@ TEST(Refine, InLabelStepTheNewObjectIsTheColourOutline) {
   cfg.min_component_area = 0.0;
   const LabelImage s1(W, H, kLabelBackground);
   ClusterConfig per_pixel;
-  per_pixel.method = "pixel";
+  per_pixel.method = ClusterMethod::pixel;
   const ClusterMap clusters =
       cluster_frame(*make_clusterer(per_pixel), p.d1, RgbImage(), CameraIntrinsics::kinect_v1(), per_pixel, cfg.max_dist);
   const LabelStep with = label_step(s1, p.d0, p.d1, clusters, cfg, MotionConfig{}, 2, CameraIntrinsics::kinect_v1(),

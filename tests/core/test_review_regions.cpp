@@ -89,7 +89,7 @@ TEST(ReviewRegions, LabelStepRecordsWhatItDroppedAndWhereTheSceneMoved) {
   paint(f2, 0, 47, 3, 48, 1.9f);    // 3 px moved away: no region of object size
   const LabelImage s1 = first_labels(classify_first(f1, cfg));
   MotionConfig motion;
-  motion.action = "ignore";
+  motion.action = MotionAction::ignore;
   const CameraIntrinsics cam;
   const LabelStep step = label_step(s1, f1, f2, pixel_clusters(f2, cfg.max_dist), cfg, motion, 2, cam);
   const FrameCounters& c = step.counters;

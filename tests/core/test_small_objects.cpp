@@ -128,7 +128,7 @@ struct Outcome {
 
 Outcome label_two_frames(const DepthImage& f1, const DepthImage& f2, const LabelImage& truth, const Config& config) {
   MotionConfig motion;
-  motion.action = "ignore";
+  motion.action = MotionAction::ignore;
   const CameraIntrinsics cam = CameraIntrinsics::kinect_v1();
   const RgbImage rgb(W, H, Rgb{128, 128, 128});
   const auto clusterer = make_clusterer(config.cluster);
@@ -234,7 +234,7 @@ TEST(SmallObjects, NoiseSpeckOfTheBallsPixelCountOnAFarWallIsNotLabelled) {
   Config pixels_only = arp3d_tr4();
   pixels_only.label.max_dist = 4.0;
   pixels_only.label.min_component_size = static_cast<int>(n / 2);
-  pixels_only.cluster.method = "pixel";
+  pixels_only.cluster.method = ClusterMethod::pixel;
   EXPECT_GT(count(label_two_frames(f1, f2, no_truth, pixels_only).labels, 2), n / 2);
 }
 

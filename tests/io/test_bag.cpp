@@ -154,7 +154,7 @@ TEST(BagInput, MarkerTopicFloatDepthAndBgr) {
     for (double m : {1.0, 3.0, 5.0}) bag.write("/gtbuild/acquire", test::bag_time(m), std_msgs::Empty());
   }
   DiscoveryOptions o;
-  o.bag.grouping = "marker";
+  o.bag.grouping = BagGrouping::marker;
   o.bag.marker_topic = "/gtbuild/acquire";
   o.bag.burst_frames = 4;
   const SequenceSource s = only_sequence(discover_dataset(t.path(), o));
@@ -268,7 +268,7 @@ TEST(BagInput, ErrorsNameTheBagAndTheTopic) {
   EXPECT_NE(failure_of(t / "two", o).find("Bag.DepthTopic /c/depth: no such topic"), std::string::npos);
   o = {};
   o.bag.depth_topic = "/a/depth";
-  o.bag.grouping = "marker";
+  o.bag.grouping = BagGrouping::marker;
   o.bag.marker_topic = "/go";
   EXPECT_NE(failure_of(t / "two", o).find("Bag.MarkerTopic /go: no such topic"), std::string::npos);
 

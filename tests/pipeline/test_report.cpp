@@ -136,7 +136,7 @@ TEST(Report, FailuresAndWarningsWithTheirReasons) {
     if (far[i] == 1.5f) far[i] = 1.6f;
   test::write_depth(t / "data/moved/depth/0002.png", far);
   BuildOptions o = options(t / "data", t / "out");
-  o.config.motion.action = "warn";
+  o.config.motion.action = MotionAction::warn;
   const BuildResult r = run_build(o);
   ASSERT_EQ(r.exit_code(), 1);
   ASSERT_EQ(r.failures.size(), 1u);

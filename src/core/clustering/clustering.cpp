@@ -16,15 +16,22 @@ std::vector<std::int64_t> ClusterMap::sizes() const {
   return n;
 }
 
-std::vector<std::string> clustering_methods() { return {"pixel", "vccs", "planar", "multimodal"}; }
+std::vector<std::string> clustering_methods() { return choice_names<ClusterMethod>(); }
 
 std::unique_ptr<Clusterer> make_clusterer(const ClusterConfig& config, const NoiseConfig& noise) {
   validate(noise);
-  if (config.method == "pixel") return make_pixel_clusterer();
-  if (config.method == "vccs") return make_vccs_clusterer(config.vccs);
-  if (config.method == "planar") return make_planar_clusterer(config.planar, noise);
-  if (config.method == "multimodal") return make_multimodal_clusterer(config.multimodal, noise);
-  throw std::invalid_argument("Cluster.Method: unknown method '" + config.method + "'");
+  switch (config.method) {
+    case ClusterMethod::pixel:
+      return make_pixel_clusterer();
+    case ClusterMethod::vccs:
+      return make_vccs_clusterer(config.vccs);
+    case ClusterMethod::planar:
+      return make_planar_clusterer(config.planar, noise);
+    case ClusterMethod::multimodal:
+      return make_multimodal_clusterer(config.multimodal, noise);
+  }
+  throw std::invalid_argument("Cluster.Method: unknown method '" + std::to_string(static_cast<int>(config.method)) +
+                              "'");
 }
 
 void check_cluster_map(const ClusterMap& map, const Mask& valid, const std::string& method) {

@@ -56,10 +56,12 @@ class MultimodalClusterer final : public Clusterer {
     positive(config.angle_threshold_deg, 180.0, "Multimodal.AngleThreshold");
     positive(config.curvature_threshold, 10.0, "Multimodal.CurvatureThreshold");
     positive(config.max_curvature_radius, 10.0, "Multimodal.MaxCurvatureRadius");
-    if (config.combine != "max" && config.combine != "sum")
-      throw std::invalid_argument("Multimodal.Combine must be max or sum, got '" + config.combine + "'");
-    if (config.compare != "mean" && config.compare != "border")
-      throw std::invalid_argument("Multimodal.Compare must be mean or border, got '" + config.compare + "'");
+    if (choice_name(config.combine).empty())
+      throw std::invalid_argument("Multimodal.Combine must be max or sum, got '" +
+                                  std::to_string(static_cast<int>(config.combine)) + "'");
+    if (choice_name(config.compare).empty())
+      throw std::invalid_argument("Multimodal.Compare must be mean or border, got '" +
+                                  std::to_string(static_cast<int>(config.compare)) + "'");
     normals_.radius = config.normal_radius;
     normals_.jump_sigmas = config.depth_jump_sigmas;
     normals_.noise = NoiseModel(noise, 0.0, 0.0);
@@ -105,8 +107,8 @@ class MultimodalClusterer final : public Clusterer {
           maps(m),
           config(c),
           use_rgb(rgb),
-          border(c.compare == "border"),
-          sum(c.combine == "sum"),
+          border(c.compare == MultimodalCompare::border),
+          sum(c.combine == MultimodalCombine::sum),
           inv_tr(static_cast<float>(1.0 / c.color_threshold)),
           inv_td(static_cast<float>(1.0 / c.distance_threshold)),
           inv_tn(static_cast<float>(1.0 / c.angle_threshold_deg)),
