@@ -163,7 +163,7 @@ endif()
 add_library(gtbuild_pipeline STATIC
   src/pipeline/run.cpp
   src/pipeline/build.cpp
-  src/pipeline/sequence_labeler.cpp
+  src/pipeline/sequence_writer.cpp
   src/pipeline/staging.cpp
   src/pipeline/sweep.cpp
   src/pipeline/sweep_summary.cpp

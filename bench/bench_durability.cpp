@@ -25,7 +25,7 @@
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/image_io.hpp"
 #include "gtbuild/report.hpp"
-#include "pipeline/pipeline_internal.hpp"
+#include "pipeline/overlay.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -26,7 +26,8 @@
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/files.hpp"
 #include "gtbuild/image_io.hpp"
-#include "pipeline/pipeline_internal.hpp"
+#include "pipeline/overlay.hpp"
+#include "pipeline/sequence_writer.hpp"
 
 namespace {
 using namespace gtbuild;

@@ -15,7 +15,7 @@
 #include "gtbuild/ply_io.hpp"
 #include "gtbuild/process.hpp"
 #include "gtbuild/report.hpp"
-#include "pipeline/pipeline_internal.hpp"
+#include "pipeline/overlay.hpp"
 #include "test_support.hpp"
 
 namespace {

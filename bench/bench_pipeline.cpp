@@ -16,7 +16,7 @@
 #include "gtbuild/labeler.hpp"
 #include "gtbuild/process.hpp"
 #include "gtbuild/refine.hpp"
-#include "pipeline/pipeline_internal.hpp"
+#include "pipeline/overlay.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -28,7 +28,8 @@
 #include "gtbuild/manifest.hpp"
 #include "gtbuild/pcd_io.hpp"
 #include "gtbuild/sweep.hpp"
-#include "pipeline/pipeline_internal.hpp"
+#include "pipeline/merge.hpp"
+#include "pipeline/stats_json.hpp"
 
 namespace gtbuild::fuzz {
 namespace fs = std::filesystem;

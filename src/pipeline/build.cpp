@@ -11,6 +11,8 @@
 #include <mutex>
 #include <set>
 
+#include "build_steps.hpp"
+#include "failures.hpp"
 #include "gtbuild/build.hpp"
 #include "gtbuild/changes.hpp"
 #include "gtbuild/clustering.hpp"
@@ -26,8 +28,10 @@
 #include "gtbuild/ply_io.hpp"
 #include "gtbuild/report.hpp"
 #include "gtbuild/safe_paths.hpp"
-#include "pipeline_internal.hpp"
 #include "run.hpp"
+#include "runlog.hpp"
+#include "sequence_writer.hpp"
+#include "stats_json.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

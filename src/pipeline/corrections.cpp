@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <set>
 
+#include "build_steps.hpp"
 #include "gtbuild/build.hpp"
 #include "gtbuild/coco.hpp"
 #include "gtbuild/dataset.hpp"
@@ -21,7 +22,7 @@
 #include "gtbuild/image_io.hpp"
 #include "gtbuild/json_checks.hpp"
 #include "gtbuild/rle.hpp"
-#include "pipeline_internal.hpp"
+#include "overlay.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

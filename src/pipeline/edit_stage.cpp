@@ -1,8 +1,8 @@
 #include <algorithm>
 #include <map>
 
+#include "edit_stage.hpp"
 #include "gtbuild/errors.hpp"
-#include "pipeline_internal.hpp"
 
 namespace gtbuild {
 

@@ -15,8 +15,10 @@
 #include "gtbuild/lock.hpp"
 #include "gtbuild/manifest.hpp"
 #include "gtbuild/safe_paths.hpp"
-#include "pipeline_internal.hpp"
+#include "merge.hpp"
 #include "run.hpp"
+#include "runlog.hpp"
+#include "stats_json.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

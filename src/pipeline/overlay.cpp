@@ -3,7 +3,7 @@
 #include <cmath>
 #include <vector>
 
-#include "pipeline_internal.hpp"
+#include "overlay.hpp"
 
 namespace gtbuild {
 

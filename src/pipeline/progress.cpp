@@ -7,7 +7,7 @@
 #include <mutex>
 #include <string>
 
-#include "pipeline_internal.hpp"
+#include "progress.hpp"
 
 namespace gtbuild {
 

@@ -13,8 +13,10 @@
 
 #include "gtbuild/config_io.hpp"
 #include "gtbuild/image_io.hpp"
-#include "pipeline_internal.hpp"
+#include "report_stage.hpp"
 #include "report_svg.hpp"
+#include "review.hpp"
+#include "staging.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

@@ -11,7 +11,7 @@
 #include <map>
 
 #include "gtbuild/changes.hpp"
-#include "pipeline_internal.hpp"
+#include "review.hpp"
 
 namespace gtbuild {
 namespace {

@@ -9,10 +9,17 @@
 #include <ctime>
 #include <utility>
 
+#include "build_steps.hpp"
 #include "gtbuild/coco.hpp"
 #include "gtbuild/config_io.hpp"
+#include "gtbuild/edits_io.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/files.hpp"
+#include "report_stage.hpp"
+#include "review.hpp"
+#include "runlog.hpp"
+#include "staging.hpp"
+#include "stats_json.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

@@ -13,15 +13,21 @@
 #include <string>
 #include <vector>
 
+#include "failures.hpp"
 #include "gtbuild/build.hpp"
 #include "gtbuild/dataset.hpp"
 #include "gtbuild/manifest.hpp"
 #include "gtbuild/safe_paths.hpp"
-#include "pipeline_internal.hpp"
+#include "progress.hpp"
+#include "runlog.hpp"
 
 namespace gtbuild {
 
 using RunClock = std::chrono::steady_clock;
+
+/// Worker threads this run may use: the task arena's concurrency, limited by
+/// the tbb::global_control of main (--threads).
+int worker_threads();
 
 /// Seconds from `t0` to now.
 double seconds_since(RunClock::time_point t0);

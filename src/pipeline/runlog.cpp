@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gtbuild/config_io.hpp"
-#include "pipeline_internal.hpp"
+#include "runlog.hpp"
 
 namespace gtbuild {
 namespace {

@@ -3,7 +3,7 @@
 
 #include "gtbuild/errors.hpp"
 #include "gtbuild/files.hpp"
-#include "pipeline_internal.hpp"
+#include "staging.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

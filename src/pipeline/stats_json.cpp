@@ -7,7 +7,8 @@
 #include "gtbuild/config_io.hpp"
 #include "gtbuild/errors.hpp"
 #include "gtbuild/json_checks.hpp"
-#include "pipeline_internal.hpp"
+#include "review.hpp"
+#include "stats_json.hpp"
 
 namespace gtbuild {
 namespace {

@@ -15,6 +15,8 @@
 #include <mutex>
 #include <set>
 
+#include "build_steps.hpp"
+#include "failures.hpp"
 #include "gtbuild/changes.hpp"
 #include "gtbuild/clustering.hpp"
 #include "gtbuild/config_io.hpp"
@@ -24,8 +26,10 @@
 #include "gtbuild/lock.hpp"
 #include "gtbuild/manifest.hpp"
 #include "gtbuild/safe_paths.hpp"
-#include "pipeline_internal.hpp"
 #include "run.hpp"
+#include "sequence_writer.hpp"
+#include "staging.hpp"
+#include "stats_json.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

@@ -10,7 +10,7 @@
 
 #include "gtbuild/build.hpp"
 #include "gtbuild/lock.hpp"
-#include "pipeline/pipeline_internal.hpp"
+#include "pipeline/stats_json.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

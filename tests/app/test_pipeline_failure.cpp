@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "pipeline/pipeline_internal.hpp"
+#include "pipeline/failures.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

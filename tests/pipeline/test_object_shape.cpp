@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "gtbuild/build.hpp"
-#include "pipeline/pipeline_internal.hpp"
+#include "pipeline/stats_json.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

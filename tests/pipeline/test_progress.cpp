@@ -2,7 +2,7 @@
 // while a build runs, the time left at that rate (ETA).
 #include <gtest/gtest.h>
 
-#include "pipeline/pipeline_internal.hpp"
+#include "pipeline/progress.hpp"
 
 namespace gtbuild {
 namespace {

@@ -21,7 +21,10 @@
 #include "gtbuild/pcd_io.hpp"
 #include "gtbuild/ply_io.hpp"
 #include "gtbuild/report.hpp"
-#include "pipeline_internal.hpp"
+#include "overlay.hpp"
+#include "sequence_writer.hpp"
+#include "staging.hpp"
+#include "stats_json.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;
