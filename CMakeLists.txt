@@ -166,6 +166,8 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/sequence_writer.cpp
   src/pipeline/staging.cpp
   src/pipeline/sweep.cpp
+  src/pipeline/sweep_grid.cpp
+  src/pipeline/sweep_work.cpp
   src/pipeline/sweep_summary.cpp
   src/pipeline/overlay.cpp
   src/pipeline/stats_json.cpp
@@ -180,6 +182,7 @@ add_library(gtbuild_pipeline STATIC
   src/pipeline/edit_stage.cpp
   src/pipeline/coco.cpp
   src/pipeline/report.cpp
+  src/pipeline/report_sections.cpp
   src/pipeline/report_svg.cpp
   src/pipeline/report_sweep.cpp
   src/pipeline/review.cpp
