@@ -152,15 +152,8 @@ def search(data, w, codes, part=lambda q: True, say=print):
     corpus's sequences that `part` takes (N = 10% of their frames), ties broken by the lowest mean IoU of
     those frames. Two starts (`w`, and every weight 1); the better end."""
     def score(weights):
-        hits, worst = 0, 0.0
-        for seqs, iou, bad, _ in data:
-            sub = [rows for rows in seqs if rows and part(seq_number(rows[0][0][0]))]
-            n = max(1, round(SHARE * sum(len(rows) for rows in sub)))
-            ranked = sorted(scores(sub, weights), key=lambda e: (-e[1], e[0]))
-            top = set(k for k, _ in ranked[:n])
-            hits += sum(1 for b in bad if b in top and part(seq_number(b[0])))
-            worst += sum(iou.get(k, 1.0) for k in top) / max(1, len(top))
-        return hits, -worst
+        got, _, worst = first_n(data, weights, part)
+        return got, -worst
 
     chosen = None
     for start in (w, {c: 1.0 for c in codes}):
@@ -187,9 +180,11 @@ def search(data, w, codes, part=lambda q: True, say=print):
 GRID = [0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0]  # no reason the issue lists counts nothing
 
 
-def hits_of(data, weights, part=lambda q: True):
-    """The bad frames among the first N of the sequences that `part` takes, and all their bad frames."""
+def first_n(data, weights, part=lambda q: True):
+    """Ranked by `weights`: the bad frames among the first N of the sequences that `part` takes (N = 10% of
+    their frames), all their bad frames, and the sum over the corpora of the mean IoU of those N frames."""
     got = bads = 0
+    worst = 0.0
     for seqs, iou, bad, _ in data:
         sub = [rows for rows in seqs if rows and part(seq_number(rows[0][0][0]))]
         n = max(1, round(SHARE * sum(len(rows) for rows in sub)))
@@ -198,6 +193,13 @@ def hits_of(data, weights, part=lambda q: True):
         b = [k for k in bad if part(seq_number(k[0]))]
         got += sum(1 for k in b if k in top)
         bads += len(b)
+        worst += sum(iou.get(k, 1.0) for k in top) / max(1, len(top))
+    return got, bads, worst
+
+
+def hits_of(data, weights, part=lambda q: True):
+    """The bad frames among the first N of the sequences that `part` takes, and all their bad frames."""
+    got, bads, _ = first_n(data, weights, part)
     return got, bads
 
 
