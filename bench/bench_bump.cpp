@@ -10,8 +10,8 @@
 
 #include "bump_scene.hpp"
 #include "core/bump_internal.hpp"
-#include "gtbuild/bump.hpp"
-#include "gtbuild/changes.hpp"
+#include "gtbuild/core/bump.hpp"
+#include "gtbuild/core/changes.hpp"
 
 namespace {
 using namespace gtbuild;

@@ -26,12 +26,12 @@
 #include <string>
 
 #include "clustering_scenes.hpp"
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/normals.hpp"
-#include "gtbuild/roi.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/normals.hpp"
+#include "gtbuild/core/roi.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
 
 namespace {
 

@@ -22,9 +22,9 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/report.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/pipeline/report.hpp"
 #include "pipeline/overlay.hpp"
 #include "test_support.hpp"
 

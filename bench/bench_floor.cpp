@@ -22,10 +22,10 @@
 #include <exception>
 #include <filesystem>
 
-#include "gtbuild/config.hpp"
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
+#include "gtbuild/core/config.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
 #include "pipeline/overlay.hpp"
 #include "pipeline/sequence_writer.hpp"
 

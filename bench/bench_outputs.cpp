@@ -6,15 +6,15 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
-#include "gtbuild/amodal.hpp"
-#include "gtbuild/coco.hpp"
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/ocid.hpp"
-#include "gtbuild/pcd_io.hpp"
-#include "gtbuild/ply_io.hpp"
-#include "gtbuild/process.hpp"
-#include "gtbuild/report.hpp"
+#include "gtbuild/core/amodal.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/io/ocid.hpp"
+#include "gtbuild/io/pcd_io.hpp"
+#include "gtbuild/io/ply_io.hpp"
+#include "gtbuild/pipeline/coco.hpp"
+#include "gtbuild/pipeline/process.hpp"
+#include "gtbuild/pipeline/report.hpp"
 #include "pipeline/overlay.hpp"
 #include "test_support.hpp"
 

@@ -8,14 +8,14 @@
 #include <opencv2/core.hpp>
 #include <random>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/changes.hpp"
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/labeler.hpp"
-#include "gtbuild/process.hpp"
-#include "gtbuild/refine.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/labeler.hpp"
+#include "gtbuild/core/refine.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/pipeline/build.hpp"
+#include "gtbuild/pipeline/process.hpp"
 #include "pipeline/overlay.hpp"
 #include "test_support.hpp"
 

@@ -24,7 +24,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "gtbuild/image_io.hpp"
+#include "gtbuild/io/image_io.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -79,6 +79,12 @@ gtbuild_precompile(gtbuild_test_pch
   <sstream> <string> <vector>)
 gtbuild_set_warnings(gtbuild_test_pch)
 
+# The layers in the includes (tests/layers.cmake): each public header in the
+# folder of its library, include/gtbuild/<layer>/, and no layer including the
+# headers of one above it. Runs no compiler: under a second.
+add_test(NAME layers.includes COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layers.cmake)
+set_tests_properties(layers.includes PROPERTIES LABELS unit TIMEOUT 60)
+
 gtbuild_add_test_program(core LABEL unit LIBS gtbuild_core gtbuild_config gtbuild_io)
 gtbuild_add_test_program(config LABEL unit LIBS gtbuild_config gtbuild_io)
 # The references of gtbuild's codecs: PCL's PCD reader and writer, OpenCV's

@@ -29,9 +29,9 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/files.hpp"
-#include "gtbuild/image.hpp"
-#include "gtbuild/image_io.hpp"
+#include "gtbuild/core/image.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
 
 namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;

@@ -1,5 +1,5 @@
 // noise_stats: the frame-difference statistics of static scenes, per depth
-// band, that calibrate gtbuild's noise model (include/gtbuild/noise.hpp,
+// band, that calibrate gtbuild's noise model (include/gtbuild/core/noise.hpp,
 // docs/noise.md). It reproduces the table of
 // shared/data/kinect-static-pairs/README.md:
 //
@@ -28,13 +28,13 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/components.hpp"
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/noise.hpp"
-#include "gtbuild/synth.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/core/components.hpp"
+#include "gtbuild/core/noise.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/synth/synth.hpp"
 
 namespace fs = std::filesystem;
 using namespace gtbuild;

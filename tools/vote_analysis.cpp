@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
 
 namespace fs = std::filesystem;
 using namespace gtbuild;

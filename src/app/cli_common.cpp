@@ -1,6 +1,6 @@
 #include "cli_common.hpp"
 
-#include "gtbuild/config_io.hpp"
+#include "gtbuild/config/config_io.hpp"
 
 namespace gtbuild::cli {
 

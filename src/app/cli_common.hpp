@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/config.hpp"
+#include "gtbuild/core/config.hpp"
+#include "gtbuild/pipeline/build.hpp"
 
 namespace gtbuild::cli {
 

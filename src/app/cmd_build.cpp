@@ -7,8 +7,8 @@
 #include <limits>
 
 #include "cli_common.hpp"
-#include "gtbuild/build.hpp"
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/pipeline/build.hpp"
 
 namespace gtbuild::cli {
 

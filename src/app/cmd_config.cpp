@@ -2,8 +2,8 @@
 #include <cstdio>
 
 #include "cli_common.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/dataset.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/io/dataset.hpp"
 
 namespace gtbuild::cli {
 

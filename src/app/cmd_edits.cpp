@@ -6,10 +6,10 @@
 #include <filesystem>
 
 #include "cli_common.hpp"
-#include "gtbuild/corrections.hpp"
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/edits_io.hpp"
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/edits_io.hpp"
+#include "gtbuild/pipeline/corrections.hpp"
 
 namespace gtbuild::cli {
 

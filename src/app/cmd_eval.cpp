@@ -6,10 +6,10 @@
 #include <cstdlib>
 
 #include "cli_common.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/evaluate.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/safe_paths.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/safe_paths.hpp"
+#include "gtbuild/pipeline/evaluate.hpp"
 
 namespace gtbuild::cli {
 

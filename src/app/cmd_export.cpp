@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "cli_common.hpp"
-#include "gtbuild/corrections.hpp"
+#include "gtbuild/pipeline/corrections.hpp"
 
 namespace gtbuild::cli {
 

@@ -4,8 +4,8 @@
 #include <cstdio>
 
 #include "cli_common.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/sweep.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/pipeline/sweep.hpp"
 
 namespace gtbuild::cli {
 

@@ -4,8 +4,8 @@
 #include <string>
 
 #include "cli_common.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/synth.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/synth/synth.hpp"
 
 namespace gtbuild::cli {
 

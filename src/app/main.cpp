@@ -7,10 +7,10 @@
 #include <cstdio>
 
 #include "cli_common.hpp"
-#include "gtbuild/build.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/lock.hpp"
-#include "gtbuild/process.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/lock.hpp"
+#include "gtbuild/pipeline/build.hpp"
+#include "gtbuild/pipeline/process.hpp"
 
 using namespace gtbuild;
 using namespace gtbuild::cli;

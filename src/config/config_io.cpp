@@ -1,5 +1,5 @@
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/json_checks.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/config/json_checks.hpp"
 
 #include <nlohmann/json.hpp>
 

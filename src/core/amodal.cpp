@@ -1,4 +1,4 @@
-#include "gtbuild/amodal.hpp"
+#include "gtbuild/core/amodal.hpp"
 
 #include <algorithm>
 #include <stdexcept>

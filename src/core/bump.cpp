@@ -1,4 +1,4 @@
-#include "gtbuild/bump.hpp"
+#include "gtbuild/core/bump.hpp"
 
 #include "bump_internal.hpp"
 

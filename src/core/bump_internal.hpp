@@ -2,7 +2,7 @@
 // search of find_bumped_objects with it.
 #pragma once
 
-#include "gtbuild/bump.hpp"
+#include "gtbuild/core/bump.hpp"
 
 namespace gtbuild {
 

@@ -1,4 +1,4 @@
-#include "gtbuild/camera.hpp"
+#include "gtbuild/core/camera.hpp"
 
 #include <Eigen/Dense>
 

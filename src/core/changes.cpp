@@ -1,4 +1,4 @@
-#include "gtbuild/changes.hpp"
+#include "gtbuild/core/changes.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>

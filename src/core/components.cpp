@@ -1,4 +1,4 @@
-#include "gtbuild/components.hpp"
+#include "gtbuild/core/components.hpp"
 
 #include <opencv2/imgproc.hpp>
 

@@ -1,4 +1,4 @@
-#include "gtbuild/descriptor.hpp"
+#include "gtbuild/core/descriptor.hpp"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "gtbuild/edits.hpp"
+#include "gtbuild/core/edits.hpp"
 
 #include <xxhash.h>
 #include <opencv2/imgproc.hpp>
@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "gtbuild/components.hpp"
+#include "gtbuild/core/components.hpp"
 
 namespace gtbuild {
 namespace {

@@ -1,4 +1,4 @@
-#include "gtbuild/filter.hpp"
+#include "gtbuild/core/filter.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>

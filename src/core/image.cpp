@@ -1,6 +1,6 @@
 // Image is header-only; this unit keeps the explicit instantiations in one place
 // so that the common types are compiled once.
-#include "gtbuild/image.hpp"
+#include "gtbuild/core/image.hpp"
 
 namespace gtbuild {
 template class Image<float>;

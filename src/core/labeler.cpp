@@ -1,4 +1,4 @@
-#include "gtbuild/labeler.hpp"
+#include "gtbuild/core/labeler.hpp"
 
 #include <algorithm>
 #include <cmath>

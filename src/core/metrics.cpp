@@ -1,4 +1,4 @@
-#include "gtbuild/metrics.hpp"
+#include "gtbuild/core/metrics.hpp"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>

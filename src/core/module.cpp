@@ -1,4 +1,4 @@
-#include "gtbuild/module.hpp"
+#include "gtbuild/core/module.hpp"
 
 #include <dlfcn.h>
 

@@ -1,4 +1,4 @@
-#include "gtbuild/noise.hpp"
+#include "gtbuild/core/noise.hpp"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "gtbuild/normals.hpp"
+#include "gtbuild/core/normals.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,4 +1,4 @@
-#include "gtbuild/refine.hpp"
+#include "gtbuild/core/refine.hpp"
 
 #include <algorithm>
 #include <cmath>

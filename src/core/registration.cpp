@@ -1,4 +1,4 @@
-#include "gtbuild/registration.hpp"
+#include "gtbuild/core/registration.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

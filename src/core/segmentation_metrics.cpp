@@ -1,4 +1,4 @@
-#include "gtbuild/segmentation_metrics.hpp"
+#include "gtbuild/core/segmentation_metrics.hpp"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>

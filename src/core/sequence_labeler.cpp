@@ -1,11 +1,11 @@
-#include "gtbuild/sequence_labeler.hpp"
+#include "gtbuild/core/sequence_labeler.hpp"
 
 #include <stdexcept>
 #include <string>
 #include <utility>
 
-#include "gtbuild/bump.hpp"
-#include "gtbuild/noise.hpp"
+#include "gtbuild/core/bump.hpp"
+#include "gtbuild/core/noise.hpp"
 
 namespace gtbuild {
 

@@ -24,7 +24,7 @@
 
 #include <Eigen/Geometry>
 
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

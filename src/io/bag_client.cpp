@@ -1,4 +1,4 @@
-// ROS bag input as the rest of gtbuild sees it (gtbuild/bag.hpp): the calls go
+// ROS bag input as the rest of gtbuild sees it (gtbuild/io/bag.hpp): the calls go
 // to the bag module (gtbuild-bag.so, bag.cpp; bag_module.hpp says why it is a
 // module), opened when the first bag is scanned. Without the module (a build
 // with GTBUILD_ROSBAG=OFF, or an installation without it) every bag is a
@@ -6,9 +6,9 @@
 #include <stdexcept>
 
 #include "bag_module.hpp"
-#include "gtbuild/bag.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/module.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/core/module.hpp"
+#include "gtbuild/io/bag.hpp"
 
 namespace gtbuild {
 

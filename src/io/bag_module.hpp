@@ -3,7 +3,7 @@
 // console_bridge, class_loader and the Python runtime (about 25 shared
 // libraries), which every process would load and relocate at start-up if the
 // binary linked it (docs/performance.md, "Start-up"); the module is opened
-// only when a dataset has a .bag (gtbuild/module.hpp).
+// only when a dataset has a .bag (gtbuild/core/module.hpp).
 //
 // Both sides are built from the same tree: the functions take gtbuild's C++
 // types, and `abi` (the sizes of every type that crosses) refuses a module of
@@ -15,7 +15,7 @@
 #include <filesystem>
 #include <string>
 
-#include "gtbuild/bag.hpp"
+#include "gtbuild/io/bag.hpp"
 
 namespace gtbuild {
 

@@ -1,5 +1,5 @@
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/json_checks.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/config/json_checks.hpp"
 
 #include <sys/stat.h>
 
@@ -10,11 +10,11 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "gtbuild/bag.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/safe_paths.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/bag.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/safe_paths.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

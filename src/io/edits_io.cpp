@@ -1,5 +1,5 @@
-#include "gtbuild/edits_io.hpp"
-#include "gtbuild/json_checks.hpp"
+#include "gtbuild/io/edits_io.hpp"
+#include "gtbuild/config/json_checks.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -7,12 +7,12 @@
 #include <map>
 #include <set>
 
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/pcd_io.hpp"
-#include "gtbuild/rle.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/io/pcd_io.hpp"
+#include "gtbuild/io/rle.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

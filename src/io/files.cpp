@@ -1,4 +1,4 @@
-#include "gtbuild/files.hpp"
+#include "gtbuild/io/files.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -19,7 +19,7 @@
 #include <string>
 #include <thread>
 
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

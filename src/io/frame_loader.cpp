@@ -1,11 +1,11 @@
-#include "gtbuild/frame_loader.hpp"
+#include "gtbuild/io/frame_loader.hpp"
 
-#include "gtbuild/bag.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/pcd_io.hpp"
-#include "gtbuild/registration.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/core/registration.hpp"
+#include "gtbuild/io/bag.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/io/pcd_io.hpp"
 
 namespace gtbuild {
 

@@ -7,7 +7,7 @@
 //
 // libpng and libjpeg report errors by longjmp: the functions that call them
 // hold no object with a destructor, and no C++ exception crosses their frames.
-#include "gtbuild/image_io.hpp"
+#include "gtbuild/io/image_io.hpp"
 
 #include <png.h>
 #include <tiffio.h>
@@ -25,7 +25,7 @@
 #include <jerror.h>
 #include <jpeglib.h>  // after <cstdio>: it uses FILE and size_t
 
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
 
 namespace gtbuild {
 namespace {

@@ -1,4 +1,4 @@
-#include "gtbuild/lock.hpp"
+#include "gtbuild/io/lock.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -8,7 +8,7 @@
 #include <cstring>
 #include <ctime>
 
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
 
 namespace gtbuild {
 

@@ -3,7 +3,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "gtbuild/ocid.hpp"
+#include "gtbuild/io/ocid.hpp"
 
 namespace gtbuild {
 

@@ -18,10 +18,10 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/files.hpp"
-#include "gtbuild/pcd_io.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/pcd_io.hpp"
 
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
 
 namespace gtbuild {
 

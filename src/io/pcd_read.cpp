@@ -29,9 +29,9 @@
 #include <type_traits>
 #include <vector>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/pcd_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/io/pcd_io.hpp"
 
 namespace gtbuild {
 namespace {

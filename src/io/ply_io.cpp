@@ -1,4 +1,4 @@
-#include "gtbuild/ply_io.hpp"
+#include "gtbuild/io/ply_io.hpp"
 
 #include <algorithm>
 #include <cstring>

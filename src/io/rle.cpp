@@ -1,4 +1,4 @@
-#include "gtbuild/rle.hpp"
+#include "gtbuild/io/rle.hpp"
 
 #include <stdexcept>
 

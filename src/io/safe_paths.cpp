@@ -1,4 +1,4 @@
-#include "gtbuild/safe_paths.hpp"
+#include "gtbuild/io/safe_paths.hpp"
 
 #include <sys/stat.h>
 
@@ -6,7 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

@@ -6,10 +6,10 @@
 #include <set>
 #include <string>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/corrections.hpp"
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/manifest.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/pipeline/build.hpp"
+#include "gtbuild/pipeline/corrections.hpp"
+#include "gtbuild/pipeline/manifest.hpp"
 
 namespace gtbuild {
 

@@ -1,4 +1,4 @@
-#include "gtbuild/coco.hpp"
+#include "gtbuild/pipeline/coco.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -8,10 +8,10 @@
 #include <map>
 #include <set>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/json_checks.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/config/json_checks.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/pipeline/build.hpp"
 
 namespace gtbuild {
 namespace {

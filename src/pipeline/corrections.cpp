@@ -1,6 +1,6 @@
 // The correction round trip (corrections.hpp, docs/review.md): the export of
 // a CVAT task and the import of the annotator's corrections as mask edits.
-#include "gtbuild/corrections.hpp"
+#include "gtbuild/pipeline/corrections.hpp"
 
 #include <stdlib.h>
 #include <unistd.h>
@@ -14,14 +14,14 @@
 #include <set>
 
 #include "build_steps.hpp"
-#include "gtbuild/build.hpp"
-#include "gtbuild/coco.hpp"
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/json_checks.hpp"
-#include "gtbuild/rle.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/config/json_checks.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/io/rle.hpp"
+#include "gtbuild/pipeline/build.hpp"
+#include "gtbuild/pipeline/coco.hpp"
 #include "overlay.hpp"
 
 namespace gtbuild {

@@ -2,7 +2,7 @@
 #include <map>
 
 #include "edit_stage.hpp"
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
 
 namespace gtbuild {
 

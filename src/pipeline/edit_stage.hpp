@@ -5,12 +5,12 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/corrections.hpp"
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/edits.hpp"
-#include "gtbuild/edits_io.hpp"
-#include "gtbuild/image.hpp"
+#include "gtbuild/core/edits.hpp"
+#include "gtbuild/core/image.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/edits_io.hpp"
+#include "gtbuild/pipeline/build.hpp"
+#include "gtbuild/pipeline/corrections.hpp"
 
 namespace gtbuild {
 

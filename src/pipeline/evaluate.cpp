@@ -1,5 +1,5 @@
-#include "gtbuild/evaluate.hpp"
-#include "gtbuild/json_checks.hpp"
+#include "gtbuild/pipeline/evaluate.hpp"
+#include "gtbuild/config/json_checks.hpp"
 
 #include <sys/stat.h>
 #include <tbb/blocked_range.h>
@@ -14,10 +14,10 @@
 #include <sstream>
 
 #include "evaluate_internal.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/ocid.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/io/ocid.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

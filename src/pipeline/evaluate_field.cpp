@@ -6,10 +6,10 @@
 #include <sstream>
 
 #include "evaluate_internal.hpp"
-#include "gtbuild/amodal.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/core/amodal.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/evaluate.hpp"
+#include "gtbuild/pipeline/evaluate.hpp"
 
 namespace gtbuild::eval_detail {
 

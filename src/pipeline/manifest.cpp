@@ -1,7 +1,7 @@
-#include "gtbuild/manifest.hpp"
+#include "gtbuild/pipeline/manifest.hpp"
 
-#include "gtbuild/edits_io.hpp"
-#include "gtbuild/json_checks.hpp"
+#include "gtbuild/config/json_checks.hpp"
+#include "gtbuild/io/edits_io.hpp"
 
 #include <sys/stat.h>
 #include <xxhash.h>
@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/safe_paths.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/safe_paths.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

@@ -7,14 +7,14 @@
 #include <regex>
 #include <set>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/json_checks.hpp"
-#include "gtbuild/lock.hpp"
-#include "gtbuild/manifest.hpp"
-#include "gtbuild/safe_paths.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/config/json_checks.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/lock.hpp"
+#include "gtbuild/io/safe_paths.hpp"
+#include "gtbuild/pipeline/build.hpp"
+#include "gtbuild/pipeline/manifest.hpp"
 #include "merge.hpp"
 #include "run.hpp"
 #include "runlog.hpp"

@@ -3,7 +3,7 @@
 
 #include <filesystem>
 
-#include "gtbuild/build.hpp"
+#include "gtbuild/pipeline/build.hpp"
 
 namespace gtbuild {
 

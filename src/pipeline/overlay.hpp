@@ -3,7 +3,7 @@
 
 #include <cstdint>
 
-#include "gtbuild/image.hpp"
+#include "gtbuild/core/image.hpp"
 
 namespace gtbuild {
 

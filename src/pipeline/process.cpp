@@ -1,4 +1,4 @@
-#include "gtbuild/process.hpp"
+#include "gtbuild/pipeline/process.hpp"
 
 #include <malloc.h>
 

@@ -1,6 +1,6 @@
 // The program's version, commit and library versions: the only file compiled
 // with them (CMakeLists.txt), so that a new commit recompiles this file alone.
-#include "gtbuild/build.hpp"
+#include "gtbuild/pipeline/build.hpp"
 
 namespace gtbuild {
 

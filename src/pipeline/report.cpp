@@ -1,6 +1,6 @@
 // report/index.html of a build, the page: its head, navigation and sections in
 // order (report_sections.cpp), report/run.html, the thumbnails, the staging.
-#include "gtbuild/report.hpp"
+#include "gtbuild/pipeline/report.hpp"
 
 #include <unistd.h>
 #include <opencv2/core.hpp>
@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <sstream>
 
-#include "gtbuild/image_io.hpp"
+#include "gtbuild/io/image_io.hpp"
 #include "report_sections.hpp"
 #include "report_stage.hpp"
 #include "report_svg.hpp"

@@ -9,7 +9,7 @@
 #include <optional>
 #include <sstream>
 
-#include "gtbuild/config_io.hpp"
+#include "gtbuild/config/config_io.hpp"
 #include "report_svg.hpp"
 #include "review.hpp"
 

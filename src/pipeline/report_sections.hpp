@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/build.hpp"
+#include "gtbuild/pipeline/build.hpp"
 #include "report_svg.hpp"
 #include "review.hpp"
 

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "gtbuild/build.hpp"
+#include "gtbuild/pipeline/build.hpp"
 #include "staging.hpp"
 
 namespace gtbuild {

@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "gtbuild/report.hpp"
+#include "gtbuild/pipeline/report.hpp"
 #include "report_svg.hpp"
 
 namespace gtbuild {

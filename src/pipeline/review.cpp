@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <map>
 
-#include "gtbuild/changes.hpp"
+#include "gtbuild/core/changes.hpp"
 #include "review.hpp"
 
 namespace gtbuild {

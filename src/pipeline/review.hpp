@@ -6,9 +6,9 @@
 #include <utility>
 #include <vector>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/components.hpp"
-#include "gtbuild/edits.hpp"
+#include "gtbuild/core/components.hpp"
+#include "gtbuild/core/edits.hpp"
+#include "gtbuild/pipeline/build.hpp"
 
 namespace gtbuild {
 

@@ -10,11 +10,11 @@
 #include <utility>
 
 #include "build_steps.hpp"
-#include "gtbuild/coco.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/edits_io.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/edits_io.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/pipeline/coco.hpp"
 #include "report_stage.hpp"
 #include "review.hpp"
 #include "runlog.hpp"

@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "failures.hpp"
-#include "gtbuild/build.hpp"
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/manifest.hpp"
-#include "gtbuild/safe_paths.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/safe_paths.hpp"
+#include "gtbuild/pipeline/build.hpp"
+#include "gtbuild/pipeline/manifest.hpp"
 #include "progress.hpp"
 #include "runlog.hpp"
 

@@ -6,7 +6,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
-#include "gtbuild/config_io.hpp"
+#include "gtbuild/config/config_io.hpp"
 #include "runlog.hpp"
 
 namespace gtbuild {

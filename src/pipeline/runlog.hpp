@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/build.hpp"
+#include "gtbuild/pipeline/build.hpp"
 
 namespace gtbuild {
 

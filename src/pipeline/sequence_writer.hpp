@@ -13,16 +13,16 @@
 #include <vector>
 
 #include "edit_stage.hpp"
-#include "gtbuild/amodal.hpp"
-#include "gtbuild/build.hpp"
-#include "gtbuild/bump.hpp"
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/coco.hpp"
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/frame_loader.hpp"
-#include "gtbuild/image.hpp"
-#include "gtbuild/sequence_labeler.hpp"
+#include "gtbuild/core/amodal.hpp"
+#include "gtbuild/core/bump.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/image.hpp"
+#include "gtbuild/core/sequence_labeler.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/frame_loader.hpp"
+#include "gtbuild/pipeline/build.hpp"
+#include "gtbuild/pipeline/coco.hpp"
 #include "staging.hpp"
 
 namespace gtbuild {

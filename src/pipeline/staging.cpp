@@ -1,8 +1,8 @@
 // The staging directory of an output directory and its commit.
 #include <unistd.h>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/files.hpp"
 #include "staging.hpp"
 
 namespace gtbuild {

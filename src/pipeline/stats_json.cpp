@@ -4,9 +4,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/json_checks.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/config/json_checks.hpp"
 #include "review.hpp"
 #include "stats_json.hpp"
 

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "gtbuild/build.hpp"
+#include "gtbuild/pipeline/build.hpp"
 
 namespace gtbuild {
 

@@ -1,6 +1,6 @@
 // gtbuild sweep, the run: the points staged, the sequences swept (sweep_work.cpp), one build result per point.
 // The grid is sweep_grid.cpp.
-#include "gtbuild/sweep.hpp"
+#include "gtbuild/pipeline/sweep.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -11,13 +11,13 @@
 #include <vector>
 
 #include "build_steps.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/json_checks.hpp"
-#include "gtbuild/lock.hpp"
-#include "gtbuild/manifest.hpp"
-#include "gtbuild/safe_paths.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/config/json_checks.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/lock.hpp"
+#include "gtbuild/io/safe_paths.hpp"
+#include "gtbuild/pipeline/manifest.hpp"
 #include "run.hpp"
 #include "sequence_writer.hpp"
 #include "staging.hpp"

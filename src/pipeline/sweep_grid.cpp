@@ -7,9 +7,9 @@
 #include <string_view>
 #include <vector>
 
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/sweep.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/pipeline/sweep.hpp"
 
 namespace gtbuild {
 

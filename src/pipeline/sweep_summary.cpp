@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <sstream>
 
-#include "gtbuild/report.hpp"
-#include "gtbuild/sweep.hpp"
+#include "gtbuild/pipeline/report.hpp"
+#include "gtbuild/pipeline/sweep.hpp"
 
 namespace gtbuild {
 namespace fs = std::filesystem;

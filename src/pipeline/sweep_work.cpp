@@ -12,10 +12,10 @@
 #include <optional>
 #include <string>
 
-#include "gtbuild/changes.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/frame_loader.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/io/frame_loader.hpp"
 #include "run.hpp"
 #include "sequence_writer.hpp"
 

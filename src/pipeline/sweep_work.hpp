@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "failures.hpp"
-#include "gtbuild/build.hpp"
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/config.hpp"
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/sweep.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/config.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/pipeline/build.hpp"
+#include "gtbuild/pipeline/sweep.hpp"
 
 namespace gtbuild {
 

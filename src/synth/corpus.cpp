@@ -13,10 +13,10 @@
 #include <map>
 #include <numeric>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/synth.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/synth/synth.hpp"
 #include "random.hpp"
 
 namespace gtbuild::synth {

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "gtbuild/synth.hpp"
+#include "gtbuild/synth/synth.hpp"
 
 namespace gtbuild::synth::detail {
 

@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "geometry.hpp"
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
 #include "random.hpp"
 
 namespace gtbuild::synth {

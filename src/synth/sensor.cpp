@@ -12,8 +12,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/synth.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/synth/synth.hpp"
 #include "random.hpp"
 
 namespace gtbuild::synth {

@@ -5,8 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/pcd_io.hpp"
+#include "gtbuild/io/pcd_io.hpp"
+#include "gtbuild/pipeline/build.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -8,10 +8,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "gtbuild/coco.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/rle.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/io/rle.hpp"
+#include "gtbuild/pipeline/coco.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
-#include "gtbuild/lock.hpp"
+#include "gtbuild/io/lock.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/edits_io.hpp"
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/edits_io.hpp"
+#include "gtbuild/pipeline/build.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -8,9 +8,9 @@
 
 #include <cstdio>
 
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/synth.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/synth/synth.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fault_support.hpp"
-#include "gtbuild/json_checks.hpp"
+#include "gtbuild/config/json_checks.hpp"
 
 namespace gtbuild::test {
 namespace {

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/frame_loader.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/registration.hpp"
+#include "gtbuild/core/registration.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/frame_loader.hpp"
+#include "gtbuild/io/image_io.hpp"
 #include "rgbd_scene.hpp"
 #include "test_support.hpp"
 #ifdef GTBUILD_ROSBAG

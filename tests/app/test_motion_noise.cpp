@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "gtbuild/synth.hpp"
+#include "gtbuild/synth/synth.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/lock.hpp"
+#include "gtbuild/io/lock.hpp"
+#include "gtbuild/pipeline/build.hpp"
 #include "pipeline/stats_json.hpp"
 #include "test_support.hpp"
 

@@ -11,7 +11,7 @@
 #include <cstdio>
 #include <ostream>
 
-#include "gtbuild/synth.hpp"
+#include "gtbuild/synth/synth.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

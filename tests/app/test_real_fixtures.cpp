@@ -10,9 +10,9 @@
 
 #include <cstdio>
 
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/pcd_io.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/io/pcd_io.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -6,9 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/sweep.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/pipeline/sweep.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -6,8 +6,8 @@
 
 #include <map>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/synth.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/synth/synth.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild::synth {

@@ -1,7 +1,7 @@
 // Configuration items: defaults, files, --set, validation with the item's name.
 #include <gtest/gtest.h>
 
-#include "gtbuild/config_io.hpp"
+#include "gtbuild/config/config_io.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

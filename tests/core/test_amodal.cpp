@@ -2,7 +2,7 @@
 // visible, occluded and amodal pixels are counted by hand.
 #include <gtest/gtest.h>
 
-#include "gtbuild/amodal.hpp"
+#include "gtbuild/core/amodal.hpp"
 
 namespace gtbuild {
 namespace {

@@ -5,10 +5,10 @@
 
 #include <cmath>
 
-#include "gtbuild/bump.hpp"
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/labeler.hpp"
-#include "gtbuild/sequence_labeler.hpp"
+#include "gtbuild/core/bump.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/labeler.hpp"
+#include "gtbuild/core/sequence_labeler.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

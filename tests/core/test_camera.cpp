@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "gtbuild/camera.hpp"
+#include "gtbuild/core/camera.hpp"
 #include "rgbd_scene.hpp"
 
 namespace gtbuild {

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <random>
 
-#include "gtbuild/changes.hpp"
+#include "gtbuild/core/changes.hpp"
 
 namespace gtbuild {
 namespace {

@@ -5,8 +5,8 @@
 
 #include <random>
 
-#include "gtbuild/components.hpp"
-#include "gtbuild/labeler.hpp"
+#include "gtbuild/core/components.hpp"
+#include "gtbuild/core/labeler.hpp"
 
 namespace gtbuild {
 namespace {

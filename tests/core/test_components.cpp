@@ -5,7 +5,7 @@
 #include <queue>
 #include <random>
 
-#include "gtbuild/components.hpp"
+#include "gtbuild/core/components.hpp"
 
 namespace gtbuild {
 namespace {

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <vector>
 
-#include "gtbuild/changes.hpp"
-#include "gtbuild/descriptor.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/core/descriptor.hpp"
 #include "synthetic_scene.hpp"
 
 namespace gtbuild {

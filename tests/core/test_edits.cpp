@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "gtbuild/edits.hpp"
+#include "gtbuild/core/edits.hpp"
 
 namespace gtbuild {
 namespace {

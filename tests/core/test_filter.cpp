@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "gtbuild/filter.hpp"
+#include "gtbuild/core/filter.hpp"
 
 namespace gtbuild {
 namespace {

@@ -7,10 +7,10 @@
 #include <random>
 #include <vector>
 
-#include "gtbuild/changes.hpp"
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/labeler.hpp"
-#include "gtbuild/sequence_labeler.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/labeler.hpp"
+#include "gtbuild/core/sequence_labeler.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -1,9 +1,9 @@
 // Algorithm 1 on small hand-made frames whose labels are known exactly.
 #include <gtest/gtest.h>
 
-#include "gtbuild/changes.hpp"
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/labeler.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/labeler.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

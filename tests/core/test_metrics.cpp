@@ -6,7 +6,7 @@
 #include <random>
 #include <set>
 
-#include "gtbuild/metrics.hpp"
+#include "gtbuild/core/metrics.hpp"
 
 namespace gtbuild {
 namespace {

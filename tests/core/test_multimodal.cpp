@@ -10,9 +10,9 @@
 #include <string>
 
 #include "clustering_scenes.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/normals.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/core/normals.hpp"
 
 namespace gtbuild {
 namespace {

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "clustering_scenes.hpp"
-#include "gtbuild/roi.hpp"
+#include "gtbuild/core/roi.hpp"
 
 namespace gtbuild {
 namespace {

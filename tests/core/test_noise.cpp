@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/changes.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/noise.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/core/noise.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <vector>
 
-#include "gtbuild/changes.hpp"
-#include "gtbuild/normals.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/core/normals.hpp"
 #include "synthetic_scene.hpp"
 
 namespace gtbuild {

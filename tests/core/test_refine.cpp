@@ -11,10 +11,10 @@
 #include <random>
 #include <vector>
 
-#include "gtbuild/changes.hpp"
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/labeler.hpp"
-#include "gtbuild/refine.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/labeler.hpp"
+#include "gtbuild/core/refine.hpp"
 
 namespace gtbuild {
 namespace {

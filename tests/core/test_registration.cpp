@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
-#include "gtbuild/registration.hpp"
+#include "gtbuild/core/registration.hpp"
 #include "rgbd_scene.hpp"
 
 namespace gtbuild {

@@ -6,10 +6,10 @@
 #include <map>
 #include <random>
 
-#include "gtbuild/changes.hpp"
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/components.hpp"
-#include "gtbuild/labeler.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/components.hpp"
+#include "gtbuild/core/labeler.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -7,7 +7,7 @@
 #include <numeric>
 #include <random>
 
-#include "gtbuild/segmentation_metrics.hpp"
+#include "gtbuild/core/segmentation_metrics.hpp"
 
 namespace gtbuild {
 namespace {

@@ -10,10 +10,10 @@
 #include <cmath>
 #include <cstdint>
 
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/config.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/labeler.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/config.hpp"
+#include "gtbuild/core/labeler.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -4,17 +4,17 @@
 // recording's metadata topics, every error naming the bag and the topic.
 #include <gtest/gtest.h>
 
-#include "gtbuild/bag.hpp"
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/frame_loader.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/bag.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/frame_loader.hpp"
 #include "test_support.hpp"
 
 #ifdef GTBUILD_ROSBAG
 #include <tbb/parallel_for.h>
 
 #include "bag_writer.hpp"
-#include "gtbuild/registration.hpp"
+#include "gtbuild/core/registration.hpp"
 #include "rgbd_scene.hpp"
 #endif
 

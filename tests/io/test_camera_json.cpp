@@ -3,8 +3,8 @@
 // field is an error naming the file and the field.
 #include <gtest/gtest.h>
 
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/errors.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/dataset.hpp"
 
 namespace gtbuild {
 namespace {

@@ -2,9 +2,9 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/frame_loader.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/frame_loader.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <limits>
 
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/frame_loader.hpp"
-#include "gtbuild/image_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/frame_loader.hpp"
+#include "gtbuild/io/image_io.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -3,11 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "gtbuild/dataset.hpp"
-#include "gtbuild/edits_io.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/rle.hpp"
 #include "coco_rle_reference.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/dataset.hpp"
+#include "gtbuild/io/edits_io.hpp"
+#include "gtbuild/io/rle.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -20,8 +20,8 @@
 
 #include <jpeglib.h>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/image_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/image_io.hpp"
 
 namespace gtbuild {
 namespace {

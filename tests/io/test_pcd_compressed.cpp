@@ -11,8 +11,8 @@
 #include <cstring>
 #include <fstream>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/pcd_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/pcd_io.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

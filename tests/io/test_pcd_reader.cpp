@@ -12,8 +12,8 @@
 #include <fstream>
 #include <random>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/pcd_io.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/pcd_io.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

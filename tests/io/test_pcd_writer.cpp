@@ -17,7 +17,7 @@
 #include <random>
 #include <thread>
 
-#include "gtbuild/pcd_io.hpp"
+#include "gtbuild/io/pcd_io.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

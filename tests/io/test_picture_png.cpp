@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "gtbuild/image_io.hpp"
+#include "gtbuild/io/image_io.hpp"
 
 namespace gtbuild {
 namespace {

@@ -1,5 +1,5 @@
 // The names gtbuild writes, renames or removes below an output directory
-// (issue 24, include/gtbuild/safe_paths.hpp), in-process: every kind of bad
+// (issue 24, include/gtbuild/io/safe_paths.hpp), in-process: every kind of bad
 // name is refused with its reason, links on the way out of OUT are refused,
 // and inputs and outputs may not overlap in either direction. The processes
 // that take these names from a manifest: tests/app/test_fault_paths.cpp.
@@ -7,8 +7,8 @@
 
 #include <stdexcept>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/safe_paths.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/safe_paths.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -7,8 +7,8 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
-#include "gtbuild/pcd_io.hpp"
-#include "gtbuild/ply_io.hpp"
+#include "gtbuild/io/pcd_io.hpp"
+#include "gtbuild/io/ply_io.hpp"
 #include "rgbd_scene.hpp"
 #include "test_support.hpp"
 

@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/coco.hpp"
 #include "coco_rle_reference.hpp"
+#include "gtbuild/pipeline/build.hpp"
+#include "gtbuild/pipeline/coco.hpp"
 #include "outputs_fixture.hpp"
 
 namespace gtbuild {

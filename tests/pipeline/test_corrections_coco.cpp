@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "gtbuild/corrections.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/rle.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/io/rle.hpp"
+#include "gtbuild/pipeline/corrections.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

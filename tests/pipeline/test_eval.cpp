@@ -5,8 +5,8 @@
 #include <tbb/task_arena.h>
 #include <nlohmann/json.hpp>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/evaluate.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/pipeline/evaluate.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "gtbuild/errors.hpp"
-#include "gtbuild/evaluate.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/pipeline/evaluate.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

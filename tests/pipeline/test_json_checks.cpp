@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "gtbuild/json_checks.hpp"
+#include "gtbuild/config/json_checks.hpp"
 
 namespace gtbuild {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "gtbuild/build.hpp"
+#include "gtbuild/pipeline/build.hpp"
 #include "pipeline/stats_json.hpp"
 #include "test_support.hpp"
 

@@ -9,10 +9,10 @@
 
 #include <cmath>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/ocid.hpp"
-#include "gtbuild/pcd_io.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/io/ocid.hpp"
+#include "gtbuild/io/pcd_io.hpp"
+#include "gtbuild/pipeline/build.hpp"
 #include "outputs_fixture.hpp"
 
 namespace gtbuild {

@@ -10,9 +10,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/pcd_io.hpp"
-#include "gtbuild/ply_io.hpp"
+#include "gtbuild/io/pcd_io.hpp"
+#include "gtbuild/io/ply_io.hpp"
+#include "gtbuild/pipeline/build.hpp"
 #include "outputs_fixture.hpp"
 
 namespace gtbuild {

@@ -4,9 +4,9 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/errors.hpp"
-#include "gtbuild/report.hpp"
+#include "gtbuild/config/errors.hpp"
+#include "gtbuild/pipeline/build.hpp"
+#include "gtbuild/pipeline/report.hpp"
 #include "outputs_fixture.hpp"
 
 namespace gtbuild {

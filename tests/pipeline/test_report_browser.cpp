@@ -9,7 +9,7 @@
 
 #include <regex>
 
-#include "gtbuild/build.hpp"
+#include "gtbuild/pipeline/build.hpp"
 #include "outputs_fixture.hpp"
 
 namespace gtbuild {

@@ -9,8 +9,8 @@
 
 #include <algorithm>
 
-#include "gtbuild/build.hpp"
-#include "gtbuild/changes.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/pipeline/build.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild {

@@ -4,7 +4,7 @@
 // failure and its reason.
 #include <gtest/gtest.h>
 
-#include "gtbuild/sweep.hpp"
+#include "gtbuild/pipeline/sweep.hpp"
 
 namespace gtbuild {
 namespace {

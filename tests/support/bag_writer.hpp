@@ -19,8 +19,8 @@
 #include <filesystem>
 #include <string>
 
-#include "gtbuild/camera.hpp"
-#include "gtbuild/image.hpp"
+#include "gtbuild/core/camera.hpp"
+#include "gtbuild/core/image.hpp"
 
 namespace gtbuild::test {
 

@@ -10,8 +10,8 @@
 #include <random>
 #include <vector>
 
-#include "gtbuild/camera.hpp"
-#include "gtbuild/image.hpp"
+#include "gtbuild/core/camera.hpp"
+#include "gtbuild/core/image.hpp"
 
 namespace gtbuild::test {
 

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/changes.hpp"
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/labeler.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/labeler.hpp"
 #include "synthetic_scene.hpp"
 
 namespace gtbuild::test {

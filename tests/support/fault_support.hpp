@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "gtbuild/manifest.hpp"
+#include "gtbuild/pipeline/manifest.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild::test {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "gtbuild/camera.hpp"
+#include "gtbuild/core/camera.hpp"
 #include "test_support.hpp"
 
 namespace gtbuild::test {

@@ -12,8 +12,8 @@
 #include <cstdint>
 #include <optional>
 
-#include "gtbuild/camera.hpp"
-#include "gtbuild/image.hpp"
+#include "gtbuild/core/camera.hpp"
+#include "gtbuild/core/image.hpp"
 
 namespace gtbuild::test {
 

@@ -14,11 +14,11 @@
 #include <sstream>
 #include <string>
 
-#include "gtbuild/config.hpp"
-#include "gtbuild/config_io.hpp"
-#include "gtbuild/files.hpp"
-#include "gtbuild/image.hpp"
-#include "gtbuild/image_io.hpp"
+#include "gtbuild/config/config_io.hpp"
+#include "gtbuild/core/config.hpp"
+#include "gtbuild/core/image.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
 
 namespace gtbuild::test {
 namespace fs = std::filesystem;

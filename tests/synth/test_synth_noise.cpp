@@ -9,10 +9,10 @@
 #include <filesystem>
 #include <vector>
 
-#include "gtbuild/files.hpp"
-#include "gtbuild/image_io.hpp"
-#include "gtbuild/noise.hpp"
-#include "gtbuild/synth.hpp"
+#include "gtbuild/core/noise.hpp"
+#include "gtbuild/io/files.hpp"
+#include "gtbuild/io/image_io.hpp"
+#include "gtbuild/synth/synth.hpp"
 
 namespace gtbuild {
 namespace {

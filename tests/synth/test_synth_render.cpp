@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "gtbuild/synth.hpp"
+#include "gtbuild/synth/synth.hpp"
 
 namespace gtbuild::synth {
 namespace {

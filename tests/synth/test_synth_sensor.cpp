@@ -5,7 +5,7 @@
 #include <cmath>
 #include <set>
 
-#include "gtbuild/synth.hpp"
+#include "gtbuild/synth/synth.hpp"
 
 namespace gtbuild::synth {
 namespace {

@@ -2,8 +2,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "gtbuild/changes.hpp"
-#include "gtbuild/clustering.hpp"
+#include "gtbuild/core/changes.hpp"
+#include "gtbuild/core/clustering.hpp"
 #include "methods.hpp"
 
 namespace gtbuild {

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "gtbuild/clustering.hpp"
-#include "gtbuild/normals.hpp"
+#include "gtbuild/core/clustering.hpp"
+#include "gtbuild/core/normals.hpp"
 
 namespace gtbuild::growing {
 

@@ -3,7 +3,7 @@
 
 #include <memory>
 
-#include "gtbuild/clustering.hpp"
+#include "gtbuild/core/clustering.hpp"
 
 namespace gtbuild {
 

@@ -1,4 +1,4 @@
-#include "gtbuild/roi.hpp"
+#include "gtbuild/core/roi.hpp"
 
 #include <opencv2/imgproc.hpp>
 

@@ -2,7 +2,7 @@
 // pcl::SupervoxelClustering, which lives in the VCCS module (gtbuild-vccs.so,
 // vccs_module.cpp): loaded here, with dlopen, when a vccs clusterer is made.
 //
-// Where the module is: gtbuild/module.hpp.
+// Where the module is: gtbuild/core/module.hpp.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "gtbuild/module.hpp"
+#include "gtbuild/core/module.hpp"
 #include "methods.hpp"
 #include "vccs_module.hpp"
 

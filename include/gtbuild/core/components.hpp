@@ -1,0 +1,138 @@
+// Connected components of a mask (SPEC §3 step 4, and the C key of the editor).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "gtbuild/core/image.hpp"
+
+namespace gtbuild {
+
+struct Components {
+  Image<std::int32_t> ids;          ///< component id per pixel, -1 outside the mask; ids in row-major first-pixel order
+  std::vector<std::int64_t> sizes;  ///< pixel count per component; 0: removed by a filter (pixels cleared, id kept)
+  /// The rows [row0, row1) of `ids` that hold every id >= 0 (connected_components
+  /// labels the mask's bounding box only): the filters go over these rows, not
+  /// the whole frame. Default: all of them.
+  int row0 = 0, row1 = std::numeric_limits<int>::max();
+  int first_row() const { return std::max(0, row0); }
+  int end_row() const { return std::min(ids.height(), row1); }
+  /// The pixel range [begin, end) of those rows in `ids` (row-major).
+  std::size_t begin_index() const { return static_cast<std::size_t>(first_row()) * ids.width(); }
+  std::size_t end_index() const {
+    return end_row() > first_row() ? static_cast<std::size_t>(end_row()) * ids.width() : begin_index();
+  }
+};
+
+/// Components of the non-zero pixels of `mask` (connectivity 4 or 8).
+Components connected_components(const Mask& mask, int connectivity);
+
+struct ComponentFilterResult {
+  std::int32_t kept_components = 0;
+  std::int32_t removed_components = 0;
+  std::int64_t removed_pixels = 0;
+};
+
+/// Clear from `mask` the components of `cc` (its components) for which
+/// `drop(c)` is true, in one pass; counts the kept and removed ones. A removed
+/// component gets size 0 in `cc`, so that the next filter can reuse the same
+/// labelling (removing whole components splits no other) and skips it.
+template <class Drop>
+ComponentFilterResult remove_components_if(Mask& mask, Components& cc, Drop&& drop) {
+  ComponentFilterResult r;
+  std::vector<char> gone(cc.sizes.size(), 0);
+  for (std::size_t c = 0; c < cc.sizes.size(); ++c) {
+    if (cc.sizes[c] == 0) continue;  // removed by an earlier filter
+    if (drop(c)) {
+      gone[c] = 1;
+      ++r.removed_components;
+      r.removed_pixels += cc.sizes[c];
+      cc.sizes[c] = 0;
+    } else {
+      ++r.kept_components;
+    }
+  }
+  if (r.removed_components == 0) return r;
+  std::uint8_t* m = mask.data();
+  const std::int32_t* id = cc.ids.data();
+  for (std::size_t i = cc.begin_index(), end = cc.end_index(); i < end; ++i)
+    if (id[i] >= 0 && gone[static_cast<std::size_t>(id[i])]) m[i] = 0;
+  return r;
+}
+
+/// Clear the components of `mask` smaller than `min_size` pixels.
+ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, int connectivity);
+
+/// A set of pixels, as the review queue shows it (docs/review.md): where it is,
+/// how large and how far.
+struct PixelRegion {
+  int x = 0, y = 0, width = 0, height = 0;  ///< bounding box of its pixels [px]
+  std::int64_t pixels = 0;                  ///< its pixels
+  double area_m2 = 0.0;                     ///< its surface Σ z²/(fx·fy) over its pixels with depth [m²]
+  double depth_m = 0.0;                     ///< mean depth of its pixels with depth [m], 0 when none has one
+};
+
+/// Sums of the pixels of one region, added one by one in raster order.
+class RegionSums {
+ public:
+  /// Pixel (u, v), with depth z [m] (0: none).
+  void add(int u, int v, float z) {
+    if (pixels_++ == 0) x0_ = x1_ = u, y0_ = y1_ = v;
+    if (u < x0_) x0_ = u;
+    if (u > x1_) x1_ = u;
+    if (v < y0_) y0_ = v;
+    if (v > y1_) y1_ = v;
+    if (z > 0.0f) {
+      ++with_depth_;
+      depth_ += z;
+      z2_ += static_cast<double>(z) * z;
+    }
+  }
+  std::int64_t pixels() const { return pixels_; }
+  /// The region, its surface for focal lengths fx, fy [px].
+  PixelRegion region(double fx, double fy) const {
+    PixelRegion r;
+    if (pixels_ == 0) return r;
+    r.x = x0_, r.y = y0_, r.width = x1_ - x0_ + 1, r.height = y1_ - y0_ + 1;
+    r.pixels = pixels_;
+    r.area_m2 = fx > 0.0 && fy > 0.0 ? z2_ / (fx * fy) : 0.0;
+    r.depth_m = with_depth_ > 0 ? depth_ / static_cast<double>(with_depth_) : 0.0;
+    return r;
+  }
+
+ private:
+  int x0_ = 0, y0_ = 0, x1_ = -1, y1_ = -1;
+  std::int64_t pixels_ = 0, with_depth_ = 0;
+  double depth_ = 0.0, z2_ = 0.0;
+};
+
+/// How many regions a list of regions keeps (the largest).
+constexpr std::size_t kMaxRegions = 8;
+
+/// The regions of the components c of `ids` (ids 0..count-1, -1 outside)
+/// with `take[c]`, largest first (ties: the lower id first), at most `limit`.
+/// `depth` (may be empty: area and depth 0) gives their surface with focal
+/// lengths fx, fy [px].
+std::vector<PixelRegion> component_regions(const Image<std::int32_t>& ids, std::size_t count,
+                                           const std::vector<char>& take, const Image<float>& depth, double fx,
+                                           double fy, std::size_t limit = kMaxRegions);
+
+/// The surface a pixel at depth z [m] covers, seen by a camera of focal
+/// lengths fx, fy [px]: z²/(fx·fy) [m²] (fronto-parallel; slanted surfaces are larger).
+inline double pixel_area(double z, double fx, double fy) { return z * z / (fx * fy); }
+
+/// Clear the components of `mask` smaller than `min_size` pixels or whose
+/// surface Σ pixel_area(depth) is smaller than `min_area` [m²] (pixels without
+/// depth count nothing). `min_area` <= 0: pixels only.
+ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size, double min_area,
+                                              const Image<float>& depth, double fx, double fy, int connectivity);
+
+/// The same on `cc`, the components of `mask` (connected_components, perhaps
+/// already filtered): removed components get size 0 in `cc`.
+ComponentFilterResult remove_small_components(Mask& mask, Components& cc, std::int64_t min_size, double min_area,
+                                              const Image<float>& depth, double fx, double fy);
+
+}  // namespace gtbuild
