@@ -102,7 +102,7 @@ def report(outs):
 # The outline reasons of an object's own frame, carried into the later frames where it is visible
 # (earlier_doubtful, src/pipeline/review.cpp): its doubt is their weighted sum / DOUBT_SCALE, at most 1.
 OUTLINE = {"split", "border", "vote", "unassigned", "dropped_size", "dropped_significance", "lost_pixels",
-           "near_max_dist"}
+           "near_max_dist", "dropped_max_dist"}
 DOUBT_SCALE = 4.0
 MIN_SEVERITY = 0.1
 
@@ -148,18 +148,18 @@ def scores(seqs, weights):
 
 
 def search(data, w, codes, part=lambda q: True, say=print):
-    """The coordinate search over the weights (GRID per reason), by the bad frames among the first N of each
-    corpus's sequences that `part` takes (N = 10% of their frames), ties broken by the lowest mean IoU of
-    those frames. Two starts (`w`, and every weight 1); the better end."""
+    """The coordinate search over the weights (GRID per reason), by the bad frames among the first 5, 10, 15
+    and 20% of each corpus's sequences that `part` takes, summed (over_shares), ties broken by the lowest
+    mean IoU of their first 10%. Two starts (`w`, and every weight 1); the better end."""
     def score(weights):
-        got, _, worst = first_n(data, weights, part)
+        got, worst = over_shares(data, weights, part)
         return got, -worst
 
     chosen = None
     for start in (w, {c: 1.0 for c in codes}):
         t0 = dict(start)
         best = score(t0)
-        say(f"start {json.dumps(t0)}: {best[0]} bad frames in the first N")
+        say(f"start {json.dumps(t0)}: {best[0]} bad frames in the first 5+10+15+20%")
         for _ in range(4):
             moved = False
             for c in codes:
@@ -178,6 +178,30 @@ def search(data, w, codes, part=lambda q: True, say=print):
 
 
 GRID = [0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0]  # no reason the issue lists counts nothing
+
+# The search counts the bad frames among the first 5, 10, 15 and 20% of the queue, summed: a person reads the
+# queue from its top, not to an exact N, and a count at one cut-off alone rewards weights that move a few
+# frames across it (searched on half of seed 1's sequences, the other half's 10% figure: 42 of 61 with this
+# sum, 36 with the 10% count alone; 2026-12-24).
+SEARCH_SHARES = (0.05, 0.10, 0.15, 0.20)
+
+
+def over_shares(data, weights, part=lambda q: True):
+    """Ranked by `weights`: the bad frames among the first SEARCH_SHARES of the sequences that `part` takes,
+    summed over the shares, and the sum over the corpora of the mean IoU of their first 10%."""
+    got = 0
+    worst = 0.0
+    for seqs, iou, bad, _ in data:
+        sub = [rows for rows in seqs if rows and part(seq_number(rows[0][0][0]))]
+        frames = sum(len(rows) for rows in sub)
+        ranked = [k for k, _ in sorted(scores(sub, weights), key=lambda e: (-e[1], e[0]))]
+        b = [k for k in bad if part(seq_number(k[0]))]
+        for share in SEARCH_SHARES:
+            top = set(ranked[:max(1, round(share * frames))])
+            got += sum(1 for k in b if k in top)
+        top = ranked[:max(1, round(SHARE * frames))]
+        worst += sum(iou.get(k, 1.0) for k in top) / max(1, len(top))
+    return got, worst
 
 
 def first_n(data, weights, part=lambda q: True):
@@ -222,8 +246,8 @@ def choose(outs):
     got, bads = hits_of(data, wh, second)
     print(f"sequences >= {half}: weights searched on the sequences < {half} reach {got} of {bads} bad frames"
           f" in the first N; the program's weights {hits_of(data, w, second)[0]}")
-    chosen, got = search(data, w, codes)
-    print(f"chosen: {got} of {total} bad frames in the first N")
+    chosen, _ = search(data, w, codes)
+    print(f"chosen: {hits_of(data, chosen)[0]} of {total} bad frames in the first N")
     print("weights:", json.dumps(chosen))
     # The same weights on the first SPLIT sequences of each corpus (the table's seed-1 corpora, where the
     # weights were first fitted) and on the others, each with its own N (10% of its frames).

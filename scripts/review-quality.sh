@@ -4,11 +4,12 @@
 # the top of review.json? The score's weights are chosen on seed 1 only (CHOOSE=1
 # prints the weights a coordinate search finds on 1200 kinect-noise and 360
 # gaussian-noise sequences of seed 1, which are then written into
-# src/pipeline/review.cpp by hand) and reported on seeds 2 to 11, which they were
+# src/pipeline/review.cpp by hand) and reported on seeds 2 to 13, which they were
 # not chosen on: seeds 2, 4, 6 (kinect) and 3, 5, 7 (gaussian), looked at while
 # the rules were made; seeds 8, 9 (SEQUENCES each) and 10, 11 (FRESH_SEQUENCES
-# each), fresh corpora looked at once with the rules fixed (docs/quality.md says
-# which corpus was seen how often).
+# each), looked at once with the rules fixed and then while the straddle rule was made; seeds 12 and 13
+# (FRESH_SEQUENCES each), fresh, looked at once with the rules fixed (docs/quality.md says which corpus was
+# seen how often).
 #   bash scripts/review-quality.sh [WORK_DIR]   (default /tmp/gtbuild-review; GTBUILD=, THREADS=, SEQUENCES=,
 #                                                FRESH_SEQUENCES=, CHOOSE=1, CHOOSE_SEQUENCES=,
 #                                                CHOOSE_SEQUENCES_GAUSSIAN=)
@@ -51,7 +52,10 @@ synth report8 --seed 8 --sequences "$S" --noise kinect
 synth report9 --seed 9 --sequences "$S" --noise gaussian
 synth report10 --seed 10 --sequences "$F" --noise kinect
 synth report11 --seed 11 --sequences "$F" --noise gaussian
-REPORTS="report2 report3 report4 report5 report6 report7 report8 report9 report10 report11"
+# Fresh report corpora again (seeds 2 to 11 had been looked at while the straddle rule was made, 2026-12-24).
+synth report12 --seed 12 --sequences "$F" --noise kinect
+synth report13 --seed 13 --sequences "$F" --noise gaussian
+REPORTS="report2 report3 report4 report5 report6 report7 report8 report9 report10 report11 report12 report13"
 for c in choose1 choose1g $REPORTS; do build_eval "$c"; done
 if [ "${CHOOSE:-0}" = 1 ]; then
   # The choice reads seed 1 only, with more of its sequences than the table's corpora (CHOOSE_SEQUENCES,
@@ -68,12 +72,12 @@ fi
 outs=()
 for c in choose1 choose1g $REPORTS; do outs+=("$W/$c/out"); done
 python3 scripts/review-quality.py report "${outs[@]}"
-# The same corpora had the program the weights before the choice of 2026-12-24 on 1200 + 360 seed-1
-# sequences (commit 04529f8; earlier_shrunk did not exist: weight 0): the before/after of docs/quality.md.
-BEFORE='{"no_object": 0.25, "missing_earlier": 2.0, "earlier_doubtful": 8.0, "split": 8.0, "border": 1.0,
-  "disturbance": 0.5, "bump": 0.1, "camera_motion": 1.0, "dropped_max_dist": 0.25, "dropped_size": 0.1,
-  "dropped_significance": 0.1, "vote": 0.25, "lost_pixels": 0.1, "stale_edit": 1.0, "unassigned": 2.0,
-  "near_max_dist": 2.0}'
+# The same corpora had the program this round's rules with the weights before it (commit c3d3719, chosen
+# for the rules before the straddle): how much of the change is the rules, how much the weights.
+BEFORE='{"no_object": 0.25, "missing_earlier": 4.0, "earlier_doubtful": 8.0, "split": 8.0, "border": 0.1,
+  "disturbance": 4.0, "bump": 0.25, "camera_motion": 1.0, "dropped_max_dist": 0.25, "dropped_size": 0.25,
+  "dropped_significance": 0.1, "vote": 0.25, "lost_pixels": 1.0, "stale_edit": 1.0, "unassigned": 2.0,
+  "near_max_dist": 2.0, "earlier_shrunk": 2.0}'
 python3 scripts/review-quality.py rescore "$BEFORE" "${outs[@]}"
 # And both without the reference objects under n_cc = 30 px (a fragment the size filter must drop):
 python3 scripts/review-quality.py report --min-ref-px 30 "${outs[@]}" | sed -n '1,/^$/p'

@@ -12,6 +12,7 @@
 
 #include "gtbuild/core/changes.hpp"
 #include "review.hpp"
+#include "stats_json.hpp"
 
 namespace gtbuild {
 namespace {
@@ -20,30 +21,38 @@ using json = nlohmann::ordered_json;
 
 // The score's weights, chosen on seed 1 of gtbuild synth only (1200 sequences
 // with kinect noise, 360 with gaussian noise: CHOOSE=1 bash
-// scripts/review-quality.sh) and reported on seeds 2 to 9 (docs/quality.md,
-// docs/review.md).
+// scripts/review-quality.sh, a coordinate search by the bad frames among the
+// first 5, 10, 15 and 20% of the queue) and reported on seeds 2 to 13
+// (docs/quality.md, docs/review.md).
 const std::vector<std::pair<std::string, double>> kWeights = {
-    {"no_object", 0.25},
+    {"no_object", 1.0},
     {"missing_earlier", 4.0},
     {"earlier_doubtful", 8.0},
     {"split", 8.0},
     {"border", 0.1},
-    {"disturbance", 4.0},
-    {"bump", 0.25},
+    {"disturbance", 2.0},
+    {"bump", 0.1},
     {"camera_motion", 1.0},
-    {"dropped_max_dist", 0.25},
+    {"dropped_max_dist", 0.5},
     {"dropped_size", 0.25},
     {"dropped_significance", 0.1},
-    {"vote", 0.25},
-    {"lost_pixels", 1.0},
+    {"vote", 0.1},
+    {"lost_pixels", 0.25},
     {"stale_edit", 1.0},
-    {"unassigned", 2.0},
+    {"unassigned", 4.0},
     {"near_max_dist", 2.0},
     {"earlier_shrunk", 2.0},
 };
 
 /// A reason of lower severity is not listed (a few noisy pixels dropped, a split off speck).
 constexpr double kMinSeverity = 0.1;
+
+/// How much an object that nothing was found for, or that the size filter
+/// dropped, counts as missing in the later frames (missing_earlier): what
+/// changed was a few pixels at most, and the reference shows such an object in
+/// few frames (on seed 1's 1,560 sequences: 8 of 174 such objects); chosen on
+/// seed 1 with the weights (docs/review.md).
+constexpr double kSmallMissingShare = 0.25;
 
 /// An earlier object counts as shrunk in frame k when its labelled pixels are
 /// fewer than this share of the most it had in a frame before k.
@@ -86,21 +95,13 @@ PixelRegion union_of(const std::vector<PixelRegion>& regions, std::int64_t total
     x1 = std::max(x1, r.x + r.width - 1), y1 = std::max(y1, r.y + r.height - 1);
     u.area_m2 += r.area_m2;
     depth += r.depth_m * static_cast<double>(r.pixels);
+    if (r.nearest_m > 0.0 && (u.nearest_m == 0.0 || r.nearest_m < u.nearest_m)) u.nearest_m = r.nearest_m;
     n += r.pixels;
   }
   u.width = x1 - u.x + 1, u.height = y1 - u.y + 1;
   u.pixels = std::max(total_pixels, n);
   u.depth_m = n > 0 ? depth / static_cast<double>(n) : 0.0;
   return u;
-}
-
-/// How near d_max what got nearer beyond it lies: 1 at d_max, 0 from 10% of d_max
-/// beyond it on. An object well beyond d_max is what the configuration leaves
-/// out; one just beyond may be within d_max in truth (the noise put it beyond).
-double closeness_to_max_dist(const FrameCounters& c, double max_dist) {
-  if (c.beyond_max_dist.empty() || !(max_dist > 0.0)) return 0.0;
-  const double depth = union_of(c.beyond_max_dist, c.beyond_max_dist_pixels).depth_m;
-  return std::clamp(1.0 - (depth - max_dist) / (0.1 * max_dist), 0.0, 1.0);
 }
 
 std::string where(const PixelRegion& r) {
@@ -211,19 +212,12 @@ void count(ReviewReason& r, const std::string& name, std::int64_t v) {
   r.figures.push_back({name, static_cast<double>(v), true});
 }
 
-/// Whether an object that was not found counts as missing: anything but an
-/// object dropped well beyond d_max (closeness < 0.5).
-bool missing(const ObjectAccount& a, const FrameRecord& f, const Config& config) {
-  if (a.status == "not_found") return true;
-  if (a.status != "dropped") return false;
-  return a.cause != "max_dist" || closeness_to_max_dist(f.counters, config.label.max_dist) >= 0.5;
-}
-
 /// The reasons that are doubts about the outline of the object placed in the
 /// frame (which later frames keep).
 bool object_doubt(const std::string& code) {
   return code == "split" || code == "border" || code == "vote" || code == "unassigned" || code == "dropped_size" ||
-         code == "dropped_significance" || code == "lost_pixels" || code == "near_max_dist";
+         code == "dropped_significance" || code == "lost_pixels" || code == "near_max_dist" ||
+         code == "dropped_max_dist";
 }
 
 /// The objects (labels >= 2) with pixels in the frame's labels.
@@ -246,6 +240,35 @@ double max_dist_band(const FrameRecord& f, const Config& config) {
   return noise.step(d) + noise.significant(d);
 }
 
+/// How likely what got nearer just beyond d_max lies within d_max in truth
+/// (the noise put it beyond): 1 when its nearest pixel is at d_max, 0 from two
+/// noise sigmas σ(d_max) beyond it on (σ of a burst mean when the frame's depth
+/// is one). A surface that crosses d_max leaves pixels just beyond it; one that
+/// lies wholly beyond d_max (its nearest pixel farther than the noise reaches)
+/// is what the configuration leaves out, in the reference too.
+double straddle_of(const FrameRecord& f, const Config& config) {
+  const FrameCounters& c = f.counters;
+  const double dmax = config.label.max_dist;
+  if (c.beyond_max_dist.empty() || !(dmax > 0.0)) return 0.0;
+  const double nearest = union_of(c.beyond_max_dist, c.beyond_max_dist_pixels).nearest_m;
+  if (!(nearest > 0.0)) return 0.0;
+  LabelConfig label = config.label;
+  if (f.depth_source == "filtered" || f.depth_source == "raw") label.noise = burst_noise(label.noise);
+  const double sigma = noise_model(label).sigma(dmax);
+  return std::clamp(1.0 - (nearest - dmax) / (2.0 * sigma), 0.0, 1.0);
+}
+
+/// How much an object that was not found counts as missing in the frames after
+/// its own, 0..1: its straddle when it was dropped by d_max (one wholly beyond
+/// d_max is not in the reference either), kSmallMissingShare when nothing was
+/// found or the size filter dropped it, 0 when found.
+double missing_share(const ObjectAccount& a, const FrameRecord& f, const Config& config) {
+  if (a.status == "not_found") return kSmallMissingShare;
+  if (a.status != "dropped") return 0.0;
+  return a.cause == "max_dist" ? straddle_of(f, config) : kSmallMissingShare;
+}
+
+
 /// The reasons of one frame, each from its figures; the members are what
 /// every reason reads.
 struct FrameReasons {
@@ -260,15 +283,21 @@ struct FrameReasons {
   const FrameReview& v = f.review;
   const std::int64_t object = v.object.pixels;
   const std::int64_t min_size = config.label.min_component_size;
-  const double near_dmax = closeness_to_max_dist(c, config.label.max_dist);
+  const double straddle = straddle_of(f, config);
 
   void no_object() {
     if (account.status == "dropped" || account.status == "not_found") {
-      const double sev = account.cause == "max_dist" ? 0.1 + 0.9 * near_dmax : 1.0;
-      auto& r = b.add("no_object", sev, "no new object found: " + account.reason, "the dropped or left-out pixels",
+      // The frame's mean object IoU counts the missing object beside the earlier
+      // objects visible: 1 / (1 + visible) of it is lost when the reference has it.
+      const std::int64_t visible = visible_objects(f) - (object > 0 ? 1 : 0);
+      const double missing = account.cause == "max_dist" ? 0.1 + 0.9 * straddle : 1.0;
+      // Always listed (at least kMinSeverity): "no new object" is what a person checks first.
+      auto& r = b.add("no_object", std::max(kMinSeverity, missing / static_cast<double>(1 + visible)),
+                      "no new object found: " + account.reason, "the dropped or left-out pixels",
                       account.status == "dropped" ? std::vector<PixelRegion>{account.region}
                       : !c.unassigned.empty()     ? c.unassigned
                                                   : std::vector<PixelRegion>{});
+      count(r, "visible_objects", visible);
       count(r, "changed_pixels", c.changes.changed);
       count(r, "candidate_clusters", c.candidate_clusters);
       count(r, "voting_clusters", c.voting_clusters);
@@ -277,29 +306,35 @@ struct FrameReasons {
 
   void missing_earlier() {
     if (f.index >= 3) {
-      // The objects placed before frame k that were not found: their pixels are unlabelled here too.
-      std::int64_t missed = 0;
+      // The objects placed before frame k that were not found, each by how much
+      // it counts as missing (missing_share): their pixels are unlabelled here too.
+      double missed = 0.0;
+      std::int64_t objects = 0;
       std::string labels;
       std::vector<PixelRegion> where;
       for (std::size_t i = 0; i < at; ++i) {
         const FrameRecord& g = s.frames[i + 1];  // accounts[i] is of frames[i + 1] (frames[0] is k = 1)
-        if (!missing(accounts[i], g, config)) continue;
-        ++missed;
-        labels += (labels.empty() ? "" : ", ") + std::to_string(accounts[i].label);
+        const double share = missing_share(accounts[i], g, config);
+        if (share < kMinSeverity) continue;
+        missed += share;
+        ++objects;
+        labels += (labels.empty() ? "" : ", ") + std::to_string(accounts[i].label) +
+                  (share < 1.0 ? " (" + num(share, 2) + ")" : "");
         if (accounts[i].region.pixels > 0) where.push_back(accounts[i].region);
       }
-      if (missed > 0) {
+      if (objects > 0) {
         // The frame's mean object IoU is over the objects in it: a missing object
         // weighs 1 / (objects visible + missing), not 1 / (objects placed so far).
         const std::int64_t earlier = f.index - 2;
         const std::int64_t visible = visible_objects(f);
-        auto& r =
-            b.add("missing_earlier", static_cast<double>(missed) / static_cast<double>(missed + visible),
-                  std::to_string(missed) + " of the " + std::to_string(earlier) +
-                      " objects placed before this frame were not found (" + labels +
-                      "): they are unlabelled here too, beside the " + std::to_string(visible) + " objects visible",
-                  "where they were dropped", where);
-        count(r, "missing", missed);
+        auto& r = b.add("missing_earlier", missed / (missed + static_cast<double>(visible)),
+                        std::to_string(objects) + " of the " + std::to_string(earlier) +
+                            " objects placed before this frame were not found (" + labels +
+                            "): they are unlabelled here too, beside the " + std::to_string(visible) +
+                            " objects visible",
+                        "where they were dropped", where);
+        count(r, "missing", objects);
+        figure(r, "missing_share_sum", missed);
         count(r, "placed_before", earlier);
         count(r, "visible_objects", visible);
       }
@@ -385,14 +420,15 @@ struct FrameReasons {
   void dropped_max_dist() {
     if (c.beyond_max_dist_pixels > 0) {
       const double sev = static_cast<double>(c.beyond_max_dist_pixels) /
-                         static_cast<double>(c.beyond_max_dist_pixels + object) * (0.1 + 0.9 * near_dmax);
+                         static_cast<double>(c.beyond_max_dist_pixels + object) * (0.1 + 0.9 * straddle);
       auto& r = b.add("dropped_max_dist", sev,
                       px(c.beyond_max_dist_pixels) + " got nearer beyond d_max (GT.MaxDist " +
                           num(config.label.max_dist, 2) + " m): an object or a part of one there is not labelled",
                       "the pixels beyond d_max", c.beyond_max_dist);
       count(r, "pixels", c.beyond_max_dist_pixels);
       figure(r, "max_dist_m", config.label.max_dist);
-      figure(r, "closeness_to_max_dist", near_dmax);
+      figure(r, "nearest_m", union_of(c.beyond_max_dist, c.beyond_max_dist_pixels).nearest_m);
+      figure(r, "straddle", straddle);
     }
   }
 
@@ -578,11 +614,6 @@ void shrunk_reason(const FrameRecord& f, std::vector<std::int64_t>& most, std::i
   if (most.size() < f.label_pixels.size()) most.resize(f.label_pixels.size(), 0);
   for (std::size_t l = 2; l < f.label_pixels.size(); ++l)
     if (f.label_pixels[l] >= min_size) most[l] = std::max(most[l], f.label_pixels[l]);
-}
-
-json region_json(const PixelRegion& r) {
-  return json{
-      {"bbox", {r.x, r.y, r.width, r.height}}, {"pixels", r.pixels}, {"area_m2", r.area_m2}, {"depth_m", r.depth_m}};
 }
 
 /// Each frame's reasons of its own (frame_reasons), the sequence's row of

@@ -11,6 +11,15 @@
 #include "stats_json.hpp"
 
 namespace gtbuild {
+
+nlohmann::ordered_json region_json(const PixelRegion& r) {
+  return nlohmann::ordered_json{{"bbox", {r.x, r.y, r.width, r.height}},
+                                {"pixels", r.pixels},
+                                {"area_m2", r.area_m2},
+                                {"depth_m", r.depth_m},
+                                {"nearest_m", r.nearest_m}};
+}
+
 namespace {
 
 using json = nlohmann::ordered_json;
@@ -32,11 +41,6 @@ std::int64_t placed_pixels(const FrameRecord& f) {
   return f.index < f.label_pixels.size() && f.index >= 2 ? f.label_pixels[f.index] : 0;
 }
 
-json region_json(const PixelRegion& r) {
-  return json{
-      {"bbox", {r.x, r.y, r.width, r.height}}, {"pixels", r.pixels}, {"area_m2", r.area_m2}, {"depth_m", r.depth_m}};
-}
-
 PixelRegion parse_region(const json& j) {
   PixelRegion r;
   const json& b = j.at("bbox");
@@ -45,6 +49,7 @@ PixelRegion parse_region(const json& j) {
   r.pixels = j.at("pixels").get<std::int64_t>();
   r.area_m2 = j.at("area_m2").get<double>();
   r.depth_m = j.at("depth_m").get<double>();
+  r.nearest_m = j.at("nearest_m").get<double>();
   return r;
 }
 

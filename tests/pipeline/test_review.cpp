@@ -108,9 +108,13 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   const json* dmax = reason(*far, "dropped_max_dist");
   ASSERT_NE(dmax, nullptr);
   EXPECT_EQ(dmax->at("figures").at("pixels"), 100);
-  // All of what changed, but 0.6 m beyond d_max (more than 10% of it): what d_max is for, the lowest severity.
-  EXPECT_DOUBLE_EQ(dmax->at("figures").at("closeness_to_max_dist").get<double>(), 0.0);
+  // All of what changed, but its nearest pixel 0.6 m beyond d_max (far more than the noise reaches): what
+  // d_max is for, the lowest severity.
+  EXPECT_NEAR(dmax->at("figures").at("nearest_m").get<double>(), 2.6, 1e-6);
+  EXPECT_DOUBLE_EQ(dmax->at("figures").at("straddle").get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(dmax->at("severity").get<double>(), 0.1);
+  // No object beside A: 0.1 / (1 + 1 visible), listed at the least severity.
+  EXPECT_EQ(reason(*far, "no_object")->at("figures").at("visible_objects"), 1);
   EXPECT_DOUBLE_EQ(reason(*far, "no_object")->at("severity").get<double>(), 0.1);
   ASSERT_EQ(dmax->at("regions").size(), 1u);
   EXPECT_EQ(bbox(dmax->at("regions")[0]), (std::vector<int>{48, 4, 10, 10}));
@@ -123,7 +127,8 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   EXPECT_EQ(size->at("figures").at("pixels"), 9);
   EXPECT_EQ(size->at("figures").at("components"), 1);
   EXPECT_EQ(bbox(size->at("regions")[0]), (std::vector<int>{20, 30, 3, 3}));
-  EXPECT_DOUBLE_EQ(reason(*tiny, "no_object")->at("severity").get<double>(), 1.0);
+  // Dropped by the size filter, beside A (B lies beyond d_max): half of the frame's mean object IoU.
+  EXPECT_DOUBLE_EQ(reason(*tiny, "no_object")->at("severity").get<double>(), 0.5);
   EXPECT_EQ(reason(*tiny, "missing_earlier"), nullptr);  // object 3 lies well beyond d_max: not missing
 
   const json* split = entry(review, "mixed", "0004");
@@ -142,9 +147,11 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   ASSERT_NE(missing, nullptr);
   EXPECT_EQ(missing->at("figures").at("missing"), 1);
   EXPECT_EQ(missing->at("figures").at("placed_before"), 3);
-  // Its share of the frame's objects: 1 missing beside the 2 visible (A and the split object).
+  // Its share of the frame's objects: 1 missing beside the 2 visible (A and the split object), the size
+  // filter's object counting 0.25 (its missing share).
   EXPECT_EQ(missing->at("figures").at("visible_objects"), 2);
-  EXPECT_DOUBLE_EQ(missing->at("severity").get<double>(), 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(missing->at("figures").at("missing_share_sum").get<double>(), 0.25);
+  EXPECT_DOUBLE_EQ(missing->at("severity").get<double>(), 0.25 / 2.25);
   EXPECT_EQ(bbox(missing->at("regions")[0]), (std::vector<int>{20, 30, 3, 3}));
 
   const json* border = entry(review, "mixed", "0005");
@@ -154,9 +161,10 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   EXPECT_EQ(edge->at("figures").at("border_pixels"), 8);
   EXPECT_DOUBLE_EQ(edge->at("severity").get<double>(), 1.0);  // 8 / sqrt(64)
   EXPECT_EQ(bbox(edge->at("regions")[0]), (std::vector<int>{0, 36, 8, 8}));
-  // And object 4 missing, and the split object 5 visible: of the 3 objects visible, one with a doubt of 1.
-  EXPECT_EQ(border->at("reasons").size(), 3u) << border->dump(1);
-  ASSERT_NE(reason(*border, "missing_earlier"), nullptr);
+  // Object 4 missing beside the 3 visible: 0.25 / 3.25, below the least severity listed. And the split
+  // object 5 visible: of the 3 objects visible, one with a doubt of 1.
+  EXPECT_EQ(border->at("reasons").size(), 2u) << border->dump(1);
+  EXPECT_EQ(reason(*border, "missing_earlier"), nullptr);
   const json* inherited = reason(*border, "earlier_doubtful");
   ASSERT_NE(inherited, nullptr);
   EXPECT_EQ(inherited->at("figures").at("visible_objects"), 3);
@@ -198,7 +206,7 @@ TEST_F(ReviewQueue, EachFrameHasItsReasonsWithTheFiguresAndPixels) {
   // Object 4 (size) is missing here, beside the 2 objects visible.
   ASSERT_NE(reason(*gone, "missing_earlier"), nullptr);
   EXPECT_EQ(reason(*gone, "missing_earlier")->at("figures").at("visible_objects"), 2);
-  EXPECT_DOUBLE_EQ(reason(*gone, "missing_earlier")->at("severity").get<double>(), 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(reason(*gone, "missing_earlier")->at("severity").get<double>(), 0.25 / 2.25);
 
   // Every entry: score = sum of weight x severity; ranked by score, then sequence and frame.
   double previous = 1e9;
@@ -347,6 +355,49 @@ TEST(ReviewQueueMaxDist, AnObjectAtMaxDistRanksFirstAndItsLaterFramesCarryIt) {
   EXPECT_EQ(carried->at("figures").at("visible_objects"), 3);
   EXPECT_NEAR(carried->at("severity").get<double>(), near->at("weight").get<double>() * sev / 4.0 / 3.0, 1e-3);
   EXPECT_EQ(entry(review, "far", "0001"), nullptr);  // A: nothing to check
+}
+
+/// Frames 0000..0003: k = 2 box A; k = 3 box D on the far wall, its nearest
+/// pixels 1 mm beyond d_max = 2 m and the others 5 cm beyond (a surface that
+/// crosses d_max, which the noise put just beyond it); k = 4 box F, found.
+void write_straddling(const fs::path& seq) {
+  std::vector<DepthImage> f(4, room());
+  paint(f[1], 4, 4, 14, 14, 1.2f);  // A
+  f[2] = f[1];
+  paint(f[2], 48, 4, 58, 14, 2.05f);  // D: 100 px beyond d_max...
+  paint(f[2], 48, 4, 58, 5, 2.001f);  // ...its top row 1 mm beyond
+  f[3] = f[2];
+  paint(f[3], 20, 30, 30, 40, 1.2f);  // F
+  test::write_sequence(seq, f);
+}
+
+TEST(ReviewQueueMaxDist, AnObjectJustBeyondMaxDistIsMissingByItsNearestPixel) {
+  TempDir t;
+  write_straddling(t / "data/edge");
+  ASSERT_EQ(run_build(options(t / "data", t / "out")).exit_code(), 0);
+  const json review = json::parse(test::slurp(t / "out/review.json"));
+  // The straddle: 1 at d_max, 0 from two noise sigmas at d_max beyond it (single frames: depth/ only).
+  const NoiseModel noise = noise_model(test::handmade_config().label);
+  const double straddle = 1.0 - 0.001 / (2.0 * noise.sigma(2.0));
+  ASSERT_GT(straddle, 0.5);  // the test's geometry: 1 mm is well within the noise at 2 m
+  const json* dropped = entry(review, "edge", "0002");
+  ASSERT_NE(dropped, nullptr) << review.dump(1);
+  const json* dmax = reason(*dropped, "dropped_max_dist");
+  ASSERT_NE(dmax, nullptr) << dropped->dump(1);
+  EXPECT_NEAR(dmax->at("figures").at("nearest_m").get<double>(), 2.001, 1e-6);
+  EXPECT_NEAR(dmax->at("figures").at("straddle").get<double>(), straddle, 1e-4);
+  EXPECT_NEAR(dmax->at("severity").get<double>(), 0.1 + 0.9 * straddle, 1e-4);  // all of what changed
+  // No object beside A: (0.1 + 0.9 straddle) / (1 + 1 visible).
+  EXPECT_NEAR(reason(*dropped, "no_object")->at("severity").get<double>(), (0.1 + 0.9 * straddle) / 2.0, 1e-4);
+  // In frame 0003, D counts as missing by its straddle, beside A and F visible.
+  const json* later = entry(review, "edge", "0003");
+  ASSERT_NE(later, nullptr) << review.dump(1);
+  const json* missing = reason(*later, "missing_earlier");
+  ASSERT_NE(missing, nullptr) << later->dump(1);
+  EXPECT_EQ(missing->at("figures").at("missing"), 1);
+  EXPECT_NEAR(missing->at("figures").at("missing_share_sum").get<double>(), straddle, 1e-4);
+  EXPECT_EQ(missing->at("figures").at("visible_objects"), 2);
+  EXPECT_NEAR(missing->at("severity").get<double>(), straddle / (straddle + 2.0), 1e-4);
 }
 
 TEST(ReviewQueueEmpty, ABuildWithNothingToCheckSaysSo) {

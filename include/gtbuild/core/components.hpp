@@ -73,6 +73,7 @@ struct PixelRegion {
   std::int64_t pixels = 0;                  ///< its pixels
   double area_m2 = 0.0;                     ///< its surface Σ z²/(fx·fy) over its pixels with depth [m²]
   double depth_m = 0.0;                     ///< mean depth of its pixels with depth [m], 0 when none has one
+  double nearest_m = 0.0;                   ///< least depth of its pixels with depth [m], 0 when none has one
 };
 
 /// Sums of the pixels of one region, added one by one in raster order.
@@ -86,6 +87,7 @@ class RegionSums {
     if (v < y0_) y0_ = v;
     if (v > y1_) y1_ = v;
     if (z > 0.0f) {
+      if (with_depth_ == 0 || z < nearest_) nearest_ = z;
       ++with_depth_;
       depth_ += z;
       z2_ += static_cast<double>(z) * z;
@@ -100,6 +102,7 @@ class RegionSums {
     r.pixels = pixels_;
     r.area_m2 = fx > 0.0 && fy > 0.0 ? z2_ / (fx * fy) : 0.0;
     r.depth_m = with_depth_ > 0 ? depth_ / static_cast<double>(with_depth_) : 0.0;
+    r.nearest_m = with_depth_ > 0 ? static_cast<double>(nearest_) : 0.0;
     return r;
   }
 
@@ -107,6 +110,7 @@ class RegionSums {
   int x0_ = 0, y0_ = 0, x1_ = -1, y1_ = -1;
   std::int64_t pixels_ = 0, with_depth_ = 0;
   double depth_ = 0.0, z2_ = 0.0;
+  float nearest_ = 0.0f;
 };
 
 /// How many regions a list of regions keeps (the largest).
