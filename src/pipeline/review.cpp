@@ -268,7 +268,6 @@ double missing_share(const ObjectAccount& a, const FrameRecord& f, const Config&
   return a.cause == "max_dist" ? straddle_of(f, config) : kSmallMissingShare;
 }
 
-
 /// The reasons of one frame, each from its figures; the members are what
 /// every reason reads.
 struct FrameReasons {
@@ -327,12 +326,12 @@ struct FrameReasons {
         // weighs 1 / (objects visible + missing), not 1 / (objects placed so far).
         const std::int64_t earlier = f.index - 2;
         const std::int64_t visible = visible_objects(f);
-        auto& r = b.add("missing_earlier", missed / (missed + static_cast<double>(visible)),
-                        std::to_string(objects) + " of the " + std::to_string(earlier) +
-                            " objects placed before this frame were not found (" + labels +
-                            "): they are unlabelled here too, beside the " + std::to_string(visible) +
-                            " objects visible",
-                        "where they were dropped", where);
+        auto& r =
+            b.add("missing_earlier", missed / (missed + static_cast<double>(visible)),
+                  std::to_string(objects) + " of the " + std::to_string(earlier) +
+                      " objects placed before this frame were not found (" + labels +
+                      "): they are unlabelled here too, beside the " + std::to_string(visible) + " objects visible",
+                  "where they were dropped", where);
         count(r, "missing", objects);
         figure(r, "missing_share_sum", missed);
         count(r, "placed_before", earlier);

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "gtbuild/core/changes.hpp"
 #include "gtbuild/pipeline/build.hpp"
@@ -80,6 +81,14 @@ const json* reason(const json& e, const std::string& code) {
 }
 
 std::vector<int> bbox(const json& region) { return region.at("bbox").get<std::vector<int>>(); }
+
+/// Builds t/data into t/out and reads its review.json; a failed build throws (the test fails).
+json review_of_build(TempDir& t) {
+  const BuildResult r = run_build(options(t / "data", t / "out"));
+  if (r.exit_code() != 0)
+    throw std::runtime_error("the build failed with exit status " + std::to_string(r.exit_code()));
+  return json::parse(test::slurp(t / "out/review.json"));
+}
 
 class ReviewQueue : public ::testing::Test {
  protected:
@@ -322,8 +331,7 @@ void write_at_max_dist(const fs::path& seq) {
 TEST(ReviewQueueMaxDist, AnObjectAtMaxDistRanksFirstAndItsLaterFramesCarryIt) {
   TempDir t;
   write_at_max_dist(t / "data/far");
-  ASSERT_EQ(run_build(options(t / "data", t / "out")).exit_code(), 0);
-  const json review = json::parse(test::slurp(t / "out/review.json"));
+  const json review = review_of_build(t);
   ASSERT_GE(review.at("queue").size(), 3u) << review.dump(1);
   // The band below d_max where the sensor cannot tell: one disparity step + max(tau, k sigma), at d_max
   // (the default noise model, single frames: depth/ only).
@@ -374,8 +382,7 @@ void write_straddling(const fs::path& seq) {
 TEST(ReviewQueueMaxDist, AnObjectJustBeyondMaxDistIsMissingByItsNearestPixel) {
   TempDir t;
   write_straddling(t / "data/edge");
-  ASSERT_EQ(run_build(options(t / "data", t / "out")).exit_code(), 0);
-  const json review = json::parse(test::slurp(t / "out/review.json"));
+  const json review = review_of_build(t);
   // The straddle: 1 at d_max, 0 from two noise sigmas at d_max beyond it (single frames: depth/ only).
   const NoiseModel noise = noise_model(test::handmade_config().label);
   const double straddle = 1.0 - 0.001 / (2.0 * noise.sigma(2.0));
@@ -403,8 +410,7 @@ TEST(ReviewQueueMaxDist, AnObjectJustBeyondMaxDistIsMissingByItsNearestPixel) {
 TEST(ReviewQueueEmpty, ABuildWithNothingToCheckSaysSo) {
   TempDir t;
   write_clean(t / "data/clean");
-  ASSERT_EQ(run_build(options(t / "data", t / "out")).exit_code(), 0);
-  const json review = json::parse(test::slurp(t / "out/review.json"));
+  const json review = review_of_build(t);
   EXPECT_EQ(review.at("frames_to_check"), 0);
   EXPECT_TRUE(review.at("queue").empty());
   const std::string page = test::slurp(t / "out/report/index.html");
