@@ -85,7 +85,7 @@ gtbuild_set_warnings(gtbuild_test_pch)
 add_test(NAME layers.includes COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layers.cmake)
 set_tests_properties(layers.includes PROPERTIES LABELS unit TIMEOUT 60)
 
-gtbuild_add_test_program(core LABEL unit LIBS gtbuild_core gtbuild_config gtbuild_io)
+gtbuild_add_test_program(core LABEL unit LIBS gtbuild_core gtbuild_config gtbuild_io opencv_core opencv_imgproc)  # OpenCV: the components' reference
 gtbuild_add_test_program(config LABEL unit LIBS gtbuild_config gtbuild_io)
 # The references of gtbuild's codecs: PCL's PCD reader and writer, OpenCV's
 # imgcodecs; libpng, libjpeg, libtiff and liblzf make test files of every layout.

@@ -77,11 +77,16 @@ ComponentFilterResult remove_insignificant_components(Mask& object, Components& 
   require_same_size(cc.ids, depth, "remove_insignificant_components");
   const std::size_t n = cc.sizes.size();
   std::vector<std::vector<float>> decrease(n), z(n);
-  for (std::size_t i = cc.begin_index(), end = cc.end_index(); i < end; ++i) {
-    const std::int32_t c = cc.ids[i];
-    if (c < 0 || !object[i] || !(previous_depth[i] > 0.0f && depth[i] > 0.0f)) continue;
-    decrease[static_cast<std::size_t>(c)].push_back(previous_depth[i] - depth[i]);
-    z[static_cast<std::size_t>(c)].push_back(depth[i]);
+  for (const ComponentRun& run : cc.runs) {
+    const auto c = static_cast<std::size_t>(run.id);
+    const std::uint8_t* in = object.row(run.row);
+    const float* zp = previous_depth.row(run.row);
+    const float* zk = depth.row(run.row);
+    for (int u = run.begin; u < run.end; ++u) {
+      if (!in[u] || !(zp[u] > 0.0f && zk[u] > 0.0f)) continue;
+      decrease[c].push_back(zp[u] - zk[u]);
+      z[c].push_back(zk[u]);
+    }
   }
   auto median = [](std::vector<float>& v) {
     const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
@@ -313,8 +318,8 @@ std::vector<PixelRegion> object_size_regions(const Mask& mask, const DepthImage&
   // GT.MinComponentArea of surface, pixels without depth counting nothing) on
   // the components' own sums.
   const Components cc = connected_components(mask, config.connectivity);
-  std::vector<PixelRegion> all = component_regions(cc.ids, cc.sizes.size(), std::vector<char>(cc.sizes.size(), 1),
-                                                   depth, camera.fx, camera.fy, cc.sizes.size());
+  std::vector<PixelRegion> all =
+      component_regions(cc, std::vector<char>(cc.sizes.size(), 1), depth, camera.fx, camera.fy, cc.sizes.size());
   const double min_area = config.min_component_area * 1e-4;
   total = 0;
   std::vector<PixelRegion> kept;
@@ -405,10 +410,9 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
       by_significance[c] = sized[c] > 0 && cc.sizes[c] == 0;
     }
     if (step.counters.cc.removed_components > 0)
-      step.counters.size_dropped = component_regions(cc.ids, cc.sizes.size(), by_size, depth, camera.fx, camera.fy);
+      step.counters.size_dropped = component_regions(cc, by_size, depth, camera.fx, camera.fy);
     if (step.counters.insignificant.removed_components > 0)
-      step.counters.insignificant_dropped =
-          component_regions(cc.ids, cc.sizes.size(), by_significance, depth, camera.fx, camera.fy);
+      step.counters.insignificant_dropped = component_regions(cc, by_significance, depth, camera.fx, camera.fy);
   }
   step.counters.grown_pixels = grow_object(votes.object, step.changes, previous_depth, depth, label_config);
   std::vector<std::size_t> trimmed;  // the object's edge in depth, not its outline in colour

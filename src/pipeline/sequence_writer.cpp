@@ -173,8 +173,7 @@ FrameReview review_figures(const LabelImage& labels, const LabelImage* previous,
       }
     const Components cc = connected_components(object, connectivity);
     r.object_components = static_cast<std::int32_t>(cc.sizes.size());
-    r.object_parts =
-        component_regions(cc.ids, cc.sizes.size(), std::vector<char>(cc.sizes.size(), 1), box, camera.fx, camera.fy);
+    r.object_parts = component_regions(cc, std::vector<char>(cc.sizes.size(), 1), box, camera.fx, camera.fy);
     for (PixelRegion& part : r.object_parts) part.x += b.x, part.y += b.y;
   }
   for (std::size_t q = 2; q < lost.size(); ++q)

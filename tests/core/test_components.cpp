@@ -1,5 +1,8 @@
-// Connected components and the CC filter against a plain flood-fill reference.
+// Connected components and the CC filter against a plain flood-fill reference,
+// and the labelling against OpenCV's (the backend it replaced) on frame-size masks.
 #include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <queue>
@@ -97,6 +100,75 @@ TEST_P(ComponentsVsReference, SparseMasksInPartOfTheFrame) {
     ASSERT_EQ(cc.sizes, ref) << "trial " << trial;
     ASSERT_EQ(cc.ids, ref_ids) << "trial " << trial;
   }
+}
+
+/// OpenCV's labelling of `m` (CCL_WU; background 0, components 1..n) as Components' ids (-1, 0..n-1).
+Image<std::int32_t> opencv_ids(const Mask& m, int connectivity) {
+  const cv::Mat src(m.height(), m.width(), CV_8U, const_cast<std::uint8_t*>(m.data()));
+  cv::Mat labels;
+  cv::connectedComponents(src, labels, connectivity, CV_32S, cv::CCL_WU);
+  Image<std::int32_t> ids(m.width(), m.height(), -1);
+  for (int v = 0; v < m.height(); ++v)
+    for (int u = 0; u < m.width(); ++u) ids(u, v) = labels.at<std::int32_t>(v, u) - 1;
+  return ids;
+}
+
+TEST_P(ComponentsVsReference, FrameSizeMasksAsOpenCvLabelsThem) {
+  // 640x480 and an odd width (rows not a multiple of 8 bytes): blobs, U shapes
+  // whose arms meet rows below their tops (sets joined under the earlier root),
+  // diagonal chains (8- but not 4-connected), salt noise, values other than 1.
+  const int connectivity = GetParam();
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 8; ++trial) {
+    const int w = trial % 2 ? 637 : 640, h = 480;
+    Mask m(w, h, 0);
+    std::uniform_int_distribution<int> x(0, w - 1), y(0, h - 1), size(1, 60);
+    for (int b = 0; b < 10 + 5 * trial; ++b) {
+      const int u = x(rng), v = y(rng), du = size(rng), dv = size(rng);
+      const std::uint8_t value = b % 3 == 0 ? 255 : 1;
+      for (int yy = v; yy < std::min(h, v + dv); ++yy)
+        for (int xx = u; xx < std::min(w, u + du); ++xx) m(xx, yy) = value;
+      if (b % 4 == 1 && u + du + 3 < w && v + dv < h) {  // a U: its right arm from the top, joined at the bottom
+        for (int yy = v; yy < std::min(h, v + dv); ++yy) m(u + du + 2, yy) = 1;
+        for (int xx = u; xx <= u + du + 2; ++xx) m(xx, std::min(h - 1, v + dv)) = 1;
+      }
+      if (b % 5 == 2)  // a diagonal chain
+        for (int i = 0; i < 40 && u + i < w && v + i < h; ++i) m(u + i, v + i) = 1;
+    }
+    std::bernoulli_distribution salt(0.002 * trial);
+    for (std::size_t i = 0; i < m.size(); ++i)
+      if (salt(rng)) m[i] = 1;
+    Image<std::int32_t> ref_ids;
+    const auto ref = reference_sizes(m, connectivity, &ref_ids);
+    const Components cc = connected_components(m, connectivity);
+    ASSERT_EQ(cc.sizes, ref) << "trial " << trial;
+    ASSERT_EQ(cc.ids, ref_ids) << "trial " << trial;
+    ASSERT_EQ(cc.ids, opencv_ids(m, connectivity)) << "trial " << trial;
+    // The runs: every pixel of the mask once, in raster order, with its id.
+    std::size_t run = 0;
+    std::int64_t covered = 0;
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        if (!m(u, v)) continue;
+        while (run < cc.runs.size() && (cc.runs[run].row < v || (cc.runs[run].row == v && cc.runs[run].end <= u)))
+          ++run;
+        ASSERT_LT(run, cc.runs.size()) << "pixel " << u << "," << v;
+        const ComponentRun& r = cc.runs[run];
+        ASSERT_TRUE(r.row == v && r.begin <= u && u < r.end) << "pixel " << u << "," << v << " not in a run";
+        ASSERT_EQ(r.id, cc.ids(u, v));
+        ++covered;
+      }
+    std::int64_t in_runs = 0;
+    for (const ComponentRun& r : cc.runs) in_runs += r.end - r.begin;
+    EXPECT_EQ(in_runs, covered);
+  }
+}
+
+TEST(Components, AnEmptyMaskHasNoComponentAndNoRun) {
+  const Components cc = connected_components(Mask(17, 9, 0), 8);
+  EXPECT_TRUE(cc.sizes.empty());
+  EXPECT_TRUE(cc.runs.empty());
+  EXPECT_EQ(cc.ids, Image<std::int32_t>(17, 9, -1));
 }
 
 INSTANTIATE_TEST_SUITE_P(FourAndEight, ComponentsVsReference, ::testing::Values(4, 8));

@@ -31,7 +31,7 @@ TEST(ReviewRegions, ComponentRegionsMatchABruteForceReference) {
   std::vector<char> take(cc.sizes.size(), 0);
   for (std::size_t c = 0; c < take.size(); c += 2) take[c] = 1;
   const double fx = 500.0, fy = 520.0;
-  const std::vector<PixelRegion> got = component_regions(cc.ids, cc.sizes.size(), take, z, fx, fy, 1000);
+  const std::vector<PixelRegion> got = component_regions(cc, take, z, fx, fy, 1000);
   // The reference: every pixel of every taken component, summed independently.
   struct Ref {
     int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
@@ -64,7 +64,7 @@ TEST(ReviewRegions, ComponentRegionsMatchABruteForceReference) {
     EXPECT_NEAR(got[i].depth_m, r.nz ? r.depth / double(r.nz) : 0.0, 1e-9);
   }
   // The limit keeps the largest.
-  const std::vector<PixelRegion> top = component_regions(cc.ids, cc.sizes.size(), take, z, fx, fy, 3);
+  const std::vector<PixelRegion> top = component_regions(cc, take, z, fx, fy, 3);
   ASSERT_EQ(top.size(), 3u);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(top[i].pixels, got[i].pixels);
 }

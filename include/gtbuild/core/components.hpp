@@ -4,27 +4,24 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <limits>
 #include <vector>
 
 #include "gtbuild/core/image.hpp"
 
 namespace gtbuild {
 
+/// The pixels [begin, end) of row `row`, all of component `id`.
+struct ComponentRun {
+  int row = 0, begin = 0, end = 0;
+  std::int32_t id = 0;
+};
+
 struct Components {
   Image<std::int32_t> ids;          ///< component id per pixel, -1 outside the mask; ids in row-major first-pixel order
   std::vector<std::int64_t> sizes;  ///< pixel count per component; 0: removed by a filter (pixels cleared, id kept)
-  /// The rows [row0, row1) of `ids` that hold every id >= 0 (connected_components
-  /// labels the mask's bounding box only): the filters go over these rows, not
-  /// the whole frame. Default: all of them.
-  int row0 = 0, row1 = std::numeric_limits<int>::max();
-  int first_row() const { return std::max(0, row0); }
-  int end_row() const { return std::min(ids.height(), row1); }
-  /// The pixel range [begin, end) of those rows in `ids` (row-major).
-  std::size_t begin_index() const { return static_cast<std::size_t>(first_row()) * ids.width(); }
-  std::size_t end_index() const {
-    return end_row() > first_row() ? static_cast<std::size_t>(end_row()) * ids.width() : begin_index();
-  }
+  /// The same pixels as runs, in raster order (so a component's pixels in raster
+  /// order too): the filters and regions go over these, not over `ids`.
+  std::vector<ComponentRun> runs;
 };
 
 /// Components of the non-zero pixels of `mask` (connectivity 4 or 8).
@@ -56,10 +53,9 @@ ComponentFilterResult remove_components_if(Mask& mask, Components& cc, Drop&& dr
     }
   }
   if (r.removed_components == 0) return r;
-  std::uint8_t* m = mask.data();
-  const std::int32_t* id = cc.ids.data();
-  for (std::size_t i = cc.begin_index(), end = cc.end_index(); i < end; ++i)
-    if (id[i] >= 0 && gone[static_cast<std::size_t>(id[i])]) m[i] = 0;
+  for (const ComponentRun& run : cc.runs)
+    if (gone[static_cast<std::size_t>(run.id)])
+      std::fill(mask.row(run.row) + run.begin, mask.row(run.row) + run.end, 0);
   return r;
 }
 
@@ -116,13 +112,13 @@ class RegionSums {
 /// How many regions a list of regions keeps (the largest).
 constexpr std::size_t kMaxRegions = 8;
 
-/// The regions of the components c of `ids` (ids 0..count-1, -1 outside)
-/// with `take[c]`, largest first (ties: the lower id first), at most `limit`.
+/// The regions of the components c of `cc` with `take[c]` (one flag per
+/// component), largest first (ties: the lower id first), at most `limit`.
 /// `depth` (may be empty: area and depth 0) gives their surface with focal
 /// lengths fx, fy [px].
-std::vector<PixelRegion> component_regions(const Image<std::int32_t>& ids, std::size_t count,
-                                           const std::vector<char>& take, const Image<float>& depth, double fx,
-                                           double fy, std::size_t limit = kMaxRegions);
+std::vector<PixelRegion> component_regions(const Components& cc, const std::vector<char>& take,
+                                           const Image<float>& depth, double fx, double fy,
+                                           std::size_t limit = kMaxRegions);
 
 /// The surface a pixel at depth z [m] covers, seen by a camera of focal
 /// lengths fx, fy [px]: z²/(fx·fy) [m²] (fronto-parallel; slanted surfaces are larger).
