@@ -241,6 +241,15 @@ if(GTBUILD_ROSBAG)
 endif()
 install(DIRECTORY configs/ DESTINATION share/gtbuild/configs)
 
+if(GTBUILD_FUZZ)
+  # The fuzzed code (fuzz/flags.cmake); fuzz/targets adds its own target.
+  gtbuild_fuzz_coverage(gtbuild_config gtbuild_io gtbuild_pipeline)
+  # Of the core, what the harnesses reach with their inputs: the edit checks (edits), the burst
+  # filter's checks (frame), the metrics and amodal account (eval), images and cameras (all).
+  set_source_files_properties(src/core/edits.cpp src/core/filter.cpp src/core/metrics.cpp
+    src/core/segmentation_metrics.cpp src/core/amodal.cpp src/core/image.cpp src/core/camera.cpp
+    PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
 if(GTBUILD_BUILD_TESTS OR GTBUILD_FUZZ)
   add_subdirectory(fuzz/targets)  # the fuzz targets; the test suite replays their corpus and regressions
 endif()

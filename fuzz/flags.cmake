@@ -1,6 +1,7 @@
 # Compile flags of the fuzz build (-DGTBUILD_FUZZ=ON, clang only): every
-# gtbuild library is built with coverage instrumentation for libFuzzer and with
-# AddressSanitizer + UndefinedBehaviorSanitizer. Included by the top-level
+# target is built with AddressSanitizer + UndefinedBehaviorSanitizer, the code
+# the harnesses fuzz also with libFuzzer's coverage instrumentation (below).
+# Included by the top-level
 # CMakeLists.txt before any target is defined; the harnesses are in
 # fuzz/CMakeLists.txt. Use a separate build directory (scripts/lib/clang-tree.sh:
 # build-asan/, which holds the test suite too: scripts/sanitize.sh runs it).
@@ -11,8 +12,23 @@ if(GTBUILD_SANITIZE)
   message(FATAL_ERROR "GTBUILD_FUZZ already builds with ASan+UBSan: leave GTBUILD_SANITIZE off")
 endif()
 # Debug information comes from the build type (scripts/lib/clang-tree.sh: -O1 -g1).
-add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                    -fno-sanitize-recover=undefined)
+# AddressSanitizer and UndefinedBehaviorSanitizer on every target.
+add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
 add_link_options(-fsanitize=address,undefined)
 # Same reason as GTBUILD_SANITIZE: keep the allocator of Debian's (unsanitized) PCL.
 add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+
+# libFuzzer's coverage instrumentation (-fsanitize=fuzzer-no-link: a counter on
+# every edge, a hook on every comparison) only on the code the harnesses
+# fuzz: the parsers and validators of config, io, pipeline, the core files
+# the harnesses reach (edit checks, burst filter, metrics, images, cameras),
+# and the targets themselves (gtbuild_fuzz_coverage and a source property,
+# set where those are defined). Not on the labelling and clustering core, the
+# synthetic generator or the tests: no harness mutates their inputs, and the
+# hooks made the sanitizer suite, which runs them for real, 2-3x slower
+# (docs/ci.md, "Time").
+function(gtbuild_fuzz_coverage)
+  foreach(target IN LISTS ARGN)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
+endfunction()

@@ -7,3 +7,6 @@ target_include_directories(gtbuild_fuzz_targets PUBLIC ${CMAKE_SOURCE_DIR}/fuzz 
 target_link_libraries(gtbuild_fuzz_targets PUBLIC gtbuild_pipeline CLI11::CLI11)
 gtbuild_set_warnings(gtbuild_fuzz_targets)
 gtbuild_precompile(gtbuild_fuzz_targets <CLI/CLI.hpp> <nlohmann/json.hpp> <filesystem> <string> <vector>)
+if(GTBUILD_FUZZ)
+  gtbuild_fuzz_coverage(gtbuild_fuzz_targets)
+endif()

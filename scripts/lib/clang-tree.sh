@@ -1,7 +1,8 @@
 # Sourced by scripts/sanitize.sh and scripts/fuzz.sh: the one clang build tree
 # (default build-asan/) that holds both the whole test suite and the libFuzzer
-# harnesses, every library built with AddressSanitizer, UndefinedBehaviorSanitizer
-# and libFuzzer's coverage instrumentation (fuzz/flags.cmake; docs/ci.md).
+# harnesses, every library built with AddressSanitizer and UndefinedBehaviorSanitizer,
+# the code the harnesses fuzz also with libFuzzer's coverage instrumentation
+# (fuzz/flags.cmake; docs/ci.md).
 # One build serves both checks: the harnesses link libFuzzer, the test programs
 # do not (the coverage hooks are then the sanitizer runtime's no-ops).
 CLANG_TREE=${SANITIZE_BUILD_DIR:-${FUZZ_BUILD_DIR:-build-asan}}
