@@ -34,7 +34,8 @@ enum Kind { kChangedMask = 0, kDisturbedMask = 1, kValidMask = 2 };
 
 struct Masks {
   test::TempDir dir;
-  std::vector<Mask> of[3];  ///< by Kind, one per frame pair
+  std::vector<Mask> of[3];        ///< by Kind, one per frame pair
+  std::vector<DepthImage> depth;  ///< the frames, for BM_DetectChanges
   double set_share[3] = {0, 0, 0};
 
   Masks() {
@@ -56,7 +57,6 @@ struct Masks {
       std::exit(2);
     }
     const LabelConfig config;
-    std::vector<DepthImage> depth;
     for (const auto& f : files) depth.push_back(decode_depth_png(read_file(f), 0.001, f.string()));
     for (std::size_t k = 1; k < depth.size(); ++k) {
       const Changes c = detect_changes(depth[k - 1], depth[k], config);
@@ -118,6 +118,23 @@ void counters(benchmark::State& state, int kind) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
+/// Steps 1-2 (detect_changes) on the same frame pairs, whose change maps the
+/// masks above come from. Arg: 0 the default constant τ, 1 with
+/// GT.DepthQuadraticThreshold (τ per pixel).
+void BM_DetectChanges(benchmark::State& state) {
+  const tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
+  const std::vector<DepthImage>& depth = masks().depth;
+  LabelConfig config;
+  if (state.range(0) == 1) config.depth_quadratic = 0.0055;
+  std::size_t k = 1;
+  for (auto _ : state) {
+    const Changes c = detect_changes(depth[k - 1], depth[k], config);
+    benchmark::DoNotOptimize(c.counts.changed);
+    k = k + 1 < depth.size() ? k + 1 : 1;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+
 void BM_Gtbuild(benchmark::State& state) {
   const tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
   const auto kind = static_cast<int>(state.range(0));
@@ -151,6 +168,7 @@ void opencv(benchmark::State& state, int algorithm) {
 void BM_OpenCvWu(benchmark::State& state) { opencv(state, cv::CCL_WU); }
 void BM_OpenCvSpaghetti(benchmark::State& state) { opencv(state, cv::CCL_SPAGHETTI); }
 
+BENCHMARK(BM_DetectChanges)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 // Arg: the mask (0 changed, 1 disturbed, 2 valid).
 BENCHMARK(BM_Gtbuild)->Arg(kChangedMask)->Arg(kDisturbedMask)->Arg(kValidMask)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OpenCvWu)->Arg(kChangedMask)->Arg(kDisturbedMask)->Arg(kValidMask)->Unit(benchmark::kMicrosecond);

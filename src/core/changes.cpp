@@ -70,53 +70,64 @@ Changes classify_first(const DepthImage& depth, const LabelConfig& config) {
   return out;
 }
 
+namespace {
+
+/// One row of detect_changes. Branch-free (every flag and count is a
+/// comparison, summed as an integer), so that the compiler vectorises the
+/// row; SPEC §3's if/else form is the reference in tests/core/test_changes.cpp.
+/// `Quadratic`: τ per pixel from the larger of the two depths, else `tau0`.
+/// τ > 0 always (kCompareMargin), so "nearer by more than τ" and "farther by
+/// more than τ" exclude each other, as the if/else of the rules has them.
+template <bool Quadratic>
+ChangeCounts change_row(const float* dp, const float* dk, std::uint8_t* m, int width, float dmax,
+                        const NoiseModel& noise, double tau0) {
+  std::int32_t defined = 0, valid = 0, comparable = 0, changed = 0, disturbed = 0, newly = 0;
+  for (int u = 0; u < width; ++u) {
+    const float p = dp[u], k = dk[u];
+    const bool def_prev = p > 0.0f, def = k > 0.0f;
+    const bool valid_prev = def_prev & (p <= dmax), valid_now = def & (k <= dmax);
+    const bool comp = def_prev & def;
+    const double diff = static_cast<double>(p) - static_cast<double>(k);
+    const double tau = Quadratic ? noise.tau(p, k) + kCompareMargin : tau0;
+    const bool nearer = comp & valid_now & (diff > tau);
+    const bool farther = comp & (-diff > tau);
+    const bool appeared = !def_prev & valid_now;
+    m[u] =
+        static_cast<std::uint8_t>((def_prev ? kDefinedPrev : 0) | (valid_prev ? kValidPrev : 0) | (def ? kDefined : 0) |
+                                  (valid_now ? kValid : 0) | (comp ? kComparable : 0) | (nearer ? kChanged : 0) |
+                                  (farther ? kDisturbed : 0) | (appeared ? kNewlyDefined : 0));
+    defined += def;
+    valid += valid_now;
+    comparable += comp;
+    changed += nearer;
+    disturbed += farther;
+    newly += appeared;
+  }
+  ChangeCounts c;
+  c.defined = defined;
+  c.valid = valid;
+  c.comparable = comparable;
+  c.changed = changed;
+  c.disturbed = disturbed;
+  c.newly_defined = newly;
+  return c;
+}
+
+}  // namespace
+
 Changes detect_changes(const DepthImage& previous, const DepthImage& current, const LabelConfig& config) {
   validate(config);
   require_same_size(previous, current, "detect_changes");
   Changes out{ChangeMap(current.width(), current.height(), 0), {}};
   const float dmax = static_cast<float>(config.max_dist);
   const NoiseModel noise = noise_model(config);
+  // τ(z) is constant unless GT.DepthQuadraticThreshold is set: no per-pixel depth then.
   const bool quadratic = config.depth_quadratic > 0.0;
   const double tau0 = noise.tau(0.0) + kCompareMargin;
+  const int w = current.width();
   out.counts = for_rows(current.height(), [&](int v) {
-    ChangeCounts c;
-    const float* dp = previous.row(v);
-    const float* dk = current.row(v);
-    std::uint8_t* m = out.map.row(v);
-    for (int u = 0; u < current.width(); ++u) {
-      const bool def_prev = dp[u] > 0.0f;
-      const bool def = dk[u] > 0.0f;
-      std::uint8_t f = 0;
-      if (def_prev) f |= kDefinedPrev;
-      if (def_prev && dp[u] <= dmax) f |= kValidPrev;
-      if (def) {
-        f |= kDefined;
-        ++c.defined;
-        if (dk[u] <= dmax) {
-          f |= kValid;
-          ++c.valid;
-        }
-      }
-      if (def && def_prev) {
-        f |= kComparable;
-        ++c.comparable;
-        const double diff = static_cast<double>(dp[u]) - static_cast<double>(dk[u]);
-        // τ(z) is constant unless GT.DepthQuadraticThreshold is set: no per-pixel depth then.
-        const double tau = quadratic ? noise.tau(dp[u], dk[u]) + kCompareMargin : tau0;
-        if (diff > tau && (f & kValid)) {
-          f |= kChanged;
-          ++c.changed;
-        } else if (-diff > tau) {
-          f |= kDisturbed;
-          ++c.disturbed;
-        }
-      } else if (!def_prev && (f & kValid)) {
-        f |= kNewlyDefined;
-        ++c.newly_defined;
-      }
-      m[u] = f;
-    }
-    return c;
+    return quadratic ? change_row<true>(previous.row(v), current.row(v), out.map.row(v), w, dmax, noise, tau0)
+                     : change_row<false>(previous.row(v), current.row(v), out.map.row(v), w, dmax, noise, tau0);
   });
   return out;
 }
