@@ -103,14 +103,7 @@ ChangeCounts change_row(const float* dp, const float* dk, std::uint8_t* m, int w
     disturbed += farther;
     newly += appeared;
   }
-  ChangeCounts c;
-  c.defined = defined;
-  c.valid = valid;
-  c.comparable = comparable;
-  c.changed = changed;
-  c.disturbed = disturbed;
-  c.newly_defined = newly;
-  return c;
+  return ChangeCounts{defined, valid, comparable, changed, disturbed, newly};
 }
 
 }  // namespace
