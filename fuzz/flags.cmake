@@ -1,10 +1,10 @@
 # Compile flags of the fuzz build (-DGTBUILD_FUZZ=ON, clang only): every
 # target is built with AddressSanitizer + UndefinedBehaviorSanitizer, the code
 # the harnesses fuzz also with libFuzzer's coverage instrumentation (below).
-# Included by the top-level
-# CMakeLists.txt before any target is defined; the harnesses are in
-# fuzz/CMakeLists.txt. Use a separate build directory (scripts/lib/clang-tree.sh:
-# build-asan/, which holds the test suite too: scripts/sanitize.sh runs it).
+# Included by the top-level CMakeLists.txt before any target is defined; the
+# harnesses are in fuzz/CMakeLists.txt. Use a separate build directory
+# (scripts/lib/clang-tree.sh: build-asan/, which holds the test suite too:
+# scripts/sanitize.sh runs it).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "GTBUILD_FUZZ needs clang (libFuzzer): cmake -DCMAKE_CXX_COMPILER=clang++-14 -DGTBUILD_FUZZ=ON")
 endif()
