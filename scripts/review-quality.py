@@ -21,6 +21,14 @@ corpus's frames.
                                                           (WEIGHTS: a JSON object, reason -> weight; e.g. the
                                                           weights of an earlier commit, for a before/after table)
 
+  python3 scripts/review-quality.py stability OUT [OUT...]
+                                                          a signal tried and left: each frame's instability
+                                                          (1 - its mean object IoU against the same build at
+                                                          other tau, OUT/../shadow/eval-*.json, written by
+                                                          review-quality.sh with STABILITY=1): its AUC for
+                                                          the bad frames, and the bad frames among the first
+                                                          N with the queue's score + weight x instability
+
   python3 scripts/review-quality.py report|rescore --min-ref-px P ...
                                                           the same, a frame's mean IoU over the reference
                                                           objects of at least P pixels only (P = n_cc, 30: a
@@ -280,14 +288,69 @@ def rescore(weights_json, outs):
         print(f"| {out} | {review['frames']} | {n} | {bads} | {got} ({100 * got / max(1, bads):.1f}%) |")
 
 
+def auc(pos, neg):
+    """The probability that a positive's value exceeds a negative's (ties count half)."""
+    import bisect
+    neg = sorted(neg)
+    t = 0.0
+    for p in pos:
+        lo, hi = bisect.bisect_left(neg, p), bisect.bisect_right(neg, p)
+        t += lo + 0.5 * (hi - lo)
+    return t / max(1, len(pos) * len(neg))
+
+
+def stability(outs):
+    """Is a frame whose labels change when tau changes a frame to check? Per frame, its instability u =
+    1 - the mean object IoU of a shadow build (the same build at another GT.DifferenceThreshold) against the
+    build (gtbuild eval with the build as reference; 0 for a frame the build found no object in), the
+    largest over the shadows; ranked by the queue's score + weight x u."""
+    import glob
+    data = []
+    for out in outs:
+        review, iou = load(out)
+        score = {(e["sequence"], e["frame"]): e["score"] for e in review["queue"]}
+        u = {}
+        for path in sorted(glob.glob(f"{out}/../shadow/eval-*.json")):
+            with open(path) as f:
+                ev = json.load(f)
+            for s in ev["sequences"]:
+                if s.get("status") != "evaluated":
+                    continue
+                for fr in s["frame_results"]:
+                    m = fr["summary"].get("mean_iou")
+                    k = (s["sequence"], fr["stem"])
+                    u[k] = max(u.get(k, 0.0), 0.0 if m is None else 1.0 - m)
+        if not u:
+            sys.exit(f"{out}/../shadow/eval-*.json: none (run review-quality.sh with STABILITY=1)")
+        bad = [k for k, v in iou.items() if v < BAD]
+        good = [k for k, v in iou.items() if v >= BAD]
+        print(f"{out}: {len(bad)} bad frames; AUC of the instability {auc([u.get(k, 0.0) for k in bad], [u.get(k, 0.0) for k in good]):.3f},"
+              f" of the queue's score {auc([score.get(k, 0.0) for k in bad], [score.get(k, 0.0) for k in good]):.3f}")
+        data.append((review["frames"], iou, score, u, bad))
+    print("| weight of the instability | " + " | ".join(outs) + " | all |")
+    print("|---|" + "---|" * (len(outs) + 1))
+    for w in (0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0):
+        cells, got, bads = [], 0, 0
+        for frames, iou, score, u, bad in data:
+            keys = set(iou) | set(score) | set(u)
+            order = sorted(keys, key=lambda k: (-(score.get(k, 0.0) + w * u.get(k, 0.0)), k))
+            top = set(order[:max(1, round(SHARE * frames))])
+            h = sum(1 for k in bad if k in top)
+            cells.append(f"{h} of {len(bad)}")
+            got, bads = got + h, bads + len(bad)
+        print(f"| {w:g} | " + " | ".join(cells) + f" | {got} of {bads} ({100 * got / max(1, bads):.1f}%) |")
+
+
 if __name__ == "__main__":
     if len(sys.argv) > 3 and sys.argv[2] == "--min-ref-px":
         MIN_REF_PX = int(sys.argv[3])
         del sys.argv[2:4]
-    if len(sys.argv) < 3 or sys.argv[1] not in ("report", "choose", "rescore"):
+    if len(sys.argv) < 3 or sys.argv[1] not in ("report", "choose", "rescore", "stability"):
         sys.exit(__doc__)
     if sys.argv[1] == "report":
         report(sys.argv[2:])
+    elif sys.argv[1] == "stability":
+        stability(sys.argv[2:])
     elif sys.argv[1] == "rescore":
         rescore(sys.argv[2], sys.argv[3:])
     else:

@@ -12,7 +12,7 @@
 # seen how often).
 #   bash scripts/review-quality.sh [WORK_DIR]   (default /tmp/gtbuild-review; GTBUILD=, THREADS=, SEQUENCES=,
 #                                                FRESH_SEQUENCES=, CHOOSE=1, CHOOSE_SEQUENCES=,
-#                                                CHOOSE_SEQUENCES_GAUSSIAN=)
+#                                                CHOOSE_SEQUENCES_GAUSSIAN=, STABILITY=1)
 # Corpora already generated in WORK_DIR are reused; builds are redone.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -68,6 +68,19 @@ if [ "${CHOOSE:-0}" = 1 ]; then
   synth "choose1g-$G" --seed 1 --sequences "$G" --noise gaussian
   for c in "choose1-$C" "choose1g-$G"; do build_eval "$c"; done
   python3 scripts/review-quality.py choose "$W/choose1-$C/out" "$W/choose1g-$G/out"
+  if [ "${STABILITY:-0}" = 1 ]; then
+    # A signal tried and left (docs/quality.md): the same build at tau 7 and 14 mm (a sweep: the clustering
+    # shared), each measured against the build; does a frame whose labels move with tau need a look?
+    for c in "choose1-$C" "choose1g-$G"; do
+      rm -rf "$W/$c/shadow"
+      $BIN -q $T sweep "$W/$c/data" --out "$W/$c/shadow" --write labels --set Motion.Action=warn \
+        --grid GT.DifferenceThreshold=0.007,0.014
+      for t in 0.007 0.014; do
+        $BIN -q $T eval --reference "$W/$c/out" --labels "$W/$c/shadow/tau=$t" --json "$W/$c/shadow/eval-$t.json" >/dev/null
+      done
+    done
+    python3 scripts/review-quality.py stability "$W/choose1-$C/out" "$W/choose1g-$G/out"
+  fi
 fi
 outs=()
 for c in choose1 choose1g $REPORTS; do outs+=("$W/$c/out"); done
