@@ -210,15 +210,33 @@ Emission emit_labels(const LabelImage& memory, const DepthImage& depth, const De
   Emission e;
   e.labels = LabelImage(depth.width(), depth.height(), kLabelNone);
   e.off_surface = Mask(depth.width(), depth.height(), 0);
+  const float* d = depth.data();
+  const std::uint16_t* m = memory.data();
+  std::uint16_t* out = e.labels.data();
+  const std::size_t n = depth.size();
+  // A valid pixel emits its owner (one select per pixel, no branch).
+  static_assert(kLabelNone == 0, "the select below masks with 0");
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint16_t in = static_cast<std::uint16_t>((d[i] > 0.0f) & (d[i] <= dmax));
+    out[i] = static_cast<std::uint16_t>(m[i] & static_cast<std::uint16_t>(-in));
+  }
   bool any = false;
-  for (std::size_t i = 0; i < depth.size(); ++i) {
-    const float z = depth[i];
-    if (!(z > 0.0f && z <= dmax) || memory[i] == kLabelNone) continue;
-    e.labels[i] = memory[i];
-    if (!known) continue;
-    const float r = surface[i];
-    if (!(std::abs(z - r) > lowest)) continue;  // within the smallest significant difference (see real_disturbance)
-    if (r > 0.0f && std::abs(static_cast<double>(z) - r) > noise.significant(z, r)) e.off_surface[i] = 1, any = true;
+  if (known) {
+    // Off its owner's surface: only where |z - r| exceeds the smallest significant difference (see
+    // real_disturbance), which few pixels do; found by blocks without a branch, tested exactly there.
+    const float* r = surface.data();
+    constexpr std::size_t kBlock = 64;
+    for (std::size_t b = 0; b < n; b += kBlock) {
+      const std::size_t end = std::min(n, b + kBlock);
+      unsigned candidate = 0;
+      for (std::size_t i = b; i < end; ++i) candidate |= (out[i] != kLabelNone) & (std::abs(d[i] - r[i]) > lowest);
+      if (!candidate) continue;
+      for (std::size_t i = b; i < end; ++i) {
+        if (out[i] == kLabelNone || !(std::abs(d[i] - r[i]) > lowest)) continue;
+        if (r[i] > 0.0f && std::abs(static_cast<double>(d[i]) - r[i]) > noise.significant(d[i], r[i]))
+          e.off_surface[i] = 1, any = true;
+      }
+    }
   }
   if (!any) return e;
   e.off_surface_pixels = keep_physical_regions(e.off_surface, depth, config.min_component_size,
@@ -463,9 +481,15 @@ void LastObservation::update(const LabelImage& s, const DepthImage& d) {
 
 std::vector<std::int64_t> label_histogram(const LabelImage& labels, std::uint16_t max_label) {
   std::vector<std::int64_t> h(static_cast<std::size_t>(max_label) + 1, 0);
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    const std::uint16_t l = labels[i];
-    if (l <= max_label) ++h[l];
+  // By runs of one label (most pixels continue their neighbour's): one counter update per run.
+  const std::uint16_t* l = labels.data();
+  const std::size_t n = labels.size();
+  for (std::size_t i = 0; i < n;) {
+    const std::uint16_t v = l[i];
+    std::size_t j = i + 1;
+    while (j < n && l[j] == v) ++j;
+    if (v <= max_label) h[v] += static_cast<std::int64_t>(j - i);
+    i = j;
   }
   return h;
 }

@@ -1,0 +1,210 @@
+// The per-pixel passes of a label step that run by runs or by blocks (vote,
+// emit_labels, label_histogram: issue 23) against plain references written
+// pixel by pixel as the rules state them (SPEC §3 step 3, the label memory's
+// emission), on random inputs that hit the edge cases: clusters of one pixel
+// and long runs, pixels outside every cluster, every combination of change
+// flags with GT.NewlyDefinedChanged on and off, depths at 0 and at d_max,
+// owner surfaces unknown (0), near and far off the depth, labels above the
+// histogram's range.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <string>
+
+#include "gtbuild/core/labeler.hpp"
+#include "gtbuild/core/noise.hpp"
+
+namespace gtbuild {
+namespace {
+
+VoteResult reference_vote(const ClusterMap& clusters, const Changes& changes, const LabelConfig& config) {
+  const std::size_t n = static_cast<std::size_t>(clusters.count);
+  std::vector<std::int64_t> comparable(n, 0), changed(n, 0);
+  const bool newly = config.newly_defined_changed;
+  for (std::size_t i = 0; i < changes.map.size(); ++i) {
+    const std::int32_t c = clusters.ids[i];
+    if (c < 0) continue;
+    const std::uint8_t f = changes.map[i];
+    if (f & kComparable) {
+      ++comparable[static_cast<std::size_t>(c)];
+      if (f & kChanged) ++changed[static_cast<std::size_t>(c)];
+    } else if (newly && (f & kNewlyDefined)) {
+      ++comparable[static_cast<std::size_t>(c)];
+      ++changed[static_cast<std::size_t>(c)];
+    }
+  }
+  VoteResult r;
+  r.clusters = clusters.count;
+  std::vector<bool> votes(n, false);
+  for (std::size_t c = 0; c < n; ++c) {
+    if (changed[c] > 0) ++r.candidate_clusters;
+    if (comparable[c] > 0 && changed[c] > 0 &&
+        static_cast<double>(changed[c]) >= config.perc_threshold * static_cast<double>(comparable[c]) - 1e-9) {
+      votes[c] = true;
+      ++r.voting_clusters;
+    }
+  }
+  r.object = Mask(changes.map.width(), changes.map.height(), 0);
+  for (std::size_t i = 0; i < changes.map.size(); ++i) {
+    const std::int32_t c = clusters.ids[i];
+    if (c < 0) continue;
+    const std::uint8_t f = changes.map[i];
+    const bool was_changed = (f & kChanged) || (newly && (f & kNewlyDefined));
+    if (votes[static_cast<std::size_t>(c)]) {
+      r.object[i] = 1;
+      ++r.voted_pixels;
+      if (!was_changed) ++r.voted_unchanged;
+    } else if (was_changed) {
+      ++r.rejected_changed;
+    }
+  }
+  return r;
+}
+
+/// Clusters as runs of random length (1 to 60 px) with random ids, some pixels outside every cluster (-1).
+ClusterMap random_clusters(std::mt19937& rng, int w, int h, std::int32_t count) {
+  ClusterMap m;
+  m.count = count;
+  m.ids = Image<std::int32_t>(w, h, -1);
+  std::uniform_int_distribution<int> run(1, 60), id(-1, count - 1);
+  for (std::size_t i = 0; i < m.ids.size();) {
+    const std::int32_t c = id(rng);
+    for (int k = run(rng); k > 0 && i < m.ids.size(); --k) m.ids[i++] = c;
+  }
+  return m;
+}
+
+/// Change flags of every combination, in runs (a cluster mostly changed or mostly not, as in a frame).
+Changes random_changes(std::mt19937& rng, int w, int h) {
+  Changes c{ChangeMap(w, h, 0), {}};
+  const std::uint8_t flags[] = {0,
+                                kComparable | kValid | kValidPrev,
+                                kComparable | kValid | kValidPrev | kChanged,
+                                kComparable | kValid | kValidPrev | kDisturbed,
+                                kValid | kNewlyDefined,
+                                kNewlyDefined,
+                                kComparable | kChanged | kNewlyDefined,
+                                kChanged};
+  std::uniform_int_distribution<int> pick(0, 7), run(1, 40);
+  for (std::size_t i = 0; i < c.map.size();) {
+    const std::uint8_t f = flags[pick(rng)];
+    for (int k = run(rng); k > 0 && i < c.map.size(); --k) c.map[i++] = f;
+  }
+  return c;
+}
+
+TEST(LabelPasses, VoteEqualsThePlainReference) {
+  std::mt19937 rng(11);
+  std::int64_t voted = 0, rejected = 0, unchanged = 0;
+  for (const bool newly : {false, true})
+    for (const double alpha : {0.0, 0.5, 0.8, 1.0})
+      for (const std::int32_t count : {1, 7, 300}) {
+        const ClusterMap clusters = random_clusters(rng, 83, 47, count);  // odd sizes: runs cross rows
+        const Changes changes = random_changes(rng, 83, 47);
+        LabelConfig config;
+        config.newly_defined_changed = newly;
+        config.perc_threshold = alpha;
+        const VoteResult fast = vote(clusters, changes, config);
+        const VoteResult ref = reference_vote(clusters, changes, config);
+        const std::string where =
+            "newly " + std::to_string(newly) + " alpha " + std::to_string(alpha) + " clusters " + std::to_string(count);
+        ASSERT_TRUE(fast.object == ref.object) << where;
+        EXPECT_EQ(fast.clusters, ref.clusters) << where;
+        EXPECT_EQ(fast.candidate_clusters, ref.candidate_clusters) << where;
+        EXPECT_EQ(fast.voting_clusters, ref.voting_clusters) << where;
+        EXPECT_EQ(fast.voted_pixels, ref.voted_pixels) << where;
+        EXPECT_EQ(fast.voted_unchanged, ref.voted_unchanged) << where;
+        EXPECT_EQ(fast.rejected_changed, ref.rejected_changed) << where;
+        voted += ref.voted_pixels, rejected += ref.rejected_changed, unchanged += ref.voted_unchanged;
+      }
+  // Every outcome occurred.
+  EXPECT_GT(voted, 0);
+  EXPECT_GT(rejected, 0);
+  EXPECT_GT(unchanged, 0);
+}
+
+/// emit_labels' per-pixel rule before keep_physical_regions: the owner where valid; off its surface where the
+/// surface is known and the difference is significant.
+struct ReferenceEmission {
+  LabelImage labels;
+  Mask off;
+};
+
+ReferenceEmission reference_emission(const LabelImage& memory, const DepthImage& depth, const DepthImage& surface,
+                                     const LabelConfig& config) {
+  const NoiseModel noise = noise_model(config);
+  ReferenceEmission e{LabelImage(depth.width(), depth.height(), kLabelNone), Mask(depth.width(), depth.height(), 0)};
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    const float z = depth[i];
+    if (!(z > 0.0f && z <= static_cast<float>(config.max_dist)) || memory[i] == kLabelNone) continue;
+    e.labels[i] = memory[i];
+    if (surface.empty()) continue;
+    const float r = surface[i];
+    if (r > 0.0f && std::abs(static_cast<double>(z) - r) > noise.significant(z, r)) e.off[i] = 1;
+  }
+  return e;
+}
+
+TEST(LabelPasses, EmittedLabelsEqualThePlainReference) {
+  std::mt19937 rng(13);
+  const int w = 71, h = 53;
+  LabelConfig config;
+  config.max_dist = 2.0;
+  config.min_component_size = 1;  // every off-surface pixel is a region of physical size: the rule alone decides
+  config.min_disturbed_area = 0.0;
+  const CameraIntrinsics camera;
+  std::uniform_real_distribution<float> z(0.3f, 2.6f), step(-0.05f, 0.05f), unit(0.0f, 1.0f);
+  std::uniform_int_distribution<int> label(0, 6);
+  std::int64_t emitted = 0, off = 0, near_off = 0;
+  for (int round = 0; round < 6; ++round) {
+    DepthImage depth(w, h), surface(w, h);
+    LabelImage memory(w, h);
+    for (std::size_t i = 0; i < depth.size(); ++i) {
+      const float u = unit(rng);
+      depth[i] = u < 0.1f ? 0.0f : (u < 0.15f ? static_cast<float>(config.max_dist) : z(rng));
+      const float s = unit(rng);
+      // Unknown, on the surface (noise), just above and below the smallest significant difference, far off.
+      surface[i] = s < 0.1f ? 0.0f : depth[i] + (s < 0.7f ? 0.001f * step(rng) : step(rng));
+      memory[i] = static_cast<std::uint16_t>(label(rng));
+    }
+    for (const bool known : {false, true}) {
+      const DepthImage none;
+      const Emission fast = emit_labels(memory, depth, known ? surface : none, config, camera);
+      const ReferenceEmission ref = reference_emission(memory, depth, known ? surface : none, config);
+      ASSERT_TRUE(fast.off_surface == ref.off) << "round " << round << " known " << known;
+      LabelImage expect = ref.labels;
+      for (std::size_t i = 0; i < expect.size(); ++i)
+        if (ref.off[i]) expect[i] = kLabelNone;
+      ASSERT_TRUE(fast.labels == expect) << "round " << round << " known " << known;
+      for (std::size_t i = 0; i < expect.size(); ++i) {
+        emitted += expect[i] != kLabelNone;
+        off += ref.off[i];
+        // Off the surface by less than 2 cm: near the smallest significant difference (~1 cm at the defaults).
+        near_off += ref.off[i] && std::abs(depth[i] - surface[i]) < 0.02f;
+      }
+    }
+  }
+  EXPECT_GT(emitted, 0);
+  EXPECT_GT(off, 0);
+  EXPECT_GT(near_off, 0);
+}
+
+TEST(LabelPasses, HistogramEqualsThePlainCount) {
+  std::mt19937 rng(17);
+  LabelImage labels(59, 37);
+  std::uniform_int_distribution<int> label(0, 12), run(1, 30);
+  for (std::size_t i = 0; i < labels.size();) {
+    const auto l = static_cast<std::uint16_t>(label(rng));
+    for (int k = run(rng); k > 0 && i < labels.size(); --k) labels[i++] = l;
+  }
+  for (const std::uint16_t max_label : {0, 1, 5, 12, 40}) {
+    std::vector<std::int64_t> ref(static_cast<std::size_t>(max_label) + 1, 0);
+    for (std::size_t i = 0; i < labels.size(); ++i)
+      if (labels[i] <= max_label) ++ref[labels[i]];
+    EXPECT_EQ(label_histogram(labels, max_label), ref) << "max_label " << max_label;
+  }
+}
+
+}  // namespace
+}  // namespace gtbuild
