@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <random>
 #include <string>
+#include <tuple>
 
 #include "gtbuild/core/labeler.hpp"
 #include "gtbuild/core/noise.hpp"
@@ -94,6 +95,12 @@ Changes random_changes(std::mt19937& rng, int w, int h) {
   return c;
 }
 
+/// Every counter of a vote, in one comparable value.
+auto counters(const VoteResult& v) {
+  return std::make_tuple(v.clusters, v.candidate_clusters, v.voting_clusters, v.voted_pixels, v.voted_unchanged,
+                         v.rejected_changed);
+}
+
 TEST(LabelPasses, VoteEqualsThePlainReference) {
   std::mt19937 rng(11);
   std::int64_t voted = 0, rejected = 0, unchanged = 0;
@@ -110,12 +117,7 @@ TEST(LabelPasses, VoteEqualsThePlainReference) {
         const std::string where =
             "newly " + std::to_string(newly) + " alpha " + std::to_string(alpha) + " clusters " + std::to_string(count);
         ASSERT_TRUE(fast.object == ref.object) << where;
-        EXPECT_EQ(fast.clusters, ref.clusters) << where;
-        EXPECT_EQ(fast.candidate_clusters, ref.candidate_clusters) << where;
-        EXPECT_EQ(fast.voting_clusters, ref.voting_clusters) << where;
-        EXPECT_EQ(fast.voted_pixels, ref.voted_pixels) << where;
-        EXPECT_EQ(fast.voted_unchanged, ref.voted_unchanged) << where;
-        EXPECT_EQ(fast.rejected_changed, ref.rejected_changed) << where;
+        EXPECT_EQ(counters(fast), counters(ref)) << where;
         voted += ref.voted_pixels, rejected += ref.rejected_changed, unchanged += ref.voted_unchanged;
       }
   // Every outcome occurred.
