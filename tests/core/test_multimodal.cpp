@@ -10,6 +10,7 @@
 #include <string>
 
 #include "clustering_scenes.hpp"
+#include "core/clustering/growing.hpp"
 #include "gtbuild/config/config_io.hpp"
 #include "gtbuild/config/errors.hpp"
 #include "gtbuild/core/normals.hpp"
@@ -221,6 +222,111 @@ TEST(Multimodal, BorderComparisonIsTheConnectedComponentsOfThePixelRelation) {
     EXPECT_GT(want.count, 10) << combine;
     expect_same_partition(got, want);
   }
+}
+
+// ---- reference: Compare = mean as the method states it, pixel by pixel:
+// seeds flattest first; a 4-neighbour q joins when it is linked, has a normal
+// and S(q, the segment's means) <= 1 (d_D to the pixel grown from); the means
+// (chromaticity, normalised normal sum, curvature radius) recomputed after
+// every addition. The method's grower must give the same segments, pixel for
+// pixel (the default method: any faster form of it is checked here).
+ClusterMap reference_mean(const FrameView& f, const MultimodalConfig& c) {
+  NormalParams p;
+  p.radius = c.normal_radius;
+  p.jump_sigmas = c.depth_jump_sigmas;
+  p.noise = NoiseModel(NoiseConfig{}, 0.0, 0.0);
+  p.curvature = true;
+  p.max_curvature_radius = c.max_curvature_radius;
+  const Mask work = f.valid;
+  const SurfaceMaps m = estimate_surface(f.depth, f.camera, f.valid, p, &work);
+  const int w = f.depth.width(), h = f.depth.height();
+  const bool rgb = !f.rgb.empty();
+  const bool sum = c.combine == MultimodalCombine::sum;
+  const float cos_tn = static_cast<float>(std::cos(c.angle_threshold_deg / 57.29577951308232));
+  constexpr std::int32_t kFree = -2;
+  Image<std::int32_t> ids(w, h, ClusterMap::kNoCluster);
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    if (work[i]) ids[i] = kFree;
+  std::int32_t count = 0;
+  for (const std::int32_t seed : growing::seeds_by_flatness(m, work)) {
+    if (ids[static_cast<std::size_t>(seed)] != kFree) continue;
+    const std::int32_t id = count++;
+    Eigen::Vector3f colour_sum = Eigen::Vector3f::Zero(), normal_sum = Eigen::Vector3f::Zero();
+    double radius_sum = 0.0;
+    std::int64_t radius_n = 0, n = 0;
+    Eigen::Vector3f mean_colour, mean_normal;
+    float mean_radius = -1.0f;
+    auto add = [&](std::size_t i) {
+      ++n;
+      if (rgb) colour_sum += chroma(f.rgb[i]);
+      normal_sum += m.normals[i];
+      if (m.curvature_radius[i] >= 0.0f) radius_sum += m.curvature_radius[i], ++radius_n;
+      mean_colour = colour_sum / static_cast<float>(n);
+      mean_normal = normal_sum.normalized();
+      mean_radius = radius_n > 0 ? static_cast<float>(radius_sum / static_cast<double>(radius_n)) : -1.0f;
+    };
+    std::vector<std::int32_t> queue{seed};
+    ids[static_cast<std::size_t>(seed)] = id;
+    add(static_cast<std::size_t>(seed));
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const std::int32_t pi = queue[head];
+      std::int32_t nb[4];
+      const int k = growing::linked4(pi, w, m.links, nb);
+      for (int j = 0; j < k; ++j) {
+        const std::size_t q = static_cast<std::size_t>(nb[j]), pp = static_cast<std::size_t>(pi);
+        if (ids[q] != kFree || !m.has_normal(q)) continue;
+        const float dd = (m.points[q] - m.points[pp]).norm() * static_cast<float>(1.0 / c.distance_threshold);
+        const float dr =
+            rgb ? (chroma(f.rgb[q]) - mean_colour).norm() * static_cast<float>(1.0 / c.color_threshold) : 0.0f;
+        const float rq = m.curvature_radius[q];
+        const float dc = (rq >= 0.0f && mean_radius >= 0.0f)
+                             ? std::abs(rq - mean_radius) * static_cast<float>(1.0 / c.curvature_threshold)
+                             : 0.0f;
+        const float dot = m.normals[q].dot(mean_normal);
+        bool join;
+        if (!sum) {
+          join = dd <= 1.0f && dr <= 1.0f && dc <= 1.0f && dot >= cos_tn;
+        } else {
+          const float dn = std::acos(std::clamp(dot, -1.0f, 1.0f)) * 57.29577951308232f *
+                           static_cast<float>(1.0 / c.angle_threshold_deg);
+          join = dd + dr + dc <= 1.0f && dd + dr + dc + dn <= 1.0f;
+        }
+        if (!join) continue;
+        ids[q] = id;
+        queue.push_back(nb[j]);
+        add(q);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    if (ids[i] == kFree) ids[i] = count++;
+  ClusterMap out;
+  out.ids = std::move(ids);
+  out.count = count;
+  canonicalize(out, f.valid);
+  return out;
+}
+
+TEST(Multimodal, MeanComparisonGrowsTheSegmentsOfThePlainReference) {
+  std::int64_t clusters = 0;
+  for (const MultimodalCombine how : {MultimodalCombine::max, MultimodalCombine::sum})
+    for (const bool with_rgb : {true, false}) {
+      Scene s = two_boxes_scene(320, 240);
+      s.spheres.push_back({{0.16, 0.04, 0.68}, 0.04, {230, 140, 30}, 3});
+      const Rendered r = render(s, filtered_noise(23));
+      const Mask valid = valid_mask(r.depth, 2.0);
+      MultimodalConfig c;
+      c.combine = how;
+      const RgbImage none;
+      const FrameView f{r.depth, with_rgb ? r.rgb : none, s.camera, valid};
+      const ClusterMap got = multimodal(c)->cluster(f);
+      const ClusterMap want = reference_mean(f, c);
+      const std::string what = choice_name(how) + (with_rgb ? " with rgb" : " without rgb");
+      EXPECT_EQ(got.count, want.count) << what;
+      EXPECT_TRUE(got.ids == want.ids) << what;
+      clusters += want.count;
+    }
+  EXPECT_GT(clusters, 40);  // segments to compare, not one per scene
 }
 
 TEST(Multimodal, SumIsStricterThanMaxWithBorderComparison) {
