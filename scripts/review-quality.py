@@ -326,6 +326,15 @@ def stability(outs):
         good = [k for k, v in iou.items() if v >= BAD]
         print(f"{out}: {len(bad)} bad frames; AUC of the instability {auc([u.get(k, 0.0) for k in bad], [u.get(k, 0.0) for k in good]):.3f},"
               f" of the queue's score {auc([score.get(k, 0.0) for k in bad], [score.get(k, 0.0) for k in good]):.3f}")
+        n = max(1, round(SHARE * review["frames"]))
+        order = sorted(set(iou) | set(score), key=lambda k: (-score.get(k, 0.0), k))
+        top = set(order[:n])
+        missed = [u.get(k, 0.0) for k in bad if k not in top]
+        if missed:
+            print(f"  the {len(missed)} bad frames outside the queue's first {n}: instability {min(missed):.3f} to"
+                  f" {max(missed):.3f}")
+        moving = [k for k in iou if u.get(k, 0.0) > 0.05]
+        print(f"  frames with an instability above 0.05: {len(moving)}, of them bad {sum(1 for k in moving if k in set(bad))}")
         data.append((review["frames"], iou, score, u, bad))
     print("| weight of the instability | " + " | ".join(outs) + " | all |")
     print("|---|" + "---|" * (len(outs) + 1))

@@ -12,7 +12,7 @@
 # seen how often).
 #   bash scripts/review-quality.sh [WORK_DIR]   (default /tmp/gtbuild-review; GTBUILD=, THREADS=, SEQUENCES=,
 #                                                FRESH_SEQUENCES=, CHOOSE=1, CHOOSE_SEQUENCES=,
-#                                                CHOOSE_SEQUENCES_GAUSSIAN=, STABILITY=1)
+#                                                CHOOSE_SEQUENCES_GAUSSIAN=, STABILITY=1 with CHOOSE=1)
 # Corpora already generated in WORK_DIR are reused; builds are redone.
 set -euo pipefail
 cd "$(dirname "$0")/.."

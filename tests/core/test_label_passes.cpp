@@ -3,12 +3,15 @@
 // pixel by pixel as the rules state them (SPEC §3 step 3, the label memory's
 // emission), on random inputs that hit the edge cases: clusters of one pixel
 // and long runs, pixels outside every cluster, every combination of change
-// flags with GT.NewlyDefinedChanged on and off, depths at 0 and at d_max,
-// owner surfaces unknown (0), near and far off the depth, labels above the
-// histogram's range.
+// flags with GT.NewlyDefinedChanged on and off, depths at 0, NaN, negative and
+// at d_max, owner surfaces unknown (0, NaN), on the depth, at the significant
+// difference to a few float steps either way and far off it, an empty frame,
+// labels above the histogram's range.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 #include <tuple>
@@ -156,18 +159,40 @@ TEST(LabelPasses, EmittedLabelsEqualThePlainReference) {
   config.min_component_size = 1;  // every off-surface pixel is a region of physical size: the rule alone decides
   config.min_disturbed_area = 0.0;
   const CameraIntrinsics camera;
+  const NoiseModel noise = noise_model(config);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
   std::uniform_real_distribution<float> z(0.3f, 2.6f), step(-0.05f, 0.05f), unit(0.0f, 1.0f);
-  std::uniform_int_distribution<int> label(0, 6);
-  std::int64_t emitted = 0, off = 0, near_off = 0;
+  std::uniform_int_distribution<int> label(0, 6), ulps(-2, 2);
+  std::int64_t emitted = 0, off = 0, near_off = 0, at_threshold_on = 0, at_threshold_off = 0;
   for (int round = 0; round < 6; ++round) {
     DepthImage depth(w, h), surface(w, h);
     LabelImage memory(w, h);
     for (std::size_t i = 0; i < depth.size(); ++i) {
       const float u = unit(rng);
-      depth[i] = u < 0.1f ? 0.0f : (u < 0.15f ? static_cast<float>(config.max_dist) : z(rng));
+      // Undefined (0, NaN, negative), exactly d_max, or a depth in and beyond [0.3, 2] m.
+      depth[i] = u < 0.06f   ? 0.0f
+                 : u < 0.08f ? nan
+                 : u < 0.10f ? -0.5f
+                 : u < 0.15f ? static_cast<float>(config.max_dist)
+                             : z(rng);
       const float s = unit(rng);
-      // Unknown, on the surface (noise), just above and below the smallest significant difference, far off.
-      surface[i] = s < 0.1f ? 0.0f : depth[i] + (s < 0.7f ? 0.001f * step(rng) : step(rng));
+      float r;
+      if (s < 0.08f) {
+        r = 0.0f;  // unknown surface
+      } else if (s < 0.10f) {
+        r = nan;
+      } else if (s < 0.45f) {
+        r = depth[i] + 0.001f * step(rng);  // on the surface (noise)
+      } else if (s < 0.80f) {
+        // At the significant difference, farther or nearer, to a few float steps either way.
+        const float t = static_cast<float>(noise.significant(depth[i]));
+        r = depth[i] + (s < 0.62f ? t : -t);
+        for (int k = ulps(rng); k != 0; k += k > 0 ? -1 : 1)
+          r = std::nextafter(r, k > 0 ? std::numeric_limits<float>::infinity() : 0.0f);
+      } else {
+        r = depth[i] + step(rng);  // off by up to 5 cm
+      }
+      surface[i] = r;
       memory[i] = static_cast<std::uint16_t>(label(rng));
     }
     for (const bool known : {false, true}) {
@@ -176,20 +201,33 @@ TEST(LabelPasses, EmittedLabelsEqualThePlainReference) {
       const ReferenceEmission ref = reference_emission(memory, depth, known ? surface : none, config);
       ASSERT_TRUE(fast.off_surface == ref.off) << "round " << round << " known " << known;
       LabelImage expect = ref.labels;
+      std::int64_t ref_off = 0;
       for (std::size_t i = 0; i < expect.size(); ++i)
-        if (ref.off[i]) expect[i] = kLabelNone;
+        if (ref.off[i]) expect[i] = kLabelNone, ++ref_off;
       ASSERT_TRUE(fast.labels == expect) << "round " << round << " known " << known;
+      EXPECT_EQ(fast.off_surface_pixels, ref_off) << "round " << round << " known " << known;
       for (std::size_t i = 0; i < expect.size(); ++i) {
         emitted += expect[i] != kLabelNone;
         off += ref.off[i];
         // Off the surface by less than 2 cm: near the smallest significant difference (~1 cm at the defaults).
         near_off += ref.off[i] && std::abs(depth[i] - surface[i]) < 0.02f;
+        // Within 1 um of the significant difference: decided by the last bits, both ways.
+        if (known && ref.labels[i] != kLabelNone && surface[i] > 0.0f &&
+            std::abs(std::abs(static_cast<double>(depth[i]) - surface[i]) - noise.significant(depth[i], surface[i])) <
+                1e-6)
+          (ref.off[i] ? at_threshold_off : at_threshold_on) += 1;
       }
     }
   }
   EXPECT_GT(emitted, 0);
   EXPECT_GT(off, 0);
   EXPECT_GT(near_off, 0);
+  EXPECT_GT(at_threshold_on, 0);
+  EXPECT_GT(at_threshold_off, 0);
+  // An empty frame: nothing to emit, no error.
+  const Emission empty = emit_labels(LabelImage(), DepthImage(), DepthImage(), config, camera);
+  EXPECT_TRUE(empty.labels.empty());
+  EXPECT_EQ(empty.off_surface_pixels, 0);
 }
 
 TEST(LabelPasses, HistogramEqualsThePlainCount) {

@@ -308,7 +308,6 @@ ClusterMap reference_mean(const FrameView& f, const MultimodalConfig& c) {
 }
 
 TEST(Multimodal, MeanComparisonGrowsTheSegmentsOfThePlainReference) {
-  std::int64_t clusters = 0;
   for (const MultimodalCombine how : {MultimodalCombine::max, MultimodalCombine::sum})
     for (const bool with_rgb : {true, false}) {
       Scene s = two_boxes_scene(320, 240);
@@ -324,9 +323,8 @@ TEST(Multimodal, MeanComparisonGrowsTheSegmentsOfThePlainReference) {
       const std::string what = choice_name(how) + (with_rgb ? " with rgb" : " without rgb");
       EXPECT_EQ(got.count, want.count) << what;
       EXPECT_TRUE(got.ids == want.ids) << what;
-      clusters += want.count;
+      EXPECT_GT(want.count, 10) << what;  // segments to compare, not one per scene
     }
-  EXPECT_GT(clusters, 40);  // segments to compare, not one per scene
 }
 
 TEST(Multimodal, SumIsStricterThanMaxWithBorderComparison) {
