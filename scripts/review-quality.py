@@ -299,6 +299,12 @@ def auc(pos, neg):
     return t / max(1, len(pos) * len(neg))
 
 
+def first_by(score, u, iou, w, n):
+    """The first n frames ranked by the queue's score + w x instability (ties by frame key)."""
+    keys = set(iou) | set(score) | set(u)
+    return set(sorted(keys, key=lambda k: (-(score.get(k, 0.0) + w * u.get(k, 0.0)), k))[:n])
+
+
 def stability(outs):
     """Is a frame whose labels change when tau changes a frame to check? Per frame, its instability u =
     1 - the mean object IoU of a shadow build (the same build at another GT.DifferenceThreshold) against the
@@ -327,23 +333,20 @@ def stability(outs):
         print(f"{out}: {len(bad)} bad frames; AUC of the instability {auc([u.get(k, 0.0) for k in bad], [u.get(k, 0.0) for k in good]):.3f},"
               f" of the queue's score {auc([score.get(k, 0.0) for k in bad], [score.get(k, 0.0) for k in good]):.3f}")
         n = max(1, round(SHARE * review["frames"]))
-        order = sorted(set(iou) | set(score), key=lambda k: (-score.get(k, 0.0), k))
-        top = set(order[:n])
+        top = first_by(score, u, iou, 0.0, n)
         missed = [u.get(k, 0.0) for k in bad if k not in top]
         if missed:
             print(f"  the {len(missed)} bad frames outside the queue's first {n}: instability {min(missed):.3f} to"
                   f" {max(missed):.3f}")
         moving = [k for k in iou if u.get(k, 0.0) > 0.05]
-        print(f"  frames with an instability above 0.05: {len(moving)}, of them bad {sum(1 for k in moving if k in set(bad))}")
+        print(f"  frames with an instability above 0.05: {len(moving)}, of them bad {sum(1 for k in moving if iou[k] < BAD)}")
         data.append((review["frames"], iou, score, u, bad))
     print("| weight of the instability | " + " | ".join(outs) + " | all |")
     print("|---|" + "---|" * (len(outs) + 1))
     for w in (0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0):
         cells, got, bads = [], 0, 0
         for frames, iou, score, u, bad in data:
-            keys = set(iou) | set(score) | set(u)
-            order = sorted(keys, key=lambda k: (-(score.get(k, 0.0) + w * u.get(k, 0.0)), k))
-            top = set(order[:max(1, round(SHARE * frames))])
+            top = first_by(score, u, iou, w, max(1, round(SHARE * frames)))
             h = sum(1 for k in bad if k in top)
             cells.append(f"{h} of {len(bad)}")
             got, bads = got + h, bads + len(bad)
