@@ -1,5 +1,7 @@
 #include "gtbuild/core/labeler.hpp"
 
+#include "byte_words.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -12,52 +14,64 @@ VoteResult vote(const ClusterMap& clusters, const Changes& changes, const LabelC
   if (!(config.perc_threshold >= 0.0 && config.perc_threshold <= 1.0))
     throw std::invalid_argument("GT.PercThreshold must be in [0, 1]");
   const std::size_t n = static_cast<std::size_t>(clusters.count);
-  // Per cluster: [comparable, changed], interleaved: one allocation, one cache line per update.
-  std::vector<std::uint32_t> counts(2 * n, 0);
+  const bool known_sizes = clusters.pixel_counts.size() == n;
+  const std::vector<std::int64_t> counted = known_sizes ? std::vector<std::int64_t>{} : clusters.sizes();
+  const std::vector<std::int64_t>& size = known_sizes ? clusters.pixel_counts : counted;
+  // Most pixels are comparable and unchanged: each counts as comparable and nothing else, so a
+  // cluster's comparable pixels are its size less its other pixels, and only those other pixels
+  // (eight quiet ones skipped at a time) are looked at. Per cluster: [not counted as comparable,
+  // counted as changed, changed by the object's rule], interleaved: one cache line per update.
+  std::vector<std::uint32_t> counts(3 * n, 0);
   const std::int32_t* id = clusters.ids.data();
   const std::uint8_t* cls = changes.map.data();
   const std::size_t npx = changes.map.size();
   const bool newly = config.newly_defined_changed;
-  for (std::size_t i = 0; i < npx; ++i) {
+  auto pixel = [&](std::size_t i) {
     const std::int32_t c = id[i];
-    if (c < 0) continue;
+    if (c < 0) return;
     const std::uint8_t f = cls[i];
-    std::uint32_t* cc = &counts[2 * static_cast<std::size_t>(c)];
+    std::uint32_t* cc = &counts[3 * static_cast<std::size_t>(c)];
     if (f & kComparable) {
-      ++cc[0];
       if (f & kChanged) ++cc[1];
     } else if (newly && (f & kNewlyDefined)) {
-      ++cc[0];
       ++cc[1];
+    } else {
+      ++cc[0];
     }
+    cc[2] += (f & kChanged) || (newly && (f & kNewlyDefined));
+  };
+  std::size_t i = 0;
+  for (; i + 8 <= npx; i += 8) {
+    const std::uint64_t w = bytes::word(cls + i);
+    if (bytes::has(w, kComparable) == bytes::kOnes && bytes::has(w, kChanged) == 0) continue;
+    for (std::size_t j = i; j < i + 8; ++j) pixel(j);
   }
+  for (; i < npx; ++i) pixel(i);
   VoteResult r;
   r.clusters = clusters.count;
-  std::vector<std::uint8_t> votes(n, 0);
+  // votes[c + 1]: cluster c voted (votes[0]: no cluster), for the branch-free fill below.
+  std::vector<std::uint8_t> votes(n + 1, 0);
   const double alpha = config.perc_threshold;
   for (std::size_t c = 0; c < n; ++c) {
-    const std::uint32_t comparable = counts[2 * c], changed = counts[2 * c + 1];
+    const std::int64_t comparable = size[c] - counts[3 * c], changed = counts[3 * c + 1];
+    const std::int64_t was_changed = counts[3 * c + 2];
     if (changed > 0) ++r.candidate_clusters;
     // changed >= α·comparable, with a margin against rounding of α (0.8·5 = 4).
     const double need = alpha * static_cast<double>(comparable) - 1e-9;
     if (comparable > 0 && changed > 0 && static_cast<double>(changed) >= need) {
-      votes[c] = 1;
+      votes[c + 1] = 1;
       ++r.voting_clusters;
+      r.voted_pixels += size[c];
+      r.voted_unchanged += size[c] - was_changed;
+    } else {
+      r.rejected_changed += was_changed;
     }
   }
   r.object = Mask(changes.map.width(), changes.map.height(), 0);
-  std::uint8_t* obj = r.object.data();
-  for (std::size_t i = 0; i < npx; ++i) {
-    const std::int32_t c = id[i];
-    if (c < 0) continue;
-    const bool was_changed = (cls[i] & kChanged) || (newly && (cls[i] & kNewlyDefined));
-    if (votes[static_cast<std::size_t>(c)]) {
-      obj[i] = 1;
-      ++r.voted_pixels;
-      if (!was_changed) ++r.voted_unchanged;
-    } else if (was_changed) {
-      ++r.rejected_changed;
-    }
+  if (r.voting_clusters > 0) {
+    std::uint8_t* obj = r.object.data();
+    static_assert(ClusterMap::kNoCluster == -1, "votes[id + 1] maps no cluster to votes[0]");
+    for (std::size_t p = 0; p < npx; ++p) obj[p] = votes[static_cast<std::size_t>(std::max(id[p], -1) + 1)];
   }
   return r;
 }
@@ -173,11 +187,22 @@ Mask real_disturbance(const LabelImage& previous_labels, const DepthImage& surfa
   bool any = false;
   // significant(z) grows with z: nothing below its value at z = 0 can be significant
   // (a float test that rejects nearly every pixel before the per-depth one).
+  // Found by 64-pixel blocks without a branch (few blocks hold a candidate), tested exactly there.
   const float lowest = 0.999f * static_cast<float>(noise.significant(0.0));
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    const float zs = surface[i], zk = depth[i];
-    if (!(zk - zs > lowest) || previous_labels[i] == kLabelNone || !(zs > 0.0f) || !(zk > 0.0f)) continue;
-    if (static_cast<double>(zk) - zs > noise.significant(zs, zk)) out[i] = 1, any = true;
+  const float* s = surface.data();
+  const float* d = depth.data();
+  const std::size_t n = out.size();
+  constexpr std::size_t kBlock = 64;
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    const std::size_t end = std::min(n, b + kBlock);
+    unsigned candidate = 0;
+    for (std::size_t i = b; i < end; ++i) candidate |= d[i] - s[i] > lowest;
+    if (!candidate) continue;
+    for (std::size_t i = b; i < end; ++i) {
+      const float zs = s[i], zk = d[i];
+      if (!(zk - zs > lowest) || previous_labels[i] == kLabelNone || !(zs > 0.0f) || !(zk > 0.0f)) continue;
+      if (static_cast<double>(zk) - zs > noise.significant(zs, zk)) out[i] = 1, any = true;
+    }
   }
   if (any)
     keep_physical_regions(out, depth, config.min_component_size, config.min_disturbed_area * 1e-4, camera,
@@ -191,11 +216,16 @@ void update_memory(LabelImage& memory, const Mask& object, const Mask& released,
   std::uint16_t* m = memory.data();
   const std::uint8_t* obj = object.data();
   const std::uint8_t* rel = released.empty() ? nullptr : released.data();
+  static_assert(kLabelNone == 0, "a released pixel is masked to 0");
+  if (!rel) {
+    for (std::size_t i = 0; i < memory.size(); ++i) m[i] = obj[i] ? k : m[i];
+    return;
+  }
+  // The object's pixels take k, the other released pixels none: one select per pixel (vectorised).
   for (std::size_t i = 0; i < memory.size(); ++i) {
-    if (obj[i])
-      m[i] = k;
-    else if (rel && rel[i])
-      m[i] = kLabelNone;
+    const std::uint16_t o = static_cast<std::uint16_t>(-static_cast<std::uint16_t>(obj[i] != 0));
+    const std::uint16_t r = static_cast<std::uint16_t>(-static_cast<std::uint16_t>(rel[i] != 0));
+    m[i] = static_cast<std::uint16_t>((k & o) | (m[i] & static_cast<std::uint16_t>(~(o | r))));
   }
 }
 
@@ -256,8 +286,14 @@ void adopt_new_owners(DepthImage& surface, const LabelImage& memory, const Label
   }
   require_same_size(surface, depth, "adopt_new_owners");
   require_same_size(*previous, depth, "adopt_new_owners");
-  for (std::size_t i = 0; i < depth.size(); ++i)
-    if (memory[i] != (*previous)[i]) surface[i] = depth[i];
+  const std::uint16_t* m = memory.data();
+  const std::uint16_t* p = previous->data();
+  const float* d = depth.data();
+  float* r = surface.data();
+  for (std::size_t i = 0, n = depth.size(); i < n; ++i) {  // a select of loaded values: vectorised
+    const float now = d[i], kept = r[i];
+    r[i] = m[i] != p[i] ? now : kept;
+  }
 }
 
 void follow_surface(DepthImage& surface, const DepthImage& depth, const Mask& off_surface) {
@@ -296,16 +332,28 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
   const std::uint8_t* cls = changes.map.data();
   const std::uint8_t* obj = object.data();
   const std::uint16_t* prev = previous_labels.data();
-  for (std::size_t i = 0; i < changes.map.size(); ++i) {
+  auto pixel = [&](std::size_t i) {
     const std::uint8_t f = cls[i];
-    if (!(f & kComparable) || !(f & (kValid | kValidPrev))) continue;
+    if (!(f & kComparable) || !(f & (kValid | kValidPrev))) return;
     ++comparable;
-    if (!(f & (kDisturbed | kChanged))) continue;
+    if (!(f & (kDisturbed | kChanged))) return;
     const double zp = previous_depth[i], zk = depth[i];
     const double significant = noise.significant(zp, zk);
     if ((f & kDisturbed) && prev[i] == kLabelBackground && zk - zp > significant) ++disturbed;
     if ((f & kChanged) && !obj[i] && !(mv && mv[i]) && zp - zk > significant) ++unexplained;
+  };
+  const std::size_t n = changes.map.size();
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {  // eight pixels without a changed or disturbed one are only counted
+    const std::uint64_t w = bytes::word(cls + i);
+    const std::uint64_t counted = bytes::has(w, kComparable) & (bytes::has(w, kValid) | bytes::has(w, kValidPrev));
+    if (counted & (bytes::has(w, kChanged) | bytes::has(w, kDisturbed))) {
+      for (std::size_t j = i; j < i + 8; ++j) pixel(j);
+      continue;
+    }
+    comparable += bytes::count(counted);
   }
+  for (; i < n; ++i) pixel(i);
   if (comparable <= 0) return m;
   m.disturbed_share = static_cast<double>(disturbed) / static_cast<double>(comparable);
   m.unexplained_share = static_cast<double>(unexplained) / static_cast<double>(comparable);
@@ -349,46 +397,73 @@ std::vector<PixelRegion> object_size_regions(const Mask& mask, const DepthImage&
   return kept;
 }
 
-namespace {
-
-/// The review queue's regions of frame k (FrameCounters): what got nearer
-/// beyond d_max, the changed pixels left outside the new object and the
-/// disturbed background (check_motion's pixels), each in regions of object size.
-void doubtful_regions(FrameCounters& c, const Changes& changes, const Mask& object, const LabelImage& previous_labels,
-                      const DepthImage& previous_depth, const DepthImage& depth, const LabelConfig& config,
-                      const CameraIntrinsics& camera, const LabelImage& moved) {
+DoubtfulPixels doubtful_pixels(const Changes& changes, const Mask& object, const LabelImage& previous_labels,
+                               const DepthImage& previous_depth, const DepthImage& depth, const LabelConfig& config,
+                               const LabelImage& moved) {
+  require_same_size(changes.map, depth, "doubtful_pixels");
+  require_same_size(object, depth, "doubtful_pixels");
+  require_same_size(previous_labels, depth, "doubtful_pixels");
+  require_same_size(previous_depth, depth, "doubtful_pixels");
+  if (!moved.empty()) require_same_size(moved, depth, "doubtful_pixels");
   const NoiseModel noise = noise_model(config);
   const float lowest = 0.999f * static_cast<float>(noise.significant(0.0));
   const int w = depth.width(), h = depth.height();
-  Mask beyond, unassigned, disturbed;  // allocated when a pixel needs them
+  DoubtfulPixels out;  // masks allocated when a pixel needs them
   auto set = [w, h](Mask& m, std::size_t i) {
     if (m.empty()) m = Mask(w, h, 0);
     m[i] = 1;
   };
   const std::uint8_t* cls = changes.map.data();
-  for (std::size_t i = 0; i < changes.map.size(); ++i) {
-    const std::uint8_t f = cls[i];
-    // Only pixels beyond d_max in frame k, changed or disturbed ones can be in a region.
-    if (!(f & kComparable) || ((f & kValid) && !(f & (kChanged | kDisturbed)))) continue;
-    const float zp = previous_depth[i], zk = depth[i];
-    if (!(std::abs(zp - zk) > lowest)) continue;
-    const double significant = noise.significant(zp, zk);
-    if (static_cast<double>(zp) - zk > significant) {
-      if (!(f & kValid))
-        set(beyond, i);  // nearer, and beyond d_max in frame k: what an object placed beyond d_max leaves
-      else if ((f & kChanged) && !object[i] && !(!moved.empty() && moved[i]))
-        set(unassigned, i);
-    } else if ((f & kDisturbed) && (f & (kValid | kValidPrev)) && previous_labels[i] == kLabelBackground &&
-               static_cast<double>(zk) - zp > significant) {
-      set(disturbed, i);
+  const float* dp = previous_depth.data();
+  const float* dk = depth.data();
+  const std::size_t n = changes.map.size();
+  constexpr std::size_t kBlock = 64;
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    // A block without a pixel that passes both tests below is skipped (found without a branch).
+    const std::size_t end = std::min(n, b + kBlock);
+    unsigned candidate = 0;
+    for (std::size_t i = b; i < end; ++i) {
+      const unsigned f = cls[i];
+      const unsigned work = (f >> 3) & (~(f >> 2) | (f >> 4) | (f >> 5)) & 1u;  // see the test below
+      candidate |= work & static_cast<unsigned>(std::abs(dp[i] - dk[i]) > lowest);
+    }
+    if (!candidate) continue;
+    for (std::size_t i = b; i < end; ++i) {
+      const std::uint8_t f = cls[i];
+      // Only pixels beyond d_max in frame k, changed or disturbed ones can be in a region.
+      if (!(f & kComparable) || ((f & kValid) && !(f & (kChanged | kDisturbed)))) continue;
+      const float zp = previous_depth[i], zk = depth[i];
+      if (!(std::abs(zp - zk) > lowest)) continue;
+      const double significant = noise.significant(zp, zk);
+      if (static_cast<double>(zp) - zk > significant) {
+        if (!(f & kValid))
+          set(out.beyond, i);  // nearer, and beyond d_max in frame k: what an object placed beyond d_max leaves
+        else if ((f & kChanged) && !object[i] && !(!moved.empty() && moved[i]))
+          set(out.unassigned, i);
+      } else if ((f & kDisturbed) && (f & (kValid | kValidPrev)) && previous_labels[i] == kLabelBackground &&
+                 static_cast<double>(zk) - zp > significant) {
+        set(out.disturbed, i);
+      }
     }
   }
-  if (!beyond.empty()) c.beyond_max_dist = object_size_regions(beyond, depth, config, camera, c.beyond_max_dist_pixels);
-  if (!unassigned.empty()) c.unassigned = object_size_regions(unassigned, depth, config, camera, c.unassigned_pixels);
+  return out;
+}
+
+namespace {
+
+/// The review queue's regions of frame k (FrameCounters): doubtful_pixels() in regions of object size.
+void doubtful_regions(FrameCounters& c, const Changes& changes, const Mask& object, const LabelImage& previous_labels,
+                      const DepthImage& previous_depth, const DepthImage& depth, const LabelConfig& config,
+                      const CameraIntrinsics& camera, const LabelImage& moved) {
+  const DoubtfulPixels d = doubtful_pixels(changes, object, previous_labels, previous_depth, depth, config, moved);
+  if (!d.beyond.empty())
+    c.beyond_max_dist = object_size_regions(d.beyond, depth, config, camera, c.beyond_max_dist_pixels);
+  if (!d.unassigned.empty())
+    c.unassigned = object_size_regions(d.unassigned, depth, config, camera, c.unassigned_pixels);
   // Disturbed pixels are farther in frame k: their surface is frame k-1's.
-  if (!disturbed.empty())
+  if (!d.disturbed.empty())
     c.disturbed_background =
-        object_size_regions(disturbed, previous_depth, config, camera, c.disturbed_background_pixels);
+        object_size_regions(d.disturbed, previous_depth, config, camera, c.disturbed_background_pixels);
 }
 
 }  // namespace
@@ -444,9 +519,14 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
   for (std::size_t i : trimmed) votes.object[i] = 1;  // got nearer because of the new object: explained
   step.counters.motion = check_motion(step.changes, votes.object, previous_labels, previous_depth, depth,
                                       noise_model(label_config), motion_config, bumps.moved);
-  if (memory)
-    for (std::size_t i = 0; i < released.size(); ++i)
-      step.counters.released_pixels += released[i] && step.labels[i] == kLabelNone;
+  if (memory) {
+    std::int64_t released_none = 0;  // a local sum, without a branch: the loop vectorises
+    const std::uint8_t* rel = released.data();
+    const std::uint16_t* s = step.labels.data();
+    for (std::size_t i = 0, n = released.size(); i < n; ++i)
+      released_none += static_cast<std::int64_t>((rel[i] != 0) & (s[i] == kLabelNone));
+    step.counters.released_pixels += released_none;
+  }
   doubtful_regions(step.counters, step.changes, votes.object, previous_labels, previous_depth, depth, label_config,
                    camera, bumps.moved);
 
@@ -459,8 +539,10 @@ LabelStep label_step(const LabelImage& previous_labels, const DepthImage& previo
   c.voted_unchanged = votes.voted_unchanged;
   c.rejected_changed = votes.rejected_changed;
   c.bumps = std::move(bumps.objects);
-  for (std::size_t i = 0; i < step.labels.size(); ++i)
-    if (step.labels[i] == k) ++c.object_pixels;
+  std::int64_t object_pixels = 0;  // a local sum: vectorised
+  const std::uint16_t* s = step.labels.data();
+  for (std::size_t i = 0, n = step.labels.size(); i < n; ++i) object_pixels += static_cast<std::int64_t>(s[i] == k);
+  c.object_pixels += object_pixels;
   return step;
 }
 

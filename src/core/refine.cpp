@@ -1,5 +1,7 @@
 #include "gtbuild/core/refine.hpp"
 
+#include "byte_words.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -24,7 +26,8 @@ double chroma_change(const Rgb& a, const Rgb& b) {
   const int sa = a.r + a.g + a.b, sb = b.r + b.g + b.b;
   if (sa == 0 || sb == 0) return 0.0;
   const double ia = 1.0 / sa, ib = 1.0 / sb;
-  const double dr = std::abs(a.r * ia - b.r * ib), dg = std::abs(a.g * ia - b.g * ib), db = std::abs(a.b * ia - b.b * ib);
+  const double dr = std::abs(a.r * ia - b.r * ib), dg = std::abs(a.g * ia - b.g * ib),
+               db = std::abs(a.b * ia - b.b * ib);
   return std::max(dr, std::max(dg, db));
 }
 
@@ -95,9 +98,13 @@ RefineCounters refine_by_colour(Mask& object, const Changes& changes, const Fram
   Window box{width, height, -1, -1};
   for (int v = 0; v < height; ++v) {
     const std::uint8_t* o = object.row(v);
-    for (int u = 0; u < width; ++u)
-      if (o[u]) box.u0 = std::min(box.u0, u), box.u1 = std::max(box.u1, u), box.v0 = std::min(box.v0, v),
-                box.v1 = std::max(box.v1, v);
+    const std::size_t n = static_cast<std::size_t>(width);
+    const std::size_t first = bytes::first_nonzero(o, n);
+    if (first == n) continue;
+    box.u0 = std::min(box.u0, static_cast<int>(first));
+    box.u1 = std::max(box.u1, static_cast<int>(bytes::last_nonzero(o, n)));
+    box.v0 = std::min(box.v0, v);
+    box.v1 = std::max(box.v1, v);
   }
   if (box.u1 < 0) {
     c.skipped = "no new object";

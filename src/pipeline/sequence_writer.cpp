@@ -145,11 +145,25 @@ FrameReview review_figures(const LabelImage& labels, const LabelImage* previous,
   bool any_bumped = false;
   for (const BumpedObject& b : bumps)
     if (b.accepted && b.label < n) wanted[b.label] = 1, any_bumped = true;
+  constexpr int kBlock = 64;
   for (int v = 0; v < h; ++v) {
     const std::uint16_t* s = labels.row(v);
     const std::uint16_t* p = previous ? previous->row(v) : nullptr;
     const float* z = depth.row(v);
     for (int u = 0; u < w; ++u) {
+      if (u % kBlock == 0 && !any_bumped) {
+        // Most blocks hold neither object k nor a pixel whose label changed: found without a branch, skipped.
+        const int end = std::min(w, u + kBlock);
+        unsigned any = 0;
+        if (p)
+          for (int x = u; x < end; ++x) any |= static_cast<unsigned>(s[x] == k) | static_cast<unsigned>(s[x] != p[x]);
+        else
+          for (int x = u; x < end; ++x) any |= static_cast<unsigned>(s[x] == k);
+        if (!any) {
+          u = end - 1;
+          continue;
+        }
+      }
       const std::uint16_t l = s[u];
       if (l == k) {
         now[k].add(u, v, z[u]);

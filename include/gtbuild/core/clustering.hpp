@@ -31,7 +31,12 @@ struct ClusterMap {
   std::int32_t count = 0;
 
   std::int32_t at(int u, int v) const { return ids(u, v); }
-  /// Pixel count per cluster.
+  /// Pixel count per cluster (index = id) when the map's producer counted them
+  /// (cluster_domain, canonicalize), else empty. Whoever changes `ids` after
+  /// must clear or recount it; vote() counts the sizes itself when it is empty.
+  std::vector<std::int64_t> pixel_counts;
+
+  /// Pixel count per cluster, counted.
   std::vector<std::int64_t> sizes() const;
 };
 

@@ -118,6 +118,21 @@ MotionCheck check_motion(const Changes& changes, const Mask& object, const Label
                          const DepthImage& previous_depth, const DepthImage& depth, const NoiseModel& noise,
                          const MotionConfig& config, const LabelImage& moved = LabelImage());
 
+/// The review queue's doubtful pixels of frame k, before they are grouped into
+/// regions of object size (FrameCounters::beyond_max_dist, unassigned,
+/// disturbed_background). Each mask is empty when it has no pixel.
+struct DoubtfulPixels {
+  Mask beyond;      ///< got nearer beyond the noise and lie beyond d_max in frame k
+  Mask unassigned;  ///< changed, nearer beyond the noise, outside the new object and the moved objects
+  Mask disturbed;   ///< disturbed background of frame k-1, farther beyond the noise
+};
+
+/// The rules of check_motion's pixels (the noise model's significant difference)
+/// applied to every comparable pixel; `moved` as there.
+DoubtfulPixels doubtful_pixels(const Changes& changes, const Mask& object, const LabelImage& previous_labels,
+                               const DepthImage& previous_depth, const DepthImage& depth, const LabelConfig& config,
+                               const LabelImage& moved = LabelImage());
+
 /// The pixels of moved earlier objects leave the new object's mask.
 void release_moved_pixels(Mask& object, const BumpResult& bumps);
 

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "gtbuild/core/changes.hpp"
 #include "gtbuild/core/clustering.hpp"
@@ -35,8 +36,7 @@ std::unique_ptr<Clusterer> make_clusterer(const ClusterConfig& config, const Noi
 }
 
 void check_cluster_map(const ClusterMap& map, const Mask& valid, const std::string& method) {
-  if (!map.ids.same_size(valid))
-    throw std::logic_error("clustering '" + method + "' returned a map of the wrong size");
+  if (!map.ids.same_size(valid)) throw std::logic_error("clustering '" + method + "' returned a map of the wrong size");
   std::vector<char> used(static_cast<std::size_t>(map.count), 0);
   for (std::size_t i = 0; i < valid.size(); ++i) {
     const std::int32_t id = map.ids[i];
@@ -62,6 +62,7 @@ ClusterMap cluster_domain(const Clusterer& clusterer, const DepthImage& depth, c
   const Mask domain = valid_mask(depth, domain_depth);
   ClusterMap map = clusterer.cluster(FrameView{depth, rgb, camera, domain});
   check_cluster_map(map, domain, clusterer.name());
+  map.pixel_counts = map.sizes();
   return map;
 }
 
@@ -78,6 +79,8 @@ ClusterMap cluster_frame(const Clusterer& clusterer, const DepthImage& depth, co
 
 void canonicalize(ClusterMap& map, const Mask& valid) {
   std::vector<std::int32_t> remap(static_cast<std::size_t>(map.count), -1);
+  std::vector<std::int64_t> counts;
+  counts.reserve(static_cast<std::size_t>(map.count));
   std::int32_t next = 0;
   for (std::size_t i = 0; i < map.ids.size(); ++i) {
     std::int32_t& id = map.ids[i];
@@ -86,10 +89,12 @@ void canonicalize(ClusterMap& map, const Mask& valid) {
       continue;
     }
     std::int32_t& r = remap[static_cast<std::size_t>(id)];
-    if (r < 0) r = next++;
+    if (r < 0) r = next++, counts.push_back(0);
     id = r;
+    ++counts[static_cast<std::size_t>(r)];
   }
   map.count = next;
+  map.pixel_counts = std::move(counts);
 }
 
 }  // namespace gtbuild
