@@ -62,14 +62,24 @@ class ObjectFit {
     return t;
   }
 
+  /// R·p row by row, left to right: with the translation added after, the
+  /// same floats as Isometry3f's product t·p (which adds it last, times 1). The
+  /// pruned search rotates its sample once per grid angle this way.
+  static Eigen::Vector3f rotate(const Eigen::Matrix3f& r, const Eigen::Vector3f& p) {
+    return {r(0, 0) * p.x() + r(0, 1) * p.y() + r(0, 2) * p.z(), r(1, 0) * p.x() + r(1, 1) * p.y() + r(1, 2) * p.z(),
+            r(2, 0) * p.x() + r(2, 1) * p.y() + r(2, 2) * p.z()};
+  }
+
   /// Inliers minus free-space violations of the points (every `stride`-th)
   /// moved by `m`. The plain form: the reference of the pruned search below.
   std::int64_t score(const Motion& m, std::size_t stride, std::int64_t* inliers = nullptr,
                      std::int64_t* violated = nullptr) const {
     const Eigen::Isometry3f t = transform(m);
+    const Eigen::Matrix3f r = t.linear();
+    const Eigen::Vector3f shift = t.translation();
     std::int64_t in = 0, violations = 0;
     for (std::size_t i = 0; i < points_.size(); i += stride) {
-      const Eigen::Vector3f y = t * points_[i];
+      const Eigen::Vector3f y = rotate(r, points_[i]) + shift;
       if (y.z() <= 0.0f) continue;
       const Eigen::Vector2d q = cam_.project(y.cast<double>());
       const int u = static_cast<int>(std::lround(q.x())), v = static_cast<int>(std::lround(q.y()));
@@ -123,18 +133,27 @@ class ObjectFit {
     constexpr std::int64_t kPruned = std::numeric_limits<std::int64_t>::min();
     // The scores, for the plateau only (the coarse grid can be large: Bump.MaxShift 1 m, 90° is 7M motions).
     std::vector<std::int64_t> scores(plateau_centre ? static_cast<std::size_t>(total) : 0, kPruned);
+    // The sample rotated by each grid angle once (θ is the fastest index): a motion then only shifts it.
     const std::vector<Eigen::Vector3f> sample = exhaustive ? std::vector<Eigen::Vector3f>{} : spread_sample(stride);
+    std::vector<std::vector<Eigen::Vector3f>> rotated(exhaustive ? 0 : static_cast<std::size_t>(st));
+    for (std::size_t it = 0; it < rotated.size(); ++it) {
+      const Eigen::Matrix3f r = transform(motion_at(static_cast<std::int64_t>(it))).linear();
+      rotated[it].reserve(sample.size());
+      for (const Eigen::Vector3f& p : sample) rotated[it].push_back(rotate(r, p));
+    }
+    auto score_of = [&](std::int64_t idx, std::int64_t at_least) {
+      return score_at_least(transform(motion_at(idx)).translation(), rotated[static_cast<std::size_t>(idx % st)],
+                            at_least);
+    };
     // The grid's centre (the previous estimate) first: a real score to prune against.
     const std::int64_t centre_index = ((static_cast<std::int64_t>(na) * sa + na) * sh + nh) * st + nt;
-    std::atomic<std::int64_t> floor{exhaustive ? kPruned : score_at_least(motion_at(centre_index), sample, kPruned)};
+    std::atomic<std::int64_t> floor{exhaustive ? kPruned : score_of(centre_index, kPruned)};
     const Best best = tbb::parallel_reduce(
         tbb::blocked_range<std::int64_t>(0, total, 64), Best{kPruned, 0},
         [&](const tbb::blocked_range<std::int64_t>& r, Best acc) {
           for (std::int64_t i = r.begin(); i != r.end(); ++i) {
-            const std::int64_t s =
-                exhaustive
-                    ? score(motion_at(i), stride)
-                    : score_at_least(motion_at(i), sample, std::max(acc.first, floor.load(std::memory_order_relaxed)));
+            const std::int64_t s = exhaustive ? score(motion_at(i), stride)
+                                              : score_of(i, std::max(acc.first, floor.load(std::memory_order_relaxed)));
             if (s == kPruned) continue;
             if (plateau_centre) scores[static_cast<std::size_t>(i)] = s;
             acc = std::max(acc, Best{s, -i});
@@ -184,16 +203,18 @@ class ObjectFit {
     return i;
   }
 
-  /// score() of `m` over `sample`, or kPruned as soon as the score can no
-  /// longer reach `floor` (the count so far plus one per point left < floor).
-  std::int64_t score_at_least(const Motion& m, const std::vector<Eigen::Vector3f>& sample, std::int64_t floor) const {
-    const Eigen::Isometry3f t = transform(m);
+  /// score() of a motion over the sample, given as the sample rotated by the
+  /// motion's angle (rotate()) and the motion's translation `shift`; or
+  /// kPruned as soon as the score can no longer reach `floor` (the count so
+  /// far plus one per point left < floor).
+  std::int64_t score_at_least(const Eigen::Vector3f& shift, const std::vector<Eigen::Vector3f>& rotated,
+                              std::int64_t floor) const {
     const int w = depth_.width(), h = depth_.height();
-    const std::int64_t n = static_cast<std::int64_t>(sample.size());
+    const std::int64_t n = static_cast<std::int64_t>(rotated.size());
     std::int64_t score = 0;
     for (std::int64_t i = 0; i < n; ++i) {
       if ((i & 31) == 0 && score + (n - i) < floor) return std::numeric_limits<std::int64_t>::min();
-      const Eigen::Vector3f y = t * sample[static_cast<std::size_t>(i)];
+      const Eigen::Vector3f y = rotated[static_cast<std::size_t>(i)] + shift;
       if (y.z() <= 0.0f) continue;
       const Eigen::Vector2d px = cam_.project(y.cast<double>());
       const int u = pixel_index(px.x(), w);
@@ -204,10 +225,8 @@ class ObjectFit {
       const double z = y.z();
       const double tol = noise_.tau(z);
       const double diff = static_cast<double>(d) - z;
-      if (std::abs(diff) <= tol)
-        ++score;
-      else if (diff > tol)
-        --score;
+      // +1 on the surface, -1 seen through, without a branch (half the points go either way while searching).
+      score += static_cast<std::int64_t>(std::abs(diff) <= tol) - static_cast<std::int64_t>(diff > tol);
     }
     return score < floor ? std::numeric_limits<std::int64_t>::min() : score;
   }
