@@ -1,6 +1,7 @@
 #include "gtbuild/core/bump.hpp"
 
 #include "bump_internal.hpp"
+#include "byte_words.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
@@ -293,10 +294,27 @@ BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, co
   if (max_label < 2) return result;
   std::vector<std::int64_t> pixels(max_label + 1u, 0), disturbed(max_label + 1u, 0);
   if (in.disturbed) require_same_size(*in.disturbed, in.depth, "find_bumped_objects");
-  for (std::size_t i = 0; i < in.previous_labels.size(); ++i) {
-    const std::uint16_t l = in.previous_labels[i];
-    ++pixels[l];
-    if (in.disturbed ? (*in.disturbed)[i] != 0 : (in.changes.map[i] & kDisturbed) != 0) ++disturbed[l];
+  // Pixels per label by runs (most pixels continue their neighbour's label); the disturbed ones where
+  // the disturbance is (few pixels: eight without one are skipped at a time).
+  {
+    const std::uint16_t* l = in.previous_labels.data();
+    const std::size_t n = in.previous_labels.size();
+    for (std::size_t i = 0; i < n;) {
+      std::size_t e = i + 1;
+      while (e < n && l[e] == l[i]) ++e;
+      pixels[l[i]] += static_cast<std::int64_t>(e - i);
+      i = e;
+    }
+    const std::uint8_t* released = in.disturbed ? in.disturbed->data() : nullptr;
+    const std::uint8_t* cls = in.changes.map.data();
+    auto is_disturbed = [&](std::size_t i) { return released ? released[i] != 0 : (cls[i] & kDisturbed) != 0; };
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      const std::uint64_t any = released ? bytes::word(released + i) : bytes::has(bytes::word(cls + i), kDisturbed);
+      if (!any) continue;
+      for (std::size_t j = i; j < i + 8; ++j) disturbed[l[j]] += is_disturbed(j);
+    }
+    for (; i < n; ++i) disturbed[l[i]] += is_disturbed(i);
   }
   for (std::uint16_t j = 2; j <= max_label; ++j) {
     if (disturbed[j] < config.min_disturbed_pixels ||

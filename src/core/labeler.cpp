@@ -421,12 +421,20 @@ DoubtfulPixels doubtful_pixels(const Changes& changes, const Mask& object, const
   for (std::size_t b = 0; b < n; b += kBlock) {
     // A block without a pixel that passes both tests below is skipped (found without a branch).
     const std::size_t end = std::min(n, b + kBlock);
-    unsigned candidate = 0;
-    for (std::size_t i = b; i < end; ++i) {
-      const unsigned f = cls[i];
-      const unsigned work = (f >> 3) & (~(f >> 2) | (f >> 4) | (f >> 5)) & 1u;  // see the test below
-      candidate |= work & static_cast<unsigned>(std::abs(dp[i] - dk[i]) > lowest);
+    // The flags first, eight at a time: most blocks lie within d_max with nothing changed or disturbed.
+    auto work = [](unsigned f) { return (f >> 3) & (~(f >> 2) | (f >> 4) | (f >> 5)) & 1u; };  // the test below
+    std::uint64_t flagged = 0;
+    std::size_t q = b;
+    for (; q + 8 <= end && !flagged; q += 8) {
+      const std::uint64_t f = bytes::word(cls + q);
+      flagged = bytes::has(f, kComparable) &
+                ((bytes::has(f, kValid) ^ bytes::kOnes) | bytes::has(f, kChanged) | bytes::has(f, kDisturbed));
     }
+    for (; q < end && !flagged; ++q) flagged = work(cls[q]);
+    if (!flagged) continue;
+    unsigned candidate = 0;
+    for (std::size_t j = b; j < end; ++j)
+      candidate |= work(cls[j]) & static_cast<unsigned>(std::abs(dp[j] - dk[j]) > lowest);
     if (!candidate) continue;
     for (std::size_t i = b; i < end; ++i) {
       const std::uint8_t f = cls[i];

@@ -9,6 +9,9 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <random>
+#include <vector>
+
 #include "bump_scene.hpp"
 #include "core/bump_internal.hpp"
 #include "gtbuild/core/bump.hpp"
@@ -92,6 +95,57 @@ TEST(BumpSearch, MemoGivesTheSearchsOwnResultAndOnlyForTheSameTau) {
   }
   EXPECT_GE(searched, 4);  // the memo was used for real searches
   EXPECT_EQ(memo.hits(), memo.misses());
+}
+
+TEST(BumpSearch, EachObjectsPixelsAndDisturbedPixelsAreCounted) {
+  // The counts that decide which earlier objects are examined (Bump.MinDisturbedPixels / Share): pixels per
+  // label of S_{k-1} and, of those, the disturbed ones (kDisturbed, or the given mask: the real disturbance),
+  // against plain counts. No depth in k-1: every examined object is reported with no points, its counts kept.
+  std::mt19937 rng(37);
+  const int w = 83, h = 29;
+  LabelImage labels(w, h);
+  Changes changes{ChangeMap(w, h, 0), {}};
+  Mask released(w, h, 0);
+  std::uniform_int_distribution<int> label(0, 6), run(1, 30), coin(0, 5);
+  for (std::size_t i = 0; i < labels.size();) {
+    const auto l = static_cast<std::uint16_t>(label(rng));
+    for (int k = run(rng); k > 0 && i < labels.size(); --k) labels[i++] = l;
+  }
+  for (std::size_t i = 0; i < labels.size();) {  // disturbed in short runs, most pixels not
+    const bool on = coin(rng) == 0;
+    for (int k = run(rng) / 3 + 1; k > 0 && i < labels.size(); --k, ++i) {
+      changes.map[i] =
+          on ? static_cast<std::uint8_t>(kComparable | kDisturbed) : static_cast<std::uint8_t>(kComparable);
+      released[i] = coin(rng) == 0;
+    }
+  }
+  const DepthImage none(w, h, 0.0f);
+  const CameraIntrinsics camera;
+  LabelConfig label_config;
+  BumpConfig config;
+  config.min_disturbed_pixels = 1;
+  config.min_disturbed_share = 0.0;
+  for (const Mask* given : {static_cast<const Mask*>(nullptr), static_cast<const Mask*>(&released)}) {
+    std::vector<std::int64_t> pixels(7, 0), disturbed(7, 0);
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      ++pixels[labels[i]];
+      disturbed[labels[i]] += given ? released[i] != 0 : (changes.map[i] & kDisturbed) != 0;
+    }
+    const BumpInputs in{labels, none, none, changes, camera, given};
+    const BumpResult r = find_bumped_objects(in, label_config, config);
+    std::size_t examined = 0;
+    for (std::uint16_t j = 2; j < 7; ++j) {
+      if (disturbed[j] == 0) continue;
+      ASSERT_LT(examined, r.objects.size()) << "label " << j;
+      const BumpedObject& o = r.objects[examined++];
+      EXPECT_EQ(o.label, j);
+      EXPECT_EQ(o.object_pixels, pixels[j]) << "label " << j << " mask given " << (given != nullptr);
+      EXPECT_EQ(o.disturbed_pixels, disturbed[j]) << "label " << j << " mask given " << (given != nullptr);
+      EXPECT_EQ(o.source_points, 0);
+    }
+    EXPECT_EQ(examined, r.objects.size());
+    EXPECT_GE(examined, 4u);
+  }
 }
 
 }  // namespace

@@ -6,7 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "gtbuild/core/changes.hpp"
 
@@ -127,6 +130,59 @@ TEST(Changes, ChangeOfExactlyTauIsNotAChange) {
   EXPECT_EQ(c.counts.changed, 0);
   EXPECT_EQ(c.counts.disturbed, 0);
   EXPECT_EQ(c.counts.comparable, 2);
+}
+
+TEST(Changes, DifferencesThatRoundToTauAreDecidedExactly) {
+  // detect_changes compares in float where the rounded difference is not float(τ) itself; where it is,
+  // the exact (double) difference decides. Pairs whose float difference is float(τ) while the exact one
+  // is above or below τ, nearer and farther, among ordinary pixels in the same and in other rows.
+  LabelConfig config;
+  config.difference_threshold = 0.010;
+  config.max_dist = 3.0;
+  const double tau = config.difference_threshold + 1e-6;  // detect_changes' margin, as in the reference
+  const float t = static_cast<float>(tau);
+  std::vector<std::pair<float, float>> open;  // (p, k) with float(p - k) == float(τ)
+  std::int64_t above = 0, below = 0;
+  auto consider = [&](float p, float k) {
+    if (p - k != t) return;
+    const double exact = static_cast<double>(p) - static_cast<double>(k);
+    if (exact == tau) return;
+    (exact > tau ? above : below) += 1;
+    open.emplace_back(p, k);
+  };
+  // Near 1 cm the floats are finer than float(τ)'s rounding interval: both sides of τ occur there.
+  std::vector<float> depths;
+  for (float p = 0.0105f; p < 0.0156f; p += 0.0002f) depths.push_back(p);
+  for (float p = 0.6f; p < 2.9f; p += 0.137f) depths.push_back(p);
+  for (const float p : depths) {
+    float lower = p - t, upper = p - t;  // the floats k around p - τ, 40 steps either way
+    consider(p, lower);
+    for (int step = 0; step < 40; ++step) {
+      lower = std::nextafter(lower, 0.0f);
+      upper = std::nextafter(upper, 10.0f);
+      consider(p, lower);
+      consider(p, upper);
+    }
+  }
+  ASSERT_GT(above, 0);
+  ASSERT_GT(below, 0);
+  std::mt19937 rng(3);
+  DepthImage previous(53, 9), current(53, 9);
+  random_pair(rng, previous, current, config.difference_threshold, config.max_dist);
+  for (std::size_t j = 0; j < open.size(); ++j) {
+    const std::size_t i = (j * 7) % (previous.size() / 2);  // rows 0-3 get them, rows 5-8 do not
+    const bool farther = j % 2;
+    previous[i] = farther ? open[j].second : open[j].first;
+    current[i] = farther ? open[j].first : open[j].second;
+  }
+  const Changes fast = detect_changes(previous, current, config);
+  const Changes ref = reference_changes(previous, current, config);
+  EXPECT_TRUE(std::equal(ref.map.data(), ref.map.data() + ref.map.size(), fast.map.data()));
+  EXPECT_EQ(fast.counts.changed, ref.counts.changed);
+  EXPECT_EQ(fast.counts.disturbed, ref.counts.disturbed);
+  EXPECT_EQ(fast.counts.comparable, ref.counts.comparable);
+  EXPECT_GT(ref.counts.changed, 0);
+  EXPECT_GT(ref.counts.disturbed, 0);
 }
 
 }  // namespace
