@@ -106,40 +106,6 @@ ChangeCounts change_row(const float* dp, const float* dk, std::uint8_t* m, int w
   return ChangeCounts{defined, valid, comparable, changed, disturbed, newly};
 }
 
-/// change_row<false> in float arithmetic (twice the lanes), exact: float
-/// rounding is monotonic, so for the exact difference d = p - k (a double)
-/// and T = float(τ), fl(d) > T implies d > τ and fl(d) < T implies d < τ; only
-/// fl(d) == T leaves it open. A row with such a pixel is classified again by
-/// change_row<false>. Returns false for that row (its flags and counts are
-/// then not yet right).
-bool change_row_float(const float* dp, const float* dk, std::uint8_t* m, int width, float dmax, float tau,
-                      ChangeCounts& counts) {
-  std::int32_t defined = 0, valid = 0, comparable = 0, changed = 0, disturbed = 0, newly = 0, open = 0;
-  for (int u = 0; u < width; ++u) {
-    const float p = dp[u], k = dk[u];
-    const bool def_prev = p > 0.0f, def = k > 0.0f;
-    const bool valid_prev = def_prev & (p <= dmax), valid_now = def & (k <= dmax);
-    const bool comp = def_prev & def;
-    const float diff = p - k;
-    const bool nearer = comp & valid_now & (diff > tau);
-    const bool farther = comp & (-diff > tau);
-    const bool appeared = !def_prev & valid_now;
-    m[u] =
-        static_cast<std::uint8_t>((def_prev ? kDefinedPrev : 0) | (valid_prev ? kValidPrev : 0) | (def ? kDefined : 0) |
-                                  (valid_now ? kValid : 0) | (comp ? kComparable : 0) | (nearer ? kChanged : 0) |
-                                  (farther ? kDisturbed : 0) | (appeared ? kNewlyDefined : 0));
-    defined += def;
-    valid += valid_now;
-    comparable += comp;
-    changed += nearer;
-    disturbed += farther;
-    newly += appeared;
-    open += comp & ((diff == tau) | (-diff == tau));
-  }
-  counts = ChangeCounts{defined, valid, comparable, changed, disturbed, newly};
-  return open == 0;
-}
-
 }  // namespace
 
 Changes detect_changes(const DepthImage& previous, const DepthImage& current, const LabelConfig& config) {
@@ -151,13 +117,10 @@ Changes detect_changes(const DepthImage& previous, const DepthImage& current, co
   // τ(z) is constant unless GT.DepthQuadraticThreshold is set: no per-pixel depth then.
   const bool quadratic = config.depth_quadratic > 0.0;
   const double tau0 = noise.tau(0.0) + kCompareMargin;
-  const float tau_float = static_cast<float>(tau0);
   const int w = current.width();
   out.counts = for_rows(current.height(), [&](int v) {
-    if (quadratic) return change_row<true>(previous.row(v), current.row(v), out.map.row(v), w, dmax, noise, tau0);
-    ChangeCounts c;
-    if (change_row_float(previous.row(v), current.row(v), out.map.row(v), w, dmax, tau_float, c)) return c;
-    return change_row<false>(previous.row(v), current.row(v), out.map.row(v), w, dmax, noise, tau0);
+    return quadratic ? change_row<true>(previous.row(v), current.row(v), out.map.row(v), w, dmax, noise, tau0)
+                     : change_row<false>(previous.row(v), current.row(v), out.map.row(v), w, dmax, noise, tau0);
   });
   return out;
 }

@@ -133,9 +133,10 @@ TEST(Changes, ChangeOfExactlyTauIsNotAChange) {
 }
 
 TEST(Changes, DifferencesThatRoundToTauAreDecidedExactly) {
-  // detect_changes compares in float where the rounded difference is not float(τ) itself; where it is,
-  // the exact (double) difference decides. Pairs whose float difference is float(τ) while the exact one
-  // is above or below τ, nearer and farther, among ordinary pixels in the same and in other rows.
+  // The exact (double) difference decides, also where the float difference is float(τ) itself (a float
+  // comparison would decide these wrongly on one side). Pairs whose float difference is float(τ) while
+  // the exact one is above or below τ, nearer and farther, among ordinary pixels in the same and in other
+  // rows.
   LabelConfig config;
   config.difference_threshold = 0.010;
   config.max_dist = 3.0;
