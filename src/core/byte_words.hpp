@@ -18,10 +18,10 @@ inline std::uint64_t word(const std::uint8_t* p) {
   return w;
 }
 
-/// Bit 0 of each byte = `flag` in that byte of `w` (`flag`: one bit).
+/// Bit 0 of each byte = `flag` in that byte of `w` (`flag`: one bit; else the top bit).
 constexpr std::uint64_t has(std::uint64_t w, std::uint8_t flag) {
   int b = 0;
-  while ((1u << b) != flag) ++b;
+  while (b < 7 && (1u << b) != flag) ++b;
   return (w >> b) & kOnes;
 }
 
