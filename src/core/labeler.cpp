@@ -17,7 +17,7 @@ VoteResult vote(const ClusterMap& clusters, const Changes& changes, const LabelC
   const bool known_sizes = clusters.pixel_counts.size() == n;
   const std::vector<std::int64_t> counted = known_sizes ? std::vector<std::int64_t>{} : clusters.sizes();
   const std::vector<std::int64_t>& size = known_sizes ? clusters.pixel_counts : counted;
-  // Most pixels are comparable and unchanged: each counts as comparable and nothing else, so a
+  // Most pixels are comparable and unchanged (nor newly defined): each counts as comparable and nothing else, so a
   // cluster's comparable pixels are its size less its other pixels, and only those other pixels
   // (eight quiet ones skipped at a time) are looked at. Per cluster: [not counted as comparable,
   // counted as changed, changed by the object's rule], interleaved: one cache line per update.
@@ -43,7 +43,8 @@ VoteResult vote(const ClusterMap& clusters, const Changes& changes, const LabelC
   std::size_t i = 0;
   for (; i + 8 <= npx; i += 8) {
     const std::uint64_t w = bytes::word(cls + i);
-    if (bytes::has(w, kComparable) == bytes::kOnes && bytes::has(w, kChanged) == 0) continue;
+    if (bytes::has(w, kComparable) == bytes::kOnes && (bytes::has(w, kChanged) | bytes::has(w, kNewlyDefined)) == 0)
+      continue;
     for (std::size_t j = i; j < i + 8; ++j) pixel(j);
   }
   for (; i < npx; ++i) pixel(i);

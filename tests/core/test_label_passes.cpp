@@ -93,8 +93,9 @@ Changes random_changes(std::mt19937& rng, int w, int h) {
                                 kValid | kNewlyDefined,
                                 kNewlyDefined,
                                 kComparable | kChanged | kNewlyDefined,
+                                kComparable | kValid | kNewlyDefined,  // not a frame's, but the rule's
                                 kChanged};
-  std::uniform_int_distribution<int> pick(0, 7), run(1, 40);
+  std::uniform_int_distribution<int> pick(0, 8), run(1, 40);
   for (std::size_t i = 0; i < c.map.size();) {
     const std::uint8_t f = flags[pick(rng)];
     for (int k = run(rng); k > 0 && i < c.map.size(); --k) c.map[i++] = f;
