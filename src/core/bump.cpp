@@ -2,6 +2,7 @@
 
 #include "bump_internal.hpp"
 #include "byte_words.hpp"
+#include "gtbuild/core/labeler.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
@@ -292,19 +293,14 @@ BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, co
   std::uint16_t max_label = 0;
   for (std::size_t i = 0; i < in.previous_labels.size(); ++i) max_label = std::max(max_label, in.previous_labels[i]);
   if (max_label < 2) return result;
-  std::vector<std::int64_t> pixels(max_label + 1u, 0), disturbed(max_label + 1u, 0);
   if (in.disturbed) require_same_size(*in.disturbed, in.depth, "find_bumped_objects");
-  // Pixels per label by runs (most pixels continue their neighbour's label); the disturbed ones where
-  // the disturbance is (few pixels: eight without one are skipped at a time).
+  // Pixels per label (label_histogram, by runs); the disturbed ones where the disturbance is (few
+  // pixels: eight without one are skipped at a time).
+  const std::vector<std::int64_t> pixels = label_histogram(in.previous_labels, max_label);
+  std::vector<std::int64_t> disturbed(max_label + 1u, 0);
   {
     const std::uint16_t* l = in.previous_labels.data();
     const std::size_t n = in.previous_labels.size();
-    for (std::size_t i = 0; i < n;) {
-      std::size_t e = i + 1;
-      while (e < n && l[e] == l[i]) ++e;
-      pixels[l[i]] += static_cast<std::int64_t>(e - i);
-      i = e;
-    }
     const std::uint8_t* released = in.disturbed ? in.disturbed->data() : nullptr;
     const std::uint8_t* cls = in.changes.map.data();
     auto is_disturbed = [&](std::size_t i) { return released ? released[i] != 0 : (cls[i] & kDisturbed) != 0; };

@@ -1,6 +1,7 @@
 // Byte images read eight pixels at a time (not installed): the passes that act
-// on a few flagged or set pixels of a frame (check_motion, doubtful_regions,
-// the refinement's bounding box) skip eight quiet pixels with one test.
+// on a few flagged or set pixels of a frame (the vote, check_motion,
+// doubtful_pixels, the bump search's counts, the refinement's bounding box)
+// skip eight quiet pixels with one test.
 #pragma once
 
 #include <cstddef>

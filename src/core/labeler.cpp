@@ -418,12 +418,13 @@ DoubtfulPixels doubtful_pixels(const Changes& changes, const Mask& object, const
   const float* dp = previous_depth.data();
   const float* dk = depth.data();
   const std::size_t n = changes.map.size();
+  // The flag test below without a branch: comparable, and beyond d_max, changed or disturbed.
+  auto work = [](unsigned f) { return (f >> 3) & (~(f >> 2) | (f >> 4) | (f >> 5)) & 1u; };
   constexpr std::size_t kBlock = 64;
   for (std::size_t b = 0; b < n; b += kBlock) {
     // A block without a pixel that passes both tests below is skipped (found without a branch).
     const std::size_t end = std::min(n, b + kBlock);
     // The flags first, eight at a time: most blocks lie within d_max with nothing changed or disturbed.
-    auto work = [](unsigned f) { return (f >> 3) & (~(f >> 2) | (f >> 4) | (f >> 5)) & 1u; };  // the test below
     std::uint64_t flagged = 0;
     std::size_t q = b;
     for (; q + 8 <= end && !flagged; q += 8) {
