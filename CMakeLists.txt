@@ -49,6 +49,8 @@ find_package(PNG REQUIRED)    # PNG (src/io/image_io.cpp)
 find_package(JPEG REQUIRED)   # JPEG rgb input and the report's thumbnails (libjpeg-turbo)
 find_package(liblzf CONFIG REQUIRED)  # LZF of binary_compressed PCD (src/io/pcd_io.cpp, pcd_read.cpp)
 find_package(TIFF REQUIRED)   # float depth: libtiff directly (decode_depth_tiff)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # the overlays' deflate (encode_picture_png)
 include(cmake/OpenCVComponents.cmake)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -135,7 +137,7 @@ add_library(gtbuild_io STATIC
   src/io/ocid_io.cpp
 )
 target_link_libraries(gtbuild_io PUBLIC gtbuild_core gtbuild_config
-  PRIVATE PNG::PNG JPEG::JPEG TIFF::TIFF liblzf::liblzf nlohmann_json::nlohmann_json)
+  PRIVATE PNG::PNG JPEG::JPEG TIFF::TIFF liblzf::liblzf PkgConfig::LIBDEFLATE nlohmann_json::nlohmann_json)
 target_sources(gtbuild_io PRIVATE src/io/bag_client.cpp)  # ROS bags through the bag module below
 gtbuild_set_warnings(gtbuild_io)
 

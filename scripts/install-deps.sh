@@ -36,6 +36,7 @@ compile_pkgs=(
   libopencv-imgcodecs-dev  # the tests' and tools' reference codecs (gtbuild uses libpng, libjpeg); the configure looks for it
   libtbb-dev
   libpng-dev            # PNG decoding and encoding
+  libdeflate-dev        # the overlays' deflate: 2.4x zlib's speed at its fastest level (encode_picture_png)
   libjpeg62-turbo-dev   # JPEG rgb input, the report's thumbnails
   liblzf-dev            # LZF of binary_compressed PCD (the cloud output and input)
   libtiff-dev           # float depth (32-bit TIFF in metres) read through libtiff directly
@@ -70,7 +71,7 @@ build_pkgs=("${compile_pkgs[@]}" "${python_pkgs[@]}" "${test_pkgs[@]}")
 # against `ldd` in the runtime image: nothing missing, nothing listed in vain.
 runtime_pkgs=(
   libopencv-core406 libopencv-imgproc406
-  libtbb12 libxxhash0 libpng16-16 libjpeg62-turbo liblzf1 libtiff6 libminizip1
+  libtbb12 libxxhash0 libpng16-16 libdeflate0 libjpeg62-turbo liblzf1 libtiff6 libminizip1
   libpcl-segmentation1.13 libpcl-common1.13   # the VCCS module
   librosbag-storage4d librostime1d libroscpp-serialization0d libcpp-common0d  # GTBUILD_ROSBAG (console_bridge comes with rosbag_storage: the binary does not link it)
 )

@@ -9,6 +9,7 @@
 // hold no object with a destructor, and no C++ exception crosses their frames.
 #include "gtbuild/io/image_io.hpp"
 
+#include <libdeflate.h>
 #include <png.h>
 #include <tiffio.h>
 #include <zlib.h>
@@ -799,11 +800,79 @@ Bytes encode_rgb_png(const RgbImage& rgb, int compression) {
   return encode_png(rgb, 8, PNG_COLOR_TYPE_RGB, opencv_png_settings(compression));
 }
 
+namespace {
+void put_be32(std::uint8_t* p, std::uint32_t v) {
+  p[0] = static_cast<std::uint8_t>(v >> 24);
+  p[1] = static_cast<std::uint8_t>(v >> 16);
+  p[2] = static_cast<std::uint8_t>(v >> 8);
+  p[3] = static_cast<std::uint8_t>(v);
+}
+
+/// Appends one PNG chunk: length, type, data, CRC-32 of type and data.
+void put_chunk(Bytes& out, const char (&type)[5], const std::uint8_t* data, std::size_t size) {
+  const std::size_t at = out.size();
+  out.resize(at + 12 + size);
+  put_be32(out.data() + at, static_cast<std::uint32_t>(size));
+  std::memcpy(out.data() + at + 4, type, 4);
+  if (size > 0) std::memcpy(out.data() + at + 8, data, size);
+  put_be32(out.data() + at + 8 + size, libdeflate_crc32(0, out.data() + at + 4, 4 + size));
+}
+
+/// The compressor of one call, freed on every path.
+struct DeflateCompressor {
+  libdeflate_compressor* c = libdeflate_alloc_compressor(1);
+  DeflateCompressor() = default;
+  DeflateCompressor(const DeflateCompressor&) = delete;
+  DeflateCompressor& operator=(const DeflateCompressor&) = delete;
+  ~DeflateCompressor() { libdeflate_free_compressor(c); }
+};
+}  // namespace
+
 Bytes encode_picture_png(const RgbImage& rgb, int compression) {
   if (compression != 1) return encode_rgb_png(rgb, compression);
-  // No row filter and zlib's filtered strategy: for these greyed photographs
-  // 30% faster than encode_rgb_png's level 1 and a third smaller.
-  return encode_png(rgb, 8, PNG_COLOR_TYPE_RGB, {Z_BEST_SPEED, Z_FILTERED, PNG_FILTER_NONE});
+  // Level 1: the rows unfiltered, deflated whole by libdeflate's fastest
+  // level, in one IDAT chunk: for these greyed photographs 2.4x faster than
+  // zlib's level 1 with its filtered strategy (through libpng, before) and
+  // 10% smaller (docs/performance.md, "PNG encoding"). The chunks are the
+  // PNG standard's: signature, IHDR, IDAT, IEND.
+  if (rgb.empty()) throw std::runtime_error("PNG encoding failed: empty image");
+  // The readers' default limit (libpng's, gtbuild's decoder): a larger
+  // picture would be written but could not be read back.
+  constexpr int kMaxSide = 1'000'000;
+  if (rgb.width() > kMaxSide || rgb.height() > kMaxSide)
+    throw std::runtime_error("PNG encoding failed: " + std::to_string(rgb.width()) + "x" +
+                             std::to_string(rgb.height()) + " is larger than PNG readers accept (1,000,000 px a side)");
+  const std::size_t stride = static_cast<std::size_t>(rgb.width()) * 3;
+  const std::size_t rows = static_cast<std::size_t>(rgb.height());
+  std::vector<std::uint8_t> filtered((stride + 1) * rows);  // filter byte 0 (none), then the row
+  for (std::size_t v = 0; v < rows; ++v) {
+    std::uint8_t* dst = filtered.data() + v * (stride + 1);
+    dst[0] = 0;
+    std::memcpy(dst + 1, rgb.row(static_cast<int>(v)), stride);
+  }
+  const DeflateCompressor deflater;
+  if (deflater.c == nullptr) throw std::runtime_error("PNG encoding failed: out of memory (libdeflate)");
+  std::vector<std::uint8_t> idat(libdeflate_zlib_compress_bound(deflater.c, filtered.size()));
+  const std::size_t packed =
+      libdeflate_zlib_compress(deflater.c, filtered.data(), filtered.size(), idat.data(), idat.size());
+  if (packed == 0 || packed > 0x7fffffffu) throw std::runtime_error("PNG encoding failed (libdeflate)");
+
+  static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  std::uint8_t ihdr[13];
+  put_be32(ihdr, static_cast<std::uint32_t>(rgb.width()));
+  put_be32(ihdr + 4, static_cast<std::uint32_t>(rgb.height()));
+  ihdr[8] = 8;   // bits per sample
+  ihdr[9] = 2;   // colour type: RGB
+  ihdr[10] = 0;  // compression: deflate
+  ihdr[11] = 0;  // filter method 0
+  ihdr[12] = 0;  // not interlaced
+  Bytes out;
+  out.reserve(sizeof kSignature + 25 + 12 + packed + 12);
+  out.insert(out.end(), kSignature, kSignature + sizeof kSignature);
+  put_chunk(out, "IHDR", ihdr, sizeof ihdr);
+  put_chunk(out, "IDAT", idat.data(), packed);
+  put_chunk(out, "IEND", nullptr, 0);
+  return out;
 }
 
 Bytes encode_cluster_png(const Image<std::int32_t>& ids, int compression) {

@@ -66,10 +66,10 @@ Bytes encode_grey8_png(const Image<std::uint8_t>& grey, int compression);
 /// 8-bit RGB PNG.
 Bytes encode_rgb_png(const RgbImage& rgb, int compression);
 /// 8-bit RGB PNG of a picture (the overlays). Level 1 (the speed setting):
-/// libpng with no row filter and zlib's fastest level with its filtered
-/// strategy, which for these greyed photographs is 30% faster than
-/// encode_rgb_png's level 1 and makes files a third smaller (docs/performance.md,
-/// "PNG encoding"); other levels: encode_rgb_png.
+/// no row filter, the rows deflated whole by libdeflate's fastest level, which
+/// for these greyed photographs is 2.4x faster than zlib's fastest (with its
+/// filtered strategy, through libpng) and makes files 10% smaller
+/// (docs/performance.md, "PNG encoding"); other levels: encode_rgb_png.
 Bytes encode_picture_png(const RgbImage& rgb, int compression);
 /// 8-bit RGB JPEG.
 Bytes encode_rgb_jpeg(const RgbImage& rgb, int quality);
