@@ -1,23 +1,24 @@
-// PNG decoding and encoding on gtbuild's own images: libpng (what gtbuild
-// uses, src/io/image_io.cpp), libspng, and OpenCV's imgcodecs, one core.
-// BM_DecodeOpenCV is main's (31d06e2) decoder: cv::imdecode and the copy into
-// gtbuild's image. Use --benchmark_repetitions=N: each benchmark then also
-// reports the fastest repetition ("_min"), the least disturbed figure on a
-// shared machine. The times are CPU times of the one thread.
-// The images: a synthetic sequence (`gtbuild synth`, 640x480, 8 frames with
-// objects) and its build (`gtbuild build`): 16-bit depth and 8-bit colour
-// inputs, 16-bit label and colour overlay outputs. Each benchmark goes over
-// all the frames of a kind; the time is per image. Every decoder's pixels
-// are checked against libpng's before timing, every encoder's output decoded
-// and checked against its input (the program aborts otherwise).
+// PNG decoding and encoding on gtbuild's own images: gtbuild's codecs
+// (src/io/image_io.cpp: plain PNGs inflated by libdeflate, the rest and the
+// label encoding by libpng, the overlays deflated by libdeflate), libpng alone
+// (gtbuild's codecs before libdeflate: BM_DecodeLibpng, BM_EncodeOverlayLibpng),
+// libspng, and OpenCV's imgcodecs, one core. BM_DecodeOpenCV is main's
+// (31d06e2) decoder: cv::imdecode and the copy into gtbuild's image. Use --benchmark_repetitions=N: each benchmark then
+// also reports the fastest repetition ("_min"), the least disturbed figure on a shared machine. The times are CPU times
+// of the one thread. The images: a synthetic sequence (`gtbuild synth`, 640x480, 8 frames with objects) and its build
+// (`gtbuild build`): 16-bit depth and 8-bit colour inputs, 16-bit label and colour overlay outputs. Each benchmark goes
+// over all the frames of a kind; the time is per image. Every decoder's pixels are checked against libpng's before
+// timing, every encoder's output decoded and checked against its input (the program aborts otherwise).
 //
 //   build/bench/bench_png --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //   build/bench/bench_png --benchmark_filter=Decode
 #include <benchmark/benchmark.h>
+#include <png.h>
 #include <spng.h>
 #include <zlib.h>
 
 #include <algorithm>
+#include <csetjmp>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -117,6 +118,69 @@ Bytes spng_encode(const void* pixels, std::size_t size, int w, int h, int depth,
   return out;
 }
 
+// ------------------------------------------------------------ libpng alone
+
+/// gtbuild's decoder before libdeflate: libpng row by row into `rows`
+/// (16-bit swapped to host order), as src/io/image_io.cpp still does for the
+/// PNGs that are not plain.
+struct LibpngSource {
+  const Bytes* b;
+  std::size_t pos;
+};
+void libpng_read(png_structp png, png_bytep out, png_size_t n) {
+  auto* s = static_cast<LibpngSource*>(png_get_io_ptr(png));
+  if (n > s->b->size() - s->pos) png_error(png, "short");
+  std::memcpy(out, s->b->data() + s->pos, n);
+  s->pos += n;
+}
+bool libpng_decode_rows(const Bytes& b, std::uint8_t* const* rows) {
+  LibpngSource src{&b, 0};
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_set_read_fn(png, &src, libpng_read);
+  png_read_info(png, info);
+  if (png_get_bit_depth(png, info) == 16) png_set_swap(png);
+  png_read_update_info(png, info);
+  for (png_uint_32 v = 0; v < png_get_image_height(png, info); ++v) png_read_row(png, rows[v], nullptr);
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+/// gtbuild's overlay encoder before libdeflate: libpng, zlib level 1, no row
+/// filter, zlib's filtered strategy.
+void libpng_append(png_structp png, png_bytep data, png_size_t n) {
+  auto* out = static_cast<Bytes*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + n);
+}
+void libpng_no_flush(png_structp) {}
+bool libpng_encode_picture(const RgbImage& rgb, Bytes* out) {
+  std::vector<png_bytep> rows(static_cast<std::size_t>(rgb.height()));
+  for (int v = 0; v < rgb.height(); ++v)
+    rows[static_cast<std::size_t>(v)] = reinterpret_cast<png_bytep>(const_cast<Rgb*>(rgb.row(v)));
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_set_write_fn(png, out, libpng_append, libpng_no_flush);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+  png_set_compression_level(png, Z_BEST_SPEED);
+  png_set_compression_strategy(png, Z_FILTERED);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(rgb.width()), static_cast<png_uint_32>(rgb.height()), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  png_write_image(png, rows.data());
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
 cv::Mat cv_decode(const Bytes& b) {
   const cv::Mat buf(1, static_cast<int>(b.size()), CV_8U, const_cast<std::uint8_t*>(b.data()));
   return cv::imdecode(buf, cv::IMREAD_UNCHANGED);
@@ -155,7 +219,8 @@ const std::vector<Bytes>& files(Kind k) {
   return k == kDepth ? im.depth : k == kRgb ? im.rgb : k == kLabels ? im.labels : im.overlays;
 }
 
-void BM_DecodeLibpng(benchmark::State& st) {
+/// gtbuild's decoders (plain PNGs: libdeflate).
+void BM_DecodeGtbuild(benchmark::State& st) {
   check_decoders();
   const Kind k = static_cast<Kind>(st.range(0));
   const std::vector<Bytes>& set = files(k);
@@ -164,6 +229,63 @@ void BM_DecodeLibpng(benchmark::State& st) {
       if (k == kDepth) benchmark::DoNotOptimize(decode_depth_png(b, 0.001, "d.png").data());
       if (k == kLabels) benchmark::DoNotOptimize(decode_label_png(b, "l.png").data());
       if (k == kRgb || k == kOverlay) benchmark::DoNotOptimize(decode_rgb(b, "c.png").data());
+    }
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * set.size()));
+  st.counters["images"] = static_cast<double>(set.size());
+}
+
+/// libpng alone, with gtbuild's conversions (depth to metres, RGB as it is).
+void BM_DecodeLibpng(benchmark::State& st) {
+  check_decoders();
+  const Kind k = static_cast<Kind>(st.range(0));
+  const std::vector<Bytes>& set = files(k);
+  for (const Bytes& b : set) {  // the same pixels as gtbuild's decoder
+    const bool colour = k == kRgb || k == kOverlay;
+    const RgbImage c = colour ? decode_rgb(b, "c.png") : RgbImage();
+    const LabelImage l = colour ? LabelImage() : decode_label_png(b, "l.png");
+    std::vector<std::uint8_t> px(colour ? c.size() * 3 : l.size() * 2);
+    const int w = colour ? c.width() : l.width(), h = colour ? c.height() : l.height();
+    std::vector<std::uint8_t*> rows(static_cast<std::size_t>(h));
+    for (int v = 0; v < h; ++v) rows[static_cast<std::size_t>(v)] = px.data() + v * w * (colour ? 3 : 2);
+    if (!libpng_decode_rows(b, rows.data()) ||
+        std::memcmp(px.data(), colour ? static_cast<const void*>(c.data()) : static_cast<const void*>(l.data()),
+                    px.size()) != 0)
+      die("libpng's pixels differ from gtbuild's decoder's");
+  }
+  for (auto _ : st)
+    for (const Bytes& b : set) {
+      const ImageHeader hd = read_image_header(b, "x.png");
+      if (k == kDepth) {
+        DepthImage d(hd.width, hd.height, 0.0f);
+        std::vector<std::uint8_t*> rows(static_cast<std::size_t>(hd.height));
+        for (int v = 0; v < hd.height; ++v)
+          rows[static_cast<std::size_t>(v)] = reinterpret_cast<std::uint8_t*>(d.row(v));
+        if (!libpng_decode_rows(b, rows.data())) die("libpng depth");
+        for (int v = 0; v < hd.height; ++v) {  // the units to metres in place, from the right
+          float* row = d.row(v);
+          const auto* units = reinterpret_cast<const unsigned char*>(row);
+          for (int u = hd.width - 1; u >= 0; --u) {
+            std::uint16_t x;
+            std::memcpy(&x, units + 2 * static_cast<std::size_t>(u), sizeof x);
+            row[u] = static_cast<float>(x * 0.001);
+          }
+        }
+        benchmark::DoNotOptimize(d.data());
+      } else if (k == kLabels) {
+        LabelImage l(hd.width, hd.height, 0);
+        std::vector<std::uint8_t*> rows(static_cast<std::size_t>(hd.height));
+        for (int v = 0; v < hd.height; ++v)
+          rows[static_cast<std::size_t>(v)] = reinterpret_cast<std::uint8_t*>(l.row(v));
+        if (!libpng_decode_rows(b, rows.data())) die("libpng labels");
+        benchmark::DoNotOptimize(l.data());
+      } else {
+        RgbImage c(hd.width, hd.height);
+        std::vector<std::uint8_t*> rows(static_cast<std::size_t>(hd.height));
+        for (int v = 0; v < hd.height; ++v)
+          rows[static_cast<std::size_t>(v)] = reinterpret_cast<std::uint8_t*>(c.row(v));
+        if (!libpng_decode_rows(b, rows.data())) die("libpng colour");
+        benchmark::DoNotOptimize(c.data());
+      }
     }
   st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * set.size()));
   st.counters["images"] = static_cast<double>(set.size());
@@ -238,6 +360,7 @@ void kinds_adler(benchmark::internal::Benchmark* b) {
     for (const int a : {0, 1}) b->Args({k, a});
   b->ComputeStatistics("min", min_of);
 }
+BENCHMARK(BM_DecodeGtbuild)->Apply(kinds);
 BENCHMARK(BM_DecodeLibpng)->Apply(kinds);
 BENCHMARK(BM_DecodeSpng)->Apply(kinds_adler);
 BENCHMARK(BM_DecodeOpenCV)->Apply(kinds);
@@ -277,12 +400,36 @@ void BM_EncodeLabelsSpng(benchmark::State& st) {
 }
 BENCHMARK(BM_EncodeLabelsSpng)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 
-void BM_EncodeOverlayLibpng(benchmark::State& st) {
+/// gtbuild's overlay encoder (libdeflate).
+void BM_EncodeOverlayGtbuild(benchmark::State& st) {
   Images& im = images();
   std::size_t bytes = 0;
   for (auto _ : st) {
     bytes = 0;
     for (const RgbImage& o : im.overlay_images) bytes += encode_picture_png(o, 1).size();
+  }
+  st.counters["bytes"] = static_cast<double>(bytes) / static_cast<double>(im.overlay_images.size());
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * im.overlay_images.size()));
+}
+BENCHMARK(BM_EncodeOverlayGtbuild)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+
+/// The same with libpng alone (gtbuild's before libdeflate).
+void BM_EncodeOverlayLibpng(benchmark::State& st) {
+  Images& im = images();
+  for (const RgbImage& o : im.overlay_images) {
+    Bytes png;
+    if (!libpng_encode_picture(o, &png) || decode_rgb(png, "libpng.png") != o)
+      die("libpng overlay encoding does not decode to its pixels");
+  }
+  std::size_t bytes = 0;
+  for (auto _ : st) {
+    bytes = 0;
+    for (const RgbImage& o : im.overlay_images) {
+      Bytes png;
+      png.reserve(o.size() * sizeof(Rgb) / 2);  // as gtbuild's encoder did
+      libpng_encode_picture(o, &png);
+      bytes += png.size();
+    }
   }
   st.counters["bytes"] = static_cast<double>(bytes) / static_cast<double>(im.overlay_images.size());
   st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * im.overlay_images.size()));

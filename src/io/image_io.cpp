@@ -19,6 +19,7 @@
 #include <csetjmp>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <vector>
@@ -233,10 +234,155 @@ bool png_decode_rows(PngSource& source, PngLayout layout, png_uint_32 width, png
   return true;
 }
 
+/// The decompressor of one call, freed on every path.
+struct Inflater {
+  libdeflate_decompressor* d = libdeflate_alloc_decompressor();
+  Inflater() = default;
+  Inflater(const Inflater&) = delete;
+  Inflater& operator=(const Inflater&) = delete;
+  ~Inflater() { libdeflate_free_decompressor(d); }
+};
+
+/// Undoes the row filter `filter` of `row` (`n` bytes, `bpp` bytes a pixel) in
+/// place, `prior` the previous row unfiltered (zeros for the first). False for
+/// a filter type PNG does not define.
+bool unfilter_row(std::uint8_t filter, std::uint8_t* row, const std::uint8_t* prior, std::size_t n, std::size_t bpp) {
+  switch (filter) {
+    case 0:  // None
+      return true;
+    case 1:  // Sub: one running sum per byte of a pixel (no reload of what was just stored)
+      if (bpp == 3) {
+        std::uint8_t r = 0, g = 0, b = 0;
+        for (std::size_t i = 0; i + 3 <= n; i += 3) {
+          row[i] = r = static_cast<std::uint8_t>(row[i] + r);
+          row[i + 1] = g = static_cast<std::uint8_t>(row[i + 1] + g);
+          row[i + 2] = b = static_cast<std::uint8_t>(row[i + 2] + b);
+        }
+      } else if (bpp == 2) {
+        std::uint8_t hi = 0, lo = 0;
+        for (std::size_t i = 0; i + 2 <= n; i += 2) {
+          row[i] = hi = static_cast<std::uint8_t>(row[i] + hi);
+          row[i + 1] = lo = static_cast<std::uint8_t>(row[i + 1] + lo);
+        }
+      } else {
+        for (std::size_t i = bpp; i < n; ++i) row[i] = static_cast<std::uint8_t>(row[i] + row[i - bpp]);
+      }
+      return true;
+    case 2:  // Up
+      for (std::size_t i = 0; i < n; ++i) row[i] = static_cast<std::uint8_t>(row[i] + prior[i]);
+      return true;
+    case 3:  // Average
+      for (std::size_t i = 0; i < n; ++i) {
+        const unsigned left = i >= bpp ? row[i - bpp] : 0u;
+        row[i] = static_cast<std::uint8_t>(row[i] + ((left + prior[i]) >> 1));
+      }
+      return true;
+    case 4:  // Paeth
+      for (std::size_t i = 0; i < n; ++i) {
+        const int a = i >= bpp ? row[i - bpp] : 0, b = prior[i], c = i >= bpp ? prior[i - bpp] : 0;
+        const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
+        const int pred = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+        row[i] = static_cast<std::uint8_t>(row[i] + pred);
+      }
+      return true;
+    default:
+      return false;
+  }
+}
+
+/// The plain PNGs of recorders and of gtbuild itself decoded with libdeflate's
+/// inflate, which is 2-3x zlib's (docs/performance.md, "PNG decoding"): not
+/// interlaced, in the very layout asked for (16-bit grey, 8-bit grey, 8-bit
+/// RGB), no palette, every chunk's CRC right, the image data one zlib stream
+/// (its Adler-32 checked) of exactly the filtered rows' size. False, having
+/// written nothing `done` was called for, for anything else: libpng then
+/// decodes it with its own checks, conversions and messages.
+bool png_decode_plain(const Bytes& b, PngLayout layout, png_uint_32 width, png_uint_32 height, png_bytep* rows,
+                      std::size_t row_bytes, PngRowDone done, void* context) {
+  const std::size_t size = b.size();
+  if (size < 8 + 25 || std::memcmp(b.data() + 12, "IHDR", 4) != 0 || be32(b.data() + 8) != 13) return false;
+  const std::uint8_t* ihdr = b.data() + 16;
+  const int depth = ihdr[8], colour = ihdr[9];
+  const bool wanted = layout == PngLayout::grey16  ? depth == 16 && colour == 0
+                      : layout == PngLayout::grey8 ? depth == 8 && colour == 0
+                                                   : depth == 8 && colour == 2;
+  if (!wanted || be32(ihdr) != width || be32(ihdr + 4) != height || ihdr[10] != 0 || ihdr[11] != 0 || ihdr[12] != 0)
+    return false;
+  const std::size_t bpp = layout == PngLayout::grey16 ? 2 : layout == PngLayout::grey8 ? 1 : 3;
+  if (row_bytes != bpp * width) return false;
+
+  // The chunks: each CRC checked, the IDAT chunks' data gathered (one chunk: used where it is).
+  const std::uint8_t* stream = nullptr;
+  std::size_t stream_size = 0;
+  std::vector<std::uint8_t> gathered;
+  bool idat_seen = false, idat_ended = false, iend = false;
+  for (std::size_t pos = 8; !iend;) {
+    if (size - pos < 12) return false;
+    const std::uint32_t len = be32(b.data() + pos);
+    if (len > 0x7fffffffu || size - pos - 12 < len) return false;
+    const std::uint8_t* type = b.data() + pos + 4;
+    if (libdeflate_crc32(0, type, 4 + std::size_t{len}) != be32(type + 4 + len)) return false;
+    const bool is_idat = std::memcmp(type, "IDAT", 4) == 0;
+    if (is_idat) {
+      if (idat_ended) return false;  // image data in two runs of chunks
+      if (!idat_seen) {
+        stream = type + 4;
+        stream_size = len;
+      } else {
+        if (gathered.empty()) gathered.assign(stream, stream + stream_size);
+        gathered.insert(gathered.end(), type + 4, type + 4 + len);
+      }
+      idat_seen = true;
+    } else {
+      idat_ended = idat_seen;
+      if (std::memcmp(type, "IEND", 4) == 0)
+        iend = true;
+      else if (pos > 8 && (type[0] & 0x20) == 0)
+        return false;  // a critical chunk (PLTE, or one PNG does not define): libpng's to judge
+    }
+    pos += 12 + std::size_t{len};
+  }
+  if (!idat_seen) return false;
+  if (!gathered.empty()) {
+    stream = gathered.data();
+    stream_size = gathered.size();
+  }
+
+  const std::size_t filtered_row = row_bytes + 1;
+  std::vector<std::uint8_t> pixels(filtered_row * height);
+  const Inflater inflater;
+  if (inflater.d == nullptr) return false;
+  if (libdeflate_zlib_decompress(inflater.d, stream, stream_size, pixels.data(), pixels.size(), nullptr) !=
+      LIBDEFLATE_SUCCESS)
+    return false;
+  // Every row's filter type first, so that a bad one falls back before any row was handed on.
+  for (png_uint_32 v = 0; v < height; ++v)
+    if (pixels[v * filtered_row] > 4) return false;
+  const std::vector<std::uint8_t> zeros(row_bytes, 0);
+  for (png_uint_32 v = 0; v < height; ++v) {
+    std::uint8_t* row = pixels.data() + v * filtered_row + 1;
+    unfilter_row(row[-1], row, v == 0 ? zeros.data() : row - filtered_row, row_bytes, bpp);
+    if (layout == PngLayout::grey16) {
+      std::uint8_t* out = rows[v];
+      for (std::size_t i = 0; i < row_bytes; i += 2) {  // PNG is big-endian
+        out[i] = row[i + 1];
+        out[i + 1] = row[i];
+      }
+    } else {
+      std::memcpy(rows[v], row, row_bytes);
+    }
+    if (done) done(context, static_cast<int>(v));
+  }
+  return true;
+}
+
 /// Decodes the PNG of header `h` into `rows`; throws InputError(file) on failure.
 void decode_png(const Bytes& bytes, const std::string& file, const ImageHeader& h, PngLayout layout,
                 std::vector<png_bytep>& rows, std::size_t row_bytes, PngRowDone done = nullptr,
                 void* context = nullptr) {
+  if (png_decode_plain(bytes, layout, static_cast<png_uint_32>(h.width), static_cast<png_uint_32>(h.height),
+                       rows.data(), row_bytes, done, context))
+    return;
   PngSource source{bytes.data(), bytes.size(), 0, {}};
   if (!png_decode_rows(source, layout, static_cast<png_uint_32>(h.width), static_cast<png_uint_32>(h.height),
                        rows.data(), row_bytes, done, context))
@@ -691,6 +837,22 @@ LabelImage decode_label_png(const Bytes& bytes, const std::string& file) {
   else
     decode_png(bytes, file, h, PngLayout::grey8, rows, static_cast<std::size_t>(h.width), label8_row_done, &out);
   return out;
+}
+
+std::optional<std::vector<std::uint8_t>> decode_plain_png(const Bytes& png) {
+  if (png.size() < 8 + 25 || std::memcmp(png.data() + 12, "IHDR", 4) != 0) return std::nullopt;
+  const std::uint32_t w = be32(png.data() + 16), h = be32(png.data() + 20);
+  const int depth = png[24], colour = png[25];
+  const PngLayout layout = depth == 16 ? PngLayout::grey16 : colour == 2 ? PngLayout::rgb8 : PngLayout::grey8;
+  if (w == 0 || h == 0 || w > static_cast<std::uint32_t>(kMaxImageSide) ||
+      h > static_cast<std::uint32_t>(kMaxImageSide) || static_cast<long long>(w) * h > kMaxImagePixels)
+    return std::nullopt;
+  const std::size_t row_bytes = std::size_t{w} * (layout == PngLayout::grey16 ? 2 : layout == PngLayout::rgb8 ? 3 : 1);
+  std::vector<std::uint8_t> samples(row_bytes * h);
+  std::vector<png_bytep> rows(h);
+  for (std::uint32_t v = 0; v < h; ++v) rows[v] = samples.data() + v * row_bytes;
+  if (!png_decode_plain(png, layout, w, h, rows.data(), row_bytes, nullptr, nullptr)) return std::nullopt;
+  return samples;
 }
 
 // ------------------------------------------------------------ PNG encoding

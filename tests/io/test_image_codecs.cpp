@@ -8,6 +8,7 @@
 // Huffman tables). Cut and corrupt files fail with an InputError.
 #include <gtest/gtest.h>
 #include <png.h>
+#include <zlib.h>
 
 #include <cmath>
 #include <csetjmp>
@@ -17,6 +18,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <tuple>
 
 #include <jpeglib.h>
 
@@ -108,6 +110,9 @@ struct PngSpec {
   std::vector<png_color> palette;
   std::vector<png_byte> trns_alpha;  ///< palette tRNS
   bool trns_colour = false;          ///< a grey/RGB tRNS (value 1 / (1, 2, 3))
+  int filters = 0;                   ///< PNG_FILTER_* libpng may choose from; 0: its default
+  std::size_t idat_bytes = 0;        ///< the size of libpng's IDAT chunks; 0: its default (8 kB)
+  bool text = false;                 ///< a tEXt chunk before the image data
   std::vector<std::vector<png_byte>> rows;
 };
 
@@ -140,6 +145,13 @@ bool write_png_spec(const PngSpec& s, const png_bytep* rows, Bytes* out) {
     png_set_tRNS(png, info, s.trns_alpha.data(), static_cast<int>(s.trns_alpha.size()), nullptr);
   else if (s.trns_colour)
     png_set_tRNS(png, info, nullptr, 0, &trans);
+  if (s.filters != 0) png_set_filter(png, PNG_FILTER_TYPE_BASE, s.filters);
+  if (s.idat_bytes != 0) png_set_compression_buffer_size(png, s.idat_bytes);
+  png_text text{};
+  text.compression = PNG_TEXT_COMPRESSION_NONE;
+  text.key = const_cast<png_charp>("Software");
+  text.text = const_cast<png_charp>("test");
+  if (s.text) png_set_text(png, info, &text, 1);
   png_write_info(png, info);
   png_write_image(png, const_cast<png_bytepp>(rows));
   png_write_end(png, info);
@@ -379,6 +391,139 @@ TEST(ImageCodecs, PngDecodersGiveOpenCVsPixelsInEveryLayout) {
       }
   // 2 interlacings x 3 sizes x (14 colour layouts with their tRNS variants + 4 grey ones as labels)
   EXPECT_EQ(checked, 108);
+}
+
+/// libpng's samples of `png` (16-bit in native order), the reference of decode_plain_png.
+std::vector<std::uint8_t> libpng_samples(const Bytes& png) {
+  png_image im{};
+  im.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_memory(&im, png.data(), png.size())) throw std::runtime_error(im.message);
+  const bool wide = (im.format & PNG_FORMAT_FLAG_LINEAR) != 0;
+  const bool colour = (im.format & PNG_FORMAT_FLAG_COLOR) != 0;
+  // The simplified API's linear 16-bit format converts gamma: read 16-bit grey
+  // with the plain API instead, byte-swapped by hand.
+  if (wide) {
+    png_image_free(&im);
+    png_structp p = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, no_warning);
+    png_infop info = png_create_info_struct(p);
+    struct Src {
+      const Bytes* b;
+      std::size_t pos;
+    } src{&png, 0};
+    png_set_read_fn(p, &src, [](png_structp pp, png_bytep out, png_size_t n) {
+      auto* s = static_cast<Src*>(png_get_io_ptr(pp));
+      std::memcpy(out, s->b->data() + s->pos, n);
+      s->pos += n;
+    });
+    png_read_info(p, info);
+    png_set_swap(p);
+    const std::size_t row = png_get_rowbytes(p, info);
+    std::vector<std::uint8_t> out(row * png_get_image_height(p, info));
+    for (png_uint_32 v = 0; v < png_get_image_height(p, info); ++v) png_read_row(p, out.data() + v * row, nullptr);
+    png_destroy_read_struct(&p, &info, nullptr);
+    return out;
+  }
+  im.format = colour ? PNG_FORMAT_RGB : PNG_FORMAT_GRAY;
+  std::vector<std::uint8_t> out(PNG_IMAGE_SIZE(im));
+  if (!png_image_finish_read(&im, nullptr, out.data(), 0, nullptr)) throw std::runtime_error(im.message);
+  return out;
+}
+
+TEST(ImageCodecs, PlainPngsDecodeAsLibpngDecodesThemWithEveryFilterAndChunking) {
+  int plain = 0;
+  for (const auto& [colour, depth] :
+       {std::pair{PNG_COLOR_TYPE_GRAY, 8}, std::pair{PNG_COLOR_TYPE_GRAY, 16}, std::pair{PNG_COLOR_TYPE_RGB, 8}})
+    for (const int filters :
+         {PNG_FILTER_NONE, PNG_FILTER_SUB, PNG_FILTER_UP, PNG_FILTER_AVG, PNG_FILTER_PAETH, PNG_ALL_FILTERS})
+      for (const std::size_t idat : {std::size_t{0}, std::size_t{64}})
+        for (const auto& [w, h] : {std::pair{37, 23}, std::pair{1, 1}, std::pair{2, 5}, std::pair{200, 9}}) {
+          PngSpec s = random_png(w, h, colour, depth, false, static_cast<std::uint32_t>(w * 7 + h + filters));
+          // Runs as well as noise, so that every filter has something to predict.
+          for (std::size_t v = 0; v < s.rows.size(); ++v)
+            for (std::size_t i = 0; i < s.rows[v].size(); ++i)
+              if ((i / 6 + v) % 3 != 0) s.rows[v][i] = static_cast<png_byte>(v * 5 + i / 6);
+          s.filters = filters;
+          s.idat_bytes = idat;
+          s.text = idat != 0;
+          const Bytes png = make_png(s);
+          SCOPED_TRACE(std::string(colour_name(colour)) + " " + std::to_string(depth) + "-bit filters " +
+                       std::to_string(filters) + " IDAT " + std::to_string(idat) + " " + std::to_string(w) + "x" +
+                       std::to_string(h));
+          const auto ours = decode_plain_png(png);
+          ASSERT_TRUE(ours.has_value());
+          EXPECT_TRUE(*ours == libpng_samples(png));
+          ++plain;
+        }
+  EXPECT_EQ(plain, 3 * 6 * 2 * 4);
+}
+
+TEST(ImageCodecs, PngsThatAreNotPlainGoToLibpng) {
+  // Interlaced, a palette, grey with alpha, RGBA: libpng's.
+  for (const auto& [colour, depth, interlaced] :
+       {std::tuple{PNG_COLOR_TYPE_GRAY, 8, true}, std::tuple{PNG_COLOR_TYPE_RGB, 8, true},
+        std::tuple{PNG_COLOR_TYPE_GRAY, 16, true}, std::tuple{PNG_COLOR_TYPE_PALETTE, 8, false},
+        std::tuple{PNG_COLOR_TYPE_GRAY_ALPHA, 8, false}, std::tuple{PNG_COLOR_TYPE_RGB_ALPHA, 8, false},
+        std::tuple{PNG_COLOR_TYPE_GRAY, 4, false}}) {
+    SCOPED_TRACE(std::string(colour_name(colour)) + " " + std::to_string(depth) + (interlaced ? " interlaced" : ""));
+    const Bytes png = make_png(random_png(9, 7, colour, depth, interlaced, 11));
+    EXPECT_FALSE(decode_plain_png(png).has_value());
+    if (depth == 8) {
+      EXPECT_TRUE(decode_rgb(png, "t.png") == cv_rgb(png));
+    }
+  }
+  const Bytes good = encode_label_png(patchy<std::uint16_t>(64, 48, 5, 60000), 1);
+  ASSERT_TRUE(decode_plain_png(good).has_value());
+  // An ancillary chunk with a wrong CRC: libpng drops the chunk and decodes the
+  // image, so the pixels are still OpenCV's.
+  PngSpec s = random_png(16, 4, PNG_COLOR_TYPE_GRAY, 16, false, 3);
+  s.text = true;
+  Bytes text = make_png(s);
+  const std::size_t at = 8 + 25;  // the tEXt chunk follows IHDR
+  ASSERT_EQ(std::memcmp(text.data() + at + 4, "tEXt", 4), 0);
+  ASSERT_TRUE(decode_plain_png(text).has_value());
+  text[at + 8] ^= 0x20;  // "Software" -> "software": its CRC no longer matches
+  EXPECT_FALSE(decode_plain_png(text).has_value());
+  EXPECT_TRUE(decode_label_png(text, "t.png") == cv_labels(text));
+  // A row filter PNG does not define (5): libpng's error, named.
+  PngSpec none = random_png(8, 3, PNG_COLOR_TYPE_GRAY, 8, false, 4);
+  none.filters = PNG_FILTER_NONE;
+  Bytes stored = make_png(none);
+  // Rewrite the IDAT as a stored zlib stream with a filter byte of 5 on row 2.
+  std::vector<std::uint8_t> raw;
+  for (int v = 0; v < 3; ++v) {
+    raw.push_back(v == 2 ? 5 : 0);
+    raw.insert(raw.end(), none.rows[static_cast<std::size_t>(v)].begin(), none.rows[static_cast<std::size_t>(v)].end());
+  }
+  uLongf packed_size = compressBound(static_cast<uLong>(raw.size()));
+  std::vector<std::uint8_t> packed(packed_size);
+  ASSERT_EQ(compress2(packed.data(), &packed_size, raw.data(), static_cast<uLong>(raw.size()), 0), Z_OK);
+  Bytes bad(stored.begin(), stored.begin() + 8 + 25);
+  auto put32 = [&](std::uint32_t x) {
+    for (int k = 3; k >= 0; --k) bad.push_back(static_cast<std::uint8_t>(x >> (8 * k)));
+  };
+  put32(static_cast<std::uint32_t>(packed_size));
+  const std::size_t type_at = bad.size();
+  bad.insert(bad.end(), {'I', 'D', 'A', 'T'});
+  bad.insert(bad.end(), packed.begin(), packed.begin() + static_cast<std::ptrdiff_t>(packed_size));
+  put32(static_cast<std::uint32_t>(crc32(0, bad.data() + type_at, static_cast<uInt>(4 + packed_size))));
+  bad.insert(bad.end(), stored.end() - 12, stored.end());  // IEND
+  EXPECT_FALSE(decode_plain_png(bad).has_value());
+  EXPECT_NE(decode_error([&] { decode_label_png(bad, "filter.png"); }).find("filter.png: corrupt or truncated png"),
+            std::string::npos);
+  // The same file with a defined filter byte is plain: the rewriting above is right.
+  raw[2 * 9] = 0;
+  packed_size = compressBound(static_cast<uLong>(raw.size()));
+  ASSERT_EQ(compress2(packed.data(), &packed_size, raw.data(), static_cast<uLong>(raw.size()), 0), Z_OK);
+  Bytes fixed(bad.begin(), bad.begin() + 8 + 25);
+  bad.swap(fixed);
+  put32(static_cast<std::uint32_t>(packed_size));
+  bad.insert(bad.end(), {'I', 'D', 'A', 'T'});
+  bad.insert(bad.end(), packed.begin(), packed.begin() + static_cast<std::ptrdiff_t>(packed_size));
+  put32(static_cast<std::uint32_t>(crc32(0, bad.data() + type_at, static_cast<uInt>(4 + packed_size))));
+  bad.insert(bad.end(), stored.end() - 12, stored.end());
+  const auto fine = decode_plain_png(bad);
+  ASSERT_TRUE(fine.has_value());
+  EXPECT_TRUE(*fine == libpng_samples(bad));
 }
 
 TEST(ImageCodecs, CutOrCorruptPngFails) {

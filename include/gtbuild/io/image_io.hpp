@@ -4,6 +4,7 @@
 // the file and the reason.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "gtbuild/core/config.hpp"
@@ -52,6 +53,15 @@ RgbImage decode_rgb(const Bytes& bytes, const std::string& file, const InputConf
 
 /// A 16-bit (or 8-bit) single-channel label PNG.
 LabelImage decode_label_png(const Bytes& bytes, const std::string& file);
+
+/// The decoder the PNG decoders above try first: a plain PNG (not interlaced;
+/// 16-bit grey, 8-bit grey or 8-bit RGB; no palette; every chunk's CRC right;
+/// the image data one zlib stream of exactly the filtered rows' size) is
+/// inflated by libdeflate (2-3x zlib's speed) and unfiltered by gtbuild; any
+/// other goes to libpng, with its checks and messages. Exposed for its tests
+/// against libpng: the samples of a plain PNG, row by row (width x channels
+/// samples; 16-bit ones in native byte order), or nothing when it is not plain.
+std::optional<std::vector<std::uint8_t>> decode_plain_png(const Bytes& png);
 
 /// 16-bit grey PNG of a label image.
 Bytes encode_label_png(const LabelImage& labels, int compression);
