@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace gtbuild {
@@ -32,12 +33,27 @@ DepthImage filter_burst(const std::vector<DepthImage>& burst, const FilterConfig
           float* dst = out.row(v);
           for (int u = 0; u < w; ++u) {
             std::size_t m = 0;
+            float lo = std::numeric_limits<float>::max(), hi = 0.0f;
             for (std::size_t i = 0; i < n; ++i) {
               const float z = burst[i].row(v)[u];
-              if (z > 0.0f) samples[m++] = z;
+              if (z > 0.0f) {
+                samples[m++] = z;
+                lo = std::min(lo, z);
+                hi = std::max(hi, z);
+              }
             }
             if (m < min_count) {
               if (m > 0) ++acc.too_few_samples;
+              continue;
+            }
+            if (hi - lo <= max_dev) {
+              // Every sample within max_dev of every other, so of the median
+              // (which lies in [lo, hi]; float subtraction rounds monotonically,
+              // so |z - median| <= hi - lo holds in float too): all are kept,
+              // the same sum in the same order, no median needed.
+              double sum = 0.0;
+              for (std::size_t i = 0; i < m; ++i) sum += samples[i];
+              dst[u] = static_cast<float>(sum / static_cast<double>(m));
               continue;
             }
             // Median of the defined samples (lower median for even counts).
