@@ -291,7 +291,7 @@ bool unfilter_row(std::uint8_t filter, std::uint8_t* row, const std::uint8_t* pr
 }
 
 /// The plain PNGs of recorders and of gtbuild itself decoded with libdeflate's
-/// inflate, which is 2-3x zlib's (docs/performance.md, "PNG decoding"): not
+/// inflate, which is 2-3x zlib's (docs/performance.md, "PNG through libdeflate"): not
 /// interlaced, in the very layout asked for (16-bit grey, 8-bit grey, 8-bit
 /// RGB), no palette, every chunk's CRC right, the image data one zlib stream
 /// (its Adler-32 checked) of exactly the filtered rows' size. False, having
@@ -993,9 +993,9 @@ struct DeflateCompressor {
 Bytes encode_picture_png(const RgbImage& rgb, int compression) {
   if (compression != 1) return encode_rgb_png(rgb, compression);
   // Level 1: the rows unfiltered, deflated whole by libdeflate's fastest
-  // level, in one IDAT chunk: for these greyed photographs 2.4x faster than
-  // zlib's level 1 with its filtered strategy (through libpng, before) and
-  // 10% smaller (docs/performance.md, "PNG encoding"). The chunks are the
+  // level, in one IDAT chunk: for these greyed photographs 1.9-2.4x faster
+  // than zlib's level 1 with its filtered strategy (through libpng, before)
+  // and 9% smaller (docs/performance.md, "PNG through libdeflate"). The chunks are the
   // PNG standard's: signature, IHDR, IDAT, IEND.
   if (rgb.empty()) throw std::runtime_error("PNG encoding failed: empty image");
   // The readers' default limit (libpng's, gtbuild's decoder): a larger

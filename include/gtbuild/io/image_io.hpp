@@ -77,9 +77,9 @@ Bytes encode_grey8_png(const Image<std::uint8_t>& grey, int compression);
 Bytes encode_rgb_png(const RgbImage& rgb, int compression);
 /// 8-bit RGB PNG of a picture (the overlays). Level 1 (the speed setting):
 /// no row filter, the rows deflated whole by libdeflate's fastest level, which
-/// for these greyed photographs is 2.4x faster than zlib's fastest (with its
-/// filtered strategy, through libpng) and makes files 10% smaller
-/// (docs/performance.md, "PNG encoding"); other levels: encode_rgb_png.
+/// for these greyed photographs is 1.9-2.4x faster than zlib's fastest (with
+/// its filtered strategy, through libpng) and makes files 9% smaller
+/// (docs/performance.md, "PNG through libdeflate"); other levels: encode_rgb_png.
 Bytes encode_picture_png(const RgbImage& rgb, int compression);
 /// 8-bit RGB JPEG.
 Bytes encode_rgb_jpeg(const RgbImage& rgb, int quality);
