@@ -50,7 +50,7 @@ find_package(JPEG REQUIRED)   # JPEG rgb input and the report's thumbnails (libj
 find_package(liblzf CONFIG REQUIRED)  # LZF of binary_compressed PCD (src/io/pcd_io.cpp, pcd_read.cpp)
 find_package(TIFF REQUIRED)   # float depth: libtiff directly (decode_depth_tiff)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # the overlays' deflate (encode_picture_png)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # plain PNGs' inflate, the overlays' deflate (image_io.cpp)
 include(cmake/OpenCVComponents.cmake)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -36,7 +36,7 @@ compile_pkgs=(
   libopencv-imgcodecs-dev  # the tests' and tools' reference codecs (gtbuild uses libpng, libjpeg); the configure looks for it
   libtbb-dev
   libpng-dev            # PNG decoding and encoding
-  libdeflate-dev        # the overlays' deflate: 2.4x zlib's speed at its fastest level (encode_picture_png)
+  libdeflate-dev        # plain PNGs' inflate and the overlays' deflate, 2-3x zlib's speed (src/io/image_io.cpp)
   libjpeg62-turbo-dev   # JPEG rgb input, the report's thumbnails
   liblzf-dev            # LZF of binary_compressed PCD (the cloud output and input)
   libtiff-dev           # float depth (32-bit TIFF in metres) read through libtiff directly

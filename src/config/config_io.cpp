@@ -262,7 +262,7 @@ std::vector<Item> items() {
                         [](Config& c) -> int& { return c.input.max_pixels; }));
     t.push_back(integer("Input.MaxImageMiB", "MiB", 1, 1024,
                         "largest decoded input image: width x height x channels x bytes per channel, checked on its "
-                        "header before it is decoded",
+                        "header before it is decoded (a PNG's decoding holds about as much again while it runs)",
                         [](Config& c) -> int& { return c.input.max_image_mib; }));
     t.push_back(text(
         "Bag.DepthTopic", "topic | \"\"",
@@ -384,8 +384,10 @@ std::vector<Item> items() {
         boolean("Output.Overlay", "write overlay/<stem>.png", [](Config& c) -> bool& { return c.output.overlay; }));
     t.push_back(boolean("Output.Clusters", "write clusters/<stem>.png: the frame's clustering (id + 1 as 24-bit RGB)",
                         [](Config& c) -> bool& { return c.output.clusters; }));
-    t.push_back(integer("Output.PngCompression", "", 0, 9, "zlib level of written PNGs (0 none, 1 fastest with the SUB row filter, 2-9 smaller with adaptive filters)",
-                        [](Config& c) -> int& { return c.output.png_compression; }));
+    t.push_back(integer(
+        "Output.PngCompression", "", 0, 9,
+        "zlib level of written PNGs (0 none, 1 fastest with the SUB row filter, 2-9 smaller with adaptive filters)",
+        [](Config& c) -> int& { return c.output.png_compression; }));
     t.push_back(boolean("Output.Clouds",
                         "write clouds/<stem>.pcd: organized PointXYZRGBL cloud with the labels (binary compressed PCD)",
                         [](Config& c) -> bool& { return c.output.clouds; }));

@@ -299,8 +299,11 @@ bool unfilter_row(std::uint8_t filter, std::uint8_t* row, const std::uint8_t* pr
 /// decodes it with its own checks, conversions and messages.
 bool png_decode_plain(const Bytes& b, PngLayout layout, png_uint_32 width, png_uint_32 height, png_bytep* rows,
                       std::size_t row_bytes, PngRowDone done, void* context) {
+  static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   const std::size_t size = b.size();
-  if (size < 8 + 25 || std::memcmp(b.data() + 12, "IHDR", 4) != 0 || be32(b.data() + 8) != 13) return false;
+  if (size < 8 + 25 || std::memcmp(b.data(), kSignature, 8) != 0 || std::memcmp(b.data() + 12, "IHDR", 4) != 0 ||
+      be32(b.data() + 8) != 13)
+    return false;
   const std::uint8_t* ihdr = b.data() + 16;
   const int depth = ihdr[8], colour = ihdr[9];
   const bool wanted = layout == PngLayout::grey16  ? depth == 16 && colour == 0
@@ -311,7 +314,21 @@ bool png_decode_plain(const Bytes& b, PngLayout layout, png_uint_32 width, png_u
   const std::size_t bpp = layout == PngLayout::grey16 ? 2 : layout == PngLayout::grey8 ? 1 : 3;
   if (row_bytes != bpp * width) return false;
 
-  // The chunks: each CRC checked, the IDAT chunks' data gathered (one chunk: used where it is).
+  // libpng's limits of a chunk's length (png_check_chunk_length): the image
+  // data's size plus zlib's overhead for IDAT, PNG_USER_CHUNK_MALLOC_MAX for
+  // the others. A longer chunk is libpng's to refuse.
+  const std::size_t filtered_size = (row_bytes + 1) * height;
+  const std::size_t overhead_factor = std::min<std::size_t>(row_bytes + 1, 32566);
+  const std::size_t idat_limit =
+      std::min<std::size_t>(filtered_size + 6 + 5 * (filtered_size / overhead_factor + 1), 0x7fffffffu);
+#ifdef PNG_USER_CHUNK_MALLOC_MAX
+  constexpr std::size_t kOtherLimit = PNG_USER_CHUNK_MALLOC_MAX;
+#else
+  constexpr std::size_t kOtherLimit = 8000000;
+#endif
+  const auto is_letter = [](std::uint8_t c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); };
+
+  // The chunks: each name and CRC checked, the IDAT chunks' data gathered (one chunk: used where it is).
   const std::uint8_t* stream = nullptr;
   std::size_t stream_size = 0;
   std::vector<std::uint8_t> gathered;
@@ -321,8 +338,10 @@ bool png_decode_plain(const Bytes& b, PngLayout layout, png_uint_32 width, png_u
     const std::uint32_t len = be32(b.data() + pos);
     if (len > 0x7fffffffu || size - pos - 12 < len) return false;
     const std::uint8_t* type = b.data() + pos + 4;
-    if (libdeflate_crc32(0, type, 4 + std::size_t{len}) != be32(type + 4 + len)) return false;
+    if (!is_letter(type[0]) || !is_letter(type[1]) || !is_letter(type[2]) || !is_letter(type[3])) return false;
     const bool is_idat = std::memcmp(type, "IDAT", 4) == 0;
+    if (len > (is_idat ? idat_limit : kOtherLimit)) return false;
+    if (libdeflate_crc32(0, type, 4 + std::size_t{len}) != be32(type + 4 + len)) return false;
     if (is_idat) {
       if (idat_ended) return false;  // image data in two runs of chunks
       if (!idat_seen) {
@@ -335,10 +354,12 @@ bool png_decode_plain(const Bytes& b, PngLayout layout, png_uint_32 width, png_u
       idat_seen = true;
     } else {
       idat_ended = idat_seen;
-      if (std::memcmp(type, "IEND", 4) == 0)
+      if (std::memcmp(type, "IEND", 4) == 0) {
+        if (len != 0) return false;
         iend = true;
-      else if (pos > 8 && (type[0] & 0x20) == 0)
+      } else if (pos > 8 && (type[0] & 0x20) == 0) {
         return false;  // a critical chunk (PLTE, or one PNG does not define): libpng's to judge
+      }
     }
     pos += 12 + std::size_t{len};
   }
@@ -349,7 +370,7 @@ bool png_decode_plain(const Bytes& b, PngLayout layout, png_uint_32 width, png_u
   }
 
   const std::size_t filtered_row = row_bytes + 1;
-  std::vector<std::uint8_t> pixels(filtered_row * height);
+  std::vector<std::uint8_t> pixels(filtered_size);  // with the compressed data gathered: the decoding's extra memory
   const Inflater inflater;
   if (inflater.d == nullptr) return false;
   if (libdeflate_zlib_decompress(inflater.d, stream, stream_size, pixels.data(), pixels.size(), nullptr) !=
@@ -998,8 +1019,9 @@ Bytes encode_picture_png(const RgbImage& rgb, int compression) {
   // and 9% smaller (docs/performance.md, "PNG through libdeflate"). The chunks are the
   // PNG standard's: signature, IHDR, IDAT, IEND.
   if (rgb.empty()) throw std::runtime_error("PNG encoding failed: empty image");
-  // The readers' default limit (libpng's, gtbuild's decoder): a larger
-  // picture would be written but could not be read back.
+  // libpng's default limit of a side (1,000,000 px, what libpng-based
+  // readers accept; gtbuild's own decoders accept 16,384): a larger picture
+  // would be written but could not be read back.
   constexpr int kMaxSide = 1'000'000;
   if (rgb.width() > kMaxSide || rgb.height() > kMaxSide)
     throw std::runtime_error("PNG encoding failed: " + std::to_string(rgb.width()) + "x" +

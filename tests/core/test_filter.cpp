@@ -77,13 +77,14 @@ TEST(Filter, EveryPixelAndCounterIsThePlainRulesWhetherOrNotItsSamplesSpreadBeyo
   // The least depth above 1.5 m + d whose float distance from 1.5 m exceeds d.
   float above = 1.5f + d;
   while (above - 1.5f <= d) above = std::nextafter(above, 2.0f);
+  ASSERT_EQ(2.0f * d - d, d);  // kind 2's spread is d exactly
   std::vector<DepthImage> burst(15, DepthImage(w, h));
   for (std::size_t i = 0; i < burst.front().size(); ++i) {
     const int kind = static_cast<int>(i % 6);
     for (std::size_t f = 0; f < burst.size(); ++f) {
       float z = 1.0f + 0.01f * static_cast<float>(i % 97) + noise(rng);  // tight: within the distance
       if (kind == 1 && u01(rng) < 0.1f) z = 2.8f;                        // outliers
-      if (kind == 2) z = 1.5f + (f % 2 == 0 ? 0.0f : d);                 // a spread of exactly d
+      if (kind == 2) z = f % 2 == 0 ? d : 2.0f * d;                      // a spread of exactly d (in float)
       if (kind == 3) z = f % 3 == 0 ? above : 1.5f;                      // a spread just above d
       if (kind == 4 && u01(rng) < 0.6f) z = 0.0f;                        // dropouts: often too few
       if (kind == 5) z = f < 7 ? 1.2f : 1.2f + 2.0f * d;                 // two clusters, median in the larger

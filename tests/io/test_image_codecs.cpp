@@ -526,6 +526,53 @@ TEST(ImageCodecs, PngsThatAreNotPlainGoToLibpng) {
   EXPECT_TRUE(*fine == libpng_samples(bad));
 }
 
+/// `png` with the length field of chunk `index` (0: IHDR) set to `length`, its CRC left.
+Bytes with_chunk_length(Bytes png, int index, std::uint32_t length) {
+  std::size_t pos = 8;
+  for (int i = 0; i < index; ++i)
+    pos += 12 + ((std::size_t{png[pos]} << 24) | (std::size_t{png[pos + 1]} << 16) | (std::size_t{png[pos + 2]} << 8) |
+                 png[pos + 3]);
+  for (int k = 0; k < 4; ++k)
+    png[pos + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(length >> (24 - 8 * k));
+  return png;
+}
+
+TEST(ImageCodecs, DamagedChunksGoToLibpngAndFailThere) {
+  const Bytes png = encode_label_png(patchy<std::uint16_t>(64, 48, 5, 60000), 1);  // IHDR, IDAT, IEND
+  ASSERT_TRUE(decode_plain_png(png).has_value());
+  const std::string why = "corrupt or truncated png: decoding failed";
+  std::vector<std::pair<std::string, Bytes>> damaged;
+  for (const std::uint32_t length : {0x7fffffffu, 0x80000000u, 0xffffffffu})
+    damaged.emplace_back("IDAT length " + std::to_string(length), with_chunk_length(png, 1, length));
+  const std::uint32_t idat =
+      (std::uint32_t{png[33]} << 24) | (std::uint32_t{png[34]} << 16) | (std::uint32_t{png[35]} << 8) | png[36];
+  damaged.emplace_back("IDAT one byte too long", with_chunk_length(png, 1, idat + 1));
+  damaged.emplace_back("IDAT one byte too short", with_chunk_length(png, 1, idat - 1));
+  damaged.emplace_back("IEND with a length", with_chunk_length(png, 2, 1));
+  damaged.emplace_back("cut in the IEND CRC", Bytes(png.begin(), png.end() - 2));
+  damaged.emplace_back("no IEND", Bytes(png.begin(), png.end() - 12));
+  Bytes name = png;
+  name[33 + 4 + 2] = '1';  // "ID1T": not a chunk name
+  damaged.emplace_back("chunk name with a digit", name);
+  Bytes signature = png;
+  signature[1] = 'Q';
+  for (const auto& [what, bytes] : damaged) {
+    SCOPED_TRACE(what);
+    EXPECT_FALSE(decode_plain_png(bytes).has_value());
+    EXPECT_NE(decode_error([&] { decode_label_png(bytes, "d.png"); }).find("d.png: " + why), std::string::npos);
+  }
+  EXPECT_FALSE(decode_plain_png(signature).has_value());
+  // An empty IDAT before the real one, and the image data split into many: plain, libpng's pixels.
+  Bytes split(png.begin(), png.begin() + 33);
+  const std::uint8_t empty_idat[12] = {0, 0, 0, 0, 'I', 'D', 'A', 'T', 0x35, 0xaf, 0x06, 0x1e};  // CRC-32 of "IDAT"
+  split.insert(split.end(), empty_idat, empty_idat + 12);
+  split.insert(split.end(), png.begin() + 33, png.end());
+  const auto ours = decode_plain_png(split);
+  ASSERT_TRUE(ours.has_value());
+  EXPECT_TRUE(*ours == libpng_samples(split));
+  EXPECT_TRUE(decode_label_png(split, "s.png") == decode_label_png(png, "p.png"));
+}
+
 TEST(ImageCodecs, CutOrCorruptPngFails) {
   const Bytes png = encode_label_png(patchy<std::uint16_t>(64, 48, 5, 60000), 1);
   const std::string why = "corrupt or truncated png: decoding failed";

@@ -9,6 +9,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "gtbuild/config/errors.hpp"
 #include "gtbuild/io/image_io.hpp"
 
 namespace gtbuild {
@@ -67,12 +68,15 @@ TEST(PicturePng, OpenCvDecodesLevelOneToThePixelsGiven) {
 TEST(PicturePng, ADamagedChunkFailsItsCrc) {
   const Bytes png = encode_picture_png(random_picture(64, 48, 5), 1);
   ASSERT_NO_THROW(decode_rgb(png, "picture.png"));
+  ASSERT_TRUE(decode_plain_png(png).has_value());
   Bytes damaged = png;
-  damaged[8 + 25 + 8 + 10] ^= 0x01;  // a byte of the IDAT data (after the signature and IHDR)
-  EXPECT_THROW(decode_rgb(damaged, "picture.png"), std::exception);
+  damaged[8 + 25 + 8 + 10] ^= 0x01;                     // a byte of the IDAT data (after the signature and IHDR)
+  EXPECT_FALSE(decode_plain_png(damaged).has_value());  // not plain: libpng's to refuse
+  EXPECT_THROW(decode_rgb(damaged, "picture.png"), InputError);
   Bytes header = png;
   header[8 + 8 + 3] ^= 0x01;  // the width in IHDR: its CRC no longer matches
-  EXPECT_THROW(decode_rgb(header, "picture.png"), std::exception);
+  EXPECT_FALSE(decode_plain_png(header).has_value());
+  EXPECT_THROW(decode_rgb(header, "picture.png"), InputError);
 }
 
 TEST(PicturePng, SameImageSameBytes) {
