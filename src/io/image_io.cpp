@@ -32,6 +32,9 @@
 namespace gtbuild {
 namespace {
 
+/// The 8 bytes every PNG starts with.
+constexpr std::uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
 std::uint32_t be32(const std::uint8_t* p) {
   return (std::uint32_t(p[0]) << 24) | (std::uint32_t(p[1]) << 16) | (std::uint32_t(p[2]) << 8) | p[3];
 }
@@ -299,9 +302,8 @@ bool unfilter_row(std::uint8_t filter, std::uint8_t* row, const std::uint8_t* pr
 /// decodes it with its own checks, conversions and messages.
 bool png_decode_plain(const Bytes& b, PngLayout layout, png_uint_32 width, png_uint_32 height, png_bytep* rows,
                       std::size_t row_bytes, PngRowDone done, void* context) {
-  static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   const std::size_t size = b.size();
-  if (size < 8 + 25 || std::memcmp(b.data(), kSignature, 8) != 0 || std::memcmp(b.data() + 12, "IHDR", 4) != 0 ||
+  if (size < 8 + 25 || std::memcmp(b.data(), kPngSignature, 8) != 0 || std::memcmp(b.data() + 12, "IHDR", 4) != 0 ||
       be32(b.data() + 8) != 13)
     return false;
   const std::uint8_t* ihdr = b.data() + 16;
@@ -693,9 +695,8 @@ TiffLayout tiff_layout(TIFF* t, const std::string& file) {
 }  // namespace
 
 ImageHeader read_image_header(const Bytes& b, const std::string& file) {
-  static constexpr std::uint8_t kPng[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
   if (b.empty()) throw InputError(file, "empty file");
-  if (b.size() >= 8 && std::memcmp(b.data(), kPng, 8) == 0) return png_header(b, file);
+  if (b.size() >= 8 && std::memcmp(b.data(), kPngSignature, 8) == 0) return png_header(b, file);
   if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return jpeg_header(b, file);
   if (is_tiff(b)) {
     TiffMemory m;
@@ -1041,7 +1042,6 @@ Bytes encode_picture_png(const RgbImage& rgb, int compression) {
       libdeflate_zlib_compress(deflater.c, filtered.data(), filtered.size(), idat.data(), idat.size());
   if (packed == 0 || packed > 0x7fffffffu) throw std::runtime_error("PNG encoding failed (libdeflate)");
 
-  static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   std::uint8_t ihdr[13];
   put_be32(ihdr, static_cast<std::uint32_t>(rgb.width()));
   put_be32(ihdr + 4, static_cast<std::uint32_t>(rgb.height()));
@@ -1051,8 +1051,8 @@ Bytes encode_picture_png(const RgbImage& rgb, int compression) {
   ihdr[11] = 0;  // filter method 0
   ihdr[12] = 0;  // not interlaced
   Bytes out;
-  out.reserve(sizeof kSignature + 25 + 12 + packed + 12);
-  out.insert(out.end(), kSignature, kSignature + sizeof kSignature);
+  out.reserve(sizeof kPngSignature + 25 + 12 + packed + 12);
+  out.insert(out.end(), kPngSignature, kPngSignature + sizeof kPngSignature);
   put_chunk(out, "IHDR", ihdr, sizeof ihdr);
   put_chunk(out, "IDAT", idat.data(), packed);
   put_chunk(out, "IEND", nullptr, 0);
