@@ -556,8 +556,9 @@ TEST(ImageCodecs, DamagedChunksGoToLibpngAndFailThere) {
   damaged.emplace_back("chunk name with a digit", name);
   Bytes signature = png;
   signature[1] = 'Q';
-  for (const auto& [what, bytes] : damaged) {
+  for (const auto& [what, file] : damaged) {
     SCOPED_TRACE(what);
+    const Bytes& bytes = file;  // a lambda cannot capture a structured binding in C++17
     EXPECT_FALSE(decode_plain_png(bytes).has_value());
     EXPECT_NE(decode_error([&] { decode_label_png(bytes, "d.png"); }).find("d.png: " + why), std::string::npos);
   }
