@@ -158,10 +158,10 @@ void libpng_append(png_structp png, png_bytep data, png_size_t n) {
   out->insert(out->end(), data, data + n);
 }
 void libpng_no_flush(png_structp) {}
-bool libpng_encode_picture(const RgbImage& rgb, Bytes* out) {
-  std::vector<png_bytep> rows(static_cast<std::size_t>(rgb.height()));
-  for (int v = 0; v < rgb.height(); ++v)
-    rows[static_cast<std::size_t>(v)] = reinterpret_cast<png_bytep>(const_cast<Rgb*>(rgb.row(v)));
+/// libpng alone with gtbuild's settings of before: `rows` of `width` x
+/// `height` samples, 8-bit RGB or 16-bit grey (native order, swapped).
+bool libpng_encode(const png_bytep* rows, int width, int height, int bit_depth, int colour, int filter, int strategy,
+                   Bytes* out) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png_create_info_struct(png);
   if (setjmp(png_jmpbuf(png))) {
@@ -169,16 +169,37 @@ bool libpng_encode_picture(const RgbImage& rgb, Bytes* out) {
     return false;
   }
   png_set_write_fn(png, out, libpng_append, libpng_no_flush);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, filter);
   png_set_compression_level(png, Z_BEST_SPEED);
-  png_set_compression_strategy(png, Z_FILTERED);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(rgb.width()), static_cast<png_uint_32>(rgb.height()), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_compression_strategy(png, strategy);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), bit_depth, colour,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
-  png_write_image(png, rows.data());
+  if (bit_depth == 16) png_set_swap(png);
+  png_write_image(png, const_cast<png_bytepp>(rows));
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
   return true;
+}
+
+template <class T>
+std::vector<png_bytep> row_pointers(const Image<T>& image) {
+  std::vector<png_bytep> rows(static_cast<std::size_t>(image.height()));
+  for (int v = 0; v < image.height(); ++v)
+    rows[static_cast<std::size_t>(v)] = reinterpret_cast<png_bytep>(const_cast<T*>(image.row(v)));
+  return rows;
+}
+
+/// The overlays before libdeflate: no filter, zlib level 1, filtered strategy.
+bool libpng_encode_picture(const RgbImage& rgb, Bytes* out) {
+  return libpng_encode(row_pointers(rgb).data(), rgb.width(), rgb.height(), 8, PNG_COLOR_TYPE_RGB, PNG_FILTER_NONE,
+                       Z_FILTERED, out);
+}
+
+/// The label PNGs before gtbuild wrote them itself: SUB filter, zlib level 1, RLE.
+bool libpng_encode_labels(const LabelImage& labels, Bytes* out) {
+  return libpng_encode(row_pointers(labels).data(), labels.width(), labels.height(), 16, PNG_COLOR_TYPE_GRAY,
+                       PNG_FILTER_SUB, Z_RLE, out);
 }
 
 cv::Mat cv_decode(const Bytes& b) {
@@ -367,12 +388,36 @@ BENCHMARK(BM_DecodeOpenCV)->Apply(kinds);
 
 // ------------------------------------------------------------ encoding (level 1: gtbuild's default)
 
-void BM_EncodeLabelsLibpng(benchmark::State& st) {
+/// gtbuild's label encoder (its own filter and chunks, zlib's deflate).
+void BM_EncodeLabelsGtbuild(benchmark::State& st) {
   Images& im = images();
   std::size_t bytes = 0;
   for (auto _ : st) {
     bytes = 0;
     for (const LabelImage& l : im.label_images) bytes += encode_label_png(l, 1).size();
+  }
+  st.counters["bytes"] = static_cast<double>(bytes) / static_cast<double>(im.label_images.size());
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * im.label_images.size()));
+}
+BENCHMARK(BM_EncodeLabelsGtbuild)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+
+/// The same with libpng alone (gtbuild's before): the same bytes, checked once.
+void BM_EncodeLabelsLibpng(benchmark::State& st) {
+  Images& im = images();
+  for (const LabelImage& l : im.label_images) {
+    Bytes png;
+    if (!libpng_encode_labels(l, &png) || png != encode_label_png(l, 1))
+      die("libpng label encoding differs from gtbuild's");
+  }
+  std::size_t bytes = 0;
+  for (auto _ : st) {
+    bytes = 0;
+    for (const LabelImage& l : im.label_images) {
+      Bytes png;
+      png.reserve(l.size());  // as gtbuild's encoder did
+      libpng_encode_labels(l, &png);
+      bytes += png.size();
+    }
   }
   st.counters["bytes"] = static_cast<double>(bytes) / static_cast<double>(im.label_images.size());
   st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * im.label_images.size()));

@@ -944,9 +944,128 @@ bool write_png(png_uint_32 width, png_uint_32 height, int bit_depth, int colour,
   return true;
 }
 
+void put_be32(std::uint8_t* p, std::uint32_t v) {
+  p[0] = static_cast<std::uint8_t>(v >> 24);
+  p[1] = static_cast<std::uint8_t>(v >> 16);
+  p[2] = static_cast<std::uint8_t>(v >> 8);
+  p[3] = static_cast<std::uint8_t>(v);
+}
+
+/// Appends one PNG chunk: length, type, data, CRC-32 of type and data.
+void put_chunk(Bytes& out, const char (&type)[5], const std::uint8_t* data, std::size_t size) {
+  const std::size_t at = out.size();
+  out.resize(at + 12 + size);
+  put_be32(out.data() + at, static_cast<std::uint32_t>(size));
+  std::memcpy(out.data() + at + 4, type, 4);
+  if (size > 0) std::memcpy(out.data() + at + 8, data, size);
+  put_be32(out.data() + at + 8 + size, libdeflate_crc32(0, out.data() + at + 4, 4 + size));
+}
+
+/// The compressor of one call, freed on every path.
+struct DeflateCompressor {
+  libdeflate_compressor* c = libdeflate_alloc_compressor(1);
+  DeflateCompressor() = default;
+  DeflateCompressor(const DeflateCompressor&) = delete;
+  DeflateCompressor& operator=(const DeflateCompressor&) = delete;
+  ~DeflateCompressor() { libdeflate_free_compressor(c); }
+};
+
+/// Level 1's bytes written without libpng: the SUB filter on every row and
+/// zlib's level 1 with the RLE strategy over the filtered rows, in IDAT chunks
+/// of 8,192 bytes (libpng's default buffer) - the bytes libpng writes with
+/// these settings (ImageCodecs.PngEncodersMakeOpenCVsBytesAtEveryLevel), in
+/// about half its time: the byte swap and the filter are one pass that g++
+/// vectorises (libpng filters byte by byte), and the zlib stream's Adler-32 is
+/// libdeflate's (zlib's own was 12% of the encoding): zlib deflates raw
+/// (windowBits -15), gtbuild writes the zlib header and trailer
+/// (docs/performance.md, "Label PNGs without libpng"). Only for images of more
+/// than 16,384 filtered bytes: below that libpng narrows zlib's window to the
+/// image and writes another header (png_deflate_claim); those stay libpng's.
+constexpr std::size_t kLibpngIdatBytes = 8192;
+constexpr std::size_t kLibpngSmallImage = 16384;
+
+template <class T>
+Bytes encode_sub_rle_png(const Image<T>& image, int bit_depth, int colour) {
+  constexpr std::size_t bpp = sizeof(T);  // bytes per pixel: 1 (grey), 2 (16-bit grey), 3 (RGB)
+  static_assert(bpp >= 1 && bpp <= 3);
+  const std::size_t stride = static_cast<std::size_t>(image.width()) * bpp;
+  const std::size_t rows = static_cast<std::size_t>(image.height());
+  const std::size_t size = (stride + 1) * rows;
+  const std::unique_ptr<std::uint8_t[]> filtered(new std::uint8_t[size]);  // each byte written below
+  std::vector<std::uint16_t> be(bpp == 2 ? stride / 2 : 0);                // one row's SUB in file order (bpp 2)
+  for (std::size_t v = 0; v < rows; ++v) {
+    std::uint8_t* dst = filtered.get() + v * (stride + 1);
+    // SUB: each byte minus the byte one pixel to its left; none in a column
+    // of one pixel (libpng drops SUB there, png_write_start_row).
+    dst[0] = image.width() == 1 ? 0 : 1;
+    ++dst;
+    const T* row = image.row(static_cast<int>(v));
+    if constexpr (bpp == 2) {
+      // 16-bit samples, big-endian in the file: of x and its left neighbour
+      // y, the bytes (hi x - hi y, lo x - lo y), stored as the native word
+      // (lo << 8) | hi; lo x - lo y is the low byte of x - y.
+      be[0] = static_cast<std::uint16_t>((row[0] << 8) | (row[0] >> 8));
+      for (std::size_t u = 1; u < be.size(); ++u) {
+        const std::uint16_t x = row[u], y = row[u - 1];
+        be[u] = static_cast<std::uint16_t>(((x - y) << 8) | (((x >> 8) - (y >> 8)) & 0xFF));
+      }
+      std::memcpy(dst, be.data(), stride);
+    } else {
+      const std::uint8_t* src = reinterpret_cast<const std::uint8_t*>(row);
+      for (std::size_t i = 0; i < bpp && i < stride; ++i) dst[i] = src[i];
+      for (std::size_t i = bpp; i < stride; ++i) dst[i] = static_cast<std::uint8_t>(src[i] - src[i - bpp]);
+    }
+  }
+  z_stream zs{};
+  if (deflateInit2(&zs, Z_BEST_SPEED, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK)
+    throw std::runtime_error("PNG encoding failed: out of memory (zlib)");
+  const std::unique_ptr<z_stream, int (*)(z_stream*)> end(&zs, deflateEnd);
+  // The zlib stream: header (window 32 KiB, level flags 0 as zlib writes for
+  // level 1), the raw deflate, the Adler-32 of the filtered rows. Label images
+  // deflate to about 1% of their size: the buffer starts at 1/16 and grows.
+  std::vector<std::uint8_t> stream(std::max<std::size_t>(size / 16, 4096));
+  stream[0] = 0x78;
+  stream[1] = 0x01;
+  zs.next_in = filtered.get();
+  zs.avail_in = static_cast<uInt>(size);
+  for (;;) {
+    zs.next_out = stream.data() + 2 + zs.total_out;
+    zs.avail_out = static_cast<uInt>(stream.size() - 6 - zs.total_out);
+    const int z = deflate(&zs, Z_FINISH);
+    if (z == Z_STREAM_END) break;
+    if (z != Z_OK && z != Z_BUF_ERROR) throw std::runtime_error("PNG encoding failed (zlib)");
+    stream.resize(stream.size() * 2);
+  }
+  const std::size_t packed = 2 + zs.total_out;
+  put_be32(stream.data() + packed, libdeflate_adler32(1, filtered.get(), size));
+  const std::size_t total = packed + 4;
+
+  std::uint8_t ihdr[13];
+  put_be32(ihdr, static_cast<std::uint32_t>(image.width()));
+  put_be32(ihdr + 4, static_cast<std::uint32_t>(image.height()));
+  ihdr[8] = static_cast<std::uint8_t>(bit_depth);
+  ihdr[9] = static_cast<std::uint8_t>(colour);
+  ihdr[10] = 0;  // compression: deflate
+  ihdr[11] = 0;  // filter method 0
+  ihdr[12] = 0;  // not interlaced
+  Bytes out;
+  out.reserve(sizeof kPngSignature + 25 + total + 12 * (total / kLibpngIdatBytes + 2));
+  out.insert(out.end(), kPngSignature, kPngSignature + sizeof kPngSignature);
+  put_chunk(out, "IHDR", ihdr, sizeof ihdr);
+  for (std::size_t at = 0; at < total; at += kLibpngIdatBytes)
+    put_chunk(out, "IDAT", stream.data() + at, std::min(kLibpngIdatBytes, total - at));
+  put_chunk(out, "IEND", nullptr, 0);
+  return out;
+}
+
 template <class T>
 Bytes encode_png(const Image<T>& image, int bit_depth, int colour, const PngSettings& s) {
   if (image.empty()) throw std::runtime_error("PNG encoding failed: empty image");
+  if (s.level == Z_BEST_SPEED && s.strategy == Z_RLE && s.filters == PNG_FILTER_SUB &&
+      (static_cast<std::size_t>(image.width()) * sizeof(T) + 1) * static_cast<std::size_t>(image.height()) >
+          kLibpngSmallImage &&
+      image.size() * sizeof(T) < (std::size_t{1} << 31))
+    return encode_sub_rle_png(image, bit_depth, colour);
   std::vector<png_bytep> rows(static_cast<std::size_t>(image.height()));
   for (int v = 0; v < image.height(); ++v)
     rows[static_cast<std::size_t>(v)] = reinterpret_cast<png_bytep>(const_cast<T*>(image.row(v)));
@@ -983,34 +1102,6 @@ Bytes encode_depth_png(const DepthImage& depth, double depth_scale, int compress
 Bytes encode_rgb_png(const RgbImage& rgb, int compression) {
   return encode_png(rgb, 8, PNG_COLOR_TYPE_RGB, opencv_png_settings(compression));
 }
-
-namespace {
-void put_be32(std::uint8_t* p, std::uint32_t v) {
-  p[0] = static_cast<std::uint8_t>(v >> 24);
-  p[1] = static_cast<std::uint8_t>(v >> 16);
-  p[2] = static_cast<std::uint8_t>(v >> 8);
-  p[3] = static_cast<std::uint8_t>(v);
-}
-
-/// Appends one PNG chunk: length, type, data, CRC-32 of type and data.
-void put_chunk(Bytes& out, const char (&type)[5], const std::uint8_t* data, std::size_t size) {
-  const std::size_t at = out.size();
-  out.resize(at + 12 + size);
-  put_be32(out.data() + at, static_cast<std::uint32_t>(size));
-  std::memcpy(out.data() + at + 4, type, 4);
-  if (size > 0) std::memcpy(out.data() + at + 8, data, size);
-  put_be32(out.data() + at + 8 + size, libdeflate_crc32(0, out.data() + at + 4, 4 + size));
-}
-
-/// The compressor of one call, freed on every path.
-struct DeflateCompressor {
-  libdeflate_compressor* c = libdeflate_alloc_compressor(1);
-  DeflateCompressor() = default;
-  DeflateCompressor(const DeflateCompressor&) = delete;
-  DeflateCompressor& operator=(const DeflateCompressor&) = delete;
-  ~DeflateCompressor() { libdeflate_free_compressor(c); }
-};
-}  // namespace
 
 Bytes encode_picture_png(const RgbImage& rgb, int compression) {
   if (compression != 1) return encode_rgb_png(rgb, compression);

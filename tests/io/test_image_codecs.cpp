@@ -304,7 +304,11 @@ std::string decode_error(const std::function<void()>& decode) {
 // ------------------------------------------------------------ encoders
 
 TEST(ImageCodecs, PngEncodersMakeOpenCVsBytesAtEveryLevel) {
-  for (const auto& [w, h] : {std::pair{64, 48}, std::pair{1, 1}, std::pair{97, 31}, std::pair{640, 48}}) {
+  // Level 1 writes images of more than 16,384 filtered bytes without libpng
+  // (8-bit grey 127x128 is exactly 16,384: libpng's; 127x129 is the first
+  // above); 640x480 needs many IDAT chunks of 8,192 bytes.
+  for (const auto& [w, h] : {std::pair{64, 48}, std::pair{1, 1}, std::pair{97, 31}, std::pair{640, 48},
+                             std::pair{127, 128}, std::pair{127, 129}, std::pair{1, 9000}, std::pair{640, 480}}) {
     const auto labels = patchy<std::uint16_t>(w, h, 1, 2000);
     const auto grey = patchy<std::uint8_t>(w, h, 2, 255);
     const RgbImage rgb = patchy_rgb(w, h, 3);
