@@ -6,8 +6,10 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <random>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "clustering_scenes.hpp"
 #include "core/clustering/growing.hpp"
@@ -418,3 +420,34 @@ TEST(Multimodal, ParametersOutOfRangeAreRejectedWithTheItemName) {
 
 }  // namespace
 }  // namespace gtbuild
+
+// The max mode tests d_D <= 1 and d_R <= 1 on squared distances against
+// squared_bound: the same decision as sqrt(s) * k <= 1 for every float s.
+TEST(Multimodal, SquaredBoundDecidesAsTheSquareRootDoes) {
+  std::mt19937 rng(7);
+  for (const float t : {0.01f, 0.05f, 0.0123f, 1.0f, 3.7f, 1e-4f, 250.0f}) {
+    const float k = 1.0f / t;
+    SCOPED_TRACE("threshold " + std::to_string(t));
+    const float b = gtbuild::growing::squared_bound(k);
+    EXPECT_LE(std::sqrt(b) * k, 1.0f);
+    EXPECT_GT(std::sqrt(std::nextafter(b, INFINITY)) * k, 1.0f);
+    EXPECT_NEAR(b, t * t, 1e-5f * t * t);
+    // Squared distances around the bound, a few float steps either way, and
+    // spread over many decades.
+    std::vector<float> s;
+    float x = b, y = b;
+    for (int i = 0; i < 64; ++i) {
+      s.push_back(x);
+      s.push_back(y);
+      x = std::nextafter(x, INFINITY);
+      y = std::nextafter(y, 0.0f);
+    }
+    std::uniform_real_distribution<float> decade(-8.0f, 4.0f);
+    for (int i = 0; i < 20000; ++i) s.push_back(t * t * std::pow(10.0f, decade(rng)));
+    s.push_back(0.0f);
+    s.push_back(INFINITY);
+    for (const float v : s) ASSERT_EQ(std::sqrt(v) * k <= 1.0f, v <= b) << v;
+  }
+  EXPECT_THROW(gtbuild::growing::squared_bound(0.0f), std::invalid_argument);
+  EXPECT_THROW(gtbuild::growing::squared_bound(INFINITY), std::invalid_argument);
+}

@@ -2,8 +2,30 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
 
 namespace gtbuild::growing {
+
+float squared_bound(float k) {
+  if (!(k > 0.0f) || !std::isfinite(k)) throw std::invalid_argument("squared_bound: k must be > 0 and finite");
+  auto within = [k](std::uint32_t bits) {
+    float s;
+    std::memcpy(&s, &bits, sizeof s);
+    return std::sqrt(s) * k <= 1.0f;
+  };
+  // Bisection over the bit patterns of the non-negative floats, which are
+  // ordered as the floats are: within(0) holds, within(+inf) does not.
+  std::uint32_t lo = 0, hi = 0x7f800000u;
+  while (hi - lo > 1) {
+    const std::uint32_t mid = lo + (hi - lo) / 2;
+    (within(mid) ? lo : hi) = mid;
+  }
+  float s;
+  std::memcpy(&s, &lo, sizeof s);
+  return s;
+}
 
 Mask work_mask(const FrameView& frame) {
   Mask work = frame.valid;

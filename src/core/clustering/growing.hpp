@@ -22,6 +22,12 @@ std::vector<std::int32_t> seeds_by_flatness(const SurfaceMaps& maps, const Mask&
 /// cluster (it holds no changed pixel, so it never votes), then canonical ids.
 ClusterMap finish(Image<std::int32_t>&& ids, std::int32_t count, const FrameView& frame, const Mask& work);
 
+/// The largest float s >= 0 with std::sqrt(s) * k <= 1 in float arithmetic
+/// (k > 0 finite): both roundings are monotonic, so for every float s,
+/// sqrt(s) * k <= 1 exactly when s <= squared_bound(k) - a distance tested
+/// against its threshold without its square root.
+float squared_bound(float k);
+
 /// The 4-neighbours of pixel index i (row width w) that it is linked to
 /// (SurfaceMaps::links: both valid, no depth jump), written to out; returns
 /// their number. The last pixel of a row has no right link, so i − 1 across a

@@ -97,6 +97,7 @@ class MultimodalClusterer final : public Clusterer {
     const MultimodalConfig& config;
     const bool use_rgb, border, sum;
     const float inv_tr, inv_td, inv_tn, inv_tc, cos_tn;
+    const float max_dd2, max_dr2;  // max mode: d_D <= 1 and d_R <= 1 as bounds of the squared distances
     const int w;
     Image<std::int32_t> ids;
     std::int32_t count = 0;
@@ -114,6 +115,8 @@ class MultimodalClusterer final : public Clusterer {
           inv_tn(static_cast<float>(1.0 / c.angle_threshold_deg)),
           inv_tc(static_cast<float>(1.0 / c.curvature_threshold)),
           cos_tn(static_cast<float>(std::cos(c.angle_threshold_deg / kRadToDeg))),
+          max_dd2(growing::squared_bound(inv_td)),
+          max_dr2(growing::squared_bound(inv_tr)),
           w(f.depth.width()),
           ids(f.depth.width(), f.depth.height(), ClusterMap::kNoCluster) {
       for (std::size_t i = 0; i < ids.size(); ++i)
@@ -128,15 +131,20 @@ class MultimodalClusterer final : public Clusterer {
 
     // S(q, ref) <= 1, with d_D measured from the pixel p grown from.
     bool similar(std::size_t q, std::size_t p, const Reference& ref) const {
+      if (!sum) {
+        // max(...) <= 1 term by term: the distances squared against their
+        // bounds, the angle by its cosine (no sqrt, no acos).
+        const float rq = maps.curvature_radius[q];
+        return (maps.points[q] - maps.points[p]).squaredNorm() <= max_dd2 &&
+               (!use_rgb || (chromaticity(frame.rgb[q]) - ref.colour).squaredNorm() <= max_dr2) &&
+               !(rq >= 0.0f && ref.radius >= 0.0f && std::abs(rq - ref.radius) * inv_tc > 1.0f) &&
+               maps.normals[q].dot(ref.normal) >= cos_tn;
+      }
       const float dd = (maps.points[q] - maps.points[p]).norm() * inv_td;
       const float dr = use_rgb ? (chromaticity(frame.rgb[q]) - ref.colour).norm() * inv_tr : 0.0f;
       const float rq = maps.curvature_radius[q];
       const float dc = (rq >= 0.0f && ref.radius >= 0.0f) ? std::abs(rq - ref.radius) * inv_tc : 0.0f;
       const float dot = maps.normals[q].dot(ref.normal);
-      if (!sum) {
-        // max(...) <= 1 term by term; the angle test needs no acos.
-        return dd <= 1.0f && dr <= 1.0f && dc <= 1.0f && dot >= cos_tn;
-      }
       const float rest = dd + dr + dc;
       if (rest > 1.0f) return false;
       const float dn = std::acos(std::clamp(dot, -1.0f, 1.0f)) * static_cast<float>(kRadToDeg) * inv_tn;
