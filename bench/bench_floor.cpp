@@ -26,6 +26,7 @@
 #include "gtbuild/io/dataset.hpp"
 #include "gtbuild/io/files.hpp"
 #include "gtbuild/io/image_io.hpp"
+#include "gtbuild/pipeline/process.hpp"
 #include "pipeline/overlay.hpp"
 #include "pipeline/sequence_writer.hpp"
 
@@ -56,6 +57,11 @@ struct Timer {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The allocator tuned as gtbuild's main tunes it (freed image buffers
+  // reused from the heap, not handed back to the kernel and faulted in
+  // again): without it the floor paid a page fault per page of every image
+  // it decoded or encoded, which the build does not.
+  tune_allocator_for_images();
   if (argc != 3) {
     std::fprintf(stderr, "usage: %s DATASET BUILD_OUT\n", argv[0]);
     return 2;
