@@ -237,14 +237,9 @@ bool png_decode_rows(PngSource& source, PngLayout layout, png_uint_32 width, png
   return true;
 }
 
-/// The decompressor of one call, freed on every path.
-struct Inflater {
-  libdeflate_decompressor* d = libdeflate_alloc_decompressor();
-  Inflater() = default;
-  Inflater(const Inflater&) = delete;
-  Inflater& operator=(const Inflater&) = delete;
-  ~Inflater() { libdeflate_free_decompressor(d); }
-};
+/// libdeflate's (de)compressor of one call, freed on every path.
+using Inflater = std::unique_ptr<libdeflate_decompressor, void (*)(libdeflate_decompressor*)>;
+using Deflater = std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)>;
 
 /// Undoes the row filter `filter` of `row` (`n` bytes, `bpp` bytes a pixel) in
 /// place, `prior` the previous row unfiltered (zeros for the first). False for
@@ -373,9 +368,9 @@ bool png_decode_plain(const Bytes& b, PngLayout layout, png_uint_32 width, png_u
 
   const std::size_t filtered_row = row_bytes + 1;
   std::vector<std::uint8_t> pixels(filtered_size);  // with the compressed data gathered: the decoding's extra memory
-  const Inflater inflater;
-  if (inflater.d == nullptr) return false;
-  if (libdeflate_zlib_decompress(inflater.d, stream, stream_size, pixels.data(), pixels.size(), nullptr) !=
+  const Inflater inflater(libdeflate_alloc_decompressor(), libdeflate_free_decompressor);
+  if (!inflater) return false;
+  if (libdeflate_zlib_decompress(inflater.get(), stream, stream_size, pixels.data(), pixels.size(), nullptr) !=
       LIBDEFLATE_SUCCESS)
     return false;
   // Every row's filter type first, so that a bad one falls back before any row was handed on.
@@ -961,15 +956,6 @@ void put_chunk(Bytes& out, const char (&type)[5], const std::uint8_t* data, std:
   put_be32(out.data() + at + 8 + size, libdeflate_crc32(0, out.data() + at + 4, 4 + size));
 }
 
-/// The compressor of one call, freed on every path.
-struct DeflateCompressor {
-  libdeflate_compressor* c = libdeflate_alloc_compressor(1);
-  DeflateCompressor() = default;
-  DeflateCompressor(const DeflateCompressor&) = delete;
-  DeflateCompressor& operator=(const DeflateCompressor&) = delete;
-  ~DeflateCompressor() { libdeflate_free_compressor(c); }
-};
-
 /// Level 1's bytes written without libpng: the SUB filter on every row and
 /// zlib's level 1 with the RLE strategy over the filtered rows, in IDAT chunks
 /// of 8,192 bytes (libpng's default buffer) - the bytes libpng writes with
@@ -1126,11 +1112,11 @@ Bytes encode_picture_png(const RgbImage& rgb, int compression) {
     dst[0] = 0;
     std::memcpy(dst + 1, rgb.row(static_cast<int>(v)), stride);
   }
-  const DeflateCompressor deflater;
-  if (deflater.c == nullptr) throw std::runtime_error("PNG encoding failed: out of memory (libdeflate)");
-  std::vector<std::uint8_t> idat(libdeflate_zlib_compress_bound(deflater.c, filtered.size()));
+  const Deflater deflater(libdeflate_alloc_compressor(1), libdeflate_free_compressor);
+  if (!deflater) throw std::runtime_error("PNG encoding failed: out of memory (libdeflate)");
+  std::vector<std::uint8_t> idat(libdeflate_zlib_compress_bound(deflater.get(), filtered.size()));
   const std::size_t packed =
-      libdeflate_zlib_compress(deflater.c, filtered.data(), filtered.size(), idat.data(), idat.size());
+      libdeflate_zlib_compress(deflater.get(), filtered.data(), filtered.size(), idat.data(), idat.size());
   if (packed == 0 || packed > 0x7fffffffu) throw std::runtime_error("PNG encoding failed (libdeflate)");
 
   std::uint8_t ihdr[13];
