@@ -26,6 +26,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "gtbuild/io/image_io.hpp"
+#include "gtbuild/pipeline/process.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -388,117 +389,79 @@ BENCHMARK(BM_DecodeOpenCV)->Apply(kinds);
 
 // ------------------------------------------------------------ encoding (level 1: gtbuild's default)
 
-/// gtbuild's label encoder (its own filter and chunks, zlib's deflate).
-void BM_EncodeLabelsGtbuild(benchmark::State& st) {
-  Images& im = images();
+/// Times `encode` over `images`; counts the mean encoded size and the images.
+template <class Img, class Encode>
+void time_encoder(benchmark::State& st, const std::vector<Img>& images, Encode encode) {
   std::size_t bytes = 0;
   for (auto _ : st) {
     bytes = 0;
-    for (const LabelImage& l : im.label_images) bytes += encode_label_png(l, 1).size();
+    for (const Img& image : images) bytes += encode(image).size();
   }
-  st.counters["bytes"] = static_cast<double>(bytes) / static_cast<double>(im.label_images.size());
-  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * im.label_images.size()));
+  st.counters["bytes"] = static_cast<double>(bytes) / static_cast<double>(images.size());
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * images.size()));
+}
+
+/// gtbuild's label encoder (its own filter and chunks, zlib's deflate).
+void BM_EncodeLabelsGtbuild(benchmark::State& st) {
+  time_encoder(st, images().label_images, [](const LabelImage& l) { return encode_label_png(l, 1); });
 }
 BENCHMARK(BM_EncodeLabelsGtbuild)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 
 /// The same with libpng alone (gtbuild's before): the same bytes, checked once.
 void BM_EncodeLabelsLibpng(benchmark::State& st) {
-  Images& im = images();
-  for (const LabelImage& l : im.label_images) {
+  auto encode = [](const LabelImage& l) {
     Bytes png;
-    if (!libpng_encode_labels(l, &png) || png != encode_label_png(l, 1))
-      die("libpng label encoding differs from gtbuild's");
-  }
-  std::size_t bytes = 0;
-  for (auto _ : st) {
-    bytes = 0;
-    for (const LabelImage& l : im.label_images) {
-      Bytes png;
-      png.reserve(l.size());  // as gtbuild's encoder did
-      libpng_encode_labels(l, &png);
-      bytes += png.size();
-    }
-  }
-  st.counters["bytes"] = static_cast<double>(bytes) / static_cast<double>(im.label_images.size());
-  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * im.label_images.size()));
+    png.reserve(l.size());  // as gtbuild's encoder did
+    if (!libpng_encode_labels(l, &png)) die("libpng label encoding failed");
+    return png;
+  };
+  for (const LabelImage& l : images().label_images)
+    if (encode(l) != encode_label_png(l, 1)) die("libpng label encoding differs from gtbuild's");
+  time_encoder(st, images().label_images, encode);
 }
 BENCHMARK(BM_EncodeLabelsLibpng)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 
 /// libspng with gtbuild's label settings (SUB filter, zlib level 1, RLE).
 void BM_EncodeLabelsSpng(benchmark::State& st) {
-  Images& im = images();
-  for (const LabelImage& l : im.label_images) {
-    const Bytes png = spng_encode(l.data(), l.size() * 2, l.width(), l.height(), 16, SPNG_COLOR_TYPE_GRAYSCALE,
-                                  SPNG_FILTER_CHOICE_SUB, Z_RLE);
-    if (decode_label_png(png, "spng.png") != l) die("spng label encoding does not decode to its labels");
-  }
-  std::size_t bytes = 0;
-  for (auto _ : st) {
-    bytes = 0;
-    for (const LabelImage& l : im.label_images)
-      bytes += spng_encode(l.data(), l.size() * 2, l.width(), l.height(), 16, SPNG_COLOR_TYPE_GRAYSCALE,
-                           SPNG_FILTER_CHOICE_SUB, Z_RLE)
-                   .size();
-  }
-  st.counters["bytes"] = static_cast<double>(bytes) / static_cast<double>(im.label_images.size());
-  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * im.label_images.size()));
+  auto encode = [](const LabelImage& l) {
+    return spng_encode(l.data(), l.size() * 2, l.width(), l.height(), 16, SPNG_COLOR_TYPE_GRAYSCALE,
+                       SPNG_FILTER_CHOICE_SUB, Z_RLE);
+  };
+  for (const LabelImage& l : images().label_images)
+    if (decode_label_png(encode(l), "spng.png") != l) die("spng label encoding does not decode to its labels");
+  time_encoder(st, images().label_images, encode);
 }
 BENCHMARK(BM_EncodeLabelsSpng)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 
 /// gtbuild's overlay encoder (libdeflate).
 void BM_EncodeOverlayGtbuild(benchmark::State& st) {
-  Images& im = images();
-  std::size_t bytes = 0;
-  for (auto _ : st) {
-    bytes = 0;
-    for (const RgbImage& o : im.overlay_images) bytes += encode_picture_png(o, 1).size();
-  }
-  st.counters["bytes"] = static_cast<double>(bytes) / static_cast<double>(im.overlay_images.size());
-  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * im.overlay_images.size()));
+  time_encoder(st, images().overlay_images, [](const RgbImage& o) { return encode_picture_png(o, 1); });
 }
 BENCHMARK(BM_EncodeOverlayGtbuild)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 
 /// The same with libpng alone (gtbuild's before libdeflate).
 void BM_EncodeOverlayLibpng(benchmark::State& st) {
-  Images& im = images();
-  for (const RgbImage& o : im.overlay_images) {
+  auto encode = [](const RgbImage& o) {
     Bytes png;
-    if (!libpng_encode_picture(o, &png) || decode_rgb(png, "libpng.png") != o)
-      die("libpng overlay encoding does not decode to its pixels");
-  }
-  std::size_t bytes = 0;
-  for (auto _ : st) {
-    bytes = 0;
-    for (const RgbImage& o : im.overlay_images) {
-      Bytes png;
-      png.reserve(o.size() * sizeof(Rgb) / 2);  // as gtbuild's encoder did
-      libpng_encode_picture(o, &png);
-      bytes += png.size();
-    }
-  }
-  st.counters["bytes"] = static_cast<double>(bytes) / static_cast<double>(im.overlay_images.size());
-  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * im.overlay_images.size()));
+    png.reserve(o.size() * sizeof(Rgb) / 2);  // as gtbuild's encoder did
+    if (!libpng_encode_picture(o, &png)) die("libpng overlay encoding failed");
+    return png;
+  };
+  for (const RgbImage& o : images().overlay_images)
+    if (decode_rgb(encode(o), "libpng.png") != o) die("libpng overlay encoding does not decode to its pixels");
+  time_encoder(st, images().overlay_images, encode);
 }
 BENCHMARK(BM_EncodeOverlayLibpng)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 
 /// libspng with gtbuild's overlay settings (no filter, zlib level 1, filtered strategy).
 void BM_EncodeOverlaySpng(benchmark::State& st) {
-  Images& im = images();
-  for (const RgbImage& o : im.overlay_images) {
-    const Bytes png = spng_encode(o.data(), o.size() * 3, o.width(), o.height(), 8, SPNG_COLOR_TYPE_TRUECOLOR,
-                                  SPNG_FILTER_CHOICE_NONE, Z_FILTERED);
-    if (decode_rgb(png, "spng.png") != o) die("spng overlay encoding does not decode to its pixels");
-  }
-  std::size_t bytes = 0;
-  for (auto _ : st) {
-    bytes = 0;
-    for (const RgbImage& o : im.overlay_images)
-      bytes += spng_encode(o.data(), o.size() * 3, o.width(), o.height(), 8, SPNG_COLOR_TYPE_TRUECOLOR,
-                           SPNG_FILTER_CHOICE_NONE, Z_FILTERED)
-                   .size();
-  }
-  st.counters["bytes"] = static_cast<double>(bytes) / static_cast<double>(im.overlay_images.size());
-  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * im.overlay_images.size()));
+  auto encode = [](const RgbImage& o) {
+    return spng_encode(o.data(), o.size() * 3, o.width(), o.height(), 8, SPNG_COLOR_TYPE_TRUECOLOR,
+                       SPNG_FILTER_CHOICE_NONE, Z_FILTERED);
+  };
+  for (const RgbImage& o : images().overlay_images)
+    if (decode_rgb(encode(o), "spng.png") != o) die("spng overlay encoding does not decode to its pixels");
+  time_encoder(st, images().overlay_images, encode);
 }
 BENCHMARK(BM_EncodeOverlaySpng)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 
@@ -517,6 +480,11 @@ BENCHMARK(BM_EncodeLabelsOpenCV)->Unit(benchmark::kMillisecond)->ComputeStatisti
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The allocator as gtbuild's main tunes it (as bench_outputs and
+  // bench_pipeline do): without it every image buffer is faulted in afresh,
+  // which on a VM with dear page faults made the overlay encoder (three
+  // buffers per image) read 2.5x slower than in a build.
+  tune_allocator_for_images();
   cv::setNumThreads(0);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
