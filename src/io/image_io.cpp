@@ -956,6 +956,34 @@ void put_chunk(Bytes& out, const char (&type)[5], const std::uint8_t* data, std:
   put_be32(out.data() + at + 8 + size, libdeflate_crc32(0, out.data() + at + 4, 4 + size));
 }
 
+/// libpng's default limit of a side (1,000,000 px, what libpng-based readers
+/// accept; gtbuild's own decoders accept 16,384): gtbuild's own writers write
+/// nothing larger.
+constexpr int kPngMaxSide = 1'000'000;
+
+/// A whole PNG of one zlib stream: signature, IHDR, the stream in IDAT chunks
+/// of at most `idat_bytes`, IEND.
+Bytes png_file(int width, int height, int bit_depth, int colour, const std::uint8_t* stream, std::size_t size,
+               std::size_t idat_bytes) {
+  if (idat_bytes == 0) throw std::logic_error("png_file: IDAT chunks of 0 bytes");
+  std::uint8_t ihdr[13];
+  put_be32(ihdr, static_cast<std::uint32_t>(width));
+  put_be32(ihdr + 4, static_cast<std::uint32_t>(height));
+  ihdr[8] = static_cast<std::uint8_t>(bit_depth);
+  ihdr[9] = static_cast<std::uint8_t>(colour);
+  ihdr[10] = 0;  // compression: deflate
+  ihdr[11] = 0;  // filter method 0
+  ihdr[12] = 0;  // not interlaced
+  Bytes out;
+  out.reserve(sizeof kPngSignature + 25 + size + 12 * (size / idat_bytes + 2));
+  out.insert(out.end(), kPngSignature, kPngSignature + sizeof kPngSignature);
+  put_chunk(out, "IHDR", ihdr, sizeof ihdr);
+  for (std::size_t at = 0; at < size; at += idat_bytes)
+    put_chunk(out, "IDAT", stream + at, std::min(idat_bytes, size - at));
+  put_chunk(out, "IEND", nullptr, 0);
+  return out;
+}
+
 /// Level 1's bytes written without libpng: the SUB filter on every row and
 /// zlib's level 1 with the RLE strategy over the filtered rows, in IDAT chunks
 /// of 8,192 bytes (libpng's default buffer) - the bytes libpng writes with
@@ -1024,24 +1052,7 @@ Bytes encode_sub_rle_png(const Image<T>& image, int bit_depth, int colour) {
   }
   const std::size_t packed = 2 + zs.total_out;
   put_be32(stream.data() + packed, libdeflate_adler32(1, filtered.get(), size));
-  const std::size_t total = packed + 4;
-
-  std::uint8_t ihdr[13];
-  put_be32(ihdr, static_cast<std::uint32_t>(image.width()));
-  put_be32(ihdr + 4, static_cast<std::uint32_t>(image.height()));
-  ihdr[8] = static_cast<std::uint8_t>(bit_depth);
-  ihdr[9] = static_cast<std::uint8_t>(colour);
-  ihdr[10] = 0;  // compression: deflate
-  ihdr[11] = 0;  // filter method 0
-  ihdr[12] = 0;  // not interlaced
-  Bytes out;
-  out.reserve(sizeof kPngSignature + 25 + total + 12 * (total / kLibpngIdatBytes + 2));
-  out.insert(out.end(), kPngSignature, kPngSignature + sizeof kPngSignature);
-  put_chunk(out, "IHDR", ihdr, sizeof ihdr);
-  for (std::size_t at = 0; at < total; at += kLibpngIdatBytes)
-    put_chunk(out, "IDAT", stream.data() + at, std::min(kLibpngIdatBytes, total - at));
-  put_chunk(out, "IEND", nullptr, 0);
-  return out;
+  return png_file(image.width(), image.height(), bit_depth, colour, stream.data(), packed + 4, kLibpngIdatBytes);
 }
 
 template <class T>
@@ -1050,7 +1061,8 @@ Bytes encode_png(const Image<T>& image, int bit_depth, int colour, const PngSett
   if (s.level == Z_BEST_SPEED && s.strategy == Z_RLE && s.filters == PNG_FILTER_SUB &&
       (static_cast<std::size_t>(image.width()) * sizeof(T) + 1) * static_cast<std::size_t>(image.height()) >
           kLibpngSmallImage &&
-      image.size() * sizeof(T) < (std::size_t{1} << 31))
+      image.width() <= kPngMaxSide && image.height() <= kPngMaxSide &&  // larger: libpng's error
+      image.size() * sizeof(T) < (std::size_t{1} << 31))                // zlib counts input in 32 bits
     return encode_sub_rle_png(image, bit_depth, colour);
   std::vector<png_bytep> rows(static_cast<std::size_t>(image.height()));
   for (int v = 0; v < image.height(); ++v)
@@ -1097,11 +1109,8 @@ Bytes encode_picture_png(const RgbImage& rgb, int compression) {
   // and 9% smaller (docs/performance.md, "PNG through libdeflate"). The chunks are the
   // PNG standard's: signature, IHDR, IDAT, IEND.
   if (rgb.empty()) throw std::runtime_error("PNG encoding failed: empty image");
-  // libpng's default limit of a side (1,000,000 px, what libpng-based
-  // readers accept; gtbuild's own decoders accept 16,384): a larger picture
-  // would be written but could not be read back.
-  constexpr int kMaxSide = 1'000'000;
-  if (rgb.width() > kMaxSide || rgb.height() > kMaxSide)
+  // A larger picture would be written but could not be read back.
+  if (rgb.width() > kPngMaxSide || rgb.height() > kPngMaxSide)
     throw std::runtime_error("PNG encoding failed: " + std::to_string(rgb.width()) + "x" +
                              std::to_string(rgb.height()) + " is larger than PNG readers accept (1,000,000 px a side)");
   const std::size_t stride = static_cast<std::size_t>(rgb.width()) * 3;
@@ -1118,22 +1127,7 @@ Bytes encode_picture_png(const RgbImage& rgb, int compression) {
   const std::size_t packed =
       libdeflate_zlib_compress(deflater.get(), filtered.data(), filtered.size(), idat.data(), idat.size());
   if (packed == 0 || packed > 0x7fffffffu) throw std::runtime_error("PNG encoding failed (libdeflate)");
-
-  std::uint8_t ihdr[13];
-  put_be32(ihdr, static_cast<std::uint32_t>(rgb.width()));
-  put_be32(ihdr + 4, static_cast<std::uint32_t>(rgb.height()));
-  ihdr[8] = 8;   // bits per sample
-  ihdr[9] = 2;   // colour type: RGB
-  ihdr[10] = 0;  // compression: deflate
-  ihdr[11] = 0;  // filter method 0
-  ihdr[12] = 0;  // not interlaced
-  Bytes out;
-  out.reserve(sizeof kPngSignature + 25 + 12 + packed + 12);
-  out.insert(out.end(), kPngSignature, kPngSignature + sizeof kPngSignature);
-  put_chunk(out, "IHDR", ihdr, sizeof ihdr);
-  put_chunk(out, "IDAT", idat.data(), packed);
-  put_chunk(out, "IEND", nullptr, 0);
-  return out;
+  return png_file(rgb.width(), rgb.height(), 8, 2 /* RGB */, idat.data(), packed, packed);
 }
 
 Bytes encode_cluster_png(const Image<std::int32_t>& ids, int compression) {

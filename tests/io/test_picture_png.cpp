@@ -91,6 +91,11 @@ TEST(PicturePng, PicturesReadersRefuseAreNotWritten) {
     // and at the other levels png_set_IHDR fails and longjmps back into the encoder.
     EXPECT_THROW(encode_picture_png(RgbImage(1'000'001, 1), level), std::runtime_error);
     EXPECT_THROW(encode_picture_png(RgbImage(1, 1'000'001), level), std::runtime_error);
+    // The same for the other encoders (gtbuild writes level 1 above 16 kB of rows itself).
+    EXPECT_THROW(encode_label_png(LabelImage(1'000'001, 1), level), std::runtime_error);
+    EXPECT_THROW(encode_label_png(LabelImage(1, 1'000'001), level), std::runtime_error);
+    EXPECT_THROW(encode_grey8_png(Image<std::uint8_t>(1'000'001, 1), level), std::runtime_error);
+    EXPECT_THROW(encode_rgb_png(RgbImage(1, 1'000'001), level), std::runtime_error);
   }
 }
 
