@@ -1018,10 +1018,10 @@ Bytes encode_sub_rle_png(const Image<T>& image, int bit_depth, int colour) {
       // 16-bit samples, big-endian in the file: of x and its left neighbour
       // y, the bytes (hi x - hi y, lo x - lo y), stored as the native word
       // (lo << 8) | hi; lo x - lo y is the low byte of x - y.
-      be[0] = static_cast<std::uint16_t>((row[0] << 8) | (row[0] >> 8));
+      be[0] = static_cast<std::uint16_t>((std::uint32_t{row[0]} << 8) | (row[0] >> 8));
       for (std::size_t u = 1; u < be.size(); ++u) {
-        const std::uint16_t x = row[u], y = row[u - 1];
-        be[u] = static_cast<std::uint16_t>(((x - y) << 8) | (((x >> 8) - (y >> 8)) & 0xFF));
+        const std::uint32_t x = row[u], y = row[u - 1];  // unsigned: x - y wraps, no negative shifted
+        be[u] = static_cast<std::uint16_t>(((x - y) << 8) | (((x >> 8) - (y >> 8)) & 0xFFu));
       }
       std::memcpy(dst, be.data(), stride);
     } else {
