@@ -91,36 +91,73 @@ bool SequenceWriter::frame_needs_clusters(std::size_t index) const {
 
 namespace {
 
-/// The descriptor of object k over its pixels in S_k: normals by local plane
-/// fits (radius 3 px). Computed on the object's bounding box plus a margin
-/// wider than the plane-fit window, with the principal point moved with it: a
-/// normal depends only on the pixels within its window, and the points are
-/// the same 3D points, so the result is the whole frame's.
-std::optional<ObjectShape> object_shape(const LabelImage& labels, const DepthImage& depth,
-                                        const CameraIntrinsics& camera, std::uint16_t k) {
-  int u0 = labels.width(), v0 = labels.height(), u1 = -1, v1 = -1;
-  for (int v = 0; v < labels.height(); ++v)
+/// The bounding box of the pixels of object k with a depth in `labels`, grown
+/// by `box`'s current extent (u1 < 0: empty so far).
+void grow_object_box(const LabelImage& labels, const DepthImage& depth, std::uint16_t k, int& u0, int& v0, int& u1,
+                     int& v1) {
+  for (int v = 0; v < labels.height(); ++v) {
+    const std::uint16_t* l = labels.row(v);
+    const float* d = depth.row(v);
+    int first = -1, last = -1;
     for (int u = 0; u < labels.width(); ++u)
-      if (labels(u, v) == k && depth(u, v) > 0.0f)
-        u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+      if (l[u] == k && d[u] > 0.0f) {
+        if (first < 0) first = u;
+        last = u;
+      }
+    if (first < 0) continue;
+    u0 = std::min(u0, first), u1 = std::max(u1, last), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+}
+
+}  // namespace
+
+std::optional<ObjectSurface> object_surface(const std::vector<const LabelImage*>& labels, const DepthImage& depth,
+                                            const CameraIntrinsics& camera, std::uint16_t k) {
+  int u0 = depth.width(), v0 = depth.height(), u1 = -1, v1 = -1;
+  for (const LabelImage* l : labels) {
+    require_same_size(*l, depth, "object_surface");
+    grow_object_box(*l, depth, k, u0, v0, u1, v1);
+  }
   if (u1 < 0) return std::nullopt;
   const NormalParams params;
   const int margin = params.radius + 2;
   u0 = std::max(0, u0 - margin), v0 = std::max(0, v0 - margin);
-  u1 = std::min(labels.width() - 1, u1 + margin), v1 = std::min(labels.height() - 1, v1 + margin);
+  u1 = std::min(depth.width() - 1, u1 + margin), v1 = std::min(depth.height() - 1, v1 + margin);
   const int w = u1 - u0 + 1, h = v1 - v0 + 1;
   DepthImage box(w, h, 0.0f);
-  Mask object(w, h, 0), defined(w, h, 0);
-  for (int v = 0; v < h; ++v)
+  Mask objects(w, h, 0), defined(w, h, 0);
+  for (int v = 0; v < h; ++v) {
+    const float* d = depth.row(v0 + v) + u0;
     for (int u = 0; u < w; ++u) {
-      box(u, v) = depth(u0 + u, v0 + v);
-      defined(u, v) = box(u, v) > 0.0f;
-      object(u, v) = defined(u, v) && labels(u0 + u, v0 + v) == k;
+      box(u, v) = d[u];
+      defined(u, v) = d[u] > 0.0f;
     }
+    for (const LabelImage* l : labels) {
+      const std::uint16_t* s = l->row(v0 + v) + u0;
+      for (int u = 0; u < w; ++u) objects(u, v) |= static_cast<std::uint8_t>(defined(u, v) && s[u] == k);
+    }
+  }
   CameraIntrinsics shifted = camera;
   shifted.cx -= u0;
   shifted.cy -= v0;
-  const SurfaceMaps maps = estimate_surface(box, shifted, defined, params, &object);
+  return ObjectSurface{&depth, k, u0, v0, estimate_surface(box, shifted, defined, params, &objects)};
+}
+
+std::optional<ObjectShape> object_shape(const LabelImage& labels, const ObjectSurface& surface) {
+  const SurfaceMaps& maps = surface.maps;
+  const int w = maps.points.width(), h = maps.points.height();
+  Mask object(w, h, 0);
+  bool any = false;
+  for (int v = 0; v < h; ++v) {
+    const std::uint16_t* s = labels.row(surface.v0 + v) + surface.u0;
+    const float* d = surface.depth->row(surface.v0 + v) + surface.u0;
+    for (int u = 0; u < w; ++u) {
+      const bool in = s[u] == surface.k && d[u] > 0.0f;
+      object(u, v) = in;
+      any |= in;
+    }
+  }
+  if (!any) return std::nullopt;
   RegionDescriptor d;
   try {
     d = describe_region(maps, object);
@@ -129,6 +166,8 @@ std::optional<ObjectShape> object_shape(const LabelImage& labels, const DepthIma
   }
   return ObjectShape{d.mean_deg, d.std_deg, to_string(d.surface), d.points};
 }
+
+namespace {
 
 /// The review queue's figures of frame k >= 2 (FrameRecord::review): object
 /// k in S_k and its components, the earlier objects' pixels of S_{k-1} that
@@ -294,7 +333,7 @@ bool SequenceWriter::encodes_like(const SequenceWriter& other) const {
          a.report == b.report;
 }
 
-void SequenceWriter::write(LabelledFrame& w, const EncodedFrame* encoded) {
+void SequenceWriter::write(LabelledFrame& w, const EncodedFrame* encoded, const ObjectSurface* surface) {
   auto t0 = Clock::now();
   double encoding_seconds = 0.0;
   const OutputConfig& out = config_.output;
@@ -360,9 +399,15 @@ void SequenceWriter::write(LabelledFrame& w, const EncodedFrame* encoded) {
   }
   // The descriptor of the object this frame placed (stats.json), here in the
   // parallel stage rather than in the serial one.
-  if (w.input.index >= 1)
-    shapes_[w.input.index] =
-        object_shape(w.labels, frame.depth, result_.camera, static_cast<std::uint16_t>(w.input.index + 1));
+  if (w.input.index >= 1) {
+    const auto k = static_cast<std::uint16_t>(w.input.index + 1);
+    if (surface && surface->depth == &frame.depth && surface->k == k) {
+      shapes_[w.input.index] = object_shape(w.labels, *surface);
+    } else {
+      const std::optional<ObjectSurface> own = object_surface({&w.labels}, frame.depth, result_.camera, k);
+      if (own) shapes_[w.input.index] = object_shape(w.labels, *own);
+    }
+  }
   // Free the big buffers now; frame k-1 stays with the labeler until k is labelled.
   w.input.clusters.reset();
   w.input.valid.reset();

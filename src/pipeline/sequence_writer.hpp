@@ -17,6 +17,7 @@
 #include "gtbuild/core/bump.hpp"
 #include "gtbuild/core/clustering.hpp"
 #include "gtbuild/core/image.hpp"
+#include "gtbuild/core/normals.hpp"
 #include "gtbuild/core/sequence_labeler.hpp"
 #include "gtbuild/io/dataset.hpp"
 #include "gtbuild/io/files.hpp"
@@ -53,6 +54,30 @@ struct EncodedFrame {
   Bytes thumbnail_jpg;   ///< thumbs/<stem>.jpg (the report's gallery)
   double seconds = 0.0;  ///< encoding time, counted as writing by the labelers that write it (shared: split)
 };
+
+/// The surface (normals by local plane fits, radius 3 px) of a box of one
+/// frame's depth around object k of one or more labellings of that frame: the
+/// input of object k's descriptor (stats.json). A normal depends only on the
+/// depth within its window and the box keeps a margin wider than the window
+/// around every labelling's object, so each labelling's descriptor from it is
+/// the one from its own box, bit for bit: a sweep's points compute it once.
+struct ObjectSurface {
+  const DepthImage* depth = nullptr;  ///< the frame's depth (the whole image) the box is cut from
+  std::uint16_t k = 0;                ///< the object
+  int u0 = 0, v0 = 0;                 ///< the box's corner in the frame [px]
+  SurfaceMaps maps;                   ///< over the box: normals at every labelling's pixels of object k
+};
+
+/// The surface around object k's pixels with a depth in every one of `labels`
+/// (each the size of `depth`; `depth` must outlive the result); none when no
+/// labelling has such a pixel.
+std::optional<ObjectSurface> object_surface(const std::vector<const LabelImage*>& labels, const DepthImage& depth,
+                                            const CameraIntrinsics& camera, std::uint16_t k);
+
+/// Object k's descriptor in `labels`, from a surface that covers it
+/// (object_surface of labellings that include `labels`); none when the object
+/// has no pixel with a normal.
+std::optional<ObjectShape> object_shape(const LabelImage& labels, const ObjectSurface& surface);
 
 /// A new SequenceResult of `sequence` before any frame: id and camera.
 SequenceResult start_sequence_result(const SequenceSource& sequence);
@@ -91,9 +116,13 @@ class SequenceWriter {
   bool encodes_like(const SequenceWriter& other) const;
   /// Encode (unless `encoded` is given: encode() of this frame's labels, maybe
   /// by another labeler that encodes_like this one; its `seconds` are counted
-  /// as this labeler's writing) and write the frame's files. Thread-safe
-  /// between frames.
-  void write(LabelledFrame& frame, const EncodedFrame* encoded = nullptr);
+  /// as this labeler's writing) and write the frame's files. `surface`: object
+  /// k's surface shared with other labellings of the frame (object_surface;
+  /// used when it was cut from this frame's depth for its object, else this
+  /// labeler computes its own). Thread-safe between frames.
+  void write(LabelledFrame& frame, const EncodedFrame* encoded = nullptr, const ObjectSurface* surface = nullptr);
+  /// The camera of the sequence (final once frame 1 is labelled).
+  const CameraIntrinsics& camera() const { return result_.camera; }
   /// After the last frame: stats.json, coco.json, output committed; result.ok.
   void finish();
   /// Seconds of the label / write stages so far (the caller adds load and cluster).

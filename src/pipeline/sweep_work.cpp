@@ -320,16 +320,45 @@ class SequenceSweep {
       if (!failures_.failed(p) && w.labelled[p]) ++sharing[leader[p]];
     for (std::size_t p = 0; p < n_points_; ++p)
       if (encoded[p] && sharing[p] > 1) encoded[p]->seconds /= static_cast<double>(sharing[p]);
+    const std::vector<std::optional<ObjectSurface>> surfaces = object_surfaces(w);
     tbb::parallel_for(std::size_t{0}, n_points_, [&](std::size_t p) {
       if (failures_.failed(p) || !w.labelled[p]) return;
       const std::optional<EncodedFrame>& e = encoded[leader[p]];
+      const std::optional<ObjectSurface>& surface = surfaces[groups_.of_point[p].load];
       try {
-        labelers_[p]->write(*w.labelled[p], e ? &*e : nullptr);  // no leader's encoding: its own
+        // no leader's encoding: its own
+        labelers_[p]->write(*w.labelled[p], e ? &*e : nullptr, surface ? &*surface : nullptr);
       } catch (const std::exception& ex) {
         failures_.fail(p, sequence_, ex);
       }
     });
     w.labelled.clear();
+  }
+
+  /// Per load group: the surface of the frame's new object around its pixels
+  /// at every point of the group (the descriptor's normals, computed once; the
+  /// points of a load group share the frame's depth and camera).
+  std::vector<std::optional<ObjectSurface>> object_surfaces(const SweepFrame& w) const {
+    std::vector<std::optional<ObjectSurface>> surfaces(groups_.loads.size());
+    if (w.index < 1) return surfaces;
+    for (std::size_t g = 0; g < surfaces.size(); ++g) {
+      std::vector<const LabelImage*> labels;
+      const DepthImage* depth = nullptr;
+      const CameraIntrinsics* camera = nullptr;
+      for (std::size_t p = 0; p < n_points_; ++p) {
+        if (groups_.of_point[p].load != g || failures_.failed(p) || !w.labelled[p]) continue;
+        labels.push_back(&w.labelled[p]->labels);
+        depth = &w.labelled[p]->input.frame->depth;
+        camera = &labelers_[p]->camera();
+      }
+      if (labels.size() < 2) continue;
+      try {
+        surfaces[g] = object_surface(labels, *depth, *camera, static_cast<std::uint16_t>(w.index + 1));
+      } catch (const std::exception&) {
+        // none shared: each point computes its own, and fails on its own if it must
+      }
+    }
+    return surfaces;
   }
 
   const SequenceSource& sequence_;

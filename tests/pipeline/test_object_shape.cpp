@@ -5,7 +5,10 @@
 
 #include <cmath>
 
+#include "gtbuild/core/descriptor.hpp"
+#include "gtbuild/core/normals.hpp"
 #include "gtbuild/pipeline/build.hpp"
+#include "pipeline/sequence_writer.hpp"
 #include "pipeline/stats_json.hpp"
 #include "test_support.hpp"
 
@@ -65,6 +68,68 @@ TEST(ObjectShape, BallIsConvexSlabIsPlanarAndBothReadBack) {
   ASSERT_EQ(r.sequences.size(), 1u);
   ASSERT_TRUE(r.sequences[0].frames.at(1).shape.has_value());
   EXPECT_DOUBLE_EQ(r.sequences[0].frames[1].shape->mean_deg, b.mean_deg);
+}
+
+/// The descriptor of object k from the normals of the whole frame: the
+/// reference every box must reproduce.
+ObjectShape whole_frame_shape(const LabelImage& labels, const DepthImage& depth, const CameraIntrinsics& camera,
+                              std::uint16_t k) {
+  Mask object(depth.width(), depth.height(), 0), defined(depth.width(), depth.height(), 0);
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    defined[i] = depth[i] > 0.0f;
+    object[i] = defined[i] && labels[i] == k;
+  }
+  const SurfaceMaps maps = estimate_surface(depth, camera, defined, NormalParams{}, &object);
+  const RegionDescriptor d = describe_region(maps, object);
+  return ObjectShape{d.mean_deg, d.std_deg, to_string(d.surface), d.points};
+}
+
+void expect_same_shape(const std::optional<ObjectShape>& a, const ObjectShape& b) {
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(a->mean_deg, b.mean_deg);  // bit for bit
+  EXPECT_EQ(a->std_deg, b.std_deg);
+  EXPECT_EQ(a->surface, b.surface);
+  EXPECT_EQ(a->points, b.points);
+}
+
+/// A sweep computes object k's surface once for all its points' labellings
+/// (object_surface over the union of their boxes): each labelling's
+/// descriptor from it equals the one from its own box and the one from the
+/// whole frame's normals, however far the other labellings reach.
+TEST(ObjectShape, ASharedSurfaceGivesEachLabellingTheWholeFramesDescriptor) {
+  DepthImage depth = test::flat(kW, kH, 1.2f);
+  paint_ball(depth, 60, 75, 1.05, 0.08);
+  test::paint(depth, 150, 20, 190, 60, 1.1f);
+  for (int u = 0; u < kW; u += 7) depth(u, 90) = 0.0f;  // holes through the ball and the floor
+  CameraIntrinsics camera;
+  camera.fx = camera.fy = kF, camera.cx = kCx, camera.cy = kCy;
+  const std::uint16_t k = 3;
+  LabelImage ball(kW, kH, kLabelBackground), trimmed(kW, kH, kLabelBackground), reaching(kW, kH, kLabelBackground),
+      none(kW, kH, kLabelBackground);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const bool on_ball = depth(u, v) > 0.0f && depth(u, v) < 1.19f && u < 120;
+      if (on_ball) ball(u, v) = k;
+      if (on_ball && u > 50 && v > 60) trimmed(u, v) = k;       // a labelling that lost part of the ball
+      if (on_ball || (u >= 150 && v < 60)) reaching(u, v) = k;  // one that also took the slab, far to the right
+    }
+  none(5, 5) = 2;  // another object only
+  const std::vector<const LabelImage*> all{&ball, &trimmed, &reaching, &none};
+  const std::optional<ObjectSurface> shared = object_surface(all, depth, camera, k);
+  ASSERT_TRUE(shared.has_value());
+  EXPECT_GT(shared->maps.points.width(), 120);  // the union of the boxes
+  for (const LabelImage* l : {&ball, &trimmed, &reaching}) {
+    const ObjectShape reference = whole_frame_shape(*l, depth, camera, k);
+    const std::optional<ObjectSurface> own = object_surface({l}, depth, camera, k);
+    ASSERT_TRUE(own.has_value());
+    EXPECT_LT(own->maps.points.size(), depth.size());
+    expect_same_shape(object_shape(*l, *own), reference);
+    expect_same_shape(object_shape(*l, *shared), reference);
+  }
+  EXPECT_NE(whole_frame_shape(ball, depth, camera, k).mean_deg, whole_frame_shape(trimmed, depth, camera, k).mean_deg);
+  // No pixel of the object: no descriptor, and no surface of its own.
+  EXPECT_FALSE(object_shape(none, *shared).has_value());
+  EXPECT_FALSE(object_surface({&none}, depth, camera, k).has_value());
 }
 
 }  // namespace
