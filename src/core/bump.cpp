@@ -294,9 +294,8 @@ BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, co
   for (std::size_t i = 0; i < in.previous_labels.size(); ++i) max_label = std::max(max_label, in.previous_labels[i]);
   if (max_label < 2) return result;
   if (in.disturbed) require_same_size(*in.disturbed, in.depth, "find_bumped_objects");
-  // Pixels per label (label_histogram, by runs); the disturbed ones where the disturbance is (few
-  // pixels: eight without one are skipped at a time).
-  const std::vector<std::int64_t> pixels = label_histogram(in.previous_labels, max_label);
+  // The disturbed pixels per label, where the disturbance is (few pixels: eight without one are
+  // skipped at a time); then, only if some object has enough of them, its pixels (label_histogram).
   std::vector<std::int64_t> disturbed(max_label + 1u, 0);
   {
     const std::uint16_t* l = in.previous_labels.data();
@@ -312,6 +311,9 @@ BumpResult find_bumped(const BumpInputs& in, const LabelConfig& label_config, co
     }
     for (; i < n; ++i) disturbed[l[i]] += is_disturbed(i);
   }
+  std::vector<std::int64_t> pixels;
+  for (std::uint16_t j = 2; j <= max_label && pixels.empty(); ++j)
+    if (disturbed[j] >= config.min_disturbed_pixels) pixels = label_histogram(in.previous_labels, max_label);
   for (std::uint16_t j = 2; j <= max_label; ++j) {
     if (disturbed[j] < config.min_disturbed_pixels ||
         static_cast<double>(disturbed[j]) < config.min_disturbed_share * static_cast<double>(pixels[j]))
