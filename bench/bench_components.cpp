@@ -105,7 +105,7 @@ bool same_partition(const Image<std::int32_t>& a, const Image<std::int32_t>& b) 
 void check(int algorithm) {
   for (const auto& kind : masks().of)
     for (const Mask& m : kind) {
-      const Image<std::int32_t> ours = connected_components(m, 8).ids, theirs = opencv_ids(m, algorithm);
+      const Image<std::int32_t> ours = connected_components(m, 8).ids(), theirs = opencv_ids(m, algorithm);
       if (algorithm == cv::CCL_WU ? !(ours == theirs) : !same_partition(ours, theirs)) {
         std::fprintf(stderr, "bench_components: OpenCV's labelling %d differs from gtbuild's\n", algorithm);
         std::abort();
@@ -147,6 +147,21 @@ void BM_Gtbuild(benchmark::State& state) {
   counters(state, kind);
 }
 
+/// With the per-pixel id image as well (Components::ids(), made on request since
+/// stop 37): what OpenCV's labellings below produce.
+void BM_GtbuildWithIds(benchmark::State& state) {
+  const tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
+  const auto kind = static_cast<int>(state.range(0));
+  const std::vector<Mask>& all = masks().of[kind];
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Components cc = connected_components(all[i++ % all.size()], 8);
+    const Image<std::int32_t> ids = cc.ids();
+    benchmark::DoNotOptimize(ids.data());
+  }
+  counters(state, kind);
+}
+
 /// As main did before issue 23: OpenCV's labelling, then its 1..n turned into 0..n-1 (-1 outside).
 void opencv(benchmark::State& state, int algorithm) {
   cv::setNumThreads(0);
@@ -171,6 +186,7 @@ void BM_OpenCvSpaghetti(benchmark::State& state) { opencv(state, cv::CCL_SPAGHET
 BENCHMARK(BM_DetectChanges)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 // Arg: the mask (0 changed, 1 disturbed, 2 valid).
 BENCHMARK(BM_Gtbuild)->Arg(kChangedMask)->Arg(kDisturbedMask)->Arg(kValidMask)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GtbuildWithIds)->Arg(kChangedMask)->Arg(kDisturbedMask)->Arg(kValidMask)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OpenCvWu)->Arg(kChangedMask)->Arg(kDisturbedMask)->Arg(kValidMask)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OpenCvSpaghetti)->Arg(kChangedMask)->Arg(kDisturbedMask)->Arg(kValidMask)->Unit(benchmark::kMicrosecond);
 

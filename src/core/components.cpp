@@ -58,7 +58,7 @@ Components connected_components(const Mask& mask, int connectivity) {
   if (connectivity != 4 && connectivity != 8)
     throw std::invalid_argument("connectivity must be 4 or 8, got " + std::to_string(connectivity));
   Components out;
-  out.ids = Image<std::int32_t>(mask.width(), mask.height(), -1);
+  out.width = mask.width(), out.height = mask.height();
   if (mask.empty()) return out;
   const int w = mask.width(), h = mask.height();
   const int reach = connectivity == 8 ? 1 : 0;  // a run above touches columns [begin - reach, end + reach)
@@ -98,8 +98,13 @@ Components connected_components(const Mask& mask, int connectivity) {
       r.id = runs[static_cast<std::size_t>(root)].id;
     }
     out.sizes[static_cast<std::size_t>(r.id)] += r.end - r.begin;
-    std::fill(out.ids.row(r.row) + r.begin, out.ids.row(r.row) + r.end, r.id);
   }
+  return out;
+}
+
+Image<std::int32_t> Components::ids() const {
+  Image<std::int32_t> out(width, height, -1);
+  for (const ComponentRun& r : runs) std::fill(out.row(r.row) + r.begin, out.row(r.row) + r.end, r.id);
   return out;
 }
 
@@ -115,7 +120,7 @@ ComponentFilterResult remove_small_components(Mask& mask, std::int64_t min_size,
 
 ComponentFilterResult remove_small_components(Mask& mask, Components& cc, std::int64_t min_size, double min_area,
                                               const Image<float>& depth, double fx, double fy) {
-  require_same_size(mask, cc.ids, "remove_small_components");
+  require_same_size(cc, mask, "remove_small_components");
   const bool by_area = min_area > 0.0;
   if (by_area) {
     require_same_size(mask, depth, "remove_small_components");
@@ -143,7 +148,7 @@ std::vector<PixelRegion> component_regions(const Components& cc, const std::vect
   const std::size_t count = cc.sizes.size();
   if (take.size() != count) throw std::invalid_argument("component_regions: one flag per component");
   const bool with_depth = !depth.empty();
-  if (with_depth) require_same_size(cc.ids, depth, "component_regions");
+  if (with_depth) require_same_size(cc, depth, "component_regions");
   std::vector<RegionSums> sums(count);
   for (const ComponentRun& run : cc.runs) {
     if (!take[static_cast<std::size_t>(run.id)]) continue;

@@ -162,7 +162,8 @@ class FrameEditor {
       return;
     }
     const Components cc = connected_components(object, f_.connectivity);
-    const std::int32_t* id = cc.ids.data();
+    const Image<std::int32_t> ids = cc.ids();
+    const std::int32_t* id = ids.data();
     const std::uint16_t* before = f_.previous->data();
     std::uint16_t* s = labels_.data();
     for (std::size_t i = 0; i < labels_.size(); ++i) {

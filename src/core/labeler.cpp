@@ -89,7 +89,7 @@ ComponentFilterResult remove_insignificant_components(Mask& object, Components& 
   if (!(config.min_significance > 0.0)) return {};
   require_same_size(object, depth, "remove_insignificant_components");
   require_same_size(previous_depth, depth, "remove_insignificant_components");
-  require_same_size(cc.ids, depth, "remove_insignificant_components");
+  require_same_size(cc, depth, "remove_insignificant_components");
   const std::size_t n = cc.sizes.size();
   std::vector<std::vector<float>> decrease(n), z(n);
   for (const ComponentRun& run : cc.runs) {

@@ -58,7 +58,7 @@ TEST_P(ComponentsVsReference, RandomMasks) {
     const auto ref = reference_sizes(m, connectivity, &ref_ids);
     const Components cc = connected_components(m, connectivity);
     ASSERT_EQ(cc.sizes, ref) << "trial " << trial;
-    ASSERT_EQ(cc.ids, ref_ids) << "trial " << trial;
+    ASSERT_EQ(cc.ids(), ref_ids) << "trial " << trial;
 
     const std::int64_t min_size = 1 + trial % 6;
     Mask filtered = m;
@@ -98,7 +98,7 @@ TEST_P(ComponentsVsReference, SparseMasksInPartOfTheFrame) {
     const auto ref = reference_sizes(m, connectivity, &ref_ids);
     const Components cc = connected_components(m, connectivity);
     ASSERT_EQ(cc.sizes, ref) << "trial " << trial;
-    ASSERT_EQ(cc.ids, ref_ids) << "trial " << trial;
+    ASSERT_EQ(cc.ids(), ref_ids) << "trial " << trial;
   }
 }
 
@@ -142,8 +142,10 @@ TEST_P(ComponentsVsReference, FrameSizeMasksAsOpenCvLabelsThem) {
     const auto ref = reference_sizes(m, connectivity, &ref_ids);
     const Components cc = connected_components(m, connectivity);
     ASSERT_EQ(cc.sizes, ref) << "trial " << trial;
-    ASSERT_EQ(cc.ids, ref_ids) << "trial " << trial;
-    ASSERT_EQ(cc.ids, opencv_ids(m, connectivity)) << "trial " << trial;
+    ASSERT_EQ(cc.ids(), ref_ids) << "trial " << trial;
+    const Image<std::int32_t> ids = cc.ids();
+    ASSERT_EQ(ids, opencv_ids(m, connectivity)) << "trial " << trial;
+    EXPECT_TRUE(cc.same_size(m));
     // The runs: every pixel of the mask once, in raster order, with its id.
     std::size_t run = 0;
     std::int64_t covered = 0;
@@ -155,7 +157,7 @@ TEST_P(ComponentsVsReference, FrameSizeMasksAsOpenCvLabelsThem) {
         ASSERT_LT(run, cc.runs.size()) << "pixel " << u << "," << v;
         const ComponentRun& r = cc.runs[run];
         ASSERT_TRUE(r.row == v && r.begin <= u && u < r.end) << "pixel " << u << "," << v << " not in a run";
-        ASSERT_EQ(r.id, cc.ids(u, v));
+        ASSERT_EQ(r.id, ids(u, v));
         ++covered;
       }
     std::int64_t in_runs = 0;
@@ -168,7 +170,7 @@ TEST(Components, AnEmptyMaskHasNoComponentAndNoRun) {
   const Components cc = connected_components(Mask(17, 9, 0), 8);
   EXPECT_TRUE(cc.sizes.empty());
   EXPECT_TRUE(cc.runs.empty());
-  EXPECT_EQ(cc.ids, Image<std::int32_t>(17, 9, -1));
+  EXPECT_EQ(cc.ids(), Image<std::int32_t>(17, 9, -1));
 }
 
 INSTANTIATE_TEST_SUITE_P(FourAndEight, ComponentsVsReference, ::testing::Values(4, 8));

@@ -27,6 +27,7 @@ TEST(ReviewRegions, ComponentRegionsMatchABruteForceReference) {
     z[i] = (rng() % 5) == 0 ? 0.0f : 1.0f + static_cast<float>(rng() % 1000) * 1e-3f;
   }
   const Components cc = connected_components(m, 8);
+  const Image<std::int32_t> ids = cc.ids();
   ASSERT_GT(cc.sizes.size(), 20u);
   std::vector<char> take(cc.sizes.size(), 0);
   for (std::size_t c = 0; c < take.size(); c += 2) take[c] = 1;
@@ -41,7 +42,7 @@ TEST(ReviewRegions, ComponentRegionsMatchABruteForceReference) {
   std::map<int, Ref> ref;
   for (int v = 0; v < m.height(); ++v)
     for (int u = 0; u < m.width(); ++u) {
-      const int c = cc.ids(u, v);
+      const int c = ids(u, v);
       if (c < 0 || !take[static_cast<std::size_t>(c)]) continue;
       Ref& r = ref[c];
       r.x0 = std::min(r.x0, u), r.y0 = std::min(r.y0, v), r.x1 = std::max(r.x1, u), r.y1 = std::max(r.y1, v);

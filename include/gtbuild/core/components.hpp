@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "gtbuild/core/image.hpp"
@@ -17,12 +19,32 @@ struct ComponentRun {
 };
 
 struct Components {
-  Image<std::int32_t> ids;          ///< component id per pixel, -1 outside the mask; ids in row-major first-pixel order
+  int width = 0, height = 0;        ///< of the mask labelled [px]
   std::vector<std::int64_t> sizes;  ///< pixel count per component; 0: removed by a filter (pixels cleared, id kept)
-  /// The same pixels as runs, in raster order (so a component's pixels in raster
-  /// order too): the filters and regions go over these, not over `ids`.
+  /// The components' pixels as runs, in raster order (so a component's pixels
+  /// in raster order too); ids in row-major first-pixel order. The filters and
+  /// regions go over these: most masks are sparse, and a per-pixel id image is
+  /// made only on request (ids()).
   std::vector<ComponentRun> runs;
+
+  /// Component id per pixel, -1 outside the mask (from the runs: a whole-image pass).
+  Image<std::int32_t> ids() const;
+  /// The mask labelled had the size of `image`.
+  template <class T>
+  bool same_size(const Image<T>& image) const {
+    return image.same_size(width, height);
+  }
 };
+
+/// Throws std::invalid_argument naming `what` unless `image` has the size of
+/// the mask `cc` labels (as require_same_size of two images).
+template <class T>
+void require_same_size(const Components& cc, const Image<T>& image, const char* what) {
+  if (!cc.same_size(image))
+    throw std::invalid_argument(std::string(what) + ": image sizes differ (" + std::to_string(cc.width) + "x" +
+                                std::to_string(cc.height) + " vs " + std::to_string(image.width()) + "x" +
+                                std::to_string(image.height()) + ")");
+}
 
 /// Components of the non-zero pixels of `mask` (connectivity 4 or 8).
 Components connected_components(const Mask& mask, int connectivity);
