@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "gtbuild/config/config_io.hpp"
 #include "gtbuild/config/errors.hpp"
@@ -91,6 +92,12 @@ bool SequenceWriter::frame_needs_clusters(std::size_t index) const {
 
 namespace {
 
+bool same_camera(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+  const Distortion &p = a.distortion, &q = b.distortion;
+  return a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy && p.k1 == q.k1 && p.k2 == q.k2 && p.p1 == q.p1 &&
+         p.p2 == q.p2 && p.k3 == q.k3;
+}
+
 /// The bounding box of the pixels of object k with a depth in `labels`, grown
 /// by `box`'s current extent (u1 < 0: empty so far).
 void grow_object_box(const LabelImage& labels, const DepthImage& depth, std::uint16_t k, int& u0, int& v0, int& u1,
@@ -107,6 +114,29 @@ void grow_object_box(const LabelImage& labels, const DepthImage& depth, std::uin
     if (first < 0) continue;
     u0 = std::min(u0, first), u1 = std::max(u1, last), v0 = std::min(v0, v), v1 = std::max(v1, v);
   }
+}
+
+/// Whether every sum estimate_surface forms of the valid points' coordinates
+/// (integral images over bands and columns, and their differences) is exact in
+/// double: then its normals do not depend on where the box begins. Each
+/// coordinate is a float, a multiple of 2^E with E the exponent of the least
+/// non-zero |value| less 23; every such sum (at most 4 x the sum S of the
+/// |values|) is a multiple of 2^E, exact while below 2^(E+53): S <= 2^(E+49).
+bool window_sums_exact(const Vec3Image& points, const Mask& valid) {
+  for (int c = 0; c < 3; ++c) {
+    double least = 0.0, total = 0.0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!valid[i]) continue;
+      const double a = std::abs(static_cast<double>(points[i][c]));
+      total += a;
+      if (a > 0.0 && (least == 0.0 || a < least)) least = a;
+    }
+    if (least == 0.0) continue;
+    int e = 0;
+    std::frexp(least, &e);  // least = f * 2^e, f in [0.5, 1): its float ulp is at least 2^(e - 24)
+    if (!(total <= std::ldexp(1.0, e - 24 + 49))) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -140,10 +170,13 @@ std::optional<ObjectSurface> object_surface(const std::vector<const LabelImage*>
   CameraIntrinsics shifted = camera;
   shifted.cx -= u0;
   shifted.cy -= v0;
-  return ObjectSurface{&depth, k, u0, v0, estimate_surface(box, shifted, defined, params, &objects)};
+  ObjectSurface out{&depth, camera, k, u0, v0, estimate_surface(box, shifted, defined, params, &objects), false};
+  out.box_independent = window_sums_exact(out.maps.points, defined);
+  return out;
 }
 
 std::optional<ObjectShape> object_shape(const LabelImage& labels, const ObjectSurface& surface) {
+  require_same_size(labels, *surface.depth, "object_shape");
   const SurfaceMaps& maps = surface.maps;
   const int w = maps.points.width(), h = maps.points.height();
   Mask object(w, h, 0);
@@ -401,7 +434,8 @@ void SequenceWriter::write(LabelledFrame& w, const EncodedFrame* encoded, const 
   // parallel stage rather than in the serial one.
   if (w.input.index >= 1) {
     const auto k = static_cast<std::uint16_t>(w.input.index + 1);
-    if (surface && surface->depth == &frame.depth && surface->k == k) {
+    if (surface && surface->box_independent && surface->depth == &frame.depth && surface->k == k &&
+        same_camera(surface->camera, result_.camera)) {
       shapes_[w.input.index] = object_shape(w.labels, *surface);
     } else {
       const std::optional<ObjectSurface> own = object_surface({&w.labels}, frame.depth, result_.camera, k);

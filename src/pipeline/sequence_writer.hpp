@@ -58,14 +58,22 @@ struct EncodedFrame {
 /// The surface (normals by local plane fits, radius 3 px) of a box of one
 /// frame's depth around object k of one or more labellings of that frame: the
 /// input of object k's descriptor (stats.json). A normal depends only on the
-/// depth within its window and the box keeps a margin wider than the window
-/// around every labelling's object, so each labelling's descriptor from it is
-/// the one from its own box, bit for bit: a sweep's points compute it once.
+/// depth within its window, the box keeps a margin wider than the window
+/// around every labelling's object, and when the sums the fit forms are exact
+/// (`box_independent`) they do not depend on where the box begins: then each
+/// labelling's descriptor from it is the one from its own box, bit for bit,
+/// and a sweep's points compute it once.
 struct ObjectSurface {
   const DepthImage* depth = nullptr;  ///< the frame's depth (the whole image) the box is cut from
+  CameraIntrinsics camera;            ///< the camera the points are unprojected with (the frame's)
   std::uint16_t k = 0;                ///< the object
   int u0 = 0, v0 = 0;                 ///< the box's corner in the frame [px]
   SurfaceMaps maps;                   ///< over the box: normals at every labelling's pixels of object k
+  /// Every sum of point coordinates in the normals' fit is exact in double
+  /// (the coordinates' magnitudes and least bits allow it; not so for a
+  /// principal point a hair off an integer, say): a box within this one gives
+  /// the same normals. Else each labelling computes its own box, as a build does.
+  bool box_independent = false;
 };
 
 /// The surface around object k's pixels with a depth in every one of `labels`
@@ -74,9 +82,9 @@ struct ObjectSurface {
 std::optional<ObjectSurface> object_surface(const std::vector<const LabelImage*>& labels, const DepthImage& depth,
                                             const CameraIntrinsics& camera, std::uint16_t k);
 
-/// Object k's descriptor in `labels`, from a surface that covers it
-/// (object_surface of labellings that include `labels`); none when the object
-/// has no pixel with a normal.
+/// Object k's descriptor in `labels` (the size of the surface's frame), from a
+/// surface that covers it (object_surface of labellings that include
+/// `labels`); none when the object has no pixel with a normal.
 std::optional<ObjectShape> object_shape(const LabelImage& labels, const ObjectSurface& surface);
 
 /// A new SequenceResult of `sequence` before any frame: id and camera.

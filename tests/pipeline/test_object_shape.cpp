@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "gtbuild/core/descriptor.hpp"
 #include "gtbuild/core/normals.hpp"
@@ -118,6 +119,7 @@ TEST(ObjectShape, ASharedSurfaceGivesEachLabellingTheWholeFramesDescriptor) {
   const std::optional<ObjectSurface> shared = object_surface(all, depth, camera, k);
   ASSERT_TRUE(shared.has_value());
   EXPECT_GT(shared->maps.points.width(), 120);  // the union of the boxes
+  EXPECT_TRUE(shared->box_independent);         // whole-pixel principal point: every window sum is exact
   for (const LabelImage* l : {&ball, &trimmed, &reaching}) {
     const ObjectShape reference = whole_frame_shape(*l, depth, camera, k);
     const std::optional<ObjectSurface> own = object_surface({l}, depth, camera, k);
@@ -127,6 +129,17 @@ TEST(ObjectShape, ASharedSurfaceGivesEachLabellingTheWholeFramesDescriptor) {
     expect_same_shape(object_shape(*l, *shared), reference);
   }
   EXPECT_NE(whole_frame_shape(ball, depth, camera, k).mean_deg, whole_frame_shape(trimmed, depth, camera, k).mean_deg);
+  // A principal point a hair off the ball's column: x there is ~4e-8 m, its
+  // last bit 2^-48, and the box's sums of x are no longer exact in double -
+  // a box that begins elsewhere could give other normals, so the surface says
+  // it must not be shared (each labelling then cuts its own box, as a build).
+  CameraIntrinsics off = camera;
+  off.cx = kCx + 1e-5;
+  const std::optional<ObjectSurface> inexact = object_surface(all, depth, off, k);
+  ASSERT_TRUE(inexact.has_value());
+  EXPECT_FALSE(inexact->box_independent);
+  // A labelling of another frame size is refused.
+  EXPECT_THROW(object_shape(LabelImage(kW + 1, kH, k), *shared), std::invalid_argument);
   // No pixel of the object: no descriptor, and no surface of its own.
   EXPECT_FALSE(object_shape(none, *shared).has_value());
   EXPECT_FALSE(object_surface({&none}, depth, camera, k).has_value());
