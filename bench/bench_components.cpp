@@ -135,7 +135,11 @@ void BM_DetectChanges(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
-void BM_Gtbuild(benchmark::State& state) {
+/// gtbuild's labelling of the masks of kind state.range(0): the runs and sizes
+/// (what the label step uses), and with `ids` also the per-pixel id image
+/// (Components::ids(), made on request since stop 37): what OpenCV's
+/// labellings below produce.
+void gtbuild_labelling(benchmark::State& state, bool ids) {
   const tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
   const auto kind = static_cast<int>(state.range(0));
   const std::vector<Mask>& all = masks().of[kind];
@@ -143,24 +147,12 @@ void BM_Gtbuild(benchmark::State& state) {
   for (auto _ : state) {
     const Components cc = connected_components(all[i++ % all.size()], 8);
     benchmark::DoNotOptimize(cc.sizes.data());
+    if (ids) benchmark::DoNotOptimize(cc.ids().data());
   }
   counters(state, kind);
 }
-
-/// With the per-pixel id image as well (Components::ids(), made on request since
-/// stop 37): what OpenCV's labellings below produce.
-void BM_GtbuildWithIds(benchmark::State& state) {
-  const tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
-  const auto kind = static_cast<int>(state.range(0));
-  const std::vector<Mask>& all = masks().of[kind];
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const Components cc = connected_components(all[i++ % all.size()], 8);
-    const Image<std::int32_t> ids = cc.ids();
-    benchmark::DoNotOptimize(ids.data());
-  }
-  counters(state, kind);
-}
+void BM_Gtbuild(benchmark::State& state) { gtbuild_labelling(state, false); }
+void BM_GtbuildWithIds(benchmark::State& state) { gtbuild_labelling(state, true); }
 
 /// As main did before issue 23: OpenCV's labelling, then its 1..n turned into 0..n-1 (-1 outside).
 void opencv(benchmark::State& state, int algorithm) {
