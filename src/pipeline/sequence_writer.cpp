@@ -171,7 +171,7 @@ std::optional<ObjectSurface> object_surface(const std::vector<const LabelImage*>
   shifted.cx -= u0;
   shifted.cy -= v0;
   ObjectSurface out{&depth, camera, k, u0, v0, estimate_surface(box, shifted, defined, params, &objects), false};
-  out.box_independent = window_sums_exact(out.maps.points, defined);
+  out.box_independent = labels.size() > 1 && window_sums_exact(out.maps.points, defined);  // only shared ones
   return out;
 }
 

@@ -69,10 +69,12 @@ struct ObjectSurface {
   std::uint16_t k = 0;                ///< the object
   int u0 = 0, v0 = 0;                 ///< the box's corner in the frame [px]
   SurfaceMaps maps;                   ///< over the box: normals at every labelling's pixels of object k
-  /// Every sum of point coordinates in the normals' fit is exact in double
-  /// (the coordinates' magnitudes and least bits allow it; not so for a
-  /// principal point a hair off an integer, say): a box within this one gives
-  /// the same normals. Else each labelling computes its own box, as a build does.
+  /// A surface of several labellings whose sums of point coordinates in the
+  /// normals' fit are all exact in double (the coordinates' magnitudes and
+  /// least bits allow it; not so for a principal point a hair off an integer,
+  /// say): a box within this one gives the same normals. Else (and for a
+  /// surface of one labelling, which is not shared) false: each labelling
+  /// computes its own box, as a build does.
   bool box_independent = false;
 };
 
@@ -126,8 +128,9 @@ class SequenceWriter {
   /// by another labeler that encodes_like this one; its `seconds` are counted
   /// as this labeler's writing) and write the frame's files. `surface`: object
   /// k's surface shared with other labellings of the frame (object_surface;
-  /// used when it was cut from this frame's depth for its object, else this
-  /// labeler computes its own). Thread-safe between frames.
+  /// used when it was cut from this frame's depth for its object with this
+  /// camera and is box_independent, else this labeler computes its own).
+  /// Thread-safe between frames.
   void write(LabelledFrame& frame, const EncodedFrame* encoded = nullptr, const ObjectSurface* surface = nullptr);
   /// The camera of the sequence (final once frame 1 is labelled).
   const CameraIntrinsics& camera() const { return result_.camera; }
